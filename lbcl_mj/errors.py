@@ -1,0 +1,33 @@
+"""The project's exception types.
+
+Every error a user can cause (a bad scenario, a wrong file, a bad argument) is raised as a
+subclass of :class:`LbclError`, so the CLI can print one clear line and exit non-zero instead
+of a traceback.
+"""
+
+from __future__ import annotations
+
+
+class LbclError(Exception):
+    """Base class of every error lbcl-mj raises on purpose."""
+
+
+class ConfigError(LbclError, ValueError):
+    """A constructor argument or scenario value is invalid."""
+
+
+class ScenarioError(ConfigError):
+    """A scenario file is missing, unreadable, or has a bad key or value.
+
+    The message always names the file and the dotted key.
+    """
+
+    def __init__(self, path: str, key: str | None, message: str) -> None:
+        self.path = path
+        self.key = key
+        where = f"{path}: key '{key}'" if key else str(path)
+        super().__init__(f"{where}: {message}")
+
+
+class ModelError(LbclError):
+    """An MJCF model lacks something lbcl-mj needs (joints, actuators, parameters)."""

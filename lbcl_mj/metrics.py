@@ -1,0 +1,51 @@
+"""Run metrics, exactly as decision D6.
+
+RMS over every control step of [0, T): ‖e‖, ‖u‖ (the paper's "τ"), ‖f(X) − Φ(X, θ̂)‖; the
+off-trajectory metric takes, at each step, the mean over the test points of ‖f − Φ‖ and then
+the RMS over time. Improvement over the baseline = 1 − metric(law) / metric(baseline).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+Array = np.ndarray
+
+
+def rms_norm(v: Array) -> float:
+    """sqrt(mean_k ‖v_k‖²) for v of shape (K, n); NaN for K = 0."""
+    if len(v) == 0:
+        return float("nan")
+    return float(np.sqrt(np.mean(np.sum(v * v, axis=1))))
+
+
+def rms(v: Array) -> float:
+    """sqrt(mean_k v_k²) for a scalar series."""
+    if len(v) == 0:
+        return float("nan")
+    return float(np.sqrt(np.mean(v * v)))
+
+
+def offtraj_error(f_ot: Array, phi_ot: Array) -> float:
+    """mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ̂)‖ at one step."""
+    d = f_ot - phi_ot
+    return float(np.mean(np.sqrt(np.sum(d * d, axis=1))))
+
+
+def improvement(value: float, baseline: float) -> float:
+    """1 − value/baseline (positive = better than the baseline)."""
+    return float(1.0 - value / baseline)
+
+
+def run_metrics(series: dict[str, Array], t_delta: float) -> dict[str, float]:
+    """The D6 metrics of one run (partial runs included) from its recorded series."""
+    after = series["t"] >= t_delta - 1e-9
+    f_err = series["f"] - series["f_hat"]
+    return {
+        "rms_e": rms_norm(series["e"]),
+        "rms_u": rms_norm(series["u"]),
+        "rms_f": rms_norm(f_err),
+        "rms_f_offtraj": rms(series["f_off_err"]),
+        "rms_observer_error_after_t_delta": rms_norm(series["delta_tilde"][after]),
+        "final_theta_norm": float(series["theta_norm"][-1]) if len(f_err) else float("nan"),
+    }

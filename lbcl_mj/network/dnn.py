@@ -1,0 +1,132 @@
+"""The feedforward DNN Φ(X, θ) of eq. (GeneralDNN) and its Jacobian Φ′ = ∂Φ/∂θ.
+
+Layout (READING.md, "Symbols"): v_j ∈ R^{L_j × L_{j+1}} with L_0 = n_in + 1 and L_j = w_j + 1
+for the hidden layers (the +1 is the bias augmentation X_a = [X; 1], φ_j(y) = [σ(y); 1]);
+L_{k+1} = n_out. θ = [vec(v_0); …; vec(v_k)] with the paper's column-major vec, so the
+entry v_j[r, c] sits at offset_j + r + c·L_j.
+
+Everything is batched over the first axis: one call evaluates the current state and all N
+history-stack points. The Jacobian uses the block formulas after eq. (Phij_DNN),
+Φ′_j = (∏_{l=j+1..k} v_lᵀ φ′_l)(I_{L_{j+1}} ⊗ φ_jᵀ), accumulated back to front.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from lbcl_mj.errors import ConfigError
+from lbcl_mj.network.activations import get_activation
+
+Array = np.ndarray
+
+
+class DNN:
+    """Fully connected DNN with bias augmentation; θ is one flat column-major vector.
+
+    Args:
+        n_in: input dimension m (2n for X = [x; ẋ]).
+        widths: hidden-layer widths w_1..w_k (may be empty: Φ = v_0ᵀ X_a).
+        n_out: output dimension n.
+        activation: "tanh", "sigmoid" or "swish".
+    """
+
+    def __init__(
+        self, n_in: int, widths: Sequence[int], n_out: int, activation: str = "tanh"
+    ) -> None:
+        for name, value in (("n_in", n_in), ("n_out", n_out)):
+            if not isinstance(value, int | np.integer) or value < 1:
+                raise ConfigError(f"DNN: {name} must be a positive integer, got {value!r}")
+        widths = list(widths)
+        if any(not isinstance(w, int | np.integer) or w < 1 for w in widths):
+            raise ConfigError(f"DNN: widths must be positive integers, got {widths!r}")
+        self.n_in = int(n_in)
+        self.n_out = int(n_out)
+        self.widths = tuple(int(w) for w in widths)
+        self.activation = get_activation(activation)
+        rows = [self.n_in + 1] + [w + 1 for w in self.widths]  # L_0 .. L_k
+        cols = [*self.widths, self.n_out]  # L_1 .. L_{k+1}
+        self.shapes: tuple[tuple[int, int], ...] = tuple(zip(rows, cols, strict=True))
+        sizes = [r * c for r, c in self.shapes]
+        self.offsets: tuple[int, ...] = tuple(int(o) for o in np.cumsum([0, *sizes]))
+        self.rho = self.offsets[-1]
+
+    def __repr__(self) -> str:
+        return (
+            f"DNN(n_in={self.n_in}, widths={list(self.widths)}, n_out={self.n_out}, "
+            f"activation={self.activation.name!r}, rho={self.rho})"
+        )
+
+    # -- parameter layout ---------------------------------------------------------------
+    def layer_slices(self) -> list[slice]:
+        """Slices of θ holding vec(v_0), …, vec(v_k)."""
+        return [slice(a, b) for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)]
+
+    def unflatten(self, theta: Array) -> list[Array]:
+        """Split θ into the matrices v_j (column-major vec, see module docstring)."""
+        theta = self._check_theta(theta)
+        return [
+            theta[s].reshape(c, r).T
+            for s, (r, c) in zip(self.layer_slices(), self.shapes, strict=True)
+        ]
+
+    def flatten(self, layers: Sequence[Array]) -> Array:
+        """Inverse of :meth:`unflatten`: θ = [vec(v_0); …; vec(v_k)]."""
+        return np.concatenate([np.asarray(v, dtype=float).T.ravel() for v in layers])
+
+    def init_theta(self, rng: np.random.Generator, low: float = -1.0, high: float = 1.0) -> Array:
+        """θ̂(0) ~ U(low, high)^ρ drawn from ``rng`` (Sec. VI)."""
+        return rng.uniform(low, high, size=self.rho)
+
+    # -- evaluation ------------------------------------------------------------------------
+    def forward(self, X: Array, theta: Array) -> Array:
+        """Φ(X, θ) for X of shape (N, n_in); returns (N, n_out)."""
+        return self._layers_forward(self._check_x(X), self.unflatten(theta))[0][-1]
+
+    def jacobian(self, X: Array, theta: Array) -> Array:
+        """Φ′(X, θ) = ∂Φ/∂θ for X of shape (N, n_in); returns (N, n_out, ρ)."""
+        return self.forward_jacobian(X, theta)[1]
+
+    def forward_jacobian(self, X: Array, theta: Array) -> tuple[Array, Array]:
+        """Φ and Φ′ in one pass: shapes (N, n_out) and (N, n_out, ρ)."""
+        v = self.unflatten(theta)
+        ys, acts = self._layers_forward(self._check_x(X), v)
+        return ys[-1], self._backward(ys, acts, v)
+
+    def _layers_forward(self, X: Array, v: list[Array]) -> tuple[list[Array], list[Array]]:
+        """Pre-activations Φ_j (eq. Phij_DNN) and augmented inputs φ_j of every layer."""
+        ones = np.ones((X.shape[0], 1))
+        a = np.hstack([X, ones])  # X_a
+        ys, acts = [], []
+        for j, vj in enumerate(v):
+            if j > 0:
+                a = np.hstack([self.activation.f(ys[-1]), ones])  # φ_j = [σ(Φ_{j-1}); 1]
+            acts.append(a)
+            ys.append(a @ vj)
+        return ys, acts
+
+    def _backward(self, ys: list[Array], acts: list[Array], v: list[Array]) -> Array:
+        """Φ′ blocks, back to front: B_j = ∂Φ/∂Φ_j, Φ′_j = B_j (I ⊗ φ_jᵀ)."""
+        N = acts[0].shape[0]
+        J = np.empty((N, self.n_out, self.rho))
+        B = np.broadcast_to(np.eye(self.n_out), (N, self.n_out, self.n_out))
+        for j in range(len(v) - 1, -1, -1):
+            a = acts[j]
+            block = B[:, :, :, None] * a[:, None, None, :]  # (N, n, L_{j+1}, L_j)
+            J[:, :, self.offsets[j] : self.offsets[j + 1]] = block.reshape(N, self.n_out, -1)
+            if j > 0:  # through v_jᵀ φ′_j; the bias row of v_j has zero derivative
+                B = (B @ v[j][:-1].T) * self.activation.df(ys[j - 1])[:, None, :]
+        return J
+
+    def _check_theta(self, theta: Array) -> Array:
+        theta = np.asarray(theta, dtype=float)
+        if theta.shape != (self.rho,):
+            raise ConfigError(f"θ must have shape ({self.rho},) for {self!r}, got {theta.shape}")
+        return theta
+
+    def _check_x(self, X: Array) -> Array:
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.n_in:
+            raise ConfigError(f"X must have shape (N, {self.n_in}), got {X.shape}")
+        return X

@@ -1,0 +1,75 @@
+"""Dynamic state-derivative observer (eqs. r_obs_update, acc_obs_update), erratum E1 corrected.
+
+r̂ estimates r and Δ̂ estimates ẍ = f + u; r̃ = r − r̂, Δ̃ = ẍ − Δ̂.
+
+    ṙ̂ = Δ̂ − ẍ_d + α1 ė + α2 r̃                                     (r_obs_update)
+    Δ̂̇ = r̃ + k_Δ Δ̃ + u̇    (E1: the printed −u̇ is a sign error)       (acc_obs_update)
+
+Since ṙ̃ = Δ̃ − α2 r̃, Δ̃ = ṙ̃ + α2 r̃, and integrating Δ̂̇ gives the implementable form
+
+    Δ̂(t) = Δ̂(t0) + k_Δ(r̃(t) − r̃(t0)) + s·(u(t) − u(t0)) + (k_Δ α2 + 1) ∫_{t0}^{t} r̃ dτ,
+
+with s = +1 (corrected, default) or s = −1 (as printed, kept as an option to show the error:
+the error dynamics then read Δ̃̇ = ḟ + 2u̇ − r̃ − k_Δ Δ̃ instead of ḟ − r̃ − k_Δ Δ̃).
+Discrete time (D4): r̂ and ∫r̃ are stepped by explicit Euler at the control rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+Array = np.ndarray
+
+INPUT_SIGNS = {"corrected": 1.0, "printed": -1.0}
+
+
+@dataclass(frozen=True)
+class ObserverGains:
+    alpha1: float  # [1/s]
+    alpha2: float  # [1/s]
+    k_delta: float  # [1/s]
+    input_sign: float = 1.0  # s in the implementable form (E1)
+
+
+@dataclass(frozen=True)
+class ObserverState:
+    r_hat: Array  # r̂ [rad/s]
+    integral: Array  # ∫ r̃ dτ [rad]
+    r_tilde0: Array  # r̃(t0) [rad/s]
+    u0: Array  # u(t0) [rad/s²]
+    delta0: Array  # Δ̂(t0) [rad/s²]
+
+
+def observer_init(r0: Array, r_hat0: Array, u0: Array, delta0: Array) -> ObserverState:
+    """State at t0 (D3 default: r̂(t0) = r(t0), Δ̂(t0) = 0)."""
+    return ObserverState(r_hat0.copy(), np.zeros_like(r0), r0 - r_hat0, u0.copy(), delta0.copy())
+
+
+def observer_output(st: ObserverState, r: Array, u: Array, g: ObserverGains) -> tuple[Array, Array]:
+    """(r̃, Δ̂) at the current step from the implementable form."""
+    r_tilde = r - st.r_hat
+    delta_hat = (
+        st.delta0
+        + g.k_delta * (r_tilde - st.r_tilde0)
+        + g.input_sign * (u - st.u0)
+        + (g.k_delta * g.alpha2 + 1.0) * st.integral
+    )
+    return r_tilde, delta_hat
+
+
+def observer_advance(
+    st: ObserverState,
+    r_tilde: Array,
+    delta_hat: Array,
+    xdd_d: Array,
+    edot: Array,
+    g: ObserverGains,
+    dt: float,
+) -> ObserverState:
+    """Euler step of r̂ (eq. r_obs_update) and of ∫r̃."""
+    r_hat_dot = delta_hat - xdd_d + g.alpha1 * edot + g.alpha2 * r_tilde
+    return ObserverState(
+        st.r_hat + dt * r_hat_dot, st.integral + dt * r_tilde, st.r_tilde0, st.u0, st.delta0
+    )

@@ -1,0 +1,99 @@
+"""A MuJoCo model as the plant: u through its motors, zero-order hold, fine physics steps.
+
+The controller runs at the control rate; between two control steps the motor command is held
+(ZOH, decision D4) while MuJoCo integrates at its own, finer ``physics_dt``. An optional
+generalized force f(q, q̇) (the paper's unknown drift) is written into ``qfrc_applied`` at
+every physics step, from the state at the start of that step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from lbcl_mj.errors import ConfigError, ModelError
+
+Array = np.ndarray
+Force = Callable[[Array, Array], tuple[float, ...]]
+
+_DIVERGENCE_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL")
+
+
+def load_model(path: str | Path) -> mujoco.MjModel:
+    """Compile an MJCF file; raise :class:`ModelError` naming the file on failure."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        raise ModelError(f"{path}: MuJoCo cannot compile it: {exc}") from None
+
+
+def check_actuation(model: mujoco.MjModel, path: str | Path) -> None:
+    """The theory needs one motor per joint with unit gear: τ_j = u_j."""
+    if model.nu != model.nv or model.nq != model.nv:
+        raise ModelError(
+            f"{path}: expected one actuator per 1-DOF joint, got nq={model.nq}, "
+            f"nv={model.nv}, nu={model.nu}"
+        )
+    for a in range(model.nu):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"#{a}"
+        if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
+            raise ModelError(f"{path}: actuator '{name}' must drive a joint")
+        if model.actuator_trnid[a, 0] != a or model.actuator_gear[a, 0] != 1.0:
+            raise ModelError(f"{path}: actuator '{name}' must drive joint {a} with gear 1")
+        if model.actuator_biastype[a] != 0 or model.actuator_gaintype[a] != 0:
+            raise ModelError(f"{path}: actuator '{name}' must be a <motor>")
+
+
+class MujocoPlant:
+    """Stateful wrapper around ``MjModel``/``MjData`` for the simulation loop."""
+
+    def __init__(self, path: str | Path, physics_dt: float, force: Force | None = None) -> None:
+        if not physics_dt > 0:
+            raise ConfigError(f"physics_dt must be > 0 s, got {physics_dt}")
+        self.path = Path(path)
+        self.model = load_model(self.path)
+        check_actuation(self.model, self.path)
+        self.model.opt.timestep = physics_dt
+        self.data = mujoco.MjData(self.model)
+        self.force = force
+        self.n = self.model.nv
+        limited = self.model.actuator_ctrllimited.astype(bool)
+        rng = self.model.actuator_ctrlrange
+        self.u_min = np.where(limited, rng[:, 0], -np.inf)  # [N m]
+        self.u_max = np.where(limited, rng[:, 1], np.inf)  # [N m]
+
+    def reset(self, q: Array, qd: Array) -> None:
+        """Set the state (q [rad], q̇ [rad/s]) and clear warnings."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = q
+        self.data.qvel[:] = qd
+        mujoco.mj_forward(self.model, self.data)
+
+    def state(self) -> tuple[Array, Array]:
+        """Copies of (q, q̇)."""
+        return self.data.qpos.copy(), self.data.qvel.copy()
+
+    def step(self, tau: Array, substeps: int) -> None:
+        """Hold ``tau`` on the motors for ``substeps`` physics steps."""
+        m, d = self.model, self.data
+        d.ctrl[:] = tau
+        if self.force is None:
+            mujoco.mj_step(m, d, nstep=substeps)
+            return
+        q, v, qfrc, force = d.qpos, d.qvel, d.qfrc_applied, self.force
+        for _ in range(substeps):
+            qfrc[:] = force(q, v)
+            mujoco.mj_step(m, d)
+
+    def divergence_warning(self) -> str | None:
+        """Name of a MuJoCo divergence warning raised so far (MuJoCo resets on those)."""
+        for name in _DIVERGENCE_WARNINGS:
+            if self.data.warning[getattr(mujoco.mjtWarning, name)].number > 0:
+                return name
+        return None

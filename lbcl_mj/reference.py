@@ -1,0 +1,46 @@
+"""Reference trajectories x_d(t) with analytic ẋ_d, ẍ_d.
+
+Every reference here is a per-joint sum of sines,
+x_d,j(t) = c_j + Σ_m A_jm sin(ω_jm t + φ_jm). The paper's two (Sec. VI):
+circular = 0.7[cos(πt/4); sin(πt/4)] (A = 0.7, φ = [π/2, 0]) and
+sinusoid = [0.7 sin(πt/4); (π/4) sin(πt/4)] (both joints in phase, as printed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+Array = np.ndarray
+
+
+@dataclass(frozen=True)
+class SumOfSines:
+    """x_d,j(t) = offset_j + Σ_m amplitude_jm sin(omega_jm t + phase_jm); arrays (n, m)."""
+
+    amplitude: Array  # [rad]
+    omega: Array  # [rad/s]
+    phase: Array  # [rad]
+    offset: Array  # [rad], shape (n,)
+
+    def __call__(self, t: float) -> tuple[Array, Array, Array]:
+        """(x_d, ẋ_d, ẍ_d) at time t [s]."""
+        arg = self.omega * t + self.phase
+        s, c = np.sin(arg), np.cos(arg)
+        a = self.amplitude
+        return (
+            self.offset + (a * s).sum(axis=1),
+            (a * self.omega * c).sum(axis=1),
+            -(a * self.omega**2 * s).sum(axis=1),
+        )
+
+
+def sum_of_sines(amplitude, omega, phase, offset) -> SumOfSines:
+    """Build a :class:`SumOfSines`, broadcasting per-joint lists to (n, m) arrays."""
+    a = np.atleast_2d(np.asarray(amplitude, dtype=float).T).T
+    n = a.shape[0]
+    w = np.broadcast_to(np.atleast_2d(np.asarray(omega, dtype=float).T).T, a.shape).copy()
+    p = np.broadcast_to(np.atleast_2d(np.asarray(phase, dtype=float).T).T, a.shape).copy()
+    c = np.broadcast_to(np.asarray(offset, dtype=float), (n,)).copy()
+    return SumOfSines(a, w, p, c)
