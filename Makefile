@@ -1,0 +1,36 @@
+# lbcl-mj — all set-up happens here; a fresh machine needs only Python 3.11 and make.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: run test test-slow lint bench clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+## run: the main job, headless — the paper reproduction at seed 0 into out/paper/
+run: $(STAMP)
+	$(BIN)/lbcl-mj reproduce --seeds 1 --out out/paper
+
+## test: the test suite (a few minutes; excludes the long studies marked slow)
+test: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
+
+## test-slow: the long studies (10-seed comparison against the baseline)
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow
+
+lint: $(STAMP)
+	$(BIN)/ruff check lbcl_mj tests benchmarks
+	$(BIN)/ruff format --check lbcl_mj tests benchmarks
+
+## bench: timing table of one paper run (no timed assertions anywhere)
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_run.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .ruff_cache

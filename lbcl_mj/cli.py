@@ -1,0 +1,115 @@
+"""Command line: ``lbcl-mj run`` and ``lbcl-mj reproduce``.
+
+Errors the user can fix (bad scenario, missing file, wrong θ̂(0)) print one line naming the
+file and key and exit with status 2; a diverged run is not an error: it writes its partial
+metrics with ``diverged: true`` and exits with status 3 so scripts can tell.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from lbcl_mj.errors import LbclError
+from lbcl_mj.laws import LAWS
+
+
+def _seed_list(text: str) -> list[int]:
+    """``K`` → seeds 0..K-1; ``A:B`` → A..B-1."""
+    try:
+        if ":" in text:
+            a, b = (int(p) for p in text.split(":"))
+            seeds = list(range(a, b))
+        else:
+            seeds = list(range(int(text)))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected K or A:B, got {text!r}") from None
+    if not seeds or seeds[0] < 0:
+        raise argparse.ArgumentTypeError(f"no non-negative seeds in {text!r}")
+    return seeds
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="lbcl-mj", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run one scenario with one law")
+    r.add_argument("scenario", type=Path)
+    r.add_argument("--law", choices=sorted(LAWS), help="override the scenario's law")
+    r.add_argument("--seed", type=int, help="seed of θ̂(0) ~ U (default: the scenario's)")
+    r.add_argument("--theta0", type=Path, help="θ̂(0) from a .npy of length ρ (overrides --seed)")
+    r.add_argument("--out", type=Path, help="output folder (default: out/runs/NAME_LAW_sSEED)")
+    q = sub.add_parser("reproduce", help="regenerate the paper's Tables I and II and Figs 1–4")
+    q.add_argument("--seeds", type=_seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
+    q.add_argument("--out", type=Path, default=Path("out/paper"))
+    q.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
+    return p
+
+
+def _progress(i: int, n: int, job) -> None:
+    print(
+        f"\r[{i}/{n}] {Path(job.scenario).stem} {job.law} seed {job.seed}   ",
+        end="",
+        file=sys.stderr,
+        flush=True,
+    )
+    if i == n:
+        print(file=sys.stderr)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from lbcl_mj.runs import load_theta0, run, run_record, write_run
+    from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.sim import build_network
+
+    sc = load_scenario(args.scenario)
+    law = args.law or sc.law
+    seed = sc.seed if args.seed is None else args.seed
+    theta0, source = None, f"uniform, seed {seed}"
+    if args.theta0 is not None:
+        theta0 = load_theta0(args.theta0, build_network(sc).rho)
+        source, seed = str(args.theta0), None
+    result, theta0 = run(sc, law, seed, theta0)
+    out = args.out or Path("out/runs") / f"{sc.name}_{law}_s{seed if seed is not None else 'file'}"
+    write_run(out, run_record(sc, law, seed, result, source), result, theta0)
+    m = result.metrics
+    print(
+        f"{sc.name} [{law}] rms_e={m['rms_e']:.4g} rad  rms_u={m['rms_u']:.4g}  "
+        f"rms_f={m['rms_f']:.4g}  rms_f_offtraj={m['rms_f_offtraj']:.4g}  "
+        f"wall={m['wall_s']:.2f} s  → {out}/results.json"
+    )
+    if result.diverged:
+        print(
+            f"diverged after {m['steps']} of {m['steps_planned']} steps: {result.reason}",
+            file=sys.stderr,
+        )
+        return 3
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.reproduce import reproduce
+
+    res = reproduce(args.out, args.seeds, args.workers, progress=_progress)
+    print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))
+    print(
+        f"wrote {args.out}/tables.md, tables.csv, tables.json, runs.json and "
+        f"{len(res['figures'])} figures"
+    )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return {"run": cmd_run, "reproduce": cmd_reproduce}[args.command](args)
+    except LbclError as exc:
+        print(f"lbcl-mj: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("lbcl-mj: interrupted; files written so far are complete", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,138 @@
+"""The paper reproduction: 4 experiments × 3 laws × K seeds → Tables I and II.
+
+Tables I (circular) and II (sinusoidal) in the paper's layout, our value beside the printed
+one, and the improvement rows (1 − metric/baseline). With one seed the cells are that seed's
+values; with K > 1 they are the median and interquartile range over seeds, and improvements
+are the median of the per-seed (paired, same θ̂(0)) improvements.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lbcl_mj.metrics import improvement
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER_SCENARIOS = REPO / "scenarios" / "paper"
+
+TRAJECTORIES = ("circular", "sinusoid")
+DRIFTS = ("f1", "f2")
+LAWS = ("alg1", "alg2", "baseline")
+METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj")
+METRIC_LABELS = {
+    "rms_e": "RMS ‖e‖ [rad]",
+    "rms_u": "RMS ‖τ‖ [N m]",
+    "rms_f": "RMS ‖f − f̂‖ [N m]",
+    "rms_f_offtraj": "RMS ‖f(X_OT) − f̂(X_OT)‖ [N m]",
+}
+LAW_LABELS = {"alg1": "Algorithm 1", "alg2": "Algorithm 2", "baseline": "Baseline"}
+
+# Tables I and II as printed: (trajectory, drift, law) -> metric -> value.
+_PRINTED = {
+    "circular": {
+        "rms_e": (0.0144, 0.0144, 0.0144, 0.0144, 0.0146, 0.0146),
+        "rms_u": (4.640, 4.655, 4.641, 4.656, 4.639, 4.654),
+        "rms_f": (0.4121, 0.4269, 0.6860, 0.4411, 1.562, 1.453),
+        "rms_f_offtraj": (0.3518, 0.3232, 0.4293, 0.3603, 1.548, 1.439),
+    },
+    "sinusoid": {
+        "rms_e": (0.0268, 0.0268, 0.0268, 0.0268, 0.0269, 0.0269),
+        "rms_u": (7.959, 7.927, 7.961, 7.928, 7.962, 7.926),
+        "rms_f": (0.6210, 0.7188, 1.038, 0.6577, 1.744, 1.611),
+        "rms_f_offtraj": (0.4315, 0.4878, 0.5515, 0.4496, 1.759, 1.624),
+    },
+}
+# Printed "% Improvement over Baseline" rows: metric -> (alg1 f1, alg1 f2, alg2 f1, alg2 f2).
+_PRINTED_IMPROVEMENT = {
+    "circular": {
+        "rms_e": (1.461, 1.273, 1.307, 1.265),
+        "rms_u": (-0.0099, -0.0215, -0.0343, -0.0428),
+        "rms_f": (73.62, 70.66, 56.09, 69.64),
+        "rms_f_offtraj": (73.86, 74.75, 68.10, 71.85),
+    },
+    "sinusoid": {
+        "rms_e": (0.5408, 0.4217, 0.3816, 0.4205),
+        "rms_u": (0.0347, -0.0116, 0.0098, -0.0226),
+        "rms_f": (64.38, 55.39, 40.46, 59.19),
+        "rms_f_offtraj": (67.83, 64.69, 58.88, 67.46),
+    },
+}
+_COLUMNS = [(law, drift) for law in LAWS for drift in DRIFTS]
+
+
+def paper_value(traj: str, drift: str, law: str, metric: str) -> float:
+    return _PRINTED[traj][metric][_COLUMNS.index((law, drift))]
+
+
+def paper_improvement(traj: str, drift: str, law: str, metric: str) -> float:
+    """Printed improvement over the baseline, as a fraction."""
+    return _PRINTED_IMPROVEMENT[traj][metric][_COLUMNS.index((law, drift))] / 100.0
+
+
+def scenario_file(folder: Path, traj: str, drift: str) -> Path:
+    return folder / f"{drift}_{traj}.toml"
+
+
+@dataclass(frozen=True)
+class Stat:
+    """Median and interquartile range over seeds (one seed: all three equal)."""
+
+    median: float
+    q25: float
+    q75: float
+    n: int
+
+    @staticmethod
+    def of(values: list[float]) -> Stat:
+        a = np.asarray(values, dtype=float)
+        q25, med, q75 = np.nanpercentile(a, [25, 50, 75]) if len(a) else (np.nan,) * 3
+        return Stat(float(med), float(q25), float(q75), len(a))
+
+
+def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows (traj, drift, law, metric) with our Stat, the paired improvement Stat, and the paper."""
+    seeds = sorted({k[3] for k in metrics})
+    rows = []
+    for traj in TRAJECTORIES:
+        for drift in DRIFTS:
+            for law in LAWS:
+                for metric in METRICS:
+                    vals = [metrics[traj, drift, law, s][metric] for s in seeds]
+                    base = [metrics[traj, drift, "baseline", s][metric] for s in seeds]
+                    imps = [improvement(v, b) for v, b in zip(vals, base, strict=True)]
+                    div = sum(bool(metrics[traj, drift, law, s]["diverged"]) for s in seeds)
+                    rows.append(
+                        {
+                            "trajectory": traj,
+                            "drift": drift,
+                            "law": law,
+                            "metric": metric,
+                            "ours": Stat.of(vals),
+                            "improvement": Stat.of(imps) if law != "baseline" else None,
+                            "paper": paper_value(traj, drift, law, metric),
+                            "paper_improvement": None
+                            if law == "baseline"
+                            else paper_improvement(traj, drift, law, metric),
+                            "diverged_runs": div,
+                            "seeds": seeds,
+                        }
+                    )
+    return rows
+
+
+def wins(metrics: dict[tuple[str, str, str, int], dict[str, Any]], law: str, metric: str):
+    """Per experiment: in how many seeds ``law`` beats the baseline on ``metric``."""
+    seeds = sorted({k[3] for k in metrics})
+    out = {}
+    for traj in TRAJECTORIES:
+        for drift in DRIFTS:
+            n = sum(
+                metrics[traj, drift, law, s][metric] < metrics[traj, drift, "baseline", s][metric]
+                for s in seeds
+            )
+            out[f"{drift}_{traj}"] = (n, len(seeds))
+    return out

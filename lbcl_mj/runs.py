@@ -1,0 +1,81 @@
+"""One run end to end: scenario + law + seed (or a given θ̂(0)) → metrics and files."""
+
+from __future__ import annotations
+
+import platform
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from lbcl_mj import __version__
+from lbcl_mj.errors import ConfigError
+from lbcl_mj.io import write_json, write_npy, write_npz
+from lbcl_mj.scenario import Scenario
+from lbcl_mj.sim import RunResult, build, initial_theta, simulate
+
+Array = np.ndarray
+
+
+def load_theta0(path: str | Path, rho: int) -> Array:
+    """θ̂(0) from a ``.npy`` of length ρ; a clear error otherwise."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: θ̂(0) file not found")
+    try:
+        theta = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise ConfigError(f"{path}: not a readable .npy array ({exc})") from None
+    theta = np.asarray(theta, dtype=float).reshape(-1) if theta.ndim <= 1 else theta
+    if theta.shape != (rho,):
+        raise ConfigError(
+            f"{path}: θ̂(0) must be a vector of length ρ = {rho}, got shape {theta.shape}"
+        )
+    if not np.all(np.isfinite(theta)):
+        raise ConfigError(f"{path}: θ̂(0) contains non-finite values")
+    return theta
+
+
+def run(
+    sc: Scenario, law: str | None = None, seed: int | None = None, theta0: Array | None = None
+) -> tuple[RunResult, Array]:
+    """Simulate; θ̂(0) is ``theta0`` if given, else drawn from ``seed`` (default: the scenario's)."""
+    setup = build(sc, law)
+    if theta0 is None:
+        theta0 = initial_theta(sc, setup.net, sc.seed if seed is None else seed)
+    elif np.shape(theta0) != (setup.net.rho,):
+        raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
+    return simulate(setup, np.asarray(theta0, dtype=float)), np.asarray(theta0, dtype=float)
+
+
+def environment() -> dict[str, str]:
+    return {
+        "lbcl_mj": __version__,
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+
+
+def run_record(
+    sc: Scenario, law: str, seed: int | None, result: RunResult, theta0_source: str
+) -> dict[str, Any]:
+    """The content of ``results.json``: metrics, how the run ended, and the resolved scenario."""
+    return {
+        **result.metrics,
+        "law": law,
+        "seed": seed,
+        "theta0": theta0_source,
+        "scenario": sc.to_dict(),
+        "environment": environment(),
+    }
+
+
+def write_run(out: str | Path, record: dict[str, Any], result: RunResult, theta0: Array) -> None:
+    """Write results.json, series.npz, theta0.npy and theta_final.npy into ``out``, atomically."""
+    out = Path(out)
+    write_npz(out / "series.npz", result.series)
+    write_npy(out / "theta0.npy", theta0)
+    write_npy(out / "theta_final.npy", result.theta_final)
+    write_json(out / "results.json", record)  # last: its presence marks a complete write

@@ -1,0 +1,62 @@
+"""Many runs at once: a grid of (scenario, law, seed), run in-process or on a process pool.
+
+θ̂(0) depends only on the seed (and the network), so every law and every scenario with the
+same network starts from the same draw within a seed. Results come back in job order, and
+each run is deterministic, so the pool size never changes a number.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lbcl_mj.runs import run
+from lbcl_mj.scenario import load_scenario
+
+
+@dataclass(frozen=True)
+class Job:
+    scenario: str  # path of the scenario file
+    law: str
+    seed: int
+    keep_series: bool = False
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Run one job; return its metrics (and series if asked)."""
+    sc = load_scenario(job.scenario)
+    result, _ = run(sc, job.law, job.seed)
+    out: dict[str, Any] = {"job": job, "metrics": result.metrics}
+    if job.keep_series:
+        out["series"] = result.series
+    return out
+
+
+def default_workers() -> int:
+    return max(1, os.cpu_count() or 1)
+
+
+def run_jobs(jobs: list[Job], workers: int | None = None, progress=None) -> list[dict[str, Any]]:
+    """Run every job, on ``workers`` processes (1 = in this process)."""
+    workers = default_workers() if workers is None else workers
+    if workers <= 1:
+        out = []
+        for i, job in enumerate(jobs):
+            out.append(run_job(job))
+            if progress:
+                progress(i + 1, len(jobs), job)
+        return out
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        out = []
+        for i, res in enumerate(pool.map(run_job, jobs)):
+            out.append(res)
+            if progress:
+                progress(i + 1, len(jobs), res["job"])
+        return out
+
+
+def scenario_paths(folder: str | Path) -> list[Path]:
+    return sorted(Path(folder).glob("*.toml"))

@@ -1,0 +1,57 @@
+"""The paper's experiments end to end (Sec. VI, Tables I and II)."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from lbcl_mj.report.paper import DRIFTS, LAWS, TRAJECTORIES, paper_value
+from lbcl_mj.report.reproduce import reproduce
+
+
+@pytest.fixture(scope="module")
+def seed0(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    return out, reproduce(out, [0], workers=2)
+
+
+def test_reproduce_writes_tables_and_figures(seed0):
+    out, res = seed0
+    for name in ("tables.md", "tables.csv", "tables.json", "runs.json"):
+        assert (out / name).stat().st_size > 0
+    assert len(res["figures"]) == 4 and all(p.stat().st_size > 10_000 for p in res["figures"])
+    rows = list(csv.DictReader((out / "tables.csv").open()))
+    assert len(rows) == 2 * 2 * 3 * 4
+    md = (out / "tables.md").read_text()
+    assert "Table I" in md and "Table II" in md and "(paper 0.4121)" in md
+    assert len(json.loads((out / "runs.json").read_text())) == 12
+
+
+@pytest.mark.parametrize("metric", ["rms_e", "rms_u"])
+def test_tracking_and_effort_within_5_percent_of_the_paper(seed0, metric):
+    """RMS‖e‖ and RMS‖τ‖ are set by the gains and the transient: all 12 runs within 5 %."""
+    _, res = seed0
+    idx = {(r["trajectory"], r["drift"], r["law"], r["metric"]): r for r in res["rows"]}
+    for traj in TRAJECTORIES:
+        for drift in DRIFTS:
+            for law in LAWS:
+                ours = idx[traj, drift, law, metric]["ours"].median
+                paper = paper_value(traj, drift, law, metric)
+                assert abs(ours / paper - 1) <= 0.05, (traj, drift, law, ours, paper)
+
+
+def test_no_paper_run_diverges_or_saturates(seed0):
+    out, _ = seed0
+    runs = json.loads((out / "runs.json").read_text())
+    assert not any(r["diverged"] for r in runs)
+    assert all(r["saturated_steps"] == 0 for r in runs)
+
+
+@pytest.mark.slow
+def test_alg1_beats_the_baseline_in_8_of_10_seeds(tmp_path):
+    """Over seeds 0–9, Algorithm 1's RMS‖f − f̂‖ < the baseline's in every experiment ≥ 8 times."""
+    res = reproduce(tmp_path, list(range(10)))
+    for exp, (n, m) in res["summary"]["alg1_beats_baseline_rms_f"].items():
+        assert m == 10 and n >= 8, (exp, n)
