@@ -37,8 +37,12 @@ def improvement(value: float, baseline: float) -> float:
     return float(1.0 - value / baseline)
 
 
-def run_metrics(series: dict[str, Array], t_delta: float) -> dict[str, float]:
-    """The D6 metrics of one run (partial runs included) from its recorded series."""
+def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[str, float]:
+    """The D6 metrics of one run (partial runs included) from its recorded series.
+
+    ``rms_f_reference`` and ``offtraj_f_reference`` are what f̂ ≡ 0 would score (RMS‖f‖ along
+    the run, mean ‖f(X_OT)‖): the scale that says whether an error is small.
+    """
     after = series["t"] >= t_delta - 1e-9
     f_err = series["f"] - series["f_hat"]
     return {
@@ -46,6 +50,7 @@ def run_metrics(series: dict[str, Array], t_delta: float) -> dict[str, float]:
         "rms_u": rms_norm(series["u"]),
         "rms_f": rms_norm(f_err),
         "rms_f_offtraj": rms(series["f_off_err"]),
+        "rms_f_reference": rms_norm(series["f"]),
+        "offtraj_f_reference": float(np.mean(np.linalg.norm(f_ot, axis=1))),
         "rms_observer_error_after_t_delta": rms_norm(series["delta_tilde"][after]),
-        "final_theta_norm": float(series["theta_norm"][-1]) if len(f_err) else float("nan"),
     }

@@ -146,9 +146,6 @@ class Scenario:
         """The plant's MJCF, resolved against the scenario file's folder."""
         return (Path(self.base_dir) / self.plant.model).resolve()
 
-    def replace(self, **changes: Any) -> Scenario:
-        return dataclasses.replace(self, **changes)
-
     def to_dict(self) -> dict[str, Any]:
         """The scenario as resolved (every value, defaults included)."""
         out = dataclasses.asdict(self)

@@ -5,15 +5,15 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-import pytest
-
 from lbcl_mj.scenario import Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "scenarios" / "paper"
 
 
-def paper_scenario(name: str = "f1_circular", duration: float | None = None, **sections) -> Scenario:
+def paper_scenario(
+    name: str = "f1_circular", duration: float | None = None, **sections
+) -> Scenario:
     """A paper scenario, optionally shortened; ``sections`` maps section → {field: value}."""
     sc = load_scenario(PAPER / f"{name}.toml")
     changes = {}
@@ -22,8 +22,3 @@ def paper_scenario(name: str = "f1_circular", duration: float | None = None, **s
     for sec, fields in sections.items():
         changes[sec] = dataclasses.replace(changes.get(sec, getattr(sc, sec)), **fields)
     return dataclasses.replace(sc, **changes)
-
-
-@pytest.fixture
-def short_scenario() -> Scenario:
-    return paper_scenario("f1_circular", duration=6.0)

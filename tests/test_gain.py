@@ -30,7 +30,9 @@ def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
         w = np.linalg.eigvalsh(G)
         assert w[0] > LAM_MIN * (1 - 1e-9) and w[-1] < LAM_MAX * (1 + 1e-9)
         np.testing.assert_allclose(G @ state.Gamma_inv, np.eye(rho), atol=1e-6)
-        assert np.isclose(state.eig_min, w[0], rtol=1e-6) and np.isclose(state.eig_max, w[-1], rtol=1e-6)
+        assert np.isclose(state.eig_min, w[0], rtol=1e-6) and np.isclose(
+            state.eig_max, w[-1], rtol=1e-6
+        )
 
 
 def test_gain_follows_the_ls_law_inside_the_bounds():

@@ -35,7 +35,9 @@ def test_snapshot_is_a_copy():
     assert snap[0, 0] == 1.0
 
 
-@pytest.mark.parametrize(("window", "refresh", "t_delta"), [(0, 5, 3.0), (200, 0, 3.0), (200, 5, -1.0)])
+@pytest.mark.parametrize(
+    ("window", "refresh", "t_delta"), [(0, 5, 3.0), (200, 0, 3.0), (200, 5, -1.0)]
+)
 def test_impossible_settings_are_refused(window, refresh, t_delta):
     with pytest.raises(ConfigError):
         HistoryStack(4, 2, 3, window, refresh, t_delta)

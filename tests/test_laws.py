@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-
 from conftest import paper_scenario
+
 from lbcl_mj import DNN
 from lbcl_mj.laws import LAWS, stack_residuals, update_direction
 from lbcl_mj.runs import run
@@ -36,7 +36,7 @@ def test_alg2_residual_uses_the_linearised_prediction():
 
 
 def test_update_direction_matches_the_printed_sum():
-    net, theta, phi_i, jac_i, u_i, d_i = stack_data()
+    _net, theta, phi_i, jac_i, u_i, d_i = stack_data()
     J = jac_i[0]
     r = np.array([0.3, -0.7])
     resid = stack_residuals(LAWS["alg1"], u_i, d_i, phi_i, jac_i, theta)

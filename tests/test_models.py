@@ -85,7 +85,9 @@ def test_paper_drifts_scalar_and_batched_agree():
 
 
 def test_model_without_matching_actuators_is_refused(tmp_path):
-    xml = PAPER_PLANT.read_text().replace('<motor name="motor2" joint="joint2" class="paper_plant"/>', "")
+    xml = PAPER_PLANT.read_text().replace(
+        '<motor name="motor2" joint="joint2" class="paper_plant"/>', ""
+    )
     bad = tmp_path / "one_motor.xml"
     bad.write_text(xml)
     with pytest.raises(ModelError, match="one actuator per 1-DOF joint"):

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import paper_scenario
+
 from lbcl_mj.observer import ObserverGains, observer_advance, observer_init, observer_output
 from lbcl_mj.runs import run
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import REPO, paper_scenario
+
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
 from lbcl_mj.runs import load_theta0, run
@@ -21,14 +21,18 @@ REQUIRED = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "final_theta_norm", "div
 def short_toml(tmp_path: Path, extra: str = "", model: Path = MODEL, duration: float = 4.0) -> Path:
     path = tmp_path / "short.toml"
     path.write_text(
-        f'name = "short"\n[sim]\nduration = {duration}\n[plant]\nmodel = "{model.as_posix()}"\n' + extra
+        f'name = "short"\n[sim]\nduration = {duration}\n[plant]\nmodel = "{model.as_posix()}"\n'
+        + extra
     )
     return path
 
 
 def test_run_command_writes_results(tmp_path):
     out = tmp_path / "run"
-    assert main(["run", str(short_toml(tmp_path)), "--law", "alg2", "--seed", "4", "--out", str(out)]) == 0
+    assert (
+        main(["run", str(short_toml(tmp_path)), "--law", "alg2", "--seed", "4", "--out", str(out)])
+        == 0
+    )
     res = json.loads((out / "results.json").read_text())
     assert all(k in res for k in REQUIRED)
     assert res["law"] == "alg2" and res["seed"] == 4 and res["diverged"] is False
@@ -36,7 +40,9 @@ def test_run_command_writes_results(tmp_path):
     assert res["steps"] == 400 and 0 < res["rms_e"] < 1 and res["wall_s"] > 0
     series = np.load(out / "series.npz")
     assert series["e"].shape == (400, 2)
-    np.testing.assert_allclose(np.sqrt(np.mean(np.sum(series["e"] ** 2, 1))), res["rms_e"], rtol=1e-12)
+    np.testing.assert_allclose(
+        np.sqrt(np.mean(np.sum(series["e"] ** 2, 1))), res["rms_e"], rtol=1e-12
+    )
     theta0 = np.load(out / "theta0.npy")
     assert np.array_equal(theta0, np.random.default_rng(4).uniform(-1, 1, 28))
 
@@ -105,6 +111,18 @@ def test_failed_run_leaves_earlier_results_intact(tmp_path):
     assert main(["run", str(short_toml(tmp_path)), "--out", str(out)]) == 0
     before = (out / "results.json").read_bytes()
     np.save(tmp_path / "bad.npy", np.zeros(3))
-    assert main(["run", str(short_toml(tmp_path)), "--theta0", str(tmp_path / "bad.npy"), "--out", str(out)]) == 2
+    assert (
+        main(
+            [
+                "run",
+                str(short_toml(tmp_path)),
+                "--theta0",
+                str(tmp_path / "bad.npy"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 2
+    )
     assert (out / "results.json").read_bytes() == before
     assert not [p for p in out.iterdir() if p.name.startswith(".")]

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
 from conftest import REPO
+
 from lbcl_mj import ScenarioError
 from lbcl_mj.cli import main
 from lbcl_mj.scenario import Scenario, load_scenario

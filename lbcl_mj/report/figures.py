@@ -41,7 +41,7 @@ def function_error(series: dict[str, np.ndarray], which: str) -> np.ndarray:
     return np.linalg.norm(series["f"] - series["f_hat"], axis=1)
 
 
-def paper_figure(series, traj: str, which: str, title: str, seed: int):
+def paper_figure(series, traj: str, which: str, title: str, seed: int, t_delta: float):
     """One figure: a panel per drift (f1, f2), one line per law, shared time axis."""
     fig, axes = plt.subplots(len(DRIFTS), 1, sharex=True, figsize=(8, 5.5), layout="constrained")
     for ax, drift in zip(axes, DRIFTS, strict=True):
@@ -54,19 +54,20 @@ def paper_figure(series, traj: str, which: str, title: str, seed: int):
                 lw=1.0,
                 label=LAW_LABELS[law],
             )
+        ax.axvline(t_delta, color="k", ls=":", lw=0.8, label="t_Δ (stack starts)")
         ax.set_ylabel(f"{drift}: error [N m]")
         ax.grid(alpha=0.3)
-    axes[0].legend(loc="upper right", ncols=3)
+    axes[0].legend(loc="upper right", ncols=4, fontsize="small")
     axes[-1].set_xlabel("time t [s]")
     fig.suptitle(f"{title} (seed {seed})")
     return fig
 
 
-def write_paper_figures(series, out: str | Path, seed: int) -> list[Path]:
+def write_paper_figures(series, out: str | Path, seed: int, t_delta: float) -> list[Path]:
     """Write Figs 1–4 as PNG into ``out``; return their paths."""
     paths = []
     for stem, traj, which, title in PAPER_FIGURES:
-        fig = paper_figure(series, traj, which, title, seed)
+        fig = paper_figure(series, traj, which, title, seed, t_delta)
         path = Path(out) / f"{stem}.png"
         save_figure(fig, path)
         plt.close(fig)

@@ -29,6 +29,8 @@ METRIC_LABELS = {
     "rms_f": "RMS ‖f − f̂‖ [N m]",
     "rms_f_offtraj": "RMS ‖f(X_OT) − f̂(X_OT)‖ [N m]",
 }
+# The score of f̂ ≡ 0 for the f̃ metrics (run_metrics).
+REFERENCE = {"rms_f": "rms_f_reference", "rms_f_offtraj": "offtraj_f_reference"}
 LAW_LABELS = {"alg1": "Algorithm 1", "alg2": "Algorithm 2", "baseline": "Baseline"}
 
 # Tables I and II as printed: (trajectory, drift, law) -> metric -> value.
@@ -105,6 +107,12 @@ def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[
                     base = [metrics[traj, drift, "baseline", s][metric] for s in seeds]
                     imps = [improvement(v, b) for v, b in zip(vals, base, strict=True)]
                     div = sum(bool(metrics[traj, drift, law, s]["diverged"]) for s in seeds)
+                    ref_key = REFERENCE.get(metric)
+                    ref = (
+                        float(np.median([metrics[traj, drift, law, s][ref_key] for s in seeds]))
+                        if ref_key
+                        else None
+                    )
                     rows.append(
                         {
                             "trajectory": traj,
@@ -118,6 +126,7 @@ def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[
                             if law == "baseline"
                             else paper_improvement(traj, drift, law, metric),
                             "diverged_runs": div,
+                            "reference": ref,
                             "seeds": seeds,
                         }
                     )

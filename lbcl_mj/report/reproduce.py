@@ -16,8 +16,9 @@ from lbcl_mj.report.paper import (
     scenario_file,
     wins,
 )
-from lbcl_mj.report.tables import markdown, to_csv, to_json
+from lbcl_mj.report.tables import markdown, summary_table, to_csv, to_json
 from lbcl_mj.runs import environment
+from lbcl_mj.scenario import load_scenario
 from lbcl_mj.study import Job, run_jobs
 
 
@@ -49,7 +50,7 @@ def reproduce(
         if "series" in res:
             series[traj, drift, job.law] = res["series"]
     rows = aggregate(metrics)
-    summary = {
+    info = {
         "seeds": seeds,
         "alg1_beats_baseline_rms_f": wins(metrics, "alg1", "rms_f"),
         "alg2_beats_baseline_rms_f": wins(metrics, "alg2", "rms_f"),
@@ -57,9 +58,10 @@ def reproduce(
         "environment": environment(),
     }
     out = Path(out)
-    figures = write_paper_figures(series, out, seeds[0])
+    t_delta = load_scenario(jobs[0].scenario).stack.t_delta
+    figures = write_paper_figures(series, out, seeds[0], t_delta)
     write_text(out / "tables.csv", to_csv(rows))
-    write_json(out / "tables.json", {"summary": summary, "rows": to_json(rows)})
+    write_json(out / "tables.json", {"summary": info, "rows": to_json(rows)})
     write_json(
         out / "runs.json",
         [
@@ -67,11 +69,8 @@ def reproduce(
             for k, v in metrics.items()
         ],
     )
-    write_text(
-        out / "tables.md",
-        "# Paper reproduction: Tables I and II\n\n" + markdown(rows) + _wins_text(summary),
-    )
-    return {"summary": summary, "rows": rows, "figures": figures}
+    write_text(out / "tables.md", _document(rows, info))
+    return {"summary": info, "rows": rows, "figures": figures}
 
 
 def _experiment(job: Job) -> tuple[str, str]:
@@ -79,10 +78,25 @@ def _experiment(job: Job) -> tuple[str, str]:
     return traj, drift
 
 
-def _wins_text(summary: dict[str, Any]) -> str:
+def _document(rows: list[dict[str, Any]], info: dict[str, Any]) -> str:
+    seeds = info["seeds"]
+    which = (
+        f"seed {seeds[0]}" if len(seeds) == 1 else f"median [IQR] over seeds {seeds[0]}–{seeds[-1]}"
+    )
+    return (
+        "# Paper reproduction: Tables I and II\n\n"
+        f"## Summary ({which}; the paper's printed value in parentheses)\n\n"
+        + summary_table(rows)
+        + "\n"
+        + markdown(rows)
+        + _wins_text(info)
+    )
+
+
+def _wins_text(info: dict[str, Any]) -> str:
     lines = ["## Seeds where the CL law beats the baseline on RMS ‖f − f̂‖", ""]
     for key in ("alg1_beats_baseline_rms_f", "alg2_beats_baseline_rms_f"):
         law = key.split("_")[0]
-        parts = [f"{exp}: {n}/{m}" for exp, (n, m) in summary[key].items()]
+        parts = [f"{exp}: {n}/{m}" for exp, (n, m) in info[key].items()]
         lines.append(f"- {law}: " + ", ".join(parts))
     return "\n".join(lines) + "\n"

@@ -77,9 +77,61 @@ def markdown(rows: list[dict[str, Any]]) -> str:
                     else _cell(r["improvement"], r["paper_improvement"], _pct)
                 )
             out.append("| % improvement over baseline | " + " | ".join(imps) + " |")
+        out.append(_reference_row(idx, traj, cols))
         div = sum(idx[traj, d, law, METRICS[0]]["diverged_runs"] for law, d in cols)
         out += ["", f"Diverged runs in this table: {div}.", ""]
     return "\n".join(out)
+
+
+def summary_table(rows: list[dict[str, Any]]) -> str:
+    """One compact table: a line per experiment and law, ours (paper), medians [IQR]."""
+    idx = _index(rows)
+    out = [
+        "| experiment | law | RMS ‖e‖ [rad] | RMS ‖τ‖ [N m] | RMS ‖f − f̂‖ [N m] | vs baseline "
+        "| RMS off-traj [N m] | vs baseline | f̂ ≡ 0 scores (on / off) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for traj in TRAJECTORIES:
+        for d in DRIFTS:
+            for law in LAWS:
+                r = {m: idx[traj, d, law, m] for m in METRICS}
+                imp = {
+                    m: "–"
+                    if law == "baseline"
+                    else _cell(r[m]["improvement"], r[m]["paper_improvement"], _pct0)
+                    for m in ("rms_f", "rms_f_offtraj")
+                }
+                out.append(
+                    f"| {d} {traj} | {law} | {_med(r['rms_e'])} | {_med(r['rms_u'])} "
+                    f"| {_cell(r['rms_f']['ours'], r['rms_f']['paper'], _num3)} | {imp['rms_f']} "
+                    f"| {_cell(r['rms_f_offtraj']['ours'], r['rms_f_offtraj']['paper'], _num3)} "
+                    f"| {imp['rms_f_offtraj']} "
+                    f"| {_num3(r['rms_f']['reference'])} "
+                    f"/ {_num3(r['rms_f_offtraj']['reference'])} |"
+                )
+    return "\n".join(out) + "\n"
+
+
+def _num3(x: float) -> str:
+    return f"{x:.3g}"
+
+
+def _pct0(x: float) -> str:
+    return f"{100 * x:.0f} %"
+
+
+def _med(r: dict[str, Any]) -> str:
+    return f"{_num(r['ours'].median)} ({_num(r['paper'])})"
+
+
+def _reference_row(idx, traj: str, cols) -> str:
+    """What f̂ ≡ 0 would score (same for every law): the scale for the f̃ rows."""
+    cells = []
+    for law, d in cols:
+        on = idx[traj, d, law, "rms_f"]["reference"]
+        off = idx[traj, d, law, "rms_f_offtraj"]["reference"]
+        cells.append(f"{_num(on)} / {_num(off)}")
+    return "| f̂ ≡ 0 would score (on / off trajectory) [N m] | " + " | ".join(cells) + " |"
 
 
 def to_csv(rows: list[dict[str, Any]]) -> str:
@@ -102,6 +154,7 @@ def to_csv(rows: list[dict[str, Any]]) -> str:
             "improvement_q75",
             "paper_improvement",
             "diverged_runs",
+            "f_hat_zero_reference",
         ]
     )
     for r in rows:
@@ -120,6 +173,7 @@ def to_csv(rows: list[dict[str, Any]]) -> str:
                 *((i.median, i.q25, i.q75) if i else ("", "", "")),
                 "" if r["paper_improvement"] is None else r["paper_improvement"],
                 r["diverged_runs"],
+                "" if r["reference"] is None else r["reference"],
             ]
         )
     return buf.getvalue()

@@ -16,9 +16,10 @@ warning stops there with ``diverged = True`` and the metrics of the steps it com
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from lbcl_mj.controller import control_law, tracking_errors
 from lbcl_mj.history import HistoryStack
@@ -50,7 +51,6 @@ class RunResult:
     theta_final: Array
     diverged: bool = False
     reason: str | None = None
-    extra: dict = field(default_factory=dict)
 
 
 def _allocate(K: int, n: int) -> dict[str, Array]:
@@ -69,7 +69,17 @@ def _check(setup: Setup, X: Array, theta: Array) -> str | None:
 
 
 def simulate(setup: Setup, theta0: Array) -> RunResult:
-    """Run one scenario with one law from θ̂(0) = ``theta0``; never raises on divergence."""
+    """Run one scenario with one law from θ̂(0) = ``theta0``; never raises on divergence.
+
+    BLAS runs single-threaded inside: the matrices are tiny (ρ × ρ, N × n × ρ), where extra
+    BLAS threads only spin, and a pool of runs would oversubscribe the cores (measured: a
+    2-process pool ran 5× slower with the default threads on a 2-core machine).
+    """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _simulate(setup, theta0)
+
+
+def _simulate(setup: Setup, theta0: Array) -> RunResult:
     sc, net, plant, law = setup.scenario, setup.net, setup.plant, setup.law
     g, dt = sc.gains, sc.sim.control_dt
     theta = np.array(theta0, dtype=float)
@@ -169,7 +179,7 @@ def _record(s, k, t, q, qd, x_d, e, u, f, f_hat, delta_hat, r_tilde, theta, gain
 
 def _finish(setup: Setup, s, k_done: int, theta: Array, reason, saturated: int, wall: float):
     series = {k: v[:k_done] for k, v in s.items()}
-    metrics = run_metrics(series, setup.scenario.stack.t_delta)
+    metrics = run_metrics(series, setup.scenario.stack.t_delta, setup.f_ot)
     metrics.update(
         final_theta_norm=float(np.linalg.norm(theta)),
         diverged=reason is not None,

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lbcl_mj.laws import Law, effective_gains, get_law, outer_radius
+from lbcl_mj.laws import Law, effective_gains, get_law
 from lbcl_mj.network import DNN
 from lbcl_mj.observer import INPUT_SIGNS, ObserverGains
 from lbcl_mj.plant import MujocoPlant, PaperDrift
@@ -76,8 +76,3 @@ def build(sc: Scenario, law_name: str | None = None) -> Setup:
         X_ot=X_ot,
         f_ot=truth(X_ot),
     )
-
-
-def projection_radius(setup: Setup) -> float:
-    """Radius of the set θ̂ is kept in (Θ plus its ε layer)."""
-    return outer_radius(setup.scenario.projection.theta_bar, setup.eps)
