@@ -126,3 +126,14 @@ def test_failed_run_leaves_earlier_results_intact(tmp_path):
     )
     assert (out / "results.json").read_bytes() == before
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_tracking_error_envelope_strictly_decreases_through_the_transient():
+    """Lyapunov spirit (Theorem Algorithm1): max ‖e‖ over successive 0.25 s windows of the
+    first 2 s strictly decreases, for every law, and stays below 2 mrad after 1 s."""
+    for law in ("alg1", "alg2", "baseline"):
+        result, _ = run(paper_scenario("f1_circular", duration=2.0), law, 0)
+        t, e = result.series["t"], np.linalg.norm(result.series["e"], axis=1)
+        peaks = [e[(t >= a) & (t < a + 0.25)].max() for a in np.arange(0.0, 2.0, 0.25)]
+        assert all(b < a for a, b in zip(peaks, peaks[1:], strict=False)), (law, peaks)
+        assert e[t >= 1.0].max() < 2e-3
