@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -135,5 +136,5 @@ def test_tracking_error_envelope_strictly_decreases_through_the_transient():
         result, _ = run(paper_scenario("f1_circular", duration=2.0), law, 0)
         t, e = result.series["t"], np.linalg.norm(result.series["e"], axis=1)
         peaks = [e[(t >= a) & (t < a + 0.25)].max() for a in np.arange(0.0, 2.0, 0.25)]
-        assert all(b < a for a, b in zip(peaks, peaks[1:], strict=False)), (law, peaks)
+        assert all(b < a for a, b in itertools.pairwise(peaks)), (law, peaks)
         assert e[t >= 1.0].max() < 2e-3
