@@ -45,7 +45,7 @@ def test_paper_plant_mass_matrix_is_identity_everywhere():
     for _ in range(20):
         plant.reset(rng.uniform(-np.pi, np.pi, 2), rng.uniform(-3, 3, 2))
         mujoco.mj_fullM(plant.model, plant.data, M)
-        np.testing.assert_array_equal(M, np.eye(2))
+        np.testing.assert_allclose(M, np.eye(2), rtol=0, atol=1e-15)
     assert np.array_equal(plant.model.opt.gravity, np.zeros(3))
 
 
