@@ -37,10 +37,21 @@ class SumOfSines:
 
 
 def sum_of_sines(amplitude, omega, phase, offset) -> SumOfSines:
-    """Build a :class:`SumOfSines`, broadcasting per-joint lists to (n, m) arrays."""
-    a = np.atleast_2d(np.asarray(amplitude, dtype=float).T).T
-    n = a.shape[0]
-    w = np.broadcast_to(np.atleast_2d(np.asarray(omega, dtype=float).T).T, a.shape).copy()
-    p = np.broadcast_to(np.atleast_2d(np.asarray(phase, dtype=float).T).T, a.shape).copy()
+    """Build a :class:`SumOfSines` from per-joint values (a number, or one per component).
+
+    ``omega`` and ``phase`` may also be one number for every joint; each joint's entries
+    broadcast to the largest component count m.
+    """
+    amp = [np.atleast_1d(np.asarray(a, dtype=float)) for a in amplitude]
+    n = len(amp)
+    fields = [amp, *(_joints(v, n) for v in (omega, phase))]
+    m = max(len(e) for f in fields for e in f)
+    a, w, p = (np.stack([np.broadcast_to(e, (m,)) for e in f]) for f in fields)
     c = np.broadcast_to(np.asarray(offset, dtype=float), (n,)).copy()
     return SumOfSines(a, w, p, c)
+
+
+def _joints(value, n: int) -> list[np.ndarray]:
+    if np.ndim(value) == 0:
+        return [np.atleast_1d(float(value))] * n
+    return [np.atleast_1d(np.asarray(v, dtype=float)) for v in value]

@@ -41,16 +41,20 @@ class SimConfig:
 
 @dataclass(frozen=True)
 class PlantConfig:
+    kind: str = _opt("paper", choices=("paper", "arm"))  # paper: ẍ = f + u, f analytic; arm
     model: str = "../../models/paper_plant.xml"  # MJCF, relative to the scenario file
-    drift: str = _opt("f1", choices=("f1", "f2", "zero"))  # the unknown f (Sec. VI)
+    drift: str = _opt("f1", choices=("f1", "f2", "zero"))  # the unknown f (kind = "paper")
+
+
+Sines = list[float | list[float]]  # per joint: one value, or one per sine component
 
 
 @dataclass(frozen=True)
 class ReferenceConfig:
     label: str = "circular"  # name used in tables and figures
-    amplitude: list[float] = _opt([0.7, 0.7], length=2)  # per joint [rad]
-    omega: list[float] = _opt([math.pi / 4, math.pi / 4], length=2, item_ge=0)  # [rad/s]
-    phase: list[float] = _opt([math.pi / 2, 0.0], length=2)  # [rad]
+    amplitude: Sines = _opt([0.7, 0.7], length=2)  # per joint [rad]
+    omega: Sines = _opt([math.pi / 4, math.pi / 4], length=2, item_ge=0)  # [rad/s]
+    phase: Sines = _opt([math.pi / 2, 0.0], length=2)  # [rad]
     offset: list[float] = _opt([0.0, 0.0], length=2)  # [rad]
 
 
@@ -193,11 +197,12 @@ def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
     if typing.get_origin(hint) is list:
         (item_t,) = typing.get_args(hint)
         if not isinstance(value, list):
-            raise ScenarioError(path, key, f"expected a list of {item_t.__name__}, got {value!r}")
-        items = [_check_scalar(v, item_t, path, key) for v in value]
+            raise ScenarioError(path, key, f"expected a list, got {value!r}")
+        items = [_check_item(v, item_t, path, key) for v in value]
         if "length" in rules and len(items) != rules["length"]:
             raise ScenarioError(path, key, f"expected {rules['length']} values, got {len(items)}")
-        if "item_ge" in rules and any(v < rules["item_ge"] for v in items):
+        flat = [x for v in items for x in (v if isinstance(v, list) else [v])]
+        if "item_ge" in rules and any(v < rules["item_ge"] for v in flat):
             raise ScenarioError(path, key, f"every value must be ≥ {rules['item_ge']}")
         return items
     value = _check_scalar(value, hint, path, key)
@@ -208,6 +213,15 @@ def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
     if "choices" in rules and value not in rules["choices"]:
         raise ScenarioError(path, key, f"expected one of {list(rules['choices'])}, got {value!r}")
     return value
+
+
+def _check_item(value: Any, item_t: Any, path: str, key: str) -> Any:
+    """One list item; ``float | list[float]`` accepts a number or a list of numbers."""
+    if typing.get_args(item_t):  # the Sines union
+        if isinstance(value, list):
+            return [_check_scalar(v, float, path, key) for v in value]
+        return _check_scalar(value, float, path, key)
+    return _check_scalar(value, item_t, path, key)
 
 
 def _check_scalar(value: Any, t: type, path: str, key: str) -> Any:
@@ -241,5 +255,15 @@ def _check_consistency(sc: Scenario, path: str) -> None:
         raise ScenarioError(path, "initial.theta_high", "must be ≥ initial.theta_low")
     if not sc.metrics.offtraj_low < sc.metrics.offtraj_high:
         raise ScenarioError(path, "metrics.offtraj_high", "must be > metrics.offtraj_low")
+    ref = sc.reference
+    counts = {
+        len(v) if isinstance(v, list) else 1
+        for f in (ref.amplitude, ref.omega, ref.phase)
+        for v in f
+    }
+    if len(counts - {1}) > 1:
+        raise ScenarioError(
+            path, "reference.amplitude", "every joint needs the same number of sine components"
+        )
     if not sc.model_path().is_file():
         raise ScenarioError(path, "plant.model", f"model file not found: {sc.model_path()}")

@@ -1,6 +1,18 @@
-"""The plant (MuJoCo) and its ground truth."""
+"""The plant (MuJoCo) and its ground truth (analytic for the paper plant, Pinocchio for the arm)."""
 
+from lbcl_mj.plant.friction import CoulombFriction, read_friction
 from lbcl_mj.plant.mujoco_plant import MujocoPlant, check_actuation, load_model
 from lbcl_mj.plant.paper_dynamics import DRIFTS, PaperDrift
+from lbcl_mj.plant.truth import ArmTruth, pinocchio_model
 
-__all__ = ["DRIFTS", "MujocoPlant", "PaperDrift", "check_actuation", "load_model"]
+__all__ = [
+    "DRIFTS",
+    "ArmTruth",
+    "CoulombFriction",
+    "MujocoPlant",
+    "PaperDrift",
+    "check_actuation",
+    "load_model",
+    "pinocchio_model",
+    "read_friction",
+]

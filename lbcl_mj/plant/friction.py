@@ -52,7 +52,8 @@ def read_friction(model: mujoco.MjModel, path: str | Path) -> CoulombFriction:
     v_s = _numeric(model, FRICTION_KEYS[1], path)
     if F_c.shape != (model.nv,) or np.any(F_c < 0):
         raise ModelError(
-            f"{path}: numeric 'coulomb_friction' must hold {model.nv} values ≥ 0, got {F_c.tolist()}"
+            f"{path}: numeric 'coulomb_friction' must hold {model.nv} values ≥ 0, "
+            f"got {F_c.tolist()}"
         )
     if v_s.shape != (1,) or not v_s[0] > 0:
         raise ModelError(

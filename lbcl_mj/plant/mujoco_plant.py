@@ -2,8 +2,12 @@
 
 The controller runs at the control rate; between two control steps the motor command is held
 (ZOH, decision D4) while MuJoCo integrates at its own, finer ``physics_dt``. An optional
-generalized force f(q, q̇) (the paper's unknown drift) is written into ``qfrc_applied`` at
-every physics step, from the state at the start of that step.
+generalized force (the paper's drift f, or the arm's smooth Coulomb friction −τ_c) is written
+into ``qfrc_applied`` at every physics step, from the state at the start of that step.
+
+Input map: the theory needs ẍ = f + u. The paper plant has M = I, so τ = u ("identity"); an
+arm has τ = M(q)·u ("mass_matrix", M from ``mj_fullM`` at each control step). The torque is
+clipped to the motors' ``ctrlrange``; the u the plant then really receives is M⁻¹ τ_clipped.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from lbcl_mj.errors import ConfigError, ModelError
 Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
 
+INPUT_MAPS = ("identity", "mass_matrix")
 _DIVERGENCE_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL")
 
 
@@ -53,9 +58,18 @@ def check_actuation(model: mujoco.MjModel, path: str | Path) -> None:
 class MujocoPlant:
     """Stateful wrapper around ``MjModel``/``MjData`` for the simulation loop."""
 
-    def __init__(self, path: str | Path, physics_dt: float, force: Force | None = None) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        physics_dt: float,
+        force: Force | None = None,
+        input_map: str = "identity",
+    ) -> None:
         if not physics_dt > 0:
             raise ConfigError(f"physics_dt must be > 0 s, got {physics_dt}")
+        if input_map not in INPUT_MAPS:
+            raise ConfigError(f"input_map must be one of {INPUT_MAPS}, got {input_map!r}")
+        self.input_map = input_map
         self.path = Path(path)
         self.model = load_model(self.path)
         check_actuation(self.model, self.path)
@@ -78,6 +92,37 @@ class MujocoPlant:
     def state(self) -> tuple[Array, Array]:
         """Copies of (q, q̇)."""
         return self.data.qpos.copy(), self.data.qvel.copy()
+
+    def mass_matrix(self) -> Array:
+        """M(q) at the current state [kg m²]."""
+        mujoco.mj_forward(self.model, self.data)
+        M = np.zeros((self.n, self.n))
+        mujoco.mj_fullM(self.model, self.data, M)
+        return M
+
+    def torque(self, u_cmd: Array) -> tuple[Array, Array, bool]:
+        """(τ applied, u the plant receives, whether a motor saturated) for a commanded u."""
+        if self.input_map == "identity":
+            tau = np.clip(u_cmd, self.u_min, self.u_max)
+            return tau, tau, bool(np.any(tau != u_cmd))
+        M = self.mass_matrix()
+        tau_cmd = M @ u_cmd
+        tau = np.clip(tau_cmd, self.u_min, self.u_max)
+        if np.array_equal(tau, tau_cmd):
+            return tau, u_cmd, False
+        return tau, np.linalg.solve(M, tau), True
+
+    def qacc(self, tau: Array) -> Array:
+        """MuJoCo's q̈ (``qacc`` after ``mj_forward``) at the current state under τ."""
+        m, d = self.model, self.data
+        d.ctrl[:] = tau
+        d.qfrc_applied[:] = self.force(d.qpos, d.qvel) if self.force else 0.0
+        mujoco.mj_forward(m, d)
+        return d.qacc.copy()
+
+    def body_poses(self) -> tuple[Array, Array]:
+        """World positions [m] and quaternions (w, x, y, z) of every body, from the last forward."""
+        return self.data.xpos.copy(), self.data.xquat.copy()
 
     def step(self, tau: Array, substeps: int) -> None:
         """Hold ``tau`` on the motors for ``substeps`` physics steps."""

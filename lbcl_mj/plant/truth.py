@@ -74,5 +74,5 @@ class ArmTruth:
         return np.stack([self.f_one(x[:n], x[n:]) for x in X]) if len(X) else np.zeros((0, n))
 
     def force(self, q: Array, qd: Array) -> list[float]:
-        """The generalized force MuJoCo must add each physics step: −τ_c(q̇) (damping is MuJoCo's)."""
+        """Generalized force MuJoCo adds each physics step: −τ_c(q̇) (the damping is MuJoCo's)."""
         return [-t for t in self.friction.torque_floats(qd)]

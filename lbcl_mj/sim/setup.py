@@ -9,7 +9,7 @@ import numpy as np
 from lbcl_mj.laws import Law, effective_gains, get_law
 from lbcl_mj.network import DNN
 from lbcl_mj.observer import INPUT_SIGNS, ObserverGains
-from lbcl_mj.plant import MujocoPlant, PaperDrift
+from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
 
@@ -22,7 +22,7 @@ class Setup:
     law: Law
     net: DNN
     plant: MujocoPlant
-    truth: PaperDrift  # f(X), batched, for scoring
+    truth: PaperDrift | ArmTruth  # f(X), batched, for scoring
     reference: SumOfSines
     observer: ObserverGains
     gamma1: float  # as the law uses it (0 for the baseline)
@@ -50,11 +50,19 @@ def build_network(sc: Scenario, n: int = 2) -> DNN:
     return DNN(2 * n, sc.network.widths, n, sc.network.activation)
 
 
+def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
+    """The MuJoCo plant and its ground truth: analytic f (paper) or Pinocchio (arm)."""
+    if sc.plant.kind == "arm":
+        truth = ArmTruth(sc.model_path())
+        return MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force, "mass_matrix"), truth
+    truth = PaperDrift(sc.plant.drift)
+    return MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force, "identity"), truth
+
+
 def build(sc: Scenario, law_name: str | None = None) -> Setup:
     """Assemble the run from a validated scenario."""
     law = get_law(law_name or sc.law)
-    truth = PaperDrift(sc.plant.drift)
-    plant = MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force)
+    plant, truth = build_plant(sc)
     net = build_network(sc, plant.n)
     ref = sc.reference
     g = sc.gains
