@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test test-slow lint bench clean
+.PHONY: run paper test test-slow lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -12,8 +12,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-## run: the main job, headless — the paper reproduction at seed 0 into out/paper/
+## run: the main job, headless — the arm's circular scenario, three laws compared, with the
+## report (report.md, results.json/csv, figures) and the Rerun recording in out/arm_circular/
 run: $(STAMP)
+	$(BIN)/lbcl-mj compare scenarios/arm/circular.toml --out out/arm_circular
+
+## paper: the paper reproduction (Tables I and II, Figs 1–4) at seed 0 into out/paper/
+paper: $(STAMP)
 	$(BIN)/lbcl-mj reproduce --seeds 1 --out out/paper
 
 ## test: the test suite (a few minutes; excludes the long studies marked slow)

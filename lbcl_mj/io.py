@@ -15,8 +15,8 @@ from typing import IO, Any
 
 import numpy as np
 
-_UMASK = os.umask(0)
-os.umask(_UMASK)
+_UMASK = os.umask(0)  # read the process umask (there is no getter) …
+os.umask(_UMASK)  # … and put it back
 
 
 @contextlib.contextmanager
@@ -28,6 +28,7 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
         prefix=f".{path.name}.", suffix=suffix or path.suffix, dir=path.parent
     )
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
     try:
         yield Path(tmp)
         os.replace(tmp, path)

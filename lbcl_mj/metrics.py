@@ -33,7 +33,9 @@ def offtraj_error(f_ot: Array, phi_ot: Array) -> float:
 
 
 def improvement(value: float, baseline: float) -> float:
-    """1 − value/baseline (positive = better than the baseline)."""
+    """1 − value/baseline (positive = better than the baseline); NaN if the baseline is 0."""
+    if baseline == 0:
+        return float("nan")
     return float(1.0 - value / baseline)
 
 
@@ -41,16 +43,23 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
     """The D6 metrics of one run (partial runs included) from its recorded series.
 
     ``rms_f_reference`` and ``offtraj_f_reference`` are what f̂ ≡ 0 would score (RMS‖f‖ along
-    the run, mean ‖f(X_OT)‖): the scale that says whether an error is small.
+    the run, mean ‖f(X_OT)‖): the scale that says whether an error is small; ``rel_f`` and
+    ``rel_f_offtraj`` are the errors relative to them. ``truth_residual_max`` is the largest
+    |q̈_MuJoCo − (f + u)| seen along the run: how exactly the truth describes the plant.
     """
     after = series["t"] >= t_delta - 1e-9
     f_err = series["f"] - series["f_hat"]
-    return {
+    out = {
         "rms_e": rms_norm(series["e"]),
         "rms_u": rms_norm(series["u"]),
+        "rms_tau": rms_norm(series["tau"]),
         "rms_f": rms_norm(f_err),
         "rms_f_offtraj": rms(series["f_off_err"]),
         "rms_f_reference": rms_norm(series["f"]),
         "offtraj_f_reference": float(np.mean(np.linalg.norm(f_ot, axis=1))),
         "rms_observer_error_after_t_delta": rms_norm(series["delta_tilde"][after]),
+        "truth_residual_max": float(np.nanmax(series["truth_residual"])) if len(f_err) else 0.0,
     }
+    out["rel_f"] = out["rms_f"] / out["rms_f_reference"]
+    out["rel_f_offtraj"] = out["rms_f_offtraj"] / out["offtraj_f_reference"]
+    return out

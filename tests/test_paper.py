@@ -21,7 +21,9 @@ def test_reproduce_writes_tables_and_figures(seed0):
     out, res = seed0
     for name in ("tables.md", "tables.csv", "tables.json", "runs.json"):
         assert (out / name).stat().st_size > 0
-    assert len(res["figures"]) == 4 and all(p.stat().st_size > 10_000 for p in res["figures"])
+    assert len(res["figures"]) == 4 + 4 * 6 and all(
+        p.stat().st_size > 10_000 for p in res["figures"]
+    )
     rows = list(csv.DictReader((out / "tables.csv").open()))
     assert len(rows) == 2 * 2 * 3 * 4
     md = (out / "tables.md").read_text()

@@ -8,13 +8,12 @@ are the median of the per-seed (paired, same θ̂(0)) improvements.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from lbcl_mj.metrics import improvement
+from lbcl_mj.report.stats import law_stats
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER_SCENARIOS = REPO / "scenarios" / "paper"
@@ -79,22 +78,6 @@ def scenario_file(folder: Path, traj: str, drift: str) -> Path:
     return folder / f"{drift}_{traj}.toml"
 
 
-@dataclass(frozen=True)
-class Stat:
-    """Median and interquartile range over seeds (one seed: all three equal)."""
-
-    median: float
-    q25: float
-    q75: float
-    n: int
-
-    @staticmethod
-    def of(values: list[float]) -> Stat:
-        a = np.asarray(values, dtype=float)
-        q25, med, q75 = np.nanpercentile(a, [25, 50, 75]) if len(a) else (np.nan,) * 3
-        return Stat(float(med), float(q25), float(q75), len(a))
-
-
 def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[dict[str, Any]]:
     """Rows (traj, drift, law, metric) with our Stat, the paired improvement Stat, and the paper."""
     seeds = sorted({k[3] for k in metrics})
@@ -103,9 +86,10 @@ def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[
         for drift in DRIFTS:
             for law in LAWS:
                 for metric in METRICS:
-                    vals = [metrics[traj, drift, law, s][metric] for s in seeds]
-                    base = [metrics[traj, drift, "baseline", s][metric] for s in seeds]
-                    imps = [improvement(v, b) for v, b in zip(vals, base, strict=True)]
+                    runs = {
+                        lw: [metrics[traj, drift, lw, s] for s in seeds] for lw in (law, "baseline")
+                    }
+                    ours, imp = law_stats(runs, metric)[law]
                     div = sum(bool(metrics[traj, drift, law, s]["diverged"]) for s in seeds)
                     ref_key = REFERENCE.get(metric)
                     ref = (
@@ -119,8 +103,8 @@ def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[
                             "drift": drift,
                             "law": law,
                             "metric": metric,
-                            "ours": Stat.of(vals),
-                            "improvement": Stat.of(imps) if law != "baseline" else None,
+                            "ours": ours,
+                            "improvement": imp,
                             "paper": paper_value(traj, drift, law, metric),
                             "paper_improvement": None
                             if law == "baseline"

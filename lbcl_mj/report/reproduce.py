@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from lbcl_mj.io import write_json, write_text
-from lbcl_mj.report.figures import write_paper_figures
+from lbcl_mj.report.figures import write_compare_figures, write_paper_figures
 from lbcl_mj.report.paper import (
     DRIFTS,
     LAWS,
@@ -60,6 +60,10 @@ def reproduce(
     out = Path(out)
     t_delta = load_scenario(jobs[0].scenario).stack.t_delta
     figures = write_paper_figures(series, out, seeds[0], t_delta)
+    for traj in TRAJECTORIES:  # the per-scenario figures of `lbcl-mj compare`, per experiment
+        for drift in DRIFTS:
+            runs = {law: series[traj, drift, law] for law in LAWS}
+            figures += write_compare_figures(runs, out / f"{drift}_{traj}", f"{drift} {traj}")
     write_text(out / "tables.csv", to_csv(rows))
     write_json(out / "tables.json", {"summary": info, "rows": to_json(rows)})
     write_json(

@@ -6,15 +6,8 @@ import csv
 import io
 from typing import Any
 
-from lbcl_mj.report.paper import (
-    DRIFTS,
-    LAW_LABELS,
-    LAWS,
-    METRIC_LABELS,
-    METRICS,
-    TRAJECTORIES,
-    Stat,
-)
+from lbcl_mj.report.paper import DRIFTS, LAW_LABELS, LAWS, METRIC_LABELS, METRICS, TRAJECTORIES
+from lbcl_mj.report.stats import Stat
 
 _TITLES = {
     "circular": "Table I — circular trajectory",

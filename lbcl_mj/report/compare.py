@@ -1,0 +1,135 @@
+"""`lbcl-mj compare`: the three laws on one scenario from the same θ̂(0), as a report.
+
+Writes into the output folder: ``report.md`` (the paper's table layout — metric rows, law
+columns, improvement rows — plus the relative errors ‖f − f̂‖/‖f‖, what f̂ ≡ 0 would score,
+saturation and the truth residual), ``results.json`` (every run's metrics and the aggregate),
+``results.csv``, the figures of :mod:`lbcl_mj.report.figures`, and ``recording.rrd`` (all
+three laws of the first seed). With K > 1 seeds cells are median [IQR] over seeds and
+improvements are medians of per-seed paired improvements.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from typing import Any
+
+from lbcl_mj.io import write_json, write_text
+from lbcl_mj.plant import load_model
+from lbcl_mj.report.figures import write_compare_figures
+from lbcl_mj.report.paper import LAW_LABELS, LAWS
+from lbcl_mj.report.recording import write_recording
+from lbcl_mj.report.stats import Stat, law_stats
+from lbcl_mj.runs import environment
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.study import Job, run_jobs
+
+TRUTH_TOLERANCE = 1e-9  # max |q̈_MuJoCo − (f + u)| accepted [rad/s²]
+
+# (metric, label, improvement row?)
+ROWS = (
+    ("rms_e", "RMS ‖e‖ [rad]", True),
+    ("rms_u", "RMS ‖u‖ [rad/s²]", True),
+    ("rms_tau", "RMS ‖τ‖ [N m]", True),
+    ("rms_f", "RMS ‖f − f̂‖ [rad/s²]", True),
+    ("rms_f_offtraj", "RMS ‖f(X_OT) − f̂(X_OT)‖ [rad/s²]", True),
+    ("rel_f", "relative ‖f − f̂‖ / ‖f‖ on the trajectory", False),
+    ("rel_f_offtraj", "relative ‖f − f̂‖ / ‖f‖ off the trajectory", False),
+    ("rms_f_reference", "f̂ ≡ 0 would score, on the trajectory [rad/s²]", False),
+    ("offtraj_f_reference", "f̂ ≡ 0 would score, off the trajectory [rad/s²]", False),
+    ("final_theta_norm", "‖θ̂(T)‖", False),
+    ("saturated_steps", "saturated control steps", False),
+    ("truth_residual_max", "truth residual, max abs(q̈ − (f + u)) [rad/s²]", False),
+    ("wall_s", "wall time in the loop [s]", False),
+)
+
+
+def _fmt(stat: Stat, pct: bool = False) -> str:
+    f = (lambda x: f"{100 * x:.1f} %") if pct else (lambda x: f"{x:.4g}")
+    if stat.n > 1:
+        return f"{f(stat.median)} [{f(stat.q25)}, {f(stat.q75)}]"
+    return f(stat.median)
+
+
+def table(runs: dict[str, list[dict[str, Any]]]) -> str:
+    """Markdown table in the paper's layout: metric rows, law columns."""
+    out = ["| | " + " | ".join(LAW_LABELS[law] for law in LAWS) + " |", "|---" * 4 + "|"]
+    for metric, label, with_imp in ROWS:
+        stats = law_stats(runs, metric)
+        out.append(f"| {label} | " + " | ".join(_fmt(stats[law][0]) for law in LAWS) + " |")
+        if with_imp:
+            cells = ["–" if stats[law][1] is None else _fmt(stats[law][1], True) for law in LAWS]
+            out.append("| % improvement over baseline | " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
+
+
+def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["law", "metric", "median", "q25", "q75", "n_seeds",
+                "improvement_median", "improvement_q25", "improvement_q75"])  # fmt: skip
+    for metric, _, _ in ROWS:
+        for law, (o, i) in law_stats(runs, metric).items():
+            w.writerow([law, metric, o.median, o.q25, o.q75, o.n,
+                        *((i.median, i.q25, i.q75) if i else ("", "", ""))])  # fmt: skip
+    return buf.getvalue()
+
+
+def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: int | None = None,
+            record: bool = True, progress=None) -> dict[str, Any]:  # fmt: skip
+    """Run the three laws × seeds on one scenario and write the report into ``out``."""
+    sc = load_scenario(scenario)
+    jobs = [Job(str(scenario), law, s, keep_series=(s == seeds[0])) for s in seeds for law in LAWS]
+    results = run_jobs(jobs, workers, progress)
+    runs = {law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
+            for law in LAWS}  # fmt: skip
+    series = {j.law: r["series"] for j, r in zip(jobs, results, strict=True) if "series" in r}
+    residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
+    out = Path(out)
+    figures = write_compare_figures(series, out, sc.name)
+    if record:
+        model = load_model(sc.model_path())
+        write_recording(out / "recording.rrd", {law: (model, s) for law, s in series.items()})
+    info = {"scenario": sc.to_dict(), "seeds": seeds, "truth_residual_max": residual,
+            "truth_tolerance": TRUTH_TOLERANCE, "environment": environment()}  # fmt: skip
+    aggregate = {m: _aggregate(runs, m) for m, _, _ in ROWS}
+    write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": runs})
+    write_text(out / "results.csv", to_csv(runs))
+    write_text(out / "report.md", _report(sc, seeds, runs, residual, figures, record))
+    return {"runs": runs, "series": series, "figures": figures, "truth_residual_max": residual}
+
+
+def _count(ms: list[dict[str, Any]], key: str) -> str:
+    return f"{sum(bool(m[key]) for m in ms)}/{len(ms)}"
+
+
+def _aggregate(runs: dict[str, list[dict[str, Any]]], metric: str) -> dict[str, Any]:
+    return {
+        law: {"value": o.to_dict(), "improvement": None if i is None else i.to_dict()}
+        for law, (o, i) in law_stats(runs, metric).items()
+    }
+
+
+def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool) -> str:
+    which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
+    verdict = "within" if residual <= TRUTH_TOLERANCE else "ABOVE"
+    lines = [
+        f"# {sc.name}: Algorithm 1, Algorithm 2 and the baseline",
+        "",
+        f"{sc.description} — scenario `{sc.source}`, {sc.sim.duration:g} s, {which}; the three "
+        "laws start from the same θ̂(0) in each seed.",
+        "",
+        "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
+        f"{residual:.3g} rad/s², {verdict} the tolerance {TRUTH_TOLERANCE:g}.",
+        "",
+        table(runs),
+        "Diverged runs: " + ", ".join(f"{law} {_count(runs[law], 'diverged')}" for law in LAWS),
+        "",
+        f"## Figures (seed {seeds[0]})",
+        "",
+        *[f"![{p.stem}]({p.name})" for p in figures],
+    ]  # fmt: skip
+    if record:
+        lines += ["", "Recording: `recording.rrd` (open with `rerun recording.rrd`)."]
+    return "\n".join(lines) + "\n"

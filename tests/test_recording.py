@@ -1,0 +1,109 @@
+"""Rerun recordings: read back with RrdReader; entity paths and row counts; Ctrl-C safety."""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from conftest import REPO
+from rerun.chunk import RrdReader
+
+from lbcl_mj.cli import main
+from lbcl_mj.plant import MujocoPlant
+from lbcl_mj.report.compare import compare
+from lbcl_mj.scenario import load_scenario
+
+ARM_CIRCULAR = REPO / "scenarios" / "arm" / "circular.toml"
+
+
+def rows_by_entity(path):
+    rows, static = collections.Counter(), set()
+    for chunk in RrdReader(path).store().stream().to_chunks():
+        if chunk.is_static:
+            static.add(str(chunk.entity_path))
+        else:
+            rows[str(chunk.entity_path)] += chunk.num_rows
+    return rows, static
+
+
+def short(tmp_path, duration: float):
+    sc_text = ARM_CIRCULAR.read_text().replace("duration = 100.0", f"duration = {duration}")
+    sc_text = sc_text.replace("../../models/", (REPO / "models").as_posix() + "/")
+    path = tmp_path / "arm_short.toml"
+    path.write_text(sc_text)
+    return path
+
+
+def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
+    rrd = tmp_path / "run.rrd"
+    assert (
+        main(["run", str(short(tmp_path, 2.0)), "--out", str(tmp_path / "o"), "--rrd", str(rrd)])
+        == 0
+    )
+    rows, static = rows_by_entity(rrd)
+    K = 200
+    expected = [
+        "/alg1/tracking/q/joint1", "/alg1/tracking/q_d/joint2", "/alg1/tracking/e/joint1",
+        "/alg1/input/u/joint2", "/alg1/input/tau/joint1", "/alg1/function/f/joint1",
+        "/alg1/function/f_hat/joint2", "/alg1/function/error/on_trajectory",
+        "/alg1/function/error/off_trajectory", "/alg1/learning/theta/norm",
+        "/alg1/learning/theta/layer0", "/alg1/learning/theta/layer3",
+        "/alg1/learning/stack_lambda_min", "/alg1/learning/gamma/eig_min",
+        "/alg1/learning/gamma/eig_max", "/alg1/observer/delta_tilde/joint1",
+        "/alg1/observer/r_tilde/joint2", "/alg1/world/upper_arm", "/alg1/world/forearm",
+    ]  # fmt: skip
+    for entity in expected:
+        assert rows[entity] == K, entity
+    assert any(e.startswith("/alg1/world/forearm/geom") for e in static)  # link capsules
+    assert RrdReader(rrd).blueprints()  # opens on a layout
+
+
+def test_compare_writes_report_results_figures_and_recording(tmp_path):
+    out = tmp_path / "cmp"
+    res = compare(short(tmp_path, 3.0), out, [0], workers=1)
+    md = (out / "report.md").read_text()
+    assert "| RMS ‖f − f̂‖ [rad/s²] |" in md and "relative ‖f − f̂‖ / ‖f‖" in md
+    assert "Truth residual" in md and "within the tolerance" in md
+    data = json.loads((out / "results.json").read_text())
+    assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
+    assert (out / "results.csv").read_text().count("\n") == 1 + 3 * 13
+    assert len(res["figures"]) == 6 and all(p.stat().st_size > 10_000 for p in res["figures"])
+    rows, _ = rows_by_entity(out / "recording.rrd")
+    for law in ("alg1", "alg2", "baseline"):
+        assert rows[f"/{law}/function/f/joint1"] == 300
+
+
+def test_interrupted_run_leaves_a_readable_recording_and_metrics(tmp_path, monkeypatch):
+    """Ctrl-C (KeyboardInterrupt) in the 151st plant step: exit 130, metrics and a recording
+    of the 151 control steps completed."""
+    calls = {"n": 0}
+    original = MujocoPlant.step
+
+    def step(self, tau, substeps):
+        calls["n"] += 1
+        if calls["n"] > 150:
+            raise KeyboardInterrupt
+        original(self, tau, substeps)
+
+    monkeypatch.setattr(MujocoPlant, "step", step)
+    out, rrd = tmp_path / "o", tmp_path / "int.rrd"
+    assert main(["run", str(short(tmp_path, 5.0)), "--out", str(out), "--rrd", str(rrd)]) == 130
+    res = json.loads((out / "results.json").read_text())
+    assert res["interrupted"] is True and res["steps"] == 151 and res["diverged"] is False
+    assert np.isfinite(res["rms_e"])
+    rows, _ = rows_by_entity(rrd)
+    assert rows["/alg1/tracking/e/joint1"] == 151
+
+
+@pytest.mark.parametrize("law", ["alg2", "baseline"])
+def test_every_arm_scenario_runs_with_any_law(law):
+    for path in sorted((REPO / "scenarios" / "arm").glob("*.toml")):
+        sc = load_scenario(path)
+        sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=1.0))
+        from lbcl_mj.runs import run
+
+        result, _ = run(sc, law, 0)
+        assert not result.diverged and result.metrics["truth_residual_max"] <= 1e-9, path.name
