@@ -146,8 +146,10 @@ def _theta_fig(runs, title: str) -> plt.Figure:
     for layer in range(layers):
         _lines(flat[layer + 1], runs, lambda s, i=layer: s["theta_layer_norm"][:, i], "-",
                f"‖vec(v_{layer})‖")  # fmt: skip
-    for ax in flat[layers + 1 :]:
-        ax.set_visible(False)
+    for i in range(layers + 1, len(flat)):  # hide spare panels, keep the time axis above them
+        flat[i].set_visible(False)
+        flat[i - cols].tick_params(labelbottom=True)
+        flat[i - cols].set_xlabel("time t [s]")
     flat[0].legend(loc="upper right", fontsize="small")
     return fig
 
