@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from lbcl_mj.errors import LbclError
+from lbcl_mj.errors import ConfigError, LbclError
 from lbcl_mj.laws import LAWS
 
 DEFAULT_ARM = Path(__file__).resolve().parents[1] / "models" / "scene_arm2dof.xml"
@@ -52,6 +52,15 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--out", type=Path, help="output folder (default: out/compare/NAME)")
     c.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
     c.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
+    w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
+    w.add_argument("scenarios", type=Path, nargs="+")
+    w.add_argument("--laws", default="alg1,alg2,baseline", help="comma-separated laws")
+    w.add_argument("--seeds", type=_seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
+    w.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
+    w.add_argument(
+        "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
+    )
+    w.add_argument("--out", type=Path, required=True)
     t = sub.add_parser("check-truth", help="Pinocchio's f + u against MuJoCo's q̈ on a model")
     t.add_argument("model", type=Path, nargs="?", default=DEFAULT_ARM)
     t.add_argument("--tol", type=float, default=1e-9, help="largest accepted residual [rad/s²]")
@@ -131,6 +140,26 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.aggregate import write_summary
+    from lbcl_mj.sweep import load_results, plan, sweep
+
+    laws = [x for x in args.laws.split(",") if x]
+    unknown = sorted(set(laws) - set(LAWS))
+    if unknown or not laws:
+        raise ConfigError(f"--laws: unknown law(s) {unknown}; expected some of {sorted(LAWS)}")
+    jobs = plan(args.scenarios, laws, args.seeds)
+    counts = sweep(jobs, args.out, args.workers, args.dask)
+    results = load_results(jobs, args.out)
+    text = write_summary(results, args.out)
+    print(text)
+    print(
+        f"{counts['ran']} runs done now, {counts['skipped']} found finished; "
+        f"{len(results)}/{counts['total']} results in {args.out}/runs"
+    )
+    return 0
+
+
 def cmd_check_truth(args: argparse.Namespace) -> int:
     from lbcl_mj.plant.check import residual_along_run, residual_random_states
 
@@ -147,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         commands = {"run": cmd_run, "reproduce": cmd_reproduce, "compare": cmd_compare,
-                    "check-truth": cmd_check_truth}  # fmt: skip
+                    "check-truth": cmd_check_truth,
+                    "sweep": cmd_sweep}  # fmt: skip
         return commands[args.command](args)
     except LbclError as exc:
         print(f"lbcl-mj: error: {exc}", file=sys.stderr)
