@@ -70,6 +70,7 @@ class InitialConfig:
 class NetworkConfig:
     widths: list[int] = _opt([2, 2, 2], item_ge=1)  # D1: three hidden layers of 2, ρ = 28
     activation: str = _opt("tanh", choices=("tanh", "sigmoid", "swish"))
+    backend: str = _opt("auto", choices=("auto", "numba", "numpy"))  # auto: numba if installed
 
 
 @dataclass(frozen=True)
@@ -123,6 +124,7 @@ class MetricsConfig:
     offtraj_seed: int = _opt(20240101, ge=0)  # fixed, independent of the run seed
     offtraj_low: float = -1.0  # X_OT ~ U(low, high)^{2n}
     offtraj_high: float = 1.0
+    monitor_every: int = _opt(10, ge=1)  # eigenvalue monitors every k control steps [steps]
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lbcl_mj.laws import initial_gain, stack_information, step_gain
+from lbcl_mj.laws import GainState, eig_range, initial_gain, stack_information, step_gain
 
 LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
 
@@ -30,9 +30,8 @@ def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
         w = np.linalg.eigvalsh(G)
         assert w[0] > LAM_MIN * (1 - 1e-9) and w[-1] < LAM_MAX * (1 + 1e-9)
         np.testing.assert_allclose(G @ state.Gamma_inv, np.eye(rho), atol=1e-6)
-        assert np.isclose(state.eig_min, w[0], rtol=1e-6) and np.isclose(
-            state.eig_max, w[-1], rtol=1e-6
-        )
+        lo, hi = eig_range(state)
+        assert np.isclose(lo, w[0], rtol=1e-6) and np.isclose(hi, w[-1], rtol=1e-6)
 
 
 def test_gain_follows_the_ls_law_inside_the_bounds():
@@ -52,3 +51,19 @@ def test_stack_information_is_the_sum_of_jtj():
     J = np.random.default_rng(0).normal(size=(7, 2, 5))
     expected = sum(Ji.T @ Ji for Ji in J)
     np.testing.assert_allclose(stack_information(J), expected, atol=1e-12)
+
+
+def test_forgetting_only_closed_form_equals_the_general_step():
+    """S = None: Γ ← Γ/(1 − βdt) exactly as the factorised path computes it, bounds included."""
+    rho, beta, dt = 6, 0.3, 0.01
+    fast = initial_gain(rho, 1.0)
+    slow = GainState(fast.Gamma, fast.Gamma_inv, None)  # eig unknown: the general path
+    for _ in range(50):
+        fast = step_gain(fast, None, beta, 0.12, dt, LAM_MIN, LAM_MAX)
+        slow = step_gain(slow, None, beta, 0.12, dt, LAM_MIN, LAM_MAX)
+    np.testing.assert_allclose(fast.Gamma, slow.Gamma, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(eig_range(fast), eig_range(slow), rtol=1e-12)
+    capped = initial_gain(rho, 1.0)
+    for _ in range(2000):  # forgetting alone grows Γ; it must stop below λ_Γ,max = 1.5
+        capped = step_gain(capped, None, 5.0, 0.0, dt, LAM_MIN, 1.5)
+    assert capped.eig[1] < 1.5 and np.linalg.eigvalsh(capped.Gamma)[-1] < 1.5

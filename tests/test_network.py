@@ -92,3 +92,19 @@ def test_wrong_theta_or_input_shape_is_a_clear_error():
         net.forward(np.zeros((1, 4)), np.zeros(net.rho + 1))
     with pytest.raises(ConfigError, match="X must have shape"):
         net.forward(np.zeros((1, 3)), np.zeros(net.rho))
+
+
+@pytest.mark.parametrize(("widths", "act"), ARCHS)
+def test_compiled_kernel_matches_the_numpy_reference(widths, act):
+    """The numba kernel and the numpy path agree to 1e-12 (Φ and Φ′)."""
+    pytest.importorskip("numba")
+    rng = np.random.default_rng(4)
+    ref = DNN(4, widths, 2, act, backend="numpy")
+    fast = DNN(4, widths, 2, act, backend="numba")
+    theta = rng.uniform(-1, 1, ref.rho)
+    X = rng.uniform(-2, 2, (201, 4))
+    p0, J0 = ref.forward_jacobian(X, theta)
+    p1, J1 = fast.forward_jacobian(X, theta)
+    np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(J1, J0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fast.forward(X, theta), p0, rtol=0, atol=1e-12)

@@ -1,7 +1,7 @@
 """Update laws, least-squares gain, projection and dither (Sec. IV)."""
 
 from lbcl_mj.laws.dither import PLACEMENTS, dither
-from lbcl_mj.laws.gain import GainState, gain_inverse_rate, initial_gain, step_gain
+from lbcl_mj.laws.gain import GainState, eig_range, gain_inverse_rate, initial_gain, step_gain
 from lbcl_mj.laws.projection import clip_to_set, outer_radius, smooth_projection
 from lbcl_mj.laws.update import (
     LAWS,
@@ -22,6 +22,7 @@ __all__ = [
     "clip_to_set",
     "dither",
     "effective_gains",
+    "eig_range",
     "gain_inverse_rate",
     "get_law",
     "initial_gain",

@@ -17,7 +17,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.network import kernel
 from lbcl_mj.network.activations import get_activation
+
+BACKENDS = ("auto", "numba", "numpy")
 
 Array = np.ndarray
 
@@ -30,11 +33,25 @@ class DNN:
         widths: hidden-layer widths w_1..w_k (may be empty: Φ = v_0ᵀ X_a).
         n_out: output dimension n.
         activation: "tanh", "sigmoid" or "swish".
+        backend: "numba" (compiled kernel), "numpy" (the reference path), or "auto"
+            (numba when installed).
     """
 
     def __init__(
-        self, n_in: int, widths: Sequence[int], n_out: int, activation: str = "tanh"
+        self,
+        n_in: int,
+        widths: Sequence[int],
+        n_out: int,
+        activation: str = "tanh",
+        backend: str = "auto",
     ) -> None:
+        if backend not in BACKENDS:
+            raise ConfigError(f"DNN: backend must be one of {BACKENDS}, got {backend!r}")
+        if backend == "numba" and not kernel.available():
+            raise ConfigError("DNN: backend 'numba' asked for, but numba is not installed")
+        self.backend = "numba" if backend == "auto" and kernel.available() else backend
+        if self.backend == "auto":
+            self.backend = "numpy"
         for name, value in (("n_in", n_in), ("n_out", n_out)):
             if not isinstance(value, int | np.integer) or value < 1:
                 raise ConfigError(f"DNN: {name} must be a positive integer, got {value!r}")
@@ -51,11 +68,15 @@ class DNN:
         sizes = [r * c for r, c in self.shapes]
         self.offsets: tuple[int, ...] = tuple(int(o) for o in np.cumsum([0, *sizes]))
         self.rho = self.offsets[-1]
+        self._rows = np.array([r for r, _ in self.shapes], dtype=np.int64)
+        self._cols = np.array([c for _, c in self.shapes], dtype=np.int64)
+        self._offs = np.array(self.offsets, dtype=np.int64)
+        self._act_id = kernel.ACT_IDS[self.activation.name]
 
     def __repr__(self) -> str:
         return (
             f"DNN(n_in={self.n_in}, widths={list(self.widths)}, n_out={self.n_out}, "
-            f"activation={self.activation.name!r}, rho={self.rho})"
+            f"activation={self.activation.name!r}, rho={self.rho}, backend={self.backend!r})"
         )
 
     # -- parameter layout ---------------------------------------------------------------
@@ -82,7 +103,10 @@ class DNN:
     # -- evaluation ------------------------------------------------------------------------
     def forward(self, X: Array, theta: Array) -> Array:
         """Φ(X, θ) for X of shape (N, n_in); returns (N, n_out)."""
-        return self._layers_forward(self._check_x(X), self.unflatten(theta))[0][-1]
+        X = self._check_x(X)
+        if self.backend == "numba":
+            return self._kernel(X, self._check_theta(theta), False)[0]
+        return self._layers_forward(X, self.unflatten(theta))[0][-1]
 
     def jacobian(self, X: Array, theta: Array) -> Array:
         """Φ′(X, θ) = ∂Φ/∂θ for X of shape (N, n_in); returns (N, n_out, ρ)."""
@@ -90,6 +114,8 @@ class DNN:
 
     def forward_jacobian(self, X: Array, theta: Array) -> tuple[Array, Array]:
         """Φ and Φ′ in one pass: shapes (N, n_out) and (N, n_out, ρ)."""
+        if self.backend == "numba":
+            return self._kernel(self._check_x(X), self._check_theta(theta), True)
         v = self.unflatten(theta)
         ys, acts = self._layers_forward(self._check_x(X), v)
         return ys[-1], self._backward(ys, acts, v)
@@ -118,6 +144,13 @@ class DNN:
             if j > 0:  # through v_jᵀ φ′_j; the bias row of v_j has zero derivative
                 B = (B @ v[j][:-1].T) * self.activation.df(ys[j - 1])[:, None, :]
         return J
+
+    def _kernel(self, X: Array, theta: Array, want_jac: bool) -> tuple[Array, Array]:
+        X = np.ascontiguousarray(X)
+        theta = np.ascontiguousarray(theta)
+        return kernel.forward_jacobian_kernel(
+            X, theta, self._rows, self._cols, self._offs, self._act_id, want_jac
+        )
 
     def _check_theta(self, theta: Array) -> Array:
         theta = np.asarray(theta, dtype=float)

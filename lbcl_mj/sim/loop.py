@@ -28,6 +28,7 @@ from lbcl_mj.history import HistoryStack
 from lbcl_mj.laws import (
     GainState,
     dither,
+    eig_range,
     initial_gain,
     stack_information,
     stack_residuals,
@@ -183,9 +184,12 @@ def _adapt(setup, st: LoopState, t, r, jac, phi_i, jac_i, s, k) -> None:
     if setup.gamma1 != 0.0 and len(st.stack):
         resid = stack_residuals(setup.law, snap["u"], snap["delta"], phi_i, jac_i, st.theta)
         S = stack_information(jac_i)
-        s["stack_lambda_min"][k] = float(np.linalg.eigvalsh(S)[0])
+        if _monitor_now(setup, k):
+            s["stack_lambda_min"][k] = float(np.linalg.eigvalsh(S)[0])
+        else:  # sample and hold between monitor steps
+            s["stack_lambda_min"][k] = s["stack_lambda_min"][k - 1]
     else:
-        resid, S = np.zeros((0, net.n_out)), np.zeros((net.rho, net.rho))
+        resid, S = np.zeros((0, net.n_out)), None
     direction = update_direction(jac, r, jac_i, resid, st.theta, setup.gamma1, setup.gamma2)
     st.theta = theta_step(st.theta, direction, st.gain.Gamma, g.gamma3 * dither(t),
                           sc.dither.placement, sc.projection.theta_bar, setup.eps,
@@ -203,6 +207,11 @@ def _advance_plant(setup: Setup, tau: Array, theta: Array) -> str | None:
     return _check(setup, np.concatenate([q, qd]), theta)
 
 
+def _monitor_now(setup: Setup, k: int) -> bool:
+    """Eigenvalue monitors (λmin of the stack, Γ's range) run every metrics.monitor_every steps."""
+    return k % setup.scenario.metrics.monitor_every == 0
+
+
 def _record(s: dict[str, Array], k: int, **values) -> None:
     for key, value in values.items():
         s[key][k] = value
@@ -212,7 +221,13 @@ def _record_state(s, k: int, setup: Setup, st: LoopState, plant) -> None:
     s["theta_norm"][k] = float(np.linalg.norm(st.theta))
     s["theta_layer_norm"][k] = [np.linalg.norm(st.theta[sl]) for sl in setup.net.layer_slices()]
     s["stack_n"][k] = len(st.stack)
-    s["gamma_eig_min"][k], s["gamma_eig_max"][k] = st.gain.eig_min, st.gain.eig_max
+    if _monitor_now(setup, k):
+        s["gamma_eig_min"][k], s["gamma_eig_max"][k] = eig_range(st.gain)
+    else:  # sample and hold between monitor steps
+        s["gamma_eig_min"][k], s["gamma_eig_max"][k] = (
+            s["gamma_eig_min"][k - 1],
+            s["gamma_eig_max"][k - 1],
+        )
     s["body_pos"][k], s["body_quat"][k] = plant.body_poses()
 
 

@@ -47,7 +47,7 @@ def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
 
 
 def build_network(sc: Scenario, n: int = 2) -> DNN:
-    return DNN(2 * n, sc.network.widths, n, sc.network.activation)
+    return DNN(2 * n, sc.network.widths, n, sc.network.activation, sc.network.backend)
 
 
 def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
