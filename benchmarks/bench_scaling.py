@@ -2,7 +2,7 @@
 
 For each (N, widths) the paper's f1 circular scenario runs with t_Δ = 0, a window of N and a
 refresh of 1, so the stack is full after N steps; the per-step cost at full stack is the
-difference in loop time between a run of N + M steps and one of N steps, divided by M.
+median of the recorded per-step wall time (series ``step_wall``) over the M steps after.
 Prints a table; run with ``python benchmarks/bench_scaling.py`` (``--quick`` for fewer points).
 Expectation: linear in N, no faster than ρ² (the ρ × ρ gain update) per step.
 """
@@ -13,6 +13,8 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+import numpy as np
+
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build_network
@@ -22,18 +24,16 @@ M = 50  # extra steps timed at full stack
 
 
 def per_step(n_stack: int, widths: list[int]) -> float:
+    """Median wall time of the M control steps after the stack is full [s]."""
     base = load_scenario(SCENARIO)
-    walls = []
-    for steps in (n_stack, n_stack + M):
-        sc = dataclasses.replace(
-            base,
-            sim=dataclasses.replace(base.sim, duration=steps * base.sim.control_dt),
-            stack=dataclasses.replace(base.stack, t_delta=0.0, window=n_stack, refresh=1),
-            network=dataclasses.replace(base.network, widths=widths),
-        )
-        result, _ = run(sc, "alg1", 0)
-        walls.append(result.metrics["wall_s"])
-    return (walls[1] - walls[0]) / M
+    sc = dataclasses.replace(
+        base,
+        sim=dataclasses.replace(base.sim, duration=(n_stack + M) * base.sim.control_dt),
+        stack=dataclasses.replace(base.stack, t_delta=0.0, window=n_stack, refresh=1),
+        network=dataclasses.replace(base.network, widths=widths),
+    )
+    result, _ = run(sc, "alg1", 0)
+    return float(np.median(result.series["step_wall"][-M:]))
 
 
 def main() -> None:

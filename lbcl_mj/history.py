@@ -42,6 +42,7 @@ class HistoryStack:
         self._next = 0  # ring-buffer write index
         self._since_refresh = 0
         self.total_recorded = 0
+        self._keep: tuple[str, ...] = ("X", "u", "delta", "phi")  # + "jac" once one is recorded
         self.snapshot: dict[str, Array] = {k: v[:0].copy() for k, v in self._buf.items()}
 
     def __len__(self) -> int:
@@ -59,6 +60,7 @@ class HistoryStack:
             self._buf[key][i] = value
         if jac is not None:
             self._buf["jac"][i] = jac
+            self._keep = (*self._keep[:4], "jac")
         self._next = (i + 1) % self.window
         self._count = min(self._count + 1, self.window)
         self.total_recorded += 1
@@ -67,5 +69,7 @@ class HistoryStack:
             return False
         self._since_refresh = 0
         order = (self._next - self._count + np.arange(self._count)) % self.window  # oldest first
-        self.snapshot = {k: v[order] for k, v in self._buf.items()}
+        snap = {k: v[order] for k, v in self._buf.items() if k in self._keep}
+        snap.setdefault("jac", self._buf["jac"][:0])  # frozen Φ′ only when D5 is off
+        self.snapshot = snap
         return True

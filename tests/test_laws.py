@@ -52,6 +52,8 @@ def test_baseline_is_alg1_with_zero_gains_bit_for_bit():
     zeroed = paper_scenario("f1_circular", duration=5.0, gains={"gamma1": 0.0, "gamma2": 0.0})
     alg1, _ = run(zeroed, "alg1", 3)
     for key, value in base.series.items():
+        if key == "step_wall":  # wall-clock timing, not a result
+            continue
         assert np.array_equal(value, alg1.series[key], equal_nan=True), key
     assert np.array_equal(base.theta_final, alg1.theta_final)
 

@@ -52,7 +52,7 @@ def test_same_seed_same_numbers_bit_for_bit():
     sc = paper_scenario("f2_sinusoid", duration=4.0)
     a, _ = run(sc, "alg1", 7)
     b, _ = run(sc, "alg1", 7)
-    for key in a.series:
+    for key in set(a.series) - {"step_wall"}:  # all but the wall-clock timing
         assert np.array_equal(a.series[key], b.series[key], equal_nan=True), key
 
 

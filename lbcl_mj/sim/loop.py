@@ -59,6 +59,7 @@ SERIES_SCALARS = (
     "gamma_eig_min",
     "gamma_eig_max",
     "truth_residual",
+    "step_wall",  # wall time of the control step and its physics [s] (for profiling only)
 )
 
 
@@ -131,9 +132,11 @@ def _simulate(setup: Setup, theta0: Array) -> RunResult:
     wall0 = time.perf_counter()
     try:
         for k in range(setup.steps):
+            t_step = time.perf_counter()
             tau = _control_step(setup, st, k, s)
             k_done = k + 1
             reason = _advance_plant(setup, tau, st.theta)
+            s["step_wall"][k] = time.perf_counter() - t_step
             if reason:
                 break
     except KeyboardInterrupt:
