@@ -30,6 +30,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import mujoco
+
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import write_json
 from lbcl_mj.scenario import load_scenario
@@ -49,11 +51,12 @@ class SweepJob:
 
 
 def fingerprint(scenario: str | Path) -> str:
-    """SHA-256 of the resolved scenario (values, not formatting) and its model file."""
+    """SHA-256 of the resolved scenario (values, not formatting) and of its model, with every
+    ``<include>`` resolved (MuJoCo's flattened XML)."""
     sc = load_scenario(scenario)
     blob = json.dumps({k: v for k, v in sc.to_dict().items() if k != "source"}, sort_keys=True)
-    model = sc.model_path().read_bytes()
-    return hashlib.sha256(blob.encode() + model).hexdigest()[:16]
+    model = mujoco.MjSpec.from_file(str(sc.model_path())).to_xml()
+    return hashlib.sha256((blob + model).encode()).hexdigest()[:16]
 
 
 def plan(scenarios: Iterable[str | Path], laws: list[str], seeds: list[int]) -> list[SweepJob]:
