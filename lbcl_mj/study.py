@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from lbcl_mj.runs import run
@@ -56,7 +55,3 @@ def run_jobs(jobs: list[Job], workers: int | None = None, progress=None) -> list
             if progress:
                 progress(i + 1, len(jobs), res["job"])
         return out
-
-
-def scenario_paths(folder: str | Path) -> list[Path]:
-    return sorted(Path(folder).glob("*.toml"))
