@@ -94,8 +94,8 @@ class MujocoPlant:
         return self.data.qpos.copy(), self.data.qvel.copy()
 
     def mass_matrix(self) -> Array:
-        """M(q) at the current state [kg m²]."""
-        mujoco.mj_forward(self.model, self.data)
+        """M(q) at the current state [kg m²] (position stage only; ``qacc`` runs the rest)."""
+        mujoco.mj_fwdPosition(self.model, self.data)
         M = np.zeros((self.n, self.n))
         mujoco.mj_fullM(self.model, self.data, M)
         return M
