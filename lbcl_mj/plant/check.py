@@ -21,7 +21,7 @@ from lbcl_mj.scenario import InitialConfig, PlantConfig, Scenario, SimConfig
 def residual_random_states(path: str | Path, n_states: int = 200, seed: int = 0) -> float:
     """max |q̈ − (f + u)| over random states and inputs."""
     truth = ArmTruth(path)
-    plant = MujocoPlant(path, 1e-3, truth.force, "mass_matrix")
+    plant = MujocoPlant(path, 1e-3, truth.force, "mass_matrix", truth.native)
     rng = np.random.default_rng(seed)
     worst = 0.0
     for _ in range(n_states):

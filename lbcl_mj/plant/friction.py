@@ -10,7 +10,6 @@ the ground truth.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +22,11 @@ Array = np.ndarray
 FRICTION_KEYS = ("coulomb_friction", "coulomb_velocity")
 
 
+def coulomb_torque(F_c, qd, v_s):
+    """τ_c = F_c tanh(q̇ / v_s): on arrays, on floats, and compiled inside MuJoCo's step."""
+    return F_c * np.tanh(qd / v_s)
+
+
 @dataclass(frozen=True)
 class CoulombFriction:
     F_c: tuple[float, ...]  # Coulomb level per joint [N m]
@@ -30,11 +34,13 @@ class CoulombFriction:
 
     def torque(self, qd: Array) -> Array:
         """τ_c(q̇) for q̇ of shape (n,) or (N, n)."""
-        return np.asarray(self.F_c) * np.tanh(np.asarray(qd) / self.v_s)
+        return coulomb_torque(np.asarray(self.F_c), np.asarray(qd), self.v_s)
 
     def torque_floats(self, qd) -> list[float]:
         """τ_c(q̇) on floats (inside the physics step)."""
-        return [F * math.tanh(float(v) / self.v_s) for F, v in zip(self.F_c, qd, strict=True)]
+        return [
+            float(coulomb_torque(F, float(v), self.v_s)) for F, v in zip(self.F_c, qd, strict=True)
+        ]
 
 
 def _numeric(model: mujoco.MjModel, name: str, path: str | Path) -> Array:

@@ -2,8 +2,11 @@
 
 The controller runs at the control rate; between two control steps the motor command is held
 (ZOH, decision D4) while MuJoCo integrates at its own, finer ``physics_dt``. An optional
-generalized force (the paper's drift f, or the arm's smooth Coulomb friction −τ_c) is written
-into ``qfrc_applied`` at every physics step, from the state at the start of that step.
+generalized force (the paper's drift f, or the arm's smooth Coulomb friction −τ_c) acts at
+every physics step, from the state at the start of that step: computed inside MuJoCo's step by
+the native passive-force callback (:mod:`lbcl_mj.plant.native_force`) when the plant is given
+its ``native`` description and numba is installed, else written into ``qfrc_applied`` from Python
+before each physics step (the reference path; the two agree to round-off, tested).
 
 Input map: the theory needs ẍ = f + u. The paper plant has M = I, so τ = u ("identity"); an
 arm has τ = M(q)·u ("mass_matrix", M from ``mj_fullM`` at each control step). The torque is
@@ -19,6 +22,7 @@ import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ConfigError, ModelError
+from lbcl_mj.plant import native_force
 
 Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
@@ -64,6 +68,7 @@ class MujocoPlant:
         physics_dt: float,
         force: Force | None = None,
         input_map: str = "identity",
+        native: native_force.NativeForce | None = None,
     ) -> None:
         if not physics_dt > 0:
             raise ConfigError(f"physics_dt must be > 0 s, got {physics_dt}")
@@ -76,11 +81,25 @@ class MujocoPlant:
         self.model.opt.timestep = physics_dt
         self.data = mujoco.MjData(self.model)
         self.force = force
+        self._native = None
+        if native is not None and force is not None and native_force.available():
+            self._native = native_force.register(self.model, self.data, native)
         self.n = self.model.nv
         limited = self.model.actuator_ctrllimited.astype(bool)
         rng = self.model.actuator_ctrlrange
         self.u_min = np.where(limited, rng[:, 0], -np.inf)  # [N m]
         self.u_max = np.where(limited, rng[:, 1], np.inf)  # [N m]
+
+    @property
+    def native(self) -> bool:
+        """True when the force is computed inside MuJoCo's step by the native callback."""
+        return self._native is not None
+
+    def close(self) -> None:
+        """Release the native callback's slot (also done when the plant is collected)."""
+        if self._native is not None:
+            self._native.release()
+            self._native = None
 
     def reset(self, q: Array, qd: Array) -> None:
         """Set the state (q [rad], q̇ [rad/s]) and clear warnings."""
@@ -116,7 +135,8 @@ class MujocoPlant:
         """MuJoCo's q̈ (``qacc`` after ``mj_forward``) at the current state under τ."""
         m, d = self.model, self.data
         d.ctrl[:] = tau
-        d.qfrc_applied[:] = self.force(d.qpos, d.qvel) if self.force else 0.0
+        if self._native is None:
+            d.qfrc_applied[:] = self.force(d.qpos, d.qvel) if self.force else 0.0
         mujoco.mj_forward(m, d)
         return d.qacc.copy()
 
@@ -128,7 +148,7 @@ class MujocoPlant:
         """Hold ``tau`` on the motors for ``substeps`` physics steps."""
         m, d = self.model, self.data
         d.ctrl[:] = tau
-        if self.force is None:
+        if self.force is None or self._native is not None:
             mujoco.mj_step(m, d, nstep=substeps)
             return
         q, v, qfrc, force = d.qpos, d.qvel, d.qfrc_applied, self.force

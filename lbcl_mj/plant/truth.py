@@ -20,6 +20,7 @@ import pinocchio as pin
 from lbcl_mj.errors import ModelError
 from lbcl_mj.plant.friction import CoulombFriction, read_friction
 from lbcl_mj.plant.mujoco_plant import load_model
+from lbcl_mj.plant.native_force import NativeForce
 
 Array = np.ndarray
 
@@ -58,6 +59,8 @@ class ArmTruth:
         self.data = self.model.createData()
         self.n = self.model.nv
         self.damping = np.array(self.model.damping, dtype=float)  # D [N m s/rad]
+        fr = self.friction
+        self.native = NativeForce("coulomb", (fr.v_s, *fr.F_c))  # −τ_c inside MuJoCo's step
 
     def passive_torque(self, qd: Array) -> Array:
         """D q̇ + τ_c(q̇): the joint friction the arm's f contains."""

@@ -54,9 +54,13 @@ def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
     """The MuJoCo plant and its ground truth: analytic f (paper) or Pinocchio (arm)."""
     if sc.plant.kind == "arm":
         truth = ArmTruth(sc.model_path())
-        return MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force, "mass_matrix"), truth
+        return MujocoPlant(
+            sc.model_path(), sc.sim.physics_dt, truth.force, "mass_matrix", truth.native
+        ), truth
     truth = PaperDrift(sc.plant.drift)
-    return MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force, "identity"), truth
+    return MujocoPlant(
+        sc.model_path(), sc.sim.physics_dt, truth.force, "identity", truth.native
+    ), truth
 
 
 def build(sc: Scenario, law_name: str | None = None) -> Setup:

@@ -1,0 +1,81 @@
+"""The native passive-force callback equals the Python qfrc_applied path, and is per-MjData."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift, native_force
+
+pytestmark = pytest.mark.skipif(not native_force.available(), reason="needs numba")
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
+PAPER = MODELS / "paper_plant.xml"
+ARM = MODELS / "scene_arm2dof.xml"
+
+
+def _trajectory(plant: MujocoPlant, steps: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    plant.reset(np.array([0.4, -0.3]), np.array([0.2, 0.5]))
+    out = []
+    for _ in range(steps):
+        plant.step(rng.uniform(-2.0, 2.0, plant.n), 10)
+        out.append(np.concatenate(plant.state()))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("drift", ["f1", "f2"])
+def test_paper_drift_in_callback_matches_python_path(drift):
+    """Same formulas; libm and numpy's tanh may differ in the last bit, hence 1e-12."""
+    f = PaperDrift(drift)
+    fast = MujocoPlant(PAPER, 1e-3, f.force, native=f.native)
+    slow = MujocoPlant(PAPER, 1e-3, f.force)
+    assert fast.native and not slow.native
+    a, b = _trajectory(fast, 300, 0), _trajectory(slow, 300, 0)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    assert np.max(np.abs(a[:, 2:] - a[0, 2:])) > 0.1  # the drift really acted
+
+
+def test_arm_friction_in_callback_matches_python_path():
+    truth = ArmTruth(ARM)
+    fast = MujocoPlant(ARM, 1e-3, truth.force, "mass_matrix", truth.native)
+    slow = MujocoPlant(ARM, 1e-3, truth.force, "mass_matrix")
+    a, b = _trajectory(fast, 300, 1), _trajectory(slow, 300, 1)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    assert np.max(np.abs(a[:, 2:])) > 0.1  # the arm really moved, so friction acted
+
+
+def test_qacc_under_callback_is_f_plus_u():
+    f = PaperDrift("f2")
+    plant = MujocoPlant(PAPER, 1e-3, f.force, native=f.native)
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        q, qd, u = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2), rng.uniform(-50, 50, 2)
+        plant.reset(q, qd)
+        np.testing.assert_allclose(plant.qacc(u), f(np.r_[q, qd][None])[0] + u, rtol=0, atol=1e-12)
+
+
+def test_unregistered_data_gets_no_force_and_release_frees_the_slot():
+    f = PaperDrift("f1")
+    plant = MujocoPlant(PAPER, 1e-3, f.force, native=f.native)
+    bare = MujocoPlant(PAPER, 1e-3)  # no force: must stay a free double integrator
+    q, qd = np.array([0.4, -0.3]), np.array([0.2, 0.5])
+    bare.reset(q, qd)
+    bare.step(np.zeros(2), 10)
+    np.testing.assert_allclose(bare.state()[1], qd, rtol=0, atol=1e-15)
+    slot = plant._native.slot
+    plant.close()
+    assert native_force._TABLE[slot, 0] == 0 and not plant.native
+    reg = native_force.register(bare.model, bare.data, f.native)  # now bare gets the drift
+    bare.reset(q, qd)
+    bare.step(np.zeros(2), 1)
+    np.testing.assert_allclose(bare.state()[1], qd + 1e-3 * f(np.r_[q, qd][None])[0], atol=1e-15)
+    reg.release()
+
+
+def test_bad_native_force_is_refused():
+    plant = MujocoPlant(ARM, 1e-3)
+    with pytest.raises(ValueError, match="kind"):
+        native_force.register(plant.model, plant.data, native_force.NativeForce("gravity"))
