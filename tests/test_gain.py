@@ -57,7 +57,7 @@ def test_forgetting_only_closed_form_equals_the_general_step():
     """S = None: Γ ← Γ/(1 − βdt) exactly as the factorised path computes it, bounds included."""
     rho, beta, dt = 6, 0.3, 0.01
     fast = initial_gain(rho, 1.0)
-    slow = GainState(fast.Gamma, fast.Gamma_inv, None)  # eig unknown: the general path
+    slow = GainState(fast.Gamma, fast.Gamma_inv, np.array([0.0, np.inf, 0.0]))  # bounds unknown
     for _ in range(50):
         fast = step_gain(fast, None, beta, 0.12, dt, LAM_MIN, LAM_MAX)
         slow = step_gain(slow, None, beta, 0.12, dt, LAM_MIN, LAM_MAX)
@@ -66,4 +66,43 @@ def test_forgetting_only_closed_form_equals_the_general_step():
     capped = initial_gain(rho, 1.0)
     for _ in range(2000):  # forgetting alone grows Γ; it must stop below λ_Γ,max = 1.5
         capped = step_gain(capped, None, 5.0, 0.0, dt, LAM_MIN, 1.5)
-    assert capped.eig[1] < 1.5 and np.linalg.eigvalsh(capped.Gamma)[-1] < 1.5
+    assert eig_range(capped)[1] < 1.5 and np.linalg.eigvalsh(capped.Gamma)[-1] < 1.5
+
+
+def test_woodbury_branch_equals_the_direct_inverse():
+    """2N < ρ: Γ by the Woodbury identity stays the inverse of the Euler-stepped Γ⁻¹."""
+    rng = np.random.default_rng(4)
+    rho, dt = 40, 0.01
+    thin = thick = initial_gain(rho, 1.0)
+    for _ in range(300):
+        J = rng.normal(size=(6, rho)) * 3.0  # 2N = 6 rows < ρ
+        S = J.T @ J
+        thin = step_gain(thin, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX, J)
+        thick = step_gain(thick, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX)  # direct inverse
+    np.testing.assert_array_equal(thin.Gamma_inv, thick.Gamma_inv)
+    np.testing.assert_allclose(
+        thin.Gamma, thick.Gamma, rtol=0, atol=1e-10 * np.abs(thick.Gamma).max()
+    )
+    np.testing.assert_allclose(thin.Gamma @ thin.Gamma_inv, np.eye(rho), atol=1e-9)
+
+
+def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test():
+    """Near the bounds the cheap certificate must defer to the exact test, never override it."""
+    rng = np.random.default_rng(5)
+    rho, dt, lam_min = 6, 0.01, 0.05  # a tight λ_Γ,min: the stack pushes Γ down onto it
+    state = initial_gain(rho, 1.0)
+    held = 0
+    for _ in range(400):
+        J = rng.normal(size=(8, rho)) * 4.0
+        S = J.T @ J
+        cand = state.Gamma_inv + dt * (-0.01 * state.Gamma_inv + 0.12 * S)
+        w = np.linalg.eigvalsh(0.5 * (cand + cand.T))
+        exact_ok = w[0] > 1 / LAM_MAX and w[-1] < 1 / lam_min
+        new = step_gain(state, S, 0.01, 0.12, dt, lam_min, LAM_MAX, J)
+        assert (new is not state) == exact_ok
+        held += new is state
+        lo, hi, _ = new.bounds
+        w_new = np.linalg.eigvalsh(new.Gamma_inv)
+        assert lo <= w_new[0] * (1 + 1e-12) and w_new[-1] <= hi * (1 + 1e-12)  # valid bounds
+        state = new
+    assert held > 10  # the bound was really reached

@@ -197,8 +197,9 @@ def _adapt(setup, st: LoopState, t, r, jac, phi_i, jac_i, s, k) -> None:
     st.theta = theta_step(st.theta, direction, st.gain.Gamma, g.gamma3 * dither(t),
                           sc.dither.placement, sc.projection.theta_bar, setup.eps,
                           sc.sim.control_dt)  # fmt: skip
+    J = None if S is None else jac_i.reshape(-1, net.rho)
     st.gain = step_gain(st.gain, S, g.beta, setup.gamma1, sc.sim.control_dt,
-                        sc.gain.lambda_min, sc.gain.lambda_max)  # fmt: skip
+                        sc.gain.lambda_min, sc.gain.lambda_max, J)  # fmt: skip
 
 
 def _advance_plant(setup: Setup, tau: Array, theta: Array) -> str | None:
