@@ -17,6 +17,12 @@ except ImportError:  # pragma: no cover - exercised only where numba is absent
 
 ENABLED = numba is not None and os.environ.get("LBCL_MJ_NO_JIT", "") != "1"
 
+if ENABLED:
+    # numba's linear algebra calls scipy's BLAS/LAPACK; load it now so that the simulation's
+    # threadpool_limits (one BLAS thread: the matrices are tiny) covers it too.
+    import scipy.linalg.cython_blas
+    import scipy.linalg.cython_lapack  # noqa: F401
+
 
 def jit(fn=None, **options):
     """``numba.njit(cache=True)`` when :data:`ENABLED`, else the function unchanged."""

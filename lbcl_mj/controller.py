@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from lbcl_mj._jit import jit
+
 Array = np.ndarray
 
 
+@jit
 def tracking_errors(
     x: Array, xdot: Array, x_d: Array, xdot_d: Array, alpha1: float
 ) -> tuple[Array, Array, Array]:
@@ -16,6 +19,7 @@ def tracking_errors(
     return e, edot, edot + alpha1 * e
 
 
+@jit
 def control_law(
     xdd_d: Array, phi: Array, r: Array, e: Array, edot: Array, k1: float, alpha1: float
 ) -> Array:

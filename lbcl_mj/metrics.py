@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lbcl_mj._jit import jit
+
 Array = np.ndarray
 
 
@@ -26,6 +28,7 @@ def rms(v: Array) -> float:
     return float(np.sqrt(np.mean(v * v)))
 
 
+@jit
 def offtraj_error(f_ot: Array, phi_ot: Array) -> float:
     """mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ̂)‖ at one step."""
     d = f_ot - phi_ot

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lbcl_mj._jit import jit
+
 Array = np.ndarray
 
 INPUT_SIGNS = {"corrected": 1.0, "printed": -1.0}
@@ -49,12 +51,19 @@ def observer_init(r0: Array, r_hat0: Array, u0: Array, delta0: Array) -> Observe
 
 def observer_output(st: ObserverState, r: Array, u: Array, g: ObserverGains) -> tuple[Array, Array]:
     """(r̃, Δ̂) at the current step from the implementable form."""
-    r_tilde = r - st.r_hat
+    return output_form(r, u, st.r_hat, st.integral, st.r_tilde0, st.u0, st.delta0,
+                       g.k_delta, g.alpha2, g.input_sign)  # fmt: skip
+
+
+@jit
+def output_form(r, u, r_hat, integral, r_tilde0, u0, delta0, k_delta, alpha2, input_sign):
+    """The implementable form on arrays: (r̃, Δ̂)."""
+    r_tilde = r - r_hat
     delta_hat = (
-        st.delta0
-        + g.k_delta * (r_tilde - st.r_tilde0)
-        + g.input_sign * (u - st.u0)
-        + (g.k_delta * g.alpha2 + 1.0) * st.integral
+        delta0
+        + k_delta * (r_tilde - r_tilde0)
+        + input_sign * (u - u0)
+        + (k_delta * alpha2 + 1.0) * integral
     )
     return r_tilde, delta_hat
 
@@ -69,7 +78,13 @@ def observer_advance(
     dt: float,
 ) -> ObserverState:
     """Euler step of r̂ (eq. r_obs_update) and of ∫r̃."""
-    r_hat_dot = delta_hat - xdd_d + g.alpha1 * edot + g.alpha2 * r_tilde
-    return ObserverState(
-        st.r_hat + dt * r_hat_dot, st.integral + dt * r_tilde, st.r_tilde0, st.u0, st.delta0
-    )
+    r_hat, integral = advance_form(st.r_hat, st.integral, r_tilde, delta_hat, xdd_d, edot,
+                                   g.alpha1, g.alpha2, dt)  # fmt: skip
+    return ObserverState(r_hat, integral, st.r_tilde0, st.u0, st.delta0)
+
+
+@jit
+def advance_form(r_hat, integral, r_tilde, delta_hat, xdd_d, edot, alpha1, alpha2, dt):
+    """Euler step of r̂ (eq. r_obs_update) and of ∫r̃ on arrays: (r̂, ∫r̃)."""
+    r_hat_dot = delta_hat - xdd_d + alpha1 * edot + alpha2 * r_tilde
+    return r_hat + dt * r_hat_dot, integral + dt * r_tilde

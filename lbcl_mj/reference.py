@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lbcl_mj._jit import jit
+
 Array = np.ndarray
 
 
@@ -26,14 +28,19 @@ class SumOfSines:
 
     def __call__(self, t: float) -> tuple[Array, Array, Array]:
         """(x_d, ẋ_d, ẍ_d) at time t [s]."""
-        arg = self.omega * t + self.phase
-        s, c = np.sin(arg), np.cos(arg)
-        a = self.amplitude
-        return (
-            self.offset + (a * s).sum(axis=1),
-            (a * self.omega * c).sum(axis=1),
-            -(a * self.omega**2 * s).sum(axis=1),
-        )
+        return sines(t, self.amplitude, self.omega, self.phase, self.offset)
+
+
+@jit
+def sines(t: float, a: Array, omega: Array, phase: Array, offset: Array):
+    """(x_d, ẋ_d, ẍ_d) of x_d,j(t) = offset_j + Σ_m a_jm sin(ω_jm t + φ_jm)."""
+    arg = omega * t + phase
+    s, c = np.sin(arg), np.cos(arg)
+    return (
+        offset + (a * s).sum(axis=1),
+        (a * omega * c).sum(axis=1),
+        -(a * omega**2 * s).sum(axis=1),
+    )
 
 
 def sum_of_sines(amplitude, omega, phase, offset) -> SumOfSines:

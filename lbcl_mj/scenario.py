@@ -37,6 +37,7 @@ class SimConfig:
     control_dt: float = _opt(0.01, gt=0)  # controller / adaptation period [s] (D4)
     physics_dt: float = _opt(0.001, gt=0)  # MuJoCo timestep [s], divides control_dt (D4)
     max_state: float = _opt(1e3, gt=0)  # ‖X‖ above which the run counts as diverged [-]
+    engine: str = _opt("auto", choices=("auto", "compiled", "python"))  # sim/engine.py
 
 
 @dataclass(frozen=True)

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import math
 
+from lbcl_mj._jit import jit
+
 PLACEMENTS = ("proj", "gamma", "none")
 
 
+@jit
 def dither(t: float) -> float:
     """The paper's scalar d(t) (Sec. VI) at time t [s]."""
     return (

@@ -20,14 +20,18 @@ import math
 
 import numpy as np
 
+from lbcl_mj._jit import jit
+
 Array = np.ndarray
 
 
+@jit
 def outer_radius(theta_bar: float, eps: float) -> float:
     """Radius of Π_ε = {θᵀθ − θ̄² ≤ ε}."""
     return math.sqrt(theta_bar * theta_bar + eps)
 
 
+@jit
 def smooth_projection(theta: Array, v: Array, Gamma: Array, theta_bar: float, eps: float) -> Array:
     """Proj(v) at θ̂ = ``theta`` with the Γ-weighted correction of App. E."""
     P = float(theta @ theta) - theta_bar * theta_bar
@@ -42,6 +46,7 @@ def smooth_projection(theta: Array, v: Array, Gamma: Array, theta_bar: float, ep
     return v - (c * gv / float(grad @ Gg)) * Gg
 
 
+@jit
 def clip_to_set(theta: Array, theta_bar: float, eps: float) -> Array:
     """Radial map back onto Π_ε after a discrete step (no-op inside)."""
     radius = outer_radius(theta_bar, eps)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lbcl_mj._jit import jit
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.laws.projection import clip_to_set, smooth_projection
 
@@ -58,26 +59,39 @@ def stack_residuals(
     law: Law, u_i: Array, delta_i: Array, phi_i: Array, jac_i: Array, theta: Array
 ) -> Array:
     """ε_i for every stack point, shape (N, n)."""
-    pred = phi_i if law.prediction == "output" else jac_i @ theta
-    return u_i - delta_i + pred
+    return residuals(u_i, delta_i, phi_i, jac_i, theta, law.prediction == "linearized")
 
 
+@jit
+def residuals(u_i, delta_i, phi_i, jac_i, theta, linearized: bool):
+    """ε_i = u_i − Δ̂_i + (Φ′(X_i, θ̂) θ̂ if ``linearized`` else Φ(X_i, θ̂))."""
+    if linearized:
+        N, n, rho = jac_i.shape
+        return u_i - delta_i + (jac_i.reshape(N * n, rho) @ theta).reshape(N, n)
+    return u_i - delta_i + phi_i
+
+
+@jit
 def update_direction(
     jac: Array, r: Array, jac_i: Array, resid_i: Array, theta: Array, gamma1: float, gamma2: float
 ) -> Array:
     """τ = Φ′ᵀ r − γ1 Σ_i Φ′ᵢᵀ ε_i − γ2 θ̂ (the bracket inside Γ(·))."""
     tau = jac.T @ r - gamma2 * theta
     if gamma1 != 0.0 and len(resid_i):
-        tau -= gamma1 * np.einsum("nor,no->r", jac_i, resid_i)
+        N, n, rho = jac_i.shape
+        tau -= gamma1 * (jac_i.reshape(N * n, rho).T @ resid_i.reshape(N * n))
     return tau
 
 
+@jit
 def stack_information(jac_i: Array) -> Array:
     """S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) as one matrix product (ρ × ρ)."""
-    flat = jac_i.reshape(-1, jac_i.shape[-1])
+    N, n, rho = jac_i.shape
+    flat = jac_i.reshape(N * n, rho)
     return flat.T @ flat
 
 
+@jit
 def theta_step(
     theta: Array,
     tau: Array,

@@ -1,9 +1,11 @@
 """Compiled (numba) kernel for Φ and Φ′ over a batch: the hot path of every control step.
 
-Same math as :class:`lbcl_mj.network.dnn.DNN`'s numpy path (the reference), point by point:
-forward through the layers keeping the augmented activations φ_j, then B = ∂Φ/∂Φ_j from the
-output back, writing Φ′_j = B (I ⊗ φ_jᵀ) into the column-major θ layout. A test keeps the two
-paths within 1e-12. numba is optional: without it the numpy path runs.
+Same math as :class:`lbcl_mj.network.dnn.DNN`'s numpy path (the reference), layer by layer
+over the whole batch (the loops over the points are innermost, so they vectorise): forward
+through the layers keeping the augmented activations φ_j, then B = ∂Φ/∂Φ_j from the output
+back, writing Φ′_j = B (I ⊗ φ_jᵀ) into the column-major θ layout. tanh is computed from one
+exp (:func:`_tanh`). A test keeps the two paths within 1e-12. numba is optional: without it
+the numpy path runs.
 """
 
 from __future__ import annotations
@@ -20,10 +22,26 @@ except ImportError:  # pragma: no cover - exercised only where numba is absent
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
 
 
+def _tanh(y: float) -> float:
+    """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd: one exp instead of libm's tanh (≈ 3× faster here).
+
+    Absolute error ≤ 3e-16 (relative accuracy is lost only where |tanh y| < 1e-16 matters
+    nowhere downstream); NaN stays NaN.
+    """
+    ay = abs(y)
+    if ay < 20.0:
+        t = 1.0 - 2.0 / (math.exp(2.0 * ay) + 1.0)
+    elif ay >= 20.0:  # tanh(20) = 1 − 8e-18 rounds to 1
+        t = 1.0
+    else:
+        return y  # NaN
+    return t if y >= 0.0 else -t
+
+
 def _act(y: float, act: int) -> float:
     if act == 0:
-        return math.tanh(y)
-    s = 0.5 * (1.0 + math.tanh(0.5 * y))
+        return _tanh(y)
+    s = 0.5 * (1.0 + _tanh(0.5 * y))
     return s if act == 1 else y * s
 
 
@@ -33,72 +51,81 @@ def _dact(y: float, a: float, act: int) -> float:
         return 1.0 - a * a
     if act == 1:
         return a * (1.0 - a)
-    s = 0.5 * (1.0 + math.tanh(0.5 * y))
+    s = 0.5 * (1.0 + _tanh(0.5 * y))
     return s + y * s * (1.0 - s)
 
 
-def _forward_point(x, theta, rows, cols, offsets, act, acts, pre):
-    """Fill acts[j, :rows[j]] = φ_j (φ_0 = X_a) and pre[j, :cols[j]] = Φ_j for one point."""
-    L = len(rows)
+def _forward(X, theta, rows, cols, offsets, act, A, P):
+    """A[j, r, i] = φ_j[r] (φ_0 = X_a; last row the bias 1) and P[j, c, i] = Φ_j[c], all i."""
+    N, L = X.shape[0], len(rows)
     for r in range(rows[0] - 1):
-        acts[0, r] = x[r]
-    acts[0, rows[0] - 1] = 1.0
+        for i in range(N):
+            A[0, r, i] = X[i, r]
     for j in range(L):
+        R, off = rows[j], offsets[j]
         if j > 0:
-            for r in range(rows[j] - 1):
-                acts[j, r] = _act(pre[j - 1, r], act)
-            acts[j, rows[j] - 1] = 1.0
-        off, R = offsets[j], rows[j]
+            for r in range(R - 1):
+                for i in range(N):
+                    A[j, r, i] = _act(P[j - 1, r, i], act)
+        A[j, R - 1, :] = 1.0
         for c in range(cols[j]):
-            acc = 0.0
+            P[j, c, :] = 0.0
             for r in range(R):
-                acc += theta[off + r + c * R] * acts[j, r]
-            pre[j, c] = acc
+                w = theta[off + r + c * R]
+                for i in range(N):
+                    P[j, c, i] += w * A[j, r, i]
+
+
+def _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac):
+    """jac[i, o, :] = ∂Φ_o/∂θ at every point, from B = ∂Φ/∂Φ_j (back to front)."""
+    L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
+    B[:, :, :] = 0.0
+    for o in range(n_out):
+        B[o, o, :] = 1.0
+    for j in range(L - 1, -1, -1):
+        R, C, off = rows[j], cols[j], offsets[j]
+        for o in range(n_out):
+            for c in range(C):
+                for r in range(R):
+                    for i in range(N):
+                        jac[i, o, off + c * R + r] = B[o, c, i] * A[j, r, i]
+        if j == 0:
+            break
+        for o in range(n_out):  # B ← (B v_jᵀ[:, :w]) ⊙ σ′(Φ_{j-1}); the bias row has none
+            for r in range(R - 1):
+                Bn[o, r, :] = 0.0
+                for c in range(C):
+                    w = theta[off + r + c * R]
+                    for i in range(N):
+                        Bn[o, r, i] += B[o, c, i] * w
+                for i in range(N):
+                    Bn[o, r, i] *= _dact(P[j - 1, r, i], A[j, r, i], act)
+        B[:, : R - 1, :] = Bn[:, : R - 1, :]
 
 
 def _fj_kernel(X, theta, rows, cols, offsets, act, want_jac):
+    """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points."""
     N, L = X.shape[0], len(rows)
     n_out = cols[L - 1]
     width = max(rows.max(), cols.max())
-    phi = np.empty((N, n_out))
+    A = np.empty((L, width, N))
+    P = np.empty((L, width, N))
+    _forward(X, theta, rows, cols, offsets, act, A, P)
+    phi = np.ascontiguousarray(P[L - 1, :n_out, :].T)
     jac = np.empty((N, n_out, offsets[L] if want_jac else 0))  # every entry is written
-    acts = np.empty((L, width))
-    pre = np.empty((L, width))
-    B = np.empty((n_out, width))
-    Bn = np.empty((n_out, width))
-    for i in range(N):
-        _forward_point(X[i], theta, rows, cols, offsets, act, acts, pre)
-        for o in range(n_out):
-            phi[i, o] = pre[L - 1, o]
-        if not want_jac:
-            continue
-        B[:, :] = 0.0
-        for o in range(n_out):
-            B[o, o] = 1.0
-        for j in range(L - 1, -1, -1):
-            R, C, off = rows[j], cols[j], offsets[j]
-            for o in range(n_out):
-                for c in range(C):
-                    b = B[o, c]
-                    for r in range(R):
-                        jac[i, o, off + c * R + r] = b * acts[j, r]
-            if j > 0:  # B ← (B v_jᵀ[:, :w]) ⊙ σ′(Φ_{j-1}); the bias row has no derivative
-                for o in range(n_out):
-                    for r in range(R - 1):
-                        acc = 0.0
-                        for c in range(C):
-                            acc += B[o, c] * theta[off + r + c * R]
-                        Bn[o, r] = acc * _dact(pre[j - 1, r], acts[j, r], act)
-                for o in range(n_out):
-                    for r in range(R - 1):
-                        B[o, r] = Bn[o, r]
+    if want_jac:
+        B = np.empty((n_out, width, N))
+        Bn = np.empty((n_out, width, N))
+        _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac)
     return phi, jac
 
 
 if njit is not None:
+    _tanh = njit(cache=True, inline="always")(_tanh)
     _act = njit(cache=True, inline="always")(_act)
     _dact = njit(cache=True, inline="always")(_dact)
-    _forward_point = njit(cache=True)(_forward_point)
+    _forward = njit(cache=True)(_forward)
+    _backward = njit(cache=True)(_backward)
     forward_jacobian_kernel = njit(cache=True)(_fj_kernel)
 else:  # pragma: no cover
     forward_jacobian_kernel = None

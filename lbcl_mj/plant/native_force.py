@@ -28,9 +28,9 @@ import numpy as np
 
 try:
     import numba
-    from llvmlite import ir
     from numba import types
-    from numba.extending import intrinsic
+
+    from lbcl_mj.plant.pointers import address, f64_at, i64_at
 except ImportError:  # pragma: no cover - exercised only where numba is absent
     numba = None
 
@@ -61,30 +61,6 @@ def available() -> bool:
     return numba is not None
 
 
-if numba is not None:
-
-    @intrinsic
-    def _f64_at(typingctx, addr):
-        def codegen(context, builder, sig, args):
-            return builder.inttoptr(args[0], ir.PointerType(ir.DoubleType()))
-
-        return types.CPointer(types.float64)(types.int64), codegen
-
-    @intrinsic
-    def _i64_at(typingctx, addr):
-        def codegen(context, builder, sig, args):
-            return builder.inttoptr(args[0], ir.PointerType(ir.IntType(64)))
-
-        return types.CPointer(types.int64)(types.int64), codegen
-
-    @intrinsic
-    def _address(typingctx, ptr):
-        def codegen(context, builder, sig, args):
-            return builder.ptrtoint(args[0], ir.IntType(64))
-
-        return types.int64(types.voidptr), codegen
-
-
 def _build_callback():
     from lbcl_mj.plant.friction import coulomb_torque
     from lbcl_mj.plant.paper_dynamics import f1, f2
@@ -96,16 +72,16 @@ def _build_callback():
 
     @numba.cfunc(types.void(types.voidptr, types.voidptr), nopython=True)
     def passive(m, d):  # pragma: no cover - runs inside MuJoCo, compiled
-        table = numba.carray(_i64_at(table_at), (SLOTS, _COLS))
-        params = numba.carray(_f64_at(params_at), (SLOTS, NPARAM))
-        me = _address(d)
+        table = numba.carray(i64_at(table_at), (SLOTS, _COLS))
+        params = numba.carray(f64_at(params_at), (SLOTS, NPARAM))
+        me = address(d)
         for s in range(SLOTS):
             if table[s, 0] != me:
                 continue
             nv, kind = table[s, 5], table[s, 4]
-            q = numba.carray(_f64_at(table[s, 1]), (nv,))
-            v = numba.carray(_f64_at(table[s, 2]), (nv,))
-            out = numba.carray(_f64_at(table[s, 3]), (nv,))
+            q = numba.carray(f64_at(table[s, 1]), (nv,))
+            v = numba.carray(f64_at(table[s, 2]), (nv,))
+            out = numba.carray(f64_at(table[s, 3]), (nv,))
             if kind == 1:
                 a, b = _f1(q[0], q[1], v[0], v[1])
                 out[0] += a

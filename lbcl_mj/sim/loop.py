@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lbcl_mj.controller import control_law, tracking_errors
+from lbcl_mj.errors import ConfigError
 from lbcl_mj.history import HistoryStack
 from lbcl_mj.laws import (
     GainState,
@@ -43,6 +45,7 @@ from lbcl_mj.observer import (
     observer_init,
     observer_output,
 )
+from lbcl_mj.sim import engine
 from lbcl_mj.sim.setup import Setup
 
 Array = np.ndarray
@@ -115,6 +118,12 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
     2-process pool ran 5× slower with the default threads on a 2-core machine).
     """
     with threadpool_limits(limits=1, user_api="blas"):
+        if engine.available(setup):
+            return engine.simulate_compiled(setup, theta0, partial(_finish, setup))
+        if setup.scenario.sim.engine == "compiled":
+            raise ConfigError(
+                "sim.engine = 'compiled' needs numba and a paper plant (plant.kind = 'paper')"
+            )
         return _simulate(setup, theta0)
 
 
@@ -142,7 +151,7 @@ def _simulate(setup: Setup, theta0: Array) -> RunResult:
     except KeyboardInterrupt:
         interrupted = True
     wall = time.perf_counter() - wall0
-    return _finish(setup, s, k_done, st, reason, interrupted, wall)
+    return _finish(setup, s, k_done, st.theta, st.saturated, reason, interrupted, wall)
 
 
 def _control_step(setup: Setup, st: LoopState, k: int, s: dict[str, Array]) -> Array:
@@ -235,17 +244,17 @@ def _record_state(s, k: int, setup: Setup, st: LoopState, plant) -> None:
     s["body_pos"][k], s["body_quat"][k] = plant.body_poses()
 
 
-def _finish(setup: Setup, s, k_done: int, st: LoopState, reason, interrupted: bool, wall: float):
+def _finish(setup: Setup, s, k_done: int, theta, saturated: int, reason, interrupted, wall):
     series = {k: v[:k_done] for k, v in s.items()}
     metrics = run_metrics(series, setup.scenario.stack.t_delta, setup.f_ot)
     metrics.update(
-        final_theta_norm=float(np.linalg.norm(st.theta)),
+        final_theta_norm=float(np.linalg.norm(theta)),
         diverged=reason is not None,
         divergence_reason=reason,
         interrupted=interrupted,
         steps=k_done,
         steps_planned=setup.steps,
-        saturated_steps=st.saturated,
+        saturated_steps=saturated,
         wall_s=wall,
     )
-    return RunResult(metrics, series, st.theta, reason is not None, reason, interrupted)
+    return RunResult(metrics, series, theta, reason is not None, reason, interrupted)
