@@ -1,39 +1,63 @@
 """Benchmark: per-control-step cost versus stack size N and network size ρ.
 
-For each (N, widths) the paper's f1 circular scenario runs with t_Δ = 0, a window of N and a
-refresh of 1, so the stack is full after N steps; the per-step cost at full stack is the
-median of the recorded per-step wall time (series ``step_wall``) over the M steps after.
-Prints a table; run with ``python benchmarks/bench_scaling.py`` (``--quick`` for fewer points).
-Expectation: linear in N, no faster than ρ² (the ρ × ρ gain update) per step.
+The paper's f1 circular scenario (Algorithm 1, compiled loop) runs with t_Δ = 0, a window of N
+and a refresh of 1, so the stack is full after N steps; the compiled loop runs in chunks of N
+steps (``engine.CHUNK``), and the cost per step at full stack is the wall time of the second
+chunk divided by N. Two sweeps: N = 50 … 800 at ρ = 28 (and ρ = 182), and ρ = 28 … ≈ 1 100 at
+N = 50 and 200. "core" disables the eigenvalue monitors (``metrics.monitor_every`` huge);
+"monitored" keeps the scenario's every-10-steps λmin(ΣΦ′ᵀΦ′) and Γ range (O(ρ³) each).
+The last column is the log-log slope against the previous row of the same sweep.
+Run with ``python benchmarks/bench_scaling.py`` (``--quick``: fewer points). Expectation:
+linear in N and no worse than ρ² per step for the core; no timed test asserts any of this.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from pathlib import Path
-
-import numpy as np
 
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build_network
+from lbcl_mj.sim import build_network, engine
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper" / "f1_circular.toml"
-M = 50  # extra steps timed at full stack
+OFF = 10**9  # monitor_every that never fires after k = 0
 
 
-def per_step(n_stack: int, widths: list[int]) -> float:
-    """Median wall time of the M control steps after the stack is full [s]."""
+def scenario(n_stack: int, widths: list[int], monitor_every: int):
     base = load_scenario(SCENARIO)
-    sc = dataclasses.replace(
+    sec = dataclasses.replace
+    return sec(
         base,
-        sim=dataclasses.replace(base.sim, duration=(n_stack + M) * base.sim.control_dt),
-        stack=dataclasses.replace(base.stack, t_delta=0.0, window=n_stack, refresh=1),
-        network=dataclasses.replace(base.network, widths=widths),
+        sim=sec(base.sim, duration=2 * n_stack * base.sim.control_dt, engine="compiled"),
+        stack=sec(base.stack, t_delta=0.0, window=n_stack, refresh=1),
+        network=sec(base.network, widths=widths),
+        metrics=sec(base.metrics, monitor_every=monitor_every),
     )
-    result, _ = run(sc, "alg1", 0)
-    return float(np.median(result.series["step_wall"][-M:]))
+
+
+def per_step(n_stack: int, widths: list[int], monitor_every: int) -> float:
+    """Wall time per control step at a full stack of ``n_stack`` [s]."""
+    engine.CHUNK = n_stack
+    result, _ = run(scenario(n_stack, widths, monitor_every), "alg1", 0)
+    return float(result.series["step_wall"][-1])
+
+
+def sweep(points: list[tuple[int, list[int]]], label: str) -> None:
+    base = load_scenario(SCENARIO)
+    print(f"\n{label}")
+    print(f"{'N':>5} {'widths':>10} {'rho':>6} {'core µs':>11} {'monitored µs':>13} {'slope':>6}")
+    prev = None
+    for n, widths in points:
+        net = dataclasses.replace(base.network, widths=widths)
+        rho = build_network(dataclasses.replace(base, network=net)).rho
+        core, mon = per_step(n, widths, OFF), per_step(n, widths, 10)
+        x = n if label.startswith("N") else rho
+        slope = "" if prev is None else f"{math.log(core / prev[1]) / math.log(x / prev[0]):.2f}"
+        print(f"{n:>5} {widths!s:>10} {rho:>6} {1e6 * core:>11.1f} {1e6 * mon:>13.1f} {slope:>6}")
+        prev = (x, core)
 
 
 def main() -> None:
@@ -41,17 +65,12 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     stacks = [50, 200, 800] if args.quick else [50, 100, 200, 400, 800]
-    nets = (
-        [[2, 2, 2], [10, 10], [20, 20]] if args.quick else [[2, 2, 2], [10, 10], [20, 20], [30, 30]]
-    )
-    base = load_scenario(SCENARIO)
-    print(f"{'N':>5} {'widths':>12} {'rho':>6} {'µs/step':>10}")
-    for widths in nets:
-        rho = build_network(
-            dataclasses.replace(base, network=dataclasses.replace(base.network, widths=widths))
-        ).rho
-        for n in stacks:
-            print(f"{n:>5} {widths!s:>12} {rho:>6} {1e6 * per_step(n, widths):>10.1f}", flush=True)
+    nets = [[2, 2, 2], [10, 10], [20, 20], [30, 30]]
+    per_step(50, [2, 2, 2], OFF)  # compile once, outside the table
+    for widths in ([2, 2, 2],) if args.quick else ([2, 2, 2], [10, 10]):
+        sweep([(n, widths) for n in stacks], f"N sweep (widths {widths})")
+    for n in (50,) if args.quick else (50, 200):
+        sweep([(n, w) for w in nets], f"rho sweep (N = {n})")
 
 
 if __name__ == "__main__":
