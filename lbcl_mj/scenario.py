@@ -126,6 +126,8 @@ class MetricsConfig:
     offtraj_low: float = -1.0  # X_OT ~ U(low, high)^{2n}
     offtraj_high: float = 1.0
     monitor_every: int = _opt(10, ge=1)  # eigenvalue monitors every k control steps [steps]
+    lambda_e: float = _opt(1e-3, ge=0)  # λ_e of Assumption FE: λmin(ΣΦ′ᵀΦ′) ≥ λ_e [-]
+    rank_rtol: float = _opt(1e-10, gt=0)  # rank test of Lemma 1 (iii), relative to λmax [-]
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,8 @@ import io
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.figures import write_compare_figures
@@ -39,6 +41,8 @@ ROWS = (
     ("rms_f_reference", "f̂ ≡ 0 would score, on the trajectory [rad/s²]", False),
     ("offtraj_f_reference", "f̂ ≡ 0 would score, off the trajectory [rad/s²]", False),
     ("final_theta_norm", "‖θ̂(T)‖", False),
+    ("stack_lambda_min_max", "max over the run of λmin(Σ Φ′ᵢᵀΦ′ᵢ) (FE: ≥ λ_e)", False),
+    ("stack_rank_max", "max rank of the stack (Lemma 1 (iii): = ρ)", False),
     ("saturated_steps", "saturated control steps", False),
     ("truth_residual_max", "truth residual, max abs(q̈ − (f + u)) [rad/s²]", False),
     ("wall_s", "wall time in the loop [s]", False),
@@ -104,6 +108,20 @@ def _count(ms: list[dict[str, Any]], key: str) -> str:
     return f"{sum(bool(m[key]) for m in ms)}/{len(ms)}"
 
 
+def _fe_line(sc, runs: dict[str, list[dict[str, Any]]]) -> str:
+    """How many runs reached the FE condition and a full-rank stack (identify/fe.py)."""
+    rho = next(m["rho"] for ms in runs.values() for m in ms)
+    cells = []
+    for law in LAWS[:2]:  # the baseline has no stack term
+        fe = [m["fe_time"] for m in runs[law] if m["fe_time"] is not None]
+        full = sum(m["full_rank_time"] is not None for m in runs[law])
+        when = f", first at median t = {np.median(fe):.3g} s" if fe else ""
+        cells.append(f"{law}: FE in {len(fe)}/{len(runs[law])}{when}; rank ρ in "
+                     f"{full}/{len(runs[law])}")  # fmt: skip
+    return (f"Finite excitation (λmin(Σ Φ′ᵢᵀΦ′ᵢ) ≥ λ_e = {sc.metrics.lambda_e:g}, ρ = {rho}): "
+            + "; ".join(cells) + ".")  # fmt: skip
+
+
 def _aggregate(runs: dict[str, list[dict[str, Any]]], metric: str) -> dict[str, Any]:
     return {
         law: {"value": o.to_dict(), "improvement": None if i is None else i.to_dict()}
@@ -125,6 +143,8 @@ def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool)
         "",
         table(runs),
         "Diverged runs: " + ", ".join(f"{law} {_count(runs[law], 'diverged')}" for law in LAWS),
+        "",
+        _fe_line(sc, runs),
         "",
         f"## Figures (seed {seeds[0]})",
         "",

@@ -8,7 +8,7 @@ the run itself. Entity layout, under one root per law (``/alg1``, ``/baseline``,
     input/u/joint{j} [rad/s²], input/tau/joint{j} [N m]
     function/f/joint{j}, function/f_hat/joint{j}                              [rad/s²]
     function/error/on_trajectory, function/error/off_trajectory               [rad/s²]
-    learning/theta/norm, learning/theta/layer{l}, learning/stack_lambda_min,
+    learning/theta/norm, learning/theta/layer{l}, learning/stack_lambda_min, learning/stack_rank,
     learning/gamma/eig_min, learning/gamma/eig_max
     observer/delta_tilde/joint{j} [rad/s²], observer/r_tilde/joint{j} [rad/s]
     world/<body>: the 3D arm (MuJoCo body poses as transforms, link capsules static)
@@ -58,6 +58,7 @@ def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[s
     for layer in range(n_layers):
         yield f"learning/theta/layer{layer}", series["theta_layer_norm"][:, layer]
     yield "learning/stack_lambda_min", series["stack_lambda_min"]
+    yield "learning/stack_rank", series["stack_rank"]
     yield "learning/gamma/eig_min", series["gamma_eig_min"]
     yield "learning/gamma/eig_max", series["gamma_eig_max"]
 

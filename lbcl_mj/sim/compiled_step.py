@@ -14,6 +14,7 @@ import numpy as np
 
 from lbcl_mj._jit import ENABLED, jit
 from lbcl_mj.controller import control_law, tracking_errors
+from lbcl_mj.identify.fe import fe_monitor
 from lbcl_mj.laws.dither import dither
 from lbcl_mj.laws.gain import gain_update
 from lbcl_mj.laws.update import residuals, stack_information, theta_step, update_direction
@@ -26,7 +27,7 @@ from lbcl_mj.reference import sines
 
 VEC = ("q", "qd", "x_d", "e", "u", "tau", "f", "f_hat", "delta_hat", "delta_tilde", "r_tilde")
 SCA = ("t", "f_off_err", "theta_norm", "stack_n", "stack_lambda_min", "gamma_eig_min",
-       "gamma_eig_max", "truth_residual")  # fmt: skip
+       "gamma_eig_max", "truth_residual", "stack_rank")  # fmt: skip
 C_K, C_NSNAP, C_COUNT, C_NEXT, C_SINCE, C_SAT, C_OBS, C_JAC = range(8)  # counters
 
 
@@ -54,6 +55,7 @@ class Params(NamedTuple):
     substeps: int
     refresh: int
     monitor_every: int
+    rank_rtol: float
     r_hat0_zero: bool
     drift: int
     act: int
@@ -178,9 +180,9 @@ def _adapt(k, t, P, r, jac0, phi_i, jac_i, su, sd, theta, Gamma, Gamma_inv, boun
         resid = residuals(su, sd, phi_i, jac_i, theta, P.linearized)
         S = stack_information(jac_i)
         if k % P.monitor_every == 0:
-            out.sca[k, 4] = np.linalg.eigvalsh(S)[0]
+            out.sca[k, 4], out.sca[k, 8] = fe_monitor(S, P.rank_rtol)
         else:
-            out.sca[k, 4] = out.sca[k - 1, 4]
+            out.sca[k, 4], out.sca[k, 8] = out.sca[k - 1, 4], out.sca[k - 1, 8]
         J = jac_i.reshape(jac_i.shape[0] * n, rho)
     else:
         resid, S, J = np.zeros((0, n)), np.zeros((rho, rho)), np.zeros((0, rho))

@@ -61,8 +61,8 @@ def _params(setup) -> Params:
         sc.projection.theta_bar, setup.eps, setup.observer.input_sign, sc.sim.max_state,
         sc.stack.t_delta, sc.observer.delta0, setup.law.prediction == "linearized",
         sc.stack.reevaluate, sc.dither.placement, setup.substeps, sc.stack.refresh,
-        sc.metrics.monitor_every, sc.observer.r_hat0 != "r0", DRIFT_IDS[sc.plant.drift],
-        setup.net._act_id,
+        sc.metrics.monitor_every, sc.metrics.rank_rtol, sc.observer.r_hat0 != "r0",
+        DRIFT_IDS[sc.plant.drift], setup.net._act_id,
     )  # fmt: skip
 
 

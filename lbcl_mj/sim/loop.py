@@ -27,6 +27,7 @@ from threadpoolctl import threadpool_limits
 from lbcl_mj.controller import control_law, tracking_errors
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.history import HistoryStack
+from lbcl_mj.identify.fe import fe_metrics, fe_monitor
 from lbcl_mj.laws import (
     GainState,
     dither,
@@ -62,6 +63,7 @@ SERIES_SCALARS = (
     "gamma_eig_min",
     "gamma_eig_max",
     "truth_residual",
+    "stack_rank",  # rank test of Lemma 1 (iii) on the stack (identify/fe.py)
     "step_wall",  # wall time of the control step and its physics [s] (for profiling only)
 )
 
@@ -197,9 +199,12 @@ def _adapt(setup, st: LoopState, t, r, jac, phi_i, jac_i, s, k) -> None:
         resid = stack_residuals(setup.law, snap["u"], snap["delta"], phi_i, jac_i, st.theta)
         S = stack_information(jac_i)
         if _monitor_now(setup, k):
-            s["stack_lambda_min"][k] = float(np.linalg.eigvalsh(S)[0])
+            s["stack_lambda_min"][k], s["stack_rank"][k] = fe_monitor(S, sc.metrics.rank_rtol)
         else:  # sample and hold between monitor steps
-            s["stack_lambda_min"][k] = s["stack_lambda_min"][k - 1]
+            s["stack_lambda_min"][k], s["stack_rank"][k] = (
+                s["stack_lambda_min"][k - 1],
+                s["stack_rank"][k - 1],
+            )
     else:
         resid, S = np.zeros((0, net.n_out)), None
     direction = update_direction(jac, r, jac_i, resid, st.theta, setup.gamma1, setup.gamma2)
@@ -247,6 +252,9 @@ def _record_state(s, k: int, setup: Setup, st: LoopState, plant) -> None:
 def _finish(setup: Setup, s, k_done: int, theta, saturated: int, reason, interrupted, wall):
     series = {k: v[:k_done] for k, v in s.items()}
     metrics = run_metrics(series, setup.scenario.stack.t_delta, setup.f_ot)
+    m = setup.scenario.metrics
+    metrics.update(fe_metrics(series["t"], series["stack_lambda_min"], series["stack_rank"],
+                              m.lambda_e, setup.net.rho))  # fmt: skip
     metrics.update(
         final_theta_norm=float(np.linalg.norm(theta)),
         diverged=reason is not None,
