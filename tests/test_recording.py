@@ -13,7 +13,7 @@ from rerun.chunk import RrdReader
 
 from lbcl_mj.cli import main
 from lbcl_mj.plant import MujocoPlant
-from lbcl_mj.report.compare import compare
+from lbcl_mj.report.compare import ROWS, compare
 from lbcl_mj.scenario import load_scenario
 
 ARM_CIRCULAR = REPO / "scenarios" / "arm" / "circular.toml"
@@ -69,7 +69,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert "Truth residual" in md and "within the tolerance" in md
     data = json.loads((out / "results.json").read_text())
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
-    assert (out / "results.csv").read_text().count("\n") == 1 + 3 * 13
+    assert (out / "results.csv").read_text().count("\n") == 1 + 3 * len(ROWS)
     assert len(res["figures"]) == 6 and all(p.stat().st_size > 10_000 for p in res["figures"])
     rows, _ = rows_by_entity(out / "recording.rrd")
     for law in ("alg1", "alg2", "baseline"):
