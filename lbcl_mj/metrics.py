@@ -35,9 +35,10 @@ def offtraj_error(f_ot: Array, phi_ot: Array) -> float:
     return float(np.mean(np.sqrt(np.sum(d * d, axis=1))))
 
 
-def improvement(value: float, baseline: float) -> float:
-    """1 − value/baseline (positive = better than the baseline); NaN if the baseline is 0."""
-    if baseline == 0:
+def improvement(value: float | None, baseline: float | None) -> float:
+    """1 − value/baseline (positive = better than the baseline); NaN if the baseline is 0 or
+    either is missing (None)."""
+    if value is None or baseline is None or baseline == 0:
         return float("nan")
     return float(1.0 - value / baseline)
 
