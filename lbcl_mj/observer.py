@@ -16,11 +16,13 @@ Discrete time (D4): r̂ and ∫r̃ are stepped by explicit Euler at the control 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from lbcl_mj._jit import jit
+from lbcl_mj.errors import ConfigError
 
 Array = np.ndarray
 
@@ -33,6 +35,30 @@ class ObserverGains:
     alpha2: float  # [1/s]
     k_delta: float  # [1/s]
     input_sign: float = 1.0  # s in the implementable form (E1)
+
+
+def settling_time(
+    k_delta: float, alpha2: float, delta_f: float, accuracy: float, z0_norm: float, t0: float = 0.0
+) -> float:
+    """t_Δ of Lemma ObserverLemma: the time after which ‖z‖ = ‖[Δ̃; r̃]‖ ≤ δ_Δ = ``accuracy``.
+
+    With Λ1 = min(k_Δ, 2α2) and ‖ḟ‖ ≤ δ_f the lemma's proof gives
+    ‖z(t)‖² ≤ ‖z(t0)‖² e^{−Λ1(t−t0)} + δ_f²/(k_Δ Λ1) (1 − e^{−Λ1(t−t0)}), hence
+    t_Δ = t0 + (1/Λ1) ln((k_Δ Λ1 ‖z(t0)‖² − δ_f²) / (k_Δ Λ1 δ_Δ² − δ_f²)), feasible only if
+    k_Δ Λ1 > δ_f²/δ_Δ² (else :class:`ConfigError`). A z(t0) already inside the bound gives t0.
+    (The lemma's statement prints δ_f²/Λ1 in the bound; its proof, and t_Δ, use δ_f²/(k_Δ Λ1).)
+    """
+    if not (k_delta > 0 and alpha2 > 0 and accuracy > 0 and delta_f >= 0 and z0_norm >= 0):
+        raise ConfigError("settling time: need k_Δ, α2, δ_Δ > 0 and δ_f, ‖z(t0)‖ ≥ 0")
+    lam1 = min(k_delta, 2.0 * alpha2)
+    if not k_delta * lam1 > delta_f**2 / accuracy**2:
+        raise ConfigError(
+            f"settling time infeasible: k_Δ Λ1 = {k_delta * lam1:g} must exceed δ_f²/δ_Δ² = "
+            f"{delta_f**2 / accuracy**2:g} (raise k_Δ or α2, or ask for a coarser accuracy)"
+        )
+    num = k_delta * lam1 * z0_norm**2 - delta_f**2
+    den = k_delta * lam1 * accuracy**2 - delta_f**2
+    return t0 if num <= den else t0 + math.log(num / den) / lam1
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lbcl_mj.errors import ScenarioError
+from lbcl_mj.errors import ConfigError, ScenarioError
+from lbcl_mj.observer import settling_time
 
 
 def _opt(default: Any, **rules: Any) -> Any:
@@ -104,11 +105,16 @@ class ObserverConfig:
     input_sign: str = _opt("corrected", choices=("corrected", "printed"))  # E1
     delta0: float = 0.0  # Δ̂(t0), every component [rad/s²] (D3)
     r_hat0: str = _opt("r0", choices=("r0", "zero"))  # r̂(t0) = r(t0) or 0 (D3)
+    # Lemma ObserverLemma, used when stack.t_delta_from = "lemma":
+    delta_f: float = _opt(0.0, ge=0)  # δ_f ≥ ‖ḟ‖ along the run [rad/s³]
+    accuracy: float = _opt(0.0, ge=0)  # prescribed accuracy δ_Δ of ‖[Δ̃; r̃]‖ (> 0 needed)
+    z0_norm: float = _opt(0.0, ge=0)  # ‖z(t0)‖ = ‖[Δ̃(t0); r̃(t0)]‖
 
 
 @dataclass(frozen=True)
 class StackConfig:
     t_delta: float = _opt(3.0, ge=0)  # observer settling time t_Δ [s]
+    t_delta_from: str = _opt("value", choices=("value", "lemma"))  # lemma: Lemma ObserverLemma
     window: int = _opt(200, ge=1)  # sliding window [samples]
     refresh: int = _opt(5, ge=1)  # snapshot refresh period [samples]
     reevaluate: bool = True  # D5: Φ, Φ′ of the stack at the current θ̂
@@ -174,7 +180,21 @@ def load_scenario(path: str | Path) -> Scenario:
     sc = _build(Scenario, raw, str(path), "")
     sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
     _check_consistency(sc, str(path))
-    return sc
+    return _resolve_t_delta(sc, str(path))
+
+
+def _resolve_t_delta(sc: Scenario, path: str) -> Scenario:
+    """stack.t_delta_from = "lemma": t_Δ from Lemma ObserverLemma (observer.settling_time)."""
+    if sc.stack.t_delta_from != "lemma":
+        return sc
+    o, g = sc.observer, sc.gains
+    if not o.accuracy > 0:
+        raise ScenarioError(path, "observer.accuracy", "must be > 0 when t_delta_from = 'lemma'")
+    try:
+        t = settling_time(g.k_delta, g.alpha2, o.delta_f, o.accuracy, o.z0_norm)
+    except ConfigError as exc:
+        raise ScenarioError(path, "observer.accuracy", str(exc)) from None
+    return dataclasses.replace(sc, stack=dataclasses.replace(sc.stack, t_delta=t))
 
 
 def _build(cls: type, raw: dict[str, Any], path: str, prefix: str) -> Any:
