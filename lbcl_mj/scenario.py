@@ -137,6 +137,15 @@ class MetricsConfig:
 
 
 @dataclass(frozen=True)
+class OracleConfig:
+    omega_points: int = _opt(2000, ge=1)  # uniform samples of Ω (the off-trajectory box)
+    trajectory_points: int = _opt(2000, ge=0)  # states of the reference over [0, T]
+    sigma: float = _opt(1e-6, ge=0)  # σ of eq. (Loss Function) [-]
+    restarts: int = _opt(5, ge=1)  # random starts θ ~ U(theta_low, theta_high)
+    seed: int = _opt(0, ge=0)  # samples and starts (independent of the run seed)
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str = "scenario"
     description: str = ""
@@ -154,6 +163,7 @@ class Scenario:
     stack: StackConfig = field(default_factory=StackConfig)
     dither: DitherConfig = field(default_factory=DitherConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
+    oracle: OracleConfig = field(default_factory=OracleConfig)
     source: str = field(default="<defaults>", compare=False)  # the file it came from
     base_dir: str = field(default=".", compare=False)  # resolves relative paths
 

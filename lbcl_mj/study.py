@@ -28,7 +28,7 @@ def run_job(job: Job) -> dict[str, Any]:
     """Run one job; return its metrics (and series if asked)."""
     sc = load_scenario(job.scenario)
     result, _ = run(sc, job.law, job.seed)
-    out: dict[str, Any] = {"job": job, "metrics": result.metrics}
+    out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:
         out["series"] = result.series
     return out

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from lbcl_mj.identify.oracle import floors, oracle_for
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.figures import write_compare_figures
@@ -25,6 +26,7 @@ from lbcl_mj.report.recording import write_recording
 from lbcl_mj.report.stats import Stat, law_stats
 from lbcl_mj.runs import environment
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build
 from lbcl_mj.study import Job, run_jobs
 
 TRUTH_TOLERANCE = 1e-9  # max |q̈_MuJoCo − (f + u)| accepted [rad/s²]
@@ -89,6 +91,8 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
     runs = {law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
             for law in LAWS}  # fmt: skip
     series = {j.law: r["series"] for j, r in zip(jobs, results, strict=True) if "series" in r}
+    warm = {j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True) if "series" in r}
+    orc = oracle_summary(sc, series, warm)
     residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
     out = Path(out)
     figures = write_compare_figures(series, out, sc.name)
@@ -96,12 +100,27 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
         model = load_model(sc.model_path())
         write_recording(out / "recording.rrd", {law: (model, s) for law, s in series.items()})
     info = {"scenario": sc.to_dict(), "seeds": seeds, "truth_residual_max": residual,
-            "truth_tolerance": TRUTH_TOLERANCE, "environment": environment()}  # fmt: skip
+            "truth_tolerance": TRUTH_TOLERANCE, "environment": environment(),
+            "oracle": orc}  # fmt: skip
     aggregate = {m: _aggregate(runs, m) for m, _, _ in ROWS}
     write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": runs})
     write_text(out / "results.csv", to_csv(runs))
-    write_text(out / "report.md", _report(sc, seeds, runs, residual, figures, record))
-    return {"runs": runs, "series": series, "figures": figures, "truth_residual_max": residual}
+    write_text(out / "report.md", _report(sc, seeds, runs, residual, figures, record, orc))
+    return {"runs": runs, "series": series, "figures": figures, "truth_residual_max": residual,
+            "oracle": orc}  # fmt: skip
+
+
+def oracle_summary(sc, series: dict, warm: dict) -> dict[str, Any]:
+    """θ* (identify/oracle.py, warm-started also from the laws' θ̂(T)) and its floors."""
+    setup = build(sc)
+    fit = oracle_for(setup, list(warm.values()))
+    per_law = {}
+    for law, s in series.items():
+        per_law[law] = floors(setup.net, fit.theta, s, setup.X_ot, setup.f_ot)
+        per_law[law]["theta_distance"] = float(np.linalg.norm(warm[law] - fit.theta))
+    setup.plant.close()
+    return {"theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
+            "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law}  # fmt: skip
 
 
 def _count(ms: list[dict[str, Any]], key: str) -> str:
@@ -129,7 +148,28 @@ def _aggregate(runs: dict[str, list[dict[str, Any]]], metric: str) -> dict[str, 
     }
 
 
-def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool) -> str:
+def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
+    o, first = sc.oracle, next(iter(orc["per_law"].values()))
+    gaps = []
+    for law in LAWS:
+        on = np.median([m["rms_f"] for m in runs[law]]) - orc["per_law"][law]["oracle_rms_f"]
+        off = np.median([m["rms_f_offtraj"] for m in runs[law]]) - first["oracle_rms_f_offtraj"]
+        gaps.append(f"{law} {on:.3g} / {off:.3g}")
+    dist = ", ".join(f"{law} {v['theta_distance']:.3g}" for law, v in orc["per_law"].items())
+    return [
+        f"Oracle θ* (the same network fitted offline to L(θ), σ = {o.sigma:g}, on "
+        f"{o.omega_points} points of Ω and {o.trajectory_points} of the reference; "
+        f"{o.restarts} random starts and the laws' θ̂(T); training RMS {orc['rms_train']:.3g}): "
+        f"floor on the trajectory {first['oracle_rms_f']:.4g}, off the trajectory "
+        f"{first['oracle_rms_f_offtraj']:.4g} rad/s². Gap to the floor (median − floor, on / "
+        f"off): " + "; ".join(gaps) + f". ‖θ̂(T) − θ*‖ (first seed): {dist} — a distance in "
+        "weight space, blind to the network's symmetries (permuted or sign-flipped hidden "
+        "units give the same Φ).",
+    ]
+
+
+def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
+            orc: dict[str, Any]) -> str:  # fmt: skip
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
     verdict = "within" if residual <= TRUTH_TOLERANCE else "ABOVE"
     lines = [
@@ -145,6 +185,8 @@ def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool)
         "Diverged runs: " + ", ".join(f"{law} {_count(runs[law], 'diverged')}" for law in LAWS),
         "",
         _fe_line(sc, runs),
+        "",
+        *_oracle_lines(sc, runs, orc),
         "",
         f"## Figures (seed {seeds[0]})",
         "",

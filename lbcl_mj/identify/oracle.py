@@ -1,0 +1,106 @@
+"""Oracle θ*: the same network fitted offline — the floor of what it can do (eq. theta star).
+
+θ* = argmin_θ L(θ), L(θ) = ∫_Ω (‖f(x) − Φ(x, θ)‖² + σ‖θ‖²) dμ(x) (eq. Loss Function), with the
+integral replaced by the mean over a dense sample: uniform points of Ω (the off-trajectory box
+of ``metrics``) and the reference trajectory's states [x_d; ẋ_d] at ``oracle.trajectory_points``
+times. Solved by ``scipy.optimize.least_squares`` on the residual
+[(f − Φ(X, θ)) / √M ; √σ θ] with its analytic Jacobian [−Φ′(X, θ) / √M ; √σ I], from
+``oracle.restarts`` draws θ ~ U(theta_low, theta_high) (and any warm starts, e.g. the laws'
+θ̂(T)); the lowest cost wins. The floors reported beside the laws are Φ(·, θ*) scored exactly
+as a law is (D6): on the run's own states, and on the off-trajectory test points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from lbcl_mj.errors import ConfigError
+
+Array = np.ndarray
+
+
+@dataclass(frozen=True)
+class OracleFit:
+    theta: Array  # θ*
+    cost: float  # L(θ*) on the training sample
+    rms_train: float  # RMS ‖f − Φ(X, θ*)‖ on the training sample
+    costs: tuple[float, ...]  # final cost of every start (restarts, then warm starts)
+    sigma: float
+
+
+def _residual(net, X: Array, F: Array, sigma: float):
+    scale, root = 1.0 / np.sqrt(len(X)), np.sqrt(sigma)
+
+    def fun(theta: Array) -> Array:
+        return np.concatenate([((F - net.forward(X, theta)) * scale).ravel(), root * theta])
+
+    def jac(theta: Array) -> Array:
+        J = net.jacobian(X, theta).reshape(-1, net.rho) * -scale
+        return np.vstack([J, root * np.eye(net.rho)])
+
+    return fun, jac
+
+
+def fit_oracle(
+    net,
+    X: Array,
+    F: Array,
+    sigma: float,
+    rng: np.random.Generator,
+    restarts: int = 5,
+    low: float = -1.0,
+    high: float = 1.0,
+    warm_starts: list[Array] | None = None,
+    max_nfev: int = 2000,
+) -> OracleFit:
+    """θ* by regularised least squares from several starts (see the module docstring)."""
+    if restarts < 1 and not warm_starts:
+        raise ConfigError("oracle: need at least one start (restarts ≥ 1 or a warm start)")
+    if sigma < 0:
+        raise ConfigError(f"oracle: sigma must be ≥ 0, got {sigma}")
+    fun, jac = _residual(net, np.asarray(X, float), np.asarray(F, float), sigma)
+    starts = [rng.uniform(low, high, net.rho) for _ in range(restarts)] + list(warm_starts or [])
+    fits = [least_squares(fun, s, jac=jac, method="trf", max_nfev=max_nfev, x_scale="jac")
+            for s in starts]  # fmt: skip
+    best = min(fits, key=lambda r: r.cost)
+    err = F - net.forward(X, best.x)
+    return OracleFit(
+        theta=best.x,
+        cost=float(2.0 * best.cost),
+        rms_train=float(np.sqrt(np.mean(np.sum(err * err, axis=1)))),
+        costs=tuple(float(2.0 * r.cost) for r in fits),
+        sigma=float(sigma),
+    )
+
+
+def training_set(setup, n_omega: int, n_traj: int, rng: np.random.Generator) -> tuple[Array, Array]:
+    """Dense samples of Ω (uniform in the off-trajectory box) and of the reference trajectory."""
+    m, sc = setup.scenario.metrics, setup.scenario
+    omega = rng.uniform(m.offtraj_low, m.offtraj_high, size=(n_omega, setup.net.n_in))
+    times = np.linspace(0.0, sc.sim.duration, n_traj)
+    traj = np.array([np.concatenate(setup.reference(t)[:2]) for t in times])
+    X = np.vstack([omega, traj])
+    return X, setup.truth(X)
+
+
+def oracle_for(setup, warm_starts: list[Array] | None = None) -> OracleFit:
+    """θ* for a run's setup, with the scenario's ``[oracle]`` settings."""
+    o, init = setup.scenario.oracle, setup.scenario.initial
+    rng = np.random.default_rng(o.seed)
+    X, F = training_set(setup, o.omega_points, o.trajectory_points, rng)
+    return fit_oracle(setup.net, X, F, o.sigma, rng, o.restarts, init.theta_low,
+                      init.theta_high, warm_starts)  # fmt: skip
+
+
+def floors(net, theta: Array, series: dict[str, Array], X_ot: Array, f_ot: Array) -> dict:
+    """Φ(·, θ*) scored as a law is (D6): along a run's states, and off the trajectory."""
+    X = np.hstack([series["q"], series["qd"]])
+    err = series["f"] - net.forward(X, theta)
+    off = f_ot - net.forward(X_ot, theta)
+    return {
+        "oracle_rms_f": float(np.sqrt(np.mean(np.sum(err * err, axis=1)))),
+        "oracle_rms_f_offtraj": float(np.mean(np.sqrt(np.sum(off * off, axis=1)))),
+    }

@@ -1,0 +1,51 @@
+"""Oracle θ*: the offline fit reaches a known θ* when the target is the network itself."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lbcl_mj import DNN
+from lbcl_mj.errors import ConfigError
+from lbcl_mj.identify.oracle import fit_oracle
+
+
+def test_oracle_recovers_a_tanh_network_target():
+    rng = np.random.default_rng(0)
+    net = DNN(4, [3], 2, "tanh")
+    theta_star = rng.uniform(-1, 1, net.rho)
+    X, X_test = rng.uniform(-1, 1, (400, 4)), rng.uniform(-1, 1, (200, 4))
+    fit = fit_oracle(net, X, net.forward(X, theta_star), 0.0, rng, restarts=4)
+    assert fit.rms_train < 1e-8 and len(fit.costs) == 4
+    np.testing.assert_allclose(net.forward(X_test, fit.theta), net.forward(X_test, theta_star),
+                               rtol=0, atol=1e-7)  # fmt: skip
+
+
+def test_oracle_on_a_linear_network_is_the_ridge_solution():
+    """widths = []: Φ = v_0ᵀ X_a is linear in θ, so θ* is unique (σ = 0) and, with σ > 0,
+    the ridge solution of the mean-squared loss."""
+    rng = np.random.default_rng(1)
+    net = DNN(4, [], 2)
+    theta_star = rng.uniform(-1, 1, net.rho)
+    X = rng.uniform(-1, 1, (300, 4))
+    F = net.forward(X, theta_star)
+    fit = fit_oracle(net, X, F, 0.0, rng, restarts=1)
+    np.testing.assert_allclose(fit.theta, theta_star, rtol=0, atol=1e-9)
+    sigma = 0.05
+    A = net.jacobian(X, np.zeros(net.rho)).reshape(-1, net.rho) / np.sqrt(len(X))
+    ridge = np.linalg.solve(A.T @ A + sigma * np.eye(net.rho), A.T @ F.ravel() / np.sqrt(len(X)))
+    fit = fit_oracle(net, X, F, sigma, rng, restarts=2)
+    np.testing.assert_allclose(fit.theta, ridge, rtol=0, atol=1e-8)
+
+
+def test_oracle_uses_warm_starts_and_rejects_bad_settings():
+    rng = np.random.default_rng(2)
+    net = DNN(4, [2], 2)
+    X = rng.uniform(-1, 1, (100, 4))
+    F = np.sin(X[:, :2])
+    fit = fit_oracle(net, X, F, 1e-6, rng, restarts=1, warm_starts=[np.zeros(net.rho)])
+    assert len(fit.costs) == 2 and fit.cost == min(fit.costs)
+    with pytest.raises(ConfigError, match="sigma"):
+        fit_oracle(net, X, F, -1.0, rng)
+    with pytest.raises(ConfigError, match="start"):
+        fit_oracle(net, X, F, 0.0, rng, restarts=0)
