@@ -71,6 +71,8 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     data = json.loads((out / "results.json").read_text())
     floors = data["oracle"]["per_law"]["alg1"]
     assert floors["oracle_rms_f"] > 0 and floors["oracle_rms_f_offtraj"] > 0
+    rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
+    assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
     assert (out / "results.csv").read_text().count("\n") == 1 + 3 * len(ROWS)
     assert len(res["figures"]) == 6 and all(p.stat().st_size > 10_000 for p in res["figures"])

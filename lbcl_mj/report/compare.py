@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.identify.oracle import floors, oracle_for
+from lbcl_mj.identify.rls import rls_comparator
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.figures import write_compare_figures
@@ -118,8 +119,13 @@ def oracle_summary(sc, series: dict, warm: dict) -> dict[str, Any]:
     for law, s in series.items():
         per_law[law] = floors(setup.net, fit.theta, s, setup.X_ot, setup.f_ot)
         per_law[law]["theta_distance"] = float(np.linalg.norm(warm[law] - fit.theta))
+    rls = None
+    if sc.plant.kind == "arm" and "alg1" in series:
+        rls = {kind: rls_comparator(setup.truth, series["alg1"], sc.stack.t_delta, setup.X_ot,
+                                    setup.f_ot, exact=kind == "exact")
+               for kind in ("observer", "exact")}  # fmt: skip
     setup.plant.close()
-    return {"theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
+    return {"rls": rls, "theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
             "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law}  # fmt: skip
 
 
@@ -165,6 +171,23 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
         f"off): " + "; ".join(gaps) + f". ‖θ̂(T) − θ*‖ (first seed): {dist} — a distance in "
         "weight space, blind to the network's symmetries (permuted or sign-flipped hidden "
         "units give the same Φ).",
+        *_rls_lines(orc),
+    ]
+
+
+def _rls_lines(orc: dict[str, Any]) -> list[str]:
+    rls = orc["rls"]
+    if rls is None:
+        return []
+    return [
+        "",
+        "Rigid-body comparator (identify/rls.py: RLS on Pinocchio's joint-torque regressor plus "
+        "armature, viscous and Coulomb columns, fed Algorithm 1's measured q, q̇, τ and the "
+        "observer's q̈ estimate from t_Δ on, first seed): RMS ‖f − f̂‖ "
+        f"{rls['observer']['rms_f']:.4g} on the trajectory, {rls['observer']['rms_f_offtraj']:.4g}"
+        " off it (rad/s²). The same with the exact q̈ = f + u instead of the observer's: "
+        f"{rls['exact']['rms_f']:.4g} on, {rls['exact']['rms_f_offtraj']:.4g} off — the "
+        "regressor multiplies q̈ by the inertial parameters, so the observer's error biases RLS.",
     ]
 
 

@@ -1,0 +1,57 @@
+"""RLS rigid-body comparator: fed exact accelerations, it predicts the arm's f off the data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import REPO
+
+from lbcl_mj.identify.rls import (
+    predict_f,
+    regressor,
+    rls_init,
+    rls_update,
+    true_parameters,
+)
+from lbcl_mj.plant import ArmTruth, MujocoPlant
+
+SCENES = [REPO / "models" / "scene_arm2dof.xml", REPO / "models" / "scene_arm2dof_vertical.xml"]
+
+
+def test_regressor_with_the_model_parameters_is_the_motor_torque():
+    truth = ArmTruth(SCENES[1])
+    p = true_parameters(truth)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        q, v, a = rng.uniform(-2, 2, (3, 2))
+        tau = pin.rnea(truth.model, truth.data, q, v, a) + truth.passive_torque(v)
+        np.testing.assert_allclose(regressor(truth, q, v, a) @ p, tau, rtol=0, atol=1e-12)
+    X = rng.uniform(-1, 1, (5, 4))
+    for x in X:
+        np.testing.assert_allclose(predict_f(truth, p, x[:2], x[2:]), truth(x[None])[0],
+                                   rtol=0, atol=1e-10)  # fmt: skip
+
+
+@pytest.mark.parametrize("scene", SCENES, ids=lambda p: p.stem)
+def test_rls_on_an_exciting_trajectory_predicts_f_on_held_out_states(scene):
+    """MuJoCo drives the arm with a multisine torque; RLS gets (q, q̇, exact q̈, τ)."""
+    truth = ArmTruth(scene)
+    plant = MujocoPlant(scene, 1e-3, truth.force, "mass_matrix", truth.native)
+    plant.reset(np.zeros(2), np.zeros(2))
+    st = rls_init(regressor(truth, np.zeros(2), np.zeros(2), np.zeros(2)).shape[1])
+    w = np.array([[0.7, 1.9, 3.1], [1.3, 2.3, 4.7]])  # [rad/s]
+    amp = np.array([4.0, 1.5]) * (1.0 + 4.0 * (scene == SCENES[1]))  # [N m]
+    for k in range(3000):  # 30 s at 100 Hz
+        t = 0.01 * k
+        tau = amp * np.sin(w * t).sum(axis=1) / 3.0
+        q, v = plant.state()
+        acc = truth(np.r_[q, v][None])[0] + np.linalg.solve(plant.mass_matrix(), tau)  # exact
+        st = rls_update(st, regressor(truth, q, v, acc), tau)
+        plant.step(tau, 10)
+    rng = np.random.default_rng(1)
+    X = np.column_stack([rng.uniform(-np.pi, np.pi, (200, 2)), rng.uniform(-2, 2, (200, 2))])
+    f = truth(X)
+    pred = np.array([predict_f(truth, st.p, x[:2], x[2:]) for x in X])
+    rel = np.linalg.norm(pred - f, axis=1).max() / np.linalg.norm(f, axis=1).max()
+    assert rel <= 1e-6, rel
