@@ -1,4 +1,4 @@
-"""Command line: ``lbcl-mj run | reproduce | compare | check-truth``.
+"""Command line: ``lbcl-mj run | reproduce | compare | sweep | regress | check-truth``.
 
 Errors the user can fix (bad scenario, missing file, wrong θ̂(0)) print one line naming the
 file and key and exit with status 2; a diverged run is not an error: it writes its partial
@@ -61,6 +61,10 @@ def _parser() -> argparse.ArgumentParser:
         "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
     )
     w.add_argument("--out", type=Path, required=True)
+    g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
+    g.add_argument("scenario", type=Path)
+    g.add_argument("--seeds", type=_seed_list, default=[0], help="K or A:B (default: seed 0)")
+    g.add_argument("--out", type=Path, default=Path("out/regression"))
     t = sub.add_parser("check-truth", help="Pinocchio's f + u against MuJoCo's q̈ on a model")
     t.add_argument("model", type=Path, nargs="?", default=DEFAULT_ARM)
     t.add_argument("--tol", type=float, default=1e-9, help="largest accepted residual [rad/s²]")
@@ -160,6 +164,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_regress(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.regression import write_regression
+
+    res = write_regression(args.scenario, args.out, args.seeds)
+    print(f"wrote {args.out}/report.md, results.json, regression_errors.png "
+          f"({len(args.seeds)} seeds × {len(res['runs'])} laws)")  # fmt: skip
+    return 0
+
+
 def cmd_check_truth(args: argparse.Namespace) -> int:
     from lbcl_mj.plant.check import residual_along_run, residual_random_states
 
@@ -176,7 +189,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         commands = {"run": cmd_run, "reproduce": cmd_reproduce, "compare": cmd_compare,
-                    "check-truth": cmd_check_truth,
+                    "check-truth": cmd_check_truth, "regress": cmd_regress,
                     "sweep": cmd_sweep}  # fmt: skip
         return commands[args.command](args)
     except LbclError as exc:

@@ -146,6 +146,16 @@ class OracleConfig:
 
 
 @dataclass(frozen=True)
+class RegressionConfig:  # the regression setting of Sec. II (lbcl_mj/regression.py)
+    disturbance: float = _opt(0.05, ge=0)  # bound δ̄ on ‖δ(t)‖ [rad/s²]
+    gamma1: float = _opt(0.05, ge=0)  # γ1 of eqs. NLR_ImplementableUpdate1/2
+    gamma2: float = _opt(0.005, ge=0)  # γ2 (σ-modification)
+    gradient_gain: float = _opt(1.0, gt=0)  # Γ = g I of eq. Gradient Estimator
+    sigma: float = _opt(1e-3, ge=0)  # σ of eq. Gradient Estimator
+    nlr2_sign: str = _opt("corrected", choices=("corrected", "printed"))  # erratum E3
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str = "scenario"
     description: str = ""
@@ -164,6 +174,7 @@ class Scenario:
     dither: DitherConfig = field(default_factory=DitherConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     oracle: OracleConfig = field(default_factory=OracleConfig)
+    regression: RegressionConfig = field(default_factory=RegressionConfig)
     source: str = field(default="<defaults>", compare=False)  # the file it came from
     base_dir: str = field(default=".", compare=False)  # resolves relative paths
 

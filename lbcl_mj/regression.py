@@ -1,0 +1,105 @@
+"""The regression setting of Sec. II: learn f from y(t) = f(x(t)) + δ(t) (eq. mapping f).
+
+No plant and no controller: the input x(t) = [x_d(t); ẋ_d(t)] is the scenario's reference, f
+its plant's truth, and δ(t) = δ̄ [sin(3.7 t); cos(2.9 t)] / √2 a bounded disturbance
+(‖δ‖ ≤ δ̄ = ``regression.disturbance``). Samples (x_i, y_i) enter a sliding-window history
+stack from t = 0 (y is measured: no observer, no t_Δ), refreshed as in ``[stack]``. Laws, all
+stepped by explicit Euler at ``sim.control_dt`` and kept in Θ by the smooth projection:
+- ``nlr1`` (eq. NLR_ImplementableUpdate1): θ̂̇ = proj(γ1 Σ Φ′ᵢᵀ(y_i − Φ(x_i, θ̂)) − γ2 θ̂);
+- ``nlr2`` (eq. NLR_ImplementableUpdate2): θ̂̇ = proj(γ1 Σ Φ′ᵢᵀ(y_i − s Φ′ᵢ θ̂) − γ2 θ̂) with
+  s = +1. Erratum E3: the paper prints y_i + Φ′ᵢθ̂; since Φ(x, 0) = 0, y_i − Φ(x_i, θ̂) ≈
+  y_i − Φ′ᵢθ̂ and the analytical form (NLR_AnalyticalUpdate2.1) follows only with the minus.
+  ``regression.nlr2_sign = "printed"`` keeps s = −1;
+- ``gradient`` (eq. Gradient Estimator): θ̂̇ = proj(Γ(Φ′ᵀ(x, θ̂) ỹ − σ θ̂)), Γ = g I, on the
+  current sample only. Erratum E4: the paper prints −ΓΦ′ᵀỹ; the negative gradient of
+  ‖y − Φ‖² is +2Φ′ᵀỹ, so the printed sign ascends the loss.
+Reported over time: ‖θ̂ − θ*‖ (θ* the oracle fit, identify/oracle.py) and the function error on
+the trajectory ‖f(x) − Φ(x, θ̂)‖ and off it (mean over the test points, D6).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lbcl_mj.errors import ConfigError
+from lbcl_mj.laws.projection import clip_to_set, smooth_projection
+from lbcl_mj.metrics import offtraj_error
+
+Array = np.ndarray
+LAWS = ("nlr1", "nlr2", "gradient")
+
+
+def disturbance(t: float, bound: float) -> Array:
+    """δ(t), ‖δ(t)‖ ≤ bound [rad/s²]."""
+    return bound * np.array([math.sin(3.7 * t), math.cos(2.9 * t)]) / math.sqrt(2.0)
+
+
+def nlr_rate(law: str, y_i, phi_i, jac_i, theta, gamma1, gamma2, sign: float = 1.0) -> Array:
+    """The bracket of eqs. NLR_ImplementableUpdate1 / 2 (before proj)."""
+    N, n, rho = jac_i.shape
+    J = jac_i.reshape(N * n, rho)
+    pred = phi_i if law == "nlr1" else sign * (J @ theta).reshape(N, n)
+    return gamma1 * (J.T @ (y_i - pred).ravel()) - gamma2 * theta
+
+
+def gradient_rate(y, phi, jac, theta, gain: float, sigma: float) -> Array:
+    """Γ(Φ′ᵀ ỹ − σ θ̂), Γ = gain·I (eq. Gradient Estimator, sign corrected)."""
+    return gain * (jac.T @ (y - phi) - sigma * theta)
+
+
+def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Array]:
+    """Run one law of the regression setting; returns the series over time."""
+    if law not in LAWS:
+        raise ConfigError(f"unknown regression law {law!r}; expected one of {LAWS}")
+    sc, net = setup.scenario, setup.net
+    rg, dt, K = sc.regression, sc.sim.control_dt, setup.steps
+    sign = 1.0 if rg.nlr2_sign == "corrected" else -1.0
+    W = sc.stack.window
+    bx, by = np.zeros((W, net.n_in)), np.zeros((W, net.n_out))
+    snap = np.zeros((0, net.n_in)), np.zeros((0, net.n_out))
+    theta = np.array(theta0, dtype=float)
+    out = {k: np.full(K, np.nan) for k in ("t", "theta_err", "f_err", "f_off_err")}
+    for k in range(K):
+        t = k * dt
+        x = np.concatenate(setup.reference(t)[:2])
+        f = setup.truth(x[None])[0]
+        y = f + disturbance(t, rg.disturbance)
+        phi, jac = net.forward_jacobian(x[None], theta)
+        out["t"][k], out["theta_err"][k] = t, np.linalg.norm(theta - theta_star)
+        out["f_err"][k] = np.linalg.norm(f - phi[0])
+        out["f_off_err"][k] = offtraj_error(setup.f_ot, net.forward(setup.X_ot, theta))
+        bx[k % W], by[k % W] = x, y
+        if (k + 1) % sc.stack.refresh == 0:  # snapshot of the window, oldest first
+            idx = np.arange(max(0, k + 1 - W), k + 1) % W
+            snap = bx[idx].copy(), by[idx].copy()
+        if law == "gradient":
+            rate = gradient_rate(y, phi[0], jac[0], theta, rg.gradient_gain, rg.sigma)
+        elif len(snap[0]):
+            phi_i, jac_i = net.forward_jacobian(snap[0], theta)
+            rate = nlr_rate(law, snap[1], phi_i, jac_i, theta, rg.gamma1, rg.gamma2, sign)
+        else:
+            rate = -rg.gamma2 * theta
+        theta = _step(theta, rate, sc.projection.theta_bar, setup.eps, dt)
+        if not np.all(np.isfinite(theta)):
+            break
+    return out
+
+
+def _step(theta: Array, rate: Array, theta_bar: float, eps: float, dt: float) -> Array:
+    v = smooth_projection(theta, rate, np.eye(len(theta)), theta_bar, eps)
+    return clip_to_set(theta + dt * v, theta_bar, eps)
+
+
+def summary(series: dict[str, Array]) -> dict[str, float]:
+    """RMS over time of the function errors, and the final parameter / function errors."""
+    ok = np.isfinite(series["theta_err"])
+    return {
+        "rms_f": float(np.sqrt(np.mean(series["f_err"][ok] ** 2))),
+        "rms_f_offtraj": float(np.sqrt(np.mean(series["f_off_err"][ok] ** 2))),
+        "theta_err_initial": float(series["theta_err"][0]),
+        "theta_err_final": float(series["theta_err"][ok][-1]),
+        "f_off_err_final": float(series["f_off_err"][ok][-1]),
+        "diverged": bool(not ok.all()),
+    }

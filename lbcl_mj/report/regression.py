@@ -1,0 +1,87 @@
+"""``lbcl-mj regress``: the regression setting of Sec. II as a report (lbcl_mj/regression.py).
+
+For each seed, θ̂(0) ~ U(theta_low, theta_high) shared by the three laws; θ* is the oracle fit
+of the same network (identify/oracle.py). Writes ``report.md`` (median over seeds), a figure of
+‖θ̂ − θ*‖ and the function errors over time (first seed), and ``results.json``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from lbcl_mj.identify.oracle import oracle_for
+from lbcl_mj.io import save_figure, write_json, write_text
+from lbcl_mj.regression import LAWS, regress, summary
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build, initial_theta
+
+COLS = (("theta_err_initial", "‖θ̂(0) − θ*‖"), ("theta_err_final", "‖θ̂(T) − θ*‖"),
+        ("rms_f", "RMS ‖f − f̂‖ on x(t)"), ("rms_f_offtraj", "RMS off-traj"),
+        ("f_off_err_final", "off-traj at T"))  # fmt: skip
+
+
+def write_regression(scenario: str | Path, out: str | Path, seeds: list[int]) -> dict[str, Any]:
+    sc = load_scenario(scenario)
+    setup = build(sc)
+    fit = oracle_for(setup)
+    runs: dict[str, list[dict]] = {law: [] for law in LAWS}
+    first: dict[str, dict] = {}
+    for seed in seeds:
+        theta0 = initial_theta(sc, setup.net, seed)
+        for law in LAWS:
+            series = regress(setup, law, theta0, fit.theta)
+            runs[law].append(summary(series))
+            first.setdefault(law, series)
+    out = Path(out)
+    floor = float(np.mean(np.linalg.norm(setup.f_ot - setup.net.forward(setup.X_ot, fit.theta),
+                                         axis=1)))  # fmt: skip
+    write_json(
+        out / "results.json",
+        {
+            "scenario": sc.to_dict(),
+            "seeds": seeds,
+            "runs": runs,
+            "oracle": {"theta": fit.theta, "rms_train": fit.rms_train, "offtraj": floor},
+        },
+    )
+    fig = _figure(first)
+    save_figure(fig, out / "regression_errors.png")
+    plt.close(fig)
+    write_text(out / "report.md", _report(sc, seeds, runs, fit.rms_train, floor))
+    setup.plant.close()
+    return {"runs": runs, "series": first, "oracle_offtraj": floor}
+
+
+def _report(sc, seeds, runs, rms_train: float, floor: float) -> str:
+    head = "| law | " + " | ".join(label for _, label in COLS) + " | diverged |"
+    rows = [head, "|---" * (len(COLS) + 2) + "|"]
+    for law in LAWS:
+        cells = [f"{np.median([r[k] for r in runs[law]]):.4g}" for k, _ in COLS]
+        div = sum(r["diverged"] for r in runs[law])
+        rows.append(f"| {law} | " + " | ".join(cells) + f" | {div}/{len(runs[law])} |")
+    return "\n".join([
+        f"# {sc.name}: the regression setting (Sec. II)", "", sc.description, "",
+        f"Median over seeds {seeds[0]}–{seeds[-1]}; θ* = oracle fit (training RMS "
+        f"{rms_train:.3g}; off-trajectory floor {floor:.4g} rad/s²).", "", *rows, "",
+        "![errors](regression_errors.png)", ""])  # fmt: skip
+
+
+def _figure(series: dict[str, dict]):
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), constrained_layout=True)
+    for law, s in series.items():
+        for ax, key in zip(axes, ("theta_err", "f_err", "f_off_err"), strict=True):
+            ax.plot(s["t"], s[key], label=law, lw=1)
+    for ax, title in zip(axes, ("‖θ̂ − θ*‖", "‖f − f̂‖ on x(t)", "mean ‖f − f̂‖ off-traj"),
+                         strict=True):  # fmt: skip
+        ax.set_title(title)
+        ax.set_xlabel("t [s]")
+        ax.set_yscale("log")
+    axes[0].legend()
+    return fig
