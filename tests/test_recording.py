@@ -51,7 +51,8 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
         "/alg1/function/f_hat/joint2", "/alg1/function/error/on_trajectory",
         "/alg1/function/error/off_trajectory", "/alg1/learning/theta/norm",
         "/alg1/learning/theta/layer0", "/alg1/learning/theta/layer3",
-        "/alg1/learning/stack_lambda_min", "/alg1/learning/gamma/eig_min",
+        "/alg1/learning/stack_lambda_min", "/alg1/learning/stack_rank",
+        "/alg1/learning/gamma/eig_min",
         "/alg1/learning/gamma/eig_max", "/alg1/observer/delta_tilde/joint1",
         "/alg1/observer/r_tilde/joint2", "/alg1/world/upper_arm", "/alg1/world/forearm",
     ]  # fmt: skip
