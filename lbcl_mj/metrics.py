@@ -50,6 +50,8 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
     the run, mean ‖f(X_OT)‖): the scale that says whether an error is small; ``rel_f`` and
     ``rel_f_offtraj`` are the errors relative to them. ``truth_residual_max`` is the largest
     |q̈_MuJoCo − (f + u)| seen along the run: how exactly the truth describes the plant.
+    ``rms_f_late`` and ``rms_f_offtraj_late`` are the same RMS over the second half of the run
+    only: what was learned, without the start-up transient.
     """
     after = series["t"] >= t_delta - 1e-9
     f_err = series["f"] - series["f_hat"]
@@ -64,6 +66,9 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
         "rms_observer_error_after_t_delta": rms_norm(series["delta_tilde"][after]),
         "truth_residual_max": float(np.nanmax(series["truth_residual"])) if len(f_err) else 0.0,
     }
+    late = series["t"] >= 0.5 * (series["t"][-1] if len(f_err) else 0.0)
+    out["rms_f_late"] = rms_norm(f_err[late])
+    out["rms_f_offtraj_late"] = rms(series["f_off_err"][late])
     out["rel_f"] = out["rms_f"] / out["rms_f_reference"]
     out["rel_f_offtraj"] = out["rms_f_offtraj"] / out["offtraj_f_reference"]
     return out

@@ -100,5 +100,7 @@ def rls_comparator(
             off[k] = off[k - 1]
         if t[k] >= t_delta - 1e-9:
             st = rls_update(st, regressor(truth, q[k], v[k], acc[k]), tau[k], forget)
-    return {"rms_f": float(np.sqrt(np.mean(on**2))),
-            "rms_f_offtraj": float(np.sqrt(np.mean(off**2))), "params": st.p}  # fmt: skip
+    late = t >= 0.5 * t[-1]
+    rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
+    return {"rms_f": rms(on), "rms_f_offtraj": rms(off), "rms_f_late": rms(on[late]),
+            "rms_f_offtraj_late": rms(off[late]), "params": st.p}  # fmt: skip

@@ -39,6 +39,8 @@ ROWS = (
     ("rms_tau", "RMS ‖τ‖ [N m]", True),
     ("rms_f", "RMS ‖f − f̂‖ [rad/s²]", True),
     ("rms_f_offtraj", "RMS ‖f(X_OT) − f̂(X_OT)‖ [rad/s²]", True),
+    ("rms_f_late", "RMS ‖f − f̂‖, second half of the run [rad/s²]", True),
+    ("rms_f_offtraj_late", "RMS ‖f(X_OT) − f̂(X_OT)‖, second half [rad/s²]", True),
     ("rel_f", "relative ‖f − f̂‖ / ‖f‖ on the trajectory", False),
     ("rel_f_offtraj", "relative ‖f − f̂‖ / ‖f‖ off the trajectory", False),
     ("rms_f_reference", "f̂ ≡ 0 would score, on the trajectory [rad/s²]", False),
@@ -175,6 +177,10 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
     ]
 
 
+def _pair(m: dict[str, float], suffix: str = "") -> str:
+    return f"{m['rms_f' + suffix]:.4g} / {m['rms_f_offtraj' + suffix]:.4g}"
+
+
 def _rls_lines(orc: dict[str, Any]) -> list[str]:
     rls = orc["rls"]
     if rls is None:
@@ -183,11 +189,12 @@ def _rls_lines(orc: dict[str, Any]) -> list[str]:
         "",
         "Rigid-body comparator (identify/rls.py: RLS on Pinocchio's joint-torque regressor plus "
         "armature, viscous and Coulomb columns, fed Algorithm 1's measured q, q̇, τ and the "
-        "observer's q̈ estimate from t_Δ on, first seed): RMS ‖f − f̂‖ "
-        f"{rls['observer']['rms_f']:.4g} on the trajectory, {rls['observer']['rms_f_offtraj']:.4g}"
-        " off it (rad/s²). The same with the exact q̈ = f + u instead of the observer's: "
-        f"{rls['exact']['rms_f']:.4g} on, {rls['exact']['rms_f_offtraj']:.4g} off — the "
-        "regressor multiplies q̈ by the inertial parameters, so the observer's error biases RLS.",
+        "observer's q̈ estimate from t_Δ on, first seed): RMS ‖f − f̂‖ on / off the trajectory "
+        f"{_pair(rls['observer'])} over the run, {_pair(rls['observer'], '_late')} over its "
+        f"second half (rad/s²). The same with the exact q̈ = f + u instead of the observer's: "
+        f"{_pair(rls['exact'])}, second half {_pair(rls['exact'], '_late')} — the regressor "
+        "multiplies q̈ by the inertial parameters, so the observer's error biases RLS, and the "
+        "first estimates after t_Δ (few samples, M̂ barely positive definite) can be far off.",
     ]
 
 
