@@ -11,6 +11,8 @@ One control step k at t_k = k·dt:
      observer ← Euler step, then the sample (X, u, Δ̂) enters the history stack if t ≥ t_Δ;
   6. MuJoCo integrates the plant with τ held for control_dt.
 The math lives in pure functions elsewhere; this module only threads the state through.
+For the paper plant the same step runs compiled (:mod:`lbcl_mj.sim.engine`, chosen by
+``sim.engine``); this loop is the reference it is tested against, and the arm's loop.
 A run that produces a non-finite value, leaves ‖X‖ ≤ max_state, or trips a MuJoCo divergence
 warning stops there with ``diverged = True`` and the metrics of the steps it completed.
 """
