@@ -42,11 +42,15 @@ def run(
 ) -> tuple[RunResult, Array]:
     """Simulate; θ̂(0) is ``theta0`` if given, else drawn from ``seed`` (default: the scenario's)."""
     setup = build(sc, law)
-    if theta0 is None:
-        theta0 = initial_theta(sc, setup.net, sc.seed if seed is None else seed)
-    elif np.shape(theta0) != (setup.net.rho,):
-        raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
-    return simulate(setup, np.asarray(theta0, dtype=float)), np.asarray(theta0, dtype=float)
+    try:
+        if theta0 is None:
+            theta0 = initial_theta(sc, setup.net, sc.seed if seed is None else seed)
+        elif np.shape(theta0) != (setup.net.rho,):
+            raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
+        theta0 = np.asarray(theta0, dtype=float)
+        return simulate(setup, theta0), theta0
+    finally:
+        setup.plant.close()  # frees the native callback's slot now, not at garbage collection
 
 
 def environment() -> dict[str, str]:

@@ -79,3 +79,15 @@ def test_bad_native_force_is_refused():
     plant = MujocoPlant(ARM, 1e-3)
     with pytest.raises(ValueError, match="kind"):
         native_force.register(plant.model, plant.data, native_force.NativeForce("gravity"))
+
+
+def test_runs_release_their_slot():
+    """A long sweep in one process must not exhaust the registry (64 slots)."""
+    from conftest import paper_scenario
+
+    from lbcl_mj.runs import run
+
+    before = int(np.count_nonzero(native_force._TABLE[:, 0]))
+    for seed in range(native_force.SLOTS + 2):
+        run(paper_scenario("f1_circular", duration=0.05), "alg1", seed)
+    assert int(np.count_nonzero(native_force._TABLE[:, 0])) == before
