@@ -26,7 +26,14 @@ from lbcl_mj.report.figures import LAW_COLORS
 from lbcl_mj.report.paper import LAW_LABELS, paper_value
 
 METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")
+# in the tables only (no box plot); their bootstrap uses its own generator, so adding them
+# leaves every CI of METRICS as it was
+EXTRA = ("rms_f_late", "rms_f_offtraj_late", "stack_rank_max", "stack_lambda_min_max")
 LABELS = {
+    "rms_f_late": "RMS ‖f − f̂‖, second half of the run [rad/s²]",
+    "rms_f_offtraj_late": "RMS off-trajectory ‖f − f̂‖, second half [rad/s²]",
+    "stack_rank_max": "max rank of the stack (Lemma 1 (iii); ρ = full)",
+    "stack_lambda_min_max": "max λmin(Σ Φ′ᵢᵀΦ′ᵢ) (FE: ≥ λ_e)",
     "rms_e": "RMS ‖e‖ [rad]",
     "rms_u": "RMS ‖u‖ [rad/s²]",
     "rms_f": "RMS ‖f − f̂‖ [rad/s²]",
@@ -50,7 +57,7 @@ def bootstrap_ci(values: np.ndarray, rng: np.random.Generator) -> tuple[float, f
 
 def describe(values: list[float], rng: np.random.Generator) -> dict[str, float]:
     v = np.asarray(values, dtype=float)
-    if not len(v):
+    if not np.isfinite(v).any():  # no values, or none defined (e.g. the baseline's stack)
         return {"n": 0}
     q25, med, q75 = np.nanpercentile(v, [25, 50, 75])
     lo, hi = bootstrap_ci(v, rng)
@@ -78,30 +85,33 @@ def paper_reference(scenario: str, law: str, metric: str) -> float | None:
 
 def summarize(results: dict[tuple[str, str, int], dict]) -> list[dict[str, Any]]:
     """Rows per (scenario, law, metric): stats of the metric and of the paired improvement."""
-    rng = np.random.default_rng(0)
+    rng, rng_extra = np.random.default_rng(0), np.random.default_rng(1)
     rows = []
     for name in sorted({k[0] for k in results}):
         laws = sorted({k[1] for k in results if k[0] == name}, key=_law_order)
         for law in laws:
             seeds = sorted(k[2] for k in results if k[:2] == (name, law))
-            for metric in METRICS:
-                vals = [results[name, law, s][metric] for s in seeds]
+            for metric in METRICS + EXTRA:
+                r = rng if metric in METRICS else rng_extra
+                vals = [results[name, law, s].get(metric) for s in seeds]
+                vals = [np.nan if v is None else v for v in vals]
                 row = {
                     "scenario": name,
                     "law": law,
                     "metric": metric,
-                    **describe(vals, rng),
+                    **describe(vals, r),
                     "paper": paper_reference(name, law, metric),
                 }
                 paired = [s for s in seeds if (name, "baseline", s) in results]
                 if law != "baseline" and paired:
                     imps = [
                         improvement(
-                            results[name, law, s][metric], results[name, "baseline", s][metric]
+                            results[name, law, s].get(metric),
+                            results[name, "baseline", s].get(metric),
                         )
                         for s in paired
                     ]
-                    row["improvement"] = describe(imps, rng)
+                    row["improvement"] = describe(imps, r)
                 row["diverged"] = sum(bool(results[name, law, s]["diverged"]) for s in seeds)
                 rows.append(row)
     return rows
@@ -131,7 +141,7 @@ def markdown(rows: list[dict[str, Any]]) -> str:
             "| metric | " + " | ".join(LAW_LABELS.get(lw, lw) for lw in laws) + " |",
             "|---" * (len(laws) + 1) + "|",
         ]
-        for metric in METRICS:
+        for metric in METRICS + EXTRA:
             cells = {r["law"]: r for r in sub if r["metric"] == metric}
             out.append(
                 f"| {LABELS[metric]} | " + " | ".join(_cell(cells[lw]) for lw in laws) + " |"
