@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -24,7 +25,8 @@ def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
     state = initial_gain(rho, 1.0)
     for _ in range(200):
         J = rng.normal(size=(int(rng.integers(1, 20)), 2, rho)) * np.sqrt(scale)
-        state = step_gain(state, stack_information(J), beta, gamma1, dt, LAM_MIN, LAM_MAX)
+        flat = J.reshape(-1, rho)
+        state = step_gain(state, stack_information(J), beta, gamma1, dt, LAM_MIN, LAM_MAX, flat)
         G = state.Gamma
         assert np.array_equal(G, G.T)
         w = np.linalg.eigvalsh(G)
@@ -37,14 +39,17 @@ def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
 def test_gain_follows_the_ls_law_inside_the_bounds():
     rho, dt, beta, g1 = 4, 0.01, 0.5, 0.2
     S = np.diag([1.0, 2.0, 3.0, 4.0])
-    state = step_gain(initial_gain(rho, 1.0), S, beta, g1, dt, LAM_MIN, LAM_MAX)
+    J = np.sqrt(S)  # diagonal: JᵀJ = S
+    state = step_gain(initial_gain(rho, 1.0), S, beta, g1, dt, LAM_MIN, LAM_MAX, J)
     np.testing.assert_allclose(state.Gamma_inv, np.eye(rho) + dt * (-beta * np.eye(rho) + g1 * S))
 
 
 def test_gain_is_held_when_a_step_would_leave_the_bounds():
     state = initial_gain(3, 1.0)
     huge = np.eye(3) * 1e9  # would push λmin(Γ) below 1e-4
-    assert step_gain(state, huge, 0.0, 1.0, 0.01, LAM_MIN, LAM_MAX) is state
+    assert step_gain(state, huge, 0.0, 1.0, 0.01, LAM_MIN, LAM_MAX, np.sqrt(huge)) is state
+    with pytest.raises(ValueError, match="Jacobian"):
+        step_gain(state, huge, 0.0, 1.0, 0.01, LAM_MIN, LAM_MAX)
 
 
 def test_stack_information_is_the_sum_of_jtj():
@@ -78,7 +83,8 @@ def test_woodbury_branch_equals_the_direct_inverse():
         J = rng.normal(size=(6, rho)) * 3.0  # 2N = 6 rows < ρ
         S = J.T @ J
         thin = step_gain(thin, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX, J)
-        thick = step_gain(thick, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX)  # direct inverse
+        padded = np.vstack([J, np.zeros((rho, rho))])  # same JᵀJ, 2N ≥ ρ: direct inverse
+        thick = step_gain(thick, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX, padded)
     np.testing.assert_array_equal(thin.Gamma_inv, thick.Gamma_inv)
     np.testing.assert_allclose(
         thin.Gamma, thick.Gamma, rtol=0, atol=1e-10 * np.abs(thick.Gamma).max()

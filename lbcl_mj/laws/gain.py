@@ -16,7 +16,7 @@ Cost per step (issue 4: linear in the stack size N, no worse than ρ² in the ne
   decide and refresh lo, hi. Only a Γ that sits at a bound pays that every step.
 - *Γ without a ρ × ρ inverse when the stack is thin.* For 2N ≥ ρ, Γ = inv(cand) (O(ρ³) ≤
   O(Nρ²)); for 2N < ρ, the Woodbury identity
-  Γ⁺ = A − A Jᵀ (I/(γ1 dt) + J A Jᵀ)⁻¹ J A, A = Γ / c, costs O(Nρ² + N²ρ + N³).
+  Γ⁺ = A − g A Jᵀ (I + g J A Jᵀ)⁻¹ J A, A = Γ / c, g = γ1 dt, costs O(Nρ² + N²ρ + N³).
 - While only forgetting acts (before t_Δ, or γ1 = 0): Γ⁻¹ ← c Γ⁻¹, so Γ ← Γ / c exactly.
 Everything is exact algebra; only round-off differs between the branches (tested).
 """
@@ -50,11 +50,17 @@ def initial_gain(rho: int, gamma0: float) -> GainState:
 
 def eig_range(state: GainState) -> tuple[float, float]:
     """(λmin(Γ), λmax(Γ)), for monitoring (an eigen-decomposition unless known exactly)."""
-    lo, hi, exact = state.bounds
-    if exact:
-        return float(1.0 / hi), float(1.0 / lo)
-    w = np.linalg.eigvalsh(state.Gamma_inv)
-    return float(1.0 / w[-1]), float(1.0 / w[0])
+    lo, hi = spectrum_range(state.Gamma_inv, state.bounds)
+    return float(lo), float(hi)
+
+
+@jit
+def spectrum_range(Gamma_inv: Array, bounds: Array):
+    """(λmin(Γ), λmax(Γ)) from exact bounds on Γ⁻¹'s spectrum, else by eigvalsh(Γ⁻¹)."""
+    if bounds[2]:
+        return 1.0 / bounds[1], 1.0 / bounds[0]
+    w = np.linalg.eigvalsh(Gamma_inv)
+    return 1.0 / w[-1], 1.0 / w[0]
 
 
 @jit
@@ -71,11 +77,12 @@ def _inside(lo: float, hi: float, lam_min: float, lam_max: float) -> bool:
 
 @jit
 def _woodbury(Gamma: Array, J: Array, c: float, g: float) -> Array:
-    """(c Γ⁻¹ + g JᵀJ)⁻¹ from Γ in O(mρ² + m²ρ + m³), J of shape (m, ρ)."""
+    """(c Γ⁻¹ + g JᵀJ)⁻¹ = A − g A Jᵀ (I + g J A Jᵀ)⁻¹ J A, A = Γ / c, from Γ in
+    O(mρ² + m²ρ + m³) for J of shape (m, ρ); no division by g, so any g ≥ 0 is safe."""
     A = Gamma / c
     G = J @ A
-    K = G @ J.T + np.eye(J.shape[0]) / g
-    return A - G.T @ np.linalg.solve(K, G)
+    K = np.eye(J.shape[0]) + g * (G @ J.T)
+    return A - g * (G.T @ np.linalg.solve(K, G))
 
 
 @jit
@@ -124,13 +131,14 @@ def step_gain(
 ) -> GainState:
     """One step of eq. (AdaptiveGamma) on a :class:`GainState` (``S = None``: no stack term).
 
-    ``J`` is the stacked Jacobian (2N × ρ) with JᵀJ = S; given, it allows the Woodbury path.
+    ``J`` is the stacked Jacobian (2N × ρ) with JᵀJ = S, required with S: its row count
+    picks the direct inverse (2N ≥ ρ) or the Woodbury update (2N < ρ).
     """
     rho = len(state.Gamma)
     if S is None:
         S, J = np.zeros((rho, rho)), np.zeros((0, rho))
     elif J is None:
-        J = np.zeros((max(rho, 1), rho))  # "thick": forces the direct inverse
+        raise ValueError("step_gain: the stacked Jacobian J (with JᵀJ = S) is required with S")
     G, G_inv, bounds, accepted = gain_update(state.Gamma, state.Gamma_inv, state.bounds, S, J,
                                              beta, gamma1, dt, lam_min, lam_max)  # fmt: skip
     return GainState(G, G_inv, bounds) if accepted else state

@@ -28,7 +28,7 @@ Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
 
 INPUT_MAPS = ("identity", "mass_matrix")
-_DIVERGENCE_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL")
+DIVERGENCE_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL")
 
 
 def load_model(path: str | Path) -> mujoco.MjModel:
@@ -158,7 +158,7 @@ class MujocoPlant:
 
     def divergence_warning(self) -> str | None:
         """Name of a MuJoCo divergence warning raised so far (MuJoCo resets on those)."""
-        for name in _DIVERGENCE_WARNINGS:
+        for name in DIVERGENCE_WARNINGS:
             if self.data.warning[getattr(mujoco.mjtWarning, name)].number > 0:
                 return name
         return None

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from lbcl_mj._jit import ENABLED
+
 try:
     import numba
     from numba import types
@@ -34,7 +36,7 @@ try:
 except ImportError:  # pragma: no cover - exercised only where numba is absent
     numba = None
 
-KINDS = {"zero": 0, "f1": 1, "f2": 2, "coulomb": 3}
+COULOMB = 3  # kind id of the friction; 0–2 are paper_dynamics.DRIFT_IDS
 SLOTS = 64  # registered MjData at once
 NPARAM = 16  # parameters per slot
 _COLS = 6  # d, qpos, qvel, qfrc_passive, kind, nv
@@ -57,16 +59,15 @@ class NativeForce:
 
 
 def available() -> bool:
-    """True when numba can build the callback."""
-    return numba is not None
+    """True when numba can build the callback (not with ``LBCL_MJ_NO_JIT=1``: then the
+    interpreted reference path writes the force from Python)."""
+    return numba is not None and ENABLED
 
 
 def _build_callback():
     from lbcl_mj.plant.friction import coulomb_torque
-    from lbcl_mj.plant.paper_dynamics import f1, f2
+    from lbcl_mj.plant.paper_dynamics import drift_by_id
 
-    _f1 = numba.njit(inline="always")(f1)
-    _f2 = numba.njit(inline="always")(f2)
     _coulomb = numba.njit(inline="always")(coulomb_torque)
     table_at, params_at = _TABLE.ctypes.data, _PARAMS.ctypes.data
 
@@ -82,17 +83,13 @@ def _build_callback():
             q = numba.carray(f64_at(table[s, 1]), (nv,))
             v = numba.carray(f64_at(table[s, 2]), (nv,))
             out = numba.carray(f64_at(table[s, 3]), (nv,))
-            if kind == 1:
-                a, b = _f1(q[0], q[1], v[0], v[1])
-                out[0] += a
-                out[1] += b
-            elif kind == 2:
-                a, b = _f2(q[0], q[1], v[0], v[1])
-                out[0] += a
-                out[1] += b
-            elif kind == 3:
+            if kind == COULOMB:
                 for j in range(nv):
                     out[j] -= _coulomb(params[s, 1 + j], v[j], params[s, 0])
+            else:
+                a, b = drift_by_id(kind, q[0], q[1], v[0], v[1])
+                out[0] += a
+                out[1] += b
             return
 
     return passive
@@ -125,8 +122,11 @@ def _free(slot: int) -> None:
 
 def register(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> Registration:
     """Make the callback add ``force`` to ``data``'s passive force at every physics step."""
-    if force.kind not in KINDS:
-        raise ValueError(f"native force kind must be one of {sorted(KINDS)}, got {force.kind!r}")
+    from lbcl_mj.plant.paper_dynamics import DRIFT_IDS
+
+    kinds = {**DRIFT_IDS, "coulomb": COULOMB}
+    if force.kind not in kinds:
+        raise ValueError(f"native force kind must be one of {sorted(kinds)}, got {force.kind!r}")
     if force.kind in ("f1", "f2") and model.nv != 2:
         raise ValueError(f"native force {force.kind!r} needs nv = 2, got {model.nv}")
     if len(force.params) > NPARAM:
@@ -139,6 +139,6 @@ def register(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> 
         s = int(free[0])
         _PARAMS[s, : len(force.params)] = force.params
         _TABLE[s, 1:] = (data.qpos.ctypes.data, data.qvel.ctypes.data,
-                         data.qfrc_passive.ctypes.data, KINDS[force.kind], model.nv)  # fmt: skip
+                         data.qfrc_passive.ctypes.data, kinds[force.kind], model.nv)  # fmt: skip
         _TABLE[s, 0] = data._address  # last: the slot goes live only when complete
     return Registration(s, data)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from lbcl_mj._jit import jit
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.plant.native_force import NativeForce
 
@@ -38,6 +39,18 @@ def zero(x1, x2, v1, v2):
 
 
 DRIFTS: dict[str, Callable] = {"f1": f1, "f2": f2, "zero": zero}
+DRIFT_IDS = {"zero": 0, "f1": 1, "f2": 2}  # for compiled code (native callback, compiled loop)
+_f1, _f2 = jit(f1), jit(f2)
+
+
+@jit
+def drift_by_id(drift: int, x1: float, x2: float, v1: float, v2: float):
+    """f(x, ẋ) of the drift with id ``DRIFT_IDS[name]``, on floats (compiled callers)."""
+    if drift == 1:
+        return _f1(x1, x2, v1, v2)
+    if drift == 2:
+        return _f2(x1, x2, v1, v2)
+    return 0.0, 0.0
 
 
 class PaperDrift:

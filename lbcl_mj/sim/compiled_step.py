@@ -16,12 +16,12 @@ from lbcl_mj._jit import ENABLED, jit
 from lbcl_mj.controller import control_law, tracking_errors
 from lbcl_mj.identify.fe import fe_monitor
 from lbcl_mj.laws.dither import dither
-from lbcl_mj.laws.gain import gain_update
+from lbcl_mj.laws.gain import gain_update, spectrum_range
 from lbcl_mj.laws.update import residuals, stack_information, theta_step, update_direction
 from lbcl_mj.metrics import offtraj_error
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 from lbcl_mj.observer import advance_form, output_form
-from lbcl_mj.plant.paper_dynamics import f1, f2
+from lbcl_mj.plant.paper_dynamics import drift_by_id
 from lbcl_mj.plant.pointers import call_mj, f64_at, i32_at
 from lbcl_mj.reference import sines
 
@@ -63,8 +63,6 @@ class Params(NamedTuple):
 
 if ENABLED:
     from numba import carray
-
-    _f1, _f2 = jit(f1), jit(f2)
 
 
 class Ptrs(NamedTuple):
@@ -108,28 +106,8 @@ class Series(NamedTuple):
 
 
 @jit
-def _truth(drift: int, X):
-    if drift == 1:
-        a, b = _f1(X[0], X[1], X[2], X[3])
-    elif drift == 2:
-        a, b = _f2(X[0], X[1], X[2], X[3])
-    else:
-        a, b = 0.0, 0.0
-    return np.array([a, b])
-
-
-@jit
 def _read(addr: int, n: int):
     return carray(f64_at(addr), (n,)).copy()
-
-
-@jit
-def _gamma_eig(Gamma_inv, bounds):
-    """λmin(Γ), λmax(Γ), as :func:`lbcl_mj.laws.gain.eig_range`."""
-    if bounds[2]:
-        return 1.0 / bounds[1], 1.0 / bounds[0]
-    w = np.linalg.eigvalsh(Gamma_inv)
-    return 1.0 / w[-1], 1.0 / w[0]
 
 
 @jit
@@ -164,7 +142,7 @@ def _record_state(k, P, theta, Gamma_inv, bounds, layer_offs, ptrs, ns, out):
         out.layer[k, j] = np.linalg.norm(theta[layer_offs[j] : layer_offs[j + 1]])
     out.sca[k, 3] = ns
     if k % P.monitor_every == 0:
-        out.sca[k, 5], out.sca[k, 6] = _gamma_eig(Gamma_inv, bounds)
+        out.sca[k, 5], out.sca[k, 6] = spectrum_range(Gamma_inv, bounds)
     else:
         out.sca[k, 5], out.sca[k, 6] = out.sca[k - 1, 5], out.sca[k - 1, 6]
     nb = ptrs.nbody
@@ -227,7 +205,7 @@ def _control(k, P, net, ref, ptrs, lim, ot, theta, Gamma, Gamma_inv, bounds, obs
         c[C_OBS] = 1
     r_tilde, delta_hat = output_form(r, u, obs[0], obs[1], obs[2], obs[3], obs[4],
                                      P.k_delta, P.alpha2, P.input_sign)  # fmt: skip
-    f_true = _truth(P.drift, X)
+    f_true = np.array(drift_by_id(P.drift, X[0], X[1], X[2], X[3]))
     carray(f64_at(ptrs.ctrl), (n,))[:] = tau
     call_mj(ptrs.forward_fn, ptrs.m, ptrs.d)
     qacc = _read(ptrs.qacc, n)

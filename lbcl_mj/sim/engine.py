@@ -21,6 +21,9 @@ import mujoco
 import numpy as np
 
 from lbcl_mj._jit import ENABLED
+from lbcl_mj.laws.gain import initial_gain
+from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS
+from lbcl_mj.plant.paper_dynamics import DRIFT_IDS
 from lbcl_mj.plant.pointers import mujoco_function
 from lbcl_mj.sim.compiled_step import (
     C_K,
@@ -35,9 +38,12 @@ from lbcl_mj.sim.compiled_step import (
 from lbcl_mj.sim.compiled_step import run_steps as _run
 
 CHUNK = 1000  # control steps per compiled call
-STATUS = {1: "non-finite control input", 2: "non-finite state or weights", 3: "max_state"}
-WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL")
-DRIFT_IDS = {"zero": 0, "f1": 1, "f2": 2}
+NONFINITE_U = "non-finite control input"  # divergence reasons, shared with sim/loop.py
+NONFINITE_X = "non-finite state or weights"
+
+
+def max_state_reason(max_state: float) -> str:
+    return f"‖X‖ exceeded sim.max_state = {max_state}"
 
 
 def available(setup) -> bool:
@@ -69,7 +75,9 @@ def _params(setup) -> Params:
 def _ptrs(plant) -> Ptrs:
     m, d = plant.model, plant.data
     base, stride = d.warning.number.ctypes.data, d.warning.number.strides[0]
-    warn = np.array([base + stride * int(getattr(mujoco.mjtWarning, w)) for w in WARNINGS])
+    warn = np.array(
+        [base + stride * int(getattr(mujoco.mjtWarning, w)) for w in DIVERGENCE_WARNINGS]
+    )
     return Ptrs(m._address, d._address, d.qpos.ctypes.data, d.qvel.ctypes.data,
                 d.ctrl.ctypes.data, d.qacc.ctypes.data, d.xpos.ctypes.data,
                 d.xquat.ctypes.data, warn, mujoco_function("mj_step"),
@@ -102,8 +110,8 @@ def _reason(setup, status: int) -> str | None:
     if status == 0:
         return None
     if status == 3:
-        return f"‖X‖ exceeded sim.max_state = {setup.scenario.sim.max_state}"
-    return STATUS.get(status) or WARNINGS[status - 10]
+        return max_state_reason(setup.scenario.sim.max_state)
+    return {1: NONFINITE_U, 2: NONFINITE_X}.get(status) or DIVERGENCE_WARNINGS[status - 10]
 
 
 def simulate_compiled(setup, theta0: np.ndarray, finish):
@@ -111,9 +119,8 @@ def simulate_compiled(setup, theta0: np.ndarray, finish):
     sc, net, plant = setup.scenario, setup.net, setup.plant
     plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
     theta = np.array(theta0, dtype=float)
-    Gamma = sc.gain.gamma0 * np.eye(net.rho)
-    Gamma_inv = np.eye(net.rho) / sc.gain.gamma0
-    bounds = np.array([1.0 / sc.gain.gamma0, 1.0 / sc.gain.gamma0, 1.0])  # exact: Γ(0) = γ0 I
+    gain = initial_gain(net.rho, sc.gain.gamma0)  # arrays changed in place by the kernels
+    Gamma, Gamma_inv, bounds = gain.Gamma, gain.Gamma_inv, gain.bounds.copy()
     obs, c, out = np.zeros((5, net.n_out)), np.zeros(8, dtype=np.int64), _series(setup)
     st, wall = _stack(setup), np.full(setup.steps, np.nan)
     args = (_params(setup), (net._rows, net._cols, net._offs), _ref(setup), _ptrs(plant),

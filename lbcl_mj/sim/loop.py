@@ -107,9 +107,9 @@ def _allocate(setup: Setup) -> dict[str, Array]:
 def _check(setup: Setup, X: Array, theta: Array) -> str | None:
     """Divergence reason after a step, or None."""
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(theta))):
-        return "non-finite state or weights"
+        return engine.NONFINITE_X
     if float(np.linalg.norm(X)) > setup.scenario.sim.max_state:
-        return f"‖X‖ exceeded sim.max_state = {setup.scenario.sim.max_state}"
+        return engine.max_state_reason(setup.scenario.sim.max_state)
     return setup.plant.divergence_warning()
 
 
@@ -221,7 +221,7 @@ def _adapt(setup, st: LoopState, t, r, jac, phi_i, jac_i, s, k) -> None:
 def _advance_plant(setup: Setup, tau: Array, theta: Array) -> str | None:
     """Hold τ for one control period; return a divergence reason or None."""
     if not np.all(np.isfinite(tau)):
-        return "non-finite control input"
+        return engine.NONFINITE_U
     setup.plant.step(tau, setup.substeps)
     q, qd = setup.plant.state()
     return _check(setup, np.concatenate([q, qd]), theta)
