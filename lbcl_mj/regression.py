@@ -59,7 +59,7 @@ def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Arra
     W = sc.stack.window
     bx, by = np.zeros((W, net.n_in)), np.zeros((W, net.n_out))
     snap = np.zeros((0, net.n_in)), np.zeros((0, net.n_out))
-    theta = np.array(theta0, dtype=float)
+    theta, eye = np.array(theta0, dtype=float), np.eye(net.rho)
     out = {k: np.full(K, np.nan) for k in ("t", "theta_err", "f_err", "f_off_err")}
     for k in range(K):
         t = k * dt
@@ -81,15 +81,11 @@ def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Arra
             rate = nlr_rate(law, snap[1], phi_i, jac_i, theta, rg.gamma1, rg.gamma2, sign)
         else:
             rate = -rg.gamma2 * theta
-        theta = _step(theta, rate, sc.projection.theta_bar, setup.eps, dt)
+        v = smooth_projection(theta, rate, eye, sc.projection.theta_bar, setup.eps)
+        theta = clip_to_set(theta + dt * v, sc.projection.theta_bar, setup.eps)
         if not np.all(np.isfinite(theta)):
             break
     return out
-
-
-def _step(theta: Array, rate: Array, theta_bar: float, eps: float, dt: float) -> Array:
-    v = smooth_projection(theta, rate, np.eye(len(theta)), theta_bar, eps)
-    return clip_to_set(theta + dt * v, theta_bar, eps)
 
 
 def summary(series: dict[str, Array]) -> dict[str, float]:

@@ -22,6 +22,7 @@ import numpy as np
 
 from lbcl_mj.io import save_figure, write_json, write_text
 from lbcl_mj.metrics import improvement
+from lbcl_mj.report.compare import ROWS
 from lbcl_mj.report.figures import LAW_COLORS
 from lbcl_mj.report.paper import LAW_LABELS, paper_value
 
@@ -29,18 +30,7 @@ METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")
 # in the tables only (no box plot); their bootstrap uses its own generator, so adding them
 # leaves every CI of METRICS as it was
 EXTRA = ("rms_f_late", "rms_f_offtraj_late", "stack_rank_max", "stack_lambda_min_max")
-LABELS = {
-    "rms_f_late": "RMS ‖f − f̂‖, second half of the run [rad/s²]",
-    "rms_f_offtraj_late": "RMS off-trajectory ‖f − f̂‖, second half [rad/s²]",
-    "stack_rank_max": "max rank of the stack (Lemma 1 (iii); ρ = full)",
-    "stack_lambda_min_max": "max λmin(Σ Φ′ᵢᵀΦ′ᵢ) (FE: ≥ λ_e)",
-    "rms_e": "RMS ‖e‖ [rad]",
-    "rms_u": "RMS ‖u‖ [rad/s²]",
-    "rms_f": "RMS ‖f − f̂‖ [rad/s²]",
-    "rms_f_offtraj": "RMS off-trajectory ‖f − f̂‖ [rad/s²]",
-    "rel_f": "‖f − f̂‖ / ‖f‖ on trajectory [-]",
-    "rel_f_offtraj": "‖f − f̂‖ / ‖f‖ off trajectory [-]",
-}
+LABELS = {metric: label for metric, label, _ in ROWS}  # one wording with compare reports
 BOOTSTRAP = 2000  # resamples
 
 
