@@ -1,21 +1,40 @@
-"""Optional numba compilation of the pure per-step math: one source, two runtimes.
+"""numba compilation of the pure per-step math: one source, two runtimes.
 
 Functions decorated with :func:`jit` are written in the subset of numpy that numba compiles.
-With numba installed they are compiled (and cached on disk); with ``LBCL_MJ_NO_JIT=1`` in the
-environment, or without numba, they run as plain Python on numpy — the reference path the
-compiled one is tested against (``tests/test_engine.py``).
+They are compiled (and cached on disk) by default; with ``LBCL_MJ_NO_JIT=1`` in the
+environment they run as plain Python on numpy — the interpreted reference the compiled run is
+tested against (``tests/test_step.py``). numba is a required dependency either way.
+
+Cache folder: numba writes its cache into ``__pycache__`` beside the sources. When the package
+folder is not writable (a system-wide install) and ``NUMBA_CACHE_DIR`` is not set, it goes to a
+per-user folder instead, ``$XDG_CACHE_HOME/lbcl_mj/numba`` (default ``~/.cache/lbcl_mj/numba``),
+chosen here before numba is imported.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
+from pathlib import Path
 
-try:
-    import numba
-except ImportError:  # pragma: no cover - exercised only where numba is absent
-    numba = None
+PACKAGE_DIR = Path(__file__).resolve().parent
 
-ENABLED = numba is not None and os.environ.get("LBCL_MJ_NO_JIT", "") != "1"
+
+def cache_dir(package_dir: Path, env: Mapping[str, str]) -> str | None:
+    """The ``NUMBA_CACHE_DIR`` to set, or None to keep numba's choice (the user's, or in-tree)."""
+    if env.get("NUMBA_CACHE_DIR") or os.access(package_dir, os.W_OK):
+        return None
+    base = env.get("XDG_CACHE_HOME") or str(Path(env.get("HOME", "~")).expanduser() / ".cache")
+    return str(Path(base) / "lbcl_mj" / "numba")
+
+
+_cache = cache_dir(PACKAGE_DIR, os.environ)
+if _cache is not None:
+    os.environ["NUMBA_CACHE_DIR"] = _cache
+
+import numba  # noqa: E402  (after the cache folder is chosen)
+
+ENABLED = os.environ.get("LBCL_MJ_NO_JIT", "") != "1"
 
 if ENABLED:
     # numba's linear algebra calls scipy's BLAS/LAPACK; load it now so that the simulation's
