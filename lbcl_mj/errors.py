@@ -31,3 +31,7 @@ class ScenarioError(ConfigError):
 
 class ModelError(LbclError):
     """An MJCF model lacks something lbcl-mj needs (joints, actuators, parameters)."""
+
+
+class NativeCallbackError(LbclError):
+    """MuJoCo's passive-force callback is taken by someone else, or fails its self-check."""

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import ctypes
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
+from lbcl_mj.errors import NativeCallbackError
 from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift, native_force
-
-pytestmark = pytest.mark.skipif(not native_force.available(), reason="needs numba")
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 PAPER = MODELS / "paper_plant.xml"
@@ -91,3 +92,35 @@ def test_runs_release_their_slot():
     for seed in range(native_force.SLOTS + 2):
         run(paper_scenario("f1_circular", duration=0.05), "alg1", seed)
     assert int(np.count_nonzero(native_force._TABLE[:, 0])) == before
+
+
+def test_a_passive_callback_set_by_someone_else_is_refused_not_skipped():
+    MujocoPlant(PAPER, 1e-3, PaperDrift("f1").force, native=PaperDrift("f1").native).close()
+    ours = mujoco.get_mjcb_passive()
+    foreign = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(lambda m, d: None)
+    mujoco.set_mjcb_passive(None)
+    mujoco.set_mjcb_passive(foreign)
+    try:
+        f = PaperDrift("f1")
+        with pytest.raises(NativeCallbackError, match="already set"):
+            MujocoPlant(PAPER, 1e-3, f.force, native=f.native)
+        assert mujoco.get_mjcb_passive() is foreign  # left as the user set it
+    finally:
+        mujoco.set_mjcb_passive(None)
+        mujoco.set_mjcb_passive(ours)
+
+
+def test_self_check_fails_loudly_when_the_callback_and_mujoco_disagree(monkeypatch):
+    """A callback computing twice the friction it is given must not pass the self-check."""
+    real = native_force._claim
+
+    def doubled(model, data, force):
+        if force.kind == "coulomb":
+            v_s, *F_c = force.params
+            force = native_force.NativeForce("coulomb", (v_s, *(2.0 * f for f in F_c)))
+        return real(model, data, force)
+
+    native_force._self_check()  # the real callback passes
+    monkeypatch.setattr(native_force, "_claim", doubled)
+    with pytest.raises(NativeCallbackError, match="self-check failed"):
+        native_force._self_check()

@@ -15,6 +15,13 @@ parameters. An ``MjData`` without a slot gets nothing from the callback. :func:`
 returns a handle whose ``release()`` (or garbage collection of the plant) frees the slot.
 The cfunc is compiled once per process, on first use (≈ 1 s; not cached, because the table
 address is part of it).
+
+Hardening: installing refuses to replace a passive callback that someone else set (a clear
+:class:`~lbcl_mj.errors.NativeCallbackError`, never a silent skip); and the first install in a
+process runs a self-check — MuJoCo's q̈ with the callback against q̈ with the same force written
+into ``qfrc_applied`` (MuJoCo's own path), for a drift and for the friction — and fails loudly
+if they differ by more than :data:`SELF_CHECK_TOL` (a MuJoCo release that changed when or how
+``mjcb_passive`` is called would show up here, not as silently wrong physics).
 """
 
 from __future__ import annotations
@@ -24,17 +31,13 @@ import weakref
 from dataclasses import dataclass
 
 import mujoco
+import numba
 import numpy as np
+from numba import types
 
 from lbcl_mj._jit import ENABLED
-
-try:
-    import numba
-    from numba import types
-
-    from lbcl_mj.plant.pointers import address, f64_at, i64_at
-except ImportError:  # pragma: no cover - exercised only where numba is absent
-    numba = None
+from lbcl_mj.errors import NativeCallbackError
+from lbcl_mj.plant.pointers import address, f64_at, i64_at
 
 COULOMB = 3  # kind id of the friction; 0–2 are paper_dynamics.DRIFT_IDS
 SLOTS = 64  # registered MjData at once
@@ -44,6 +47,13 @@ _TABLE = np.zeros((SLOTS, _COLS), dtype=np.int64)
 _PARAMS = np.zeros((SLOTS, NPARAM), dtype=np.float64)
 _LOCK = threading.Lock()
 _CALLBACK = None
+_CHECKED = False
+SELF_CHECK_TOL = 1e-12  # native vs qfrc_applied q̈ [rad/s²]
+_CHECK_XML = """<mujoco><option gravity="0 0 0"/><worldbody><body>
+  <inertial pos="0 0 0" mass="1" diaginertia="0.3 0.4 0.5"/><joint name="a" axis="0 0 1"/>
+  <body pos="0.2 0 0"><inertial pos="0.1 0 0" mass="0.5" diaginertia="0.01 0.02 0.02"/>
+  <joint name="b" axis="0 0 1"/></body></body></worldbody>
+  <actuator><motor joint="a"/><motor joint="b"/></actuator></mujoco>"""
 
 
 @dataclass(frozen=True)
@@ -59,9 +69,9 @@ class NativeForce:
 
 
 def available() -> bool:
-    """True when numba can build the callback (not with ``LBCL_MJ_NO_JIT=1``: then the
-    interpreted reference path writes the force from Python)."""
-    return numba is not None and ENABLED
+    """True unless ``LBCL_MJ_NO_JIT=1``: then the interpreted reference path writes the force
+    from Python."""
+    return ENABLED
 
 
 def _build_callback():
@@ -96,11 +106,55 @@ def _build_callback():
 
 
 def _install() -> None:
-    global _CALLBACK
+    """Install the callback (once per process) and self-check it; refuse a foreign one."""
+    global _CALLBACK, _CHECKED
     if _CALLBACK is None:
         _CALLBACK = _build_callback()
-    if mujoco.get_mjcb_passive() is None:
+    current = mujoco.get_mjcb_passive()
+    if current is None:
         mujoco.set_mjcb_passive(_CALLBACK.ctypes)
+    elif current is not _CALLBACK.ctypes:
+        raise NativeCallbackError(
+            f"MuJoCo's passive-force callback (mjcb_passive) is already set to {current!r}; "
+            "lbcl-mj needs it for the drift and friction forces. Clear it with "
+            "mujoco.set_mjcb_passive(None), or run with LBCL_MJ_NO_JIT=1 (forces from Python)"
+        )
+    if not _CHECKED:
+        _CHECKED = True
+        _self_check()
+
+
+def _self_check() -> None:
+    """q̈ with the callback = q̈ with the force in qfrc_applied, or a loud error."""
+    from lbcl_mj.plant.paper_dynamics import DRIFTS
+
+    model = mujoco.MjModel.from_xml_string(_CHECK_XML)
+    rng = np.random.default_rng(0)
+    F_c, v_s = np.array([0.3, 0.2]), 0.05
+    cases = {"f1": lambda q, v: np.array(DRIFTS["f1"](*q, *v)),
+             "coulomb": lambda q, v: -F_c * np.tanh(v / v_s)}  # fmt: skip
+    worst = 0.0
+    for kind, force in cases.items():
+        native, plain = mujoco.MjData(model), mujoco.MjData(model)
+        slot = _claim(model, native, NativeForce(kind, (v_s, *F_c) if kind == "coulomb" else ()))
+        try:
+            for _ in range(5):
+                q, v, u = (rng.uniform(-1.0, 1.0, 2) for _ in range(3))
+                for d in (native, plain):
+                    d.qpos[:], d.qvel[:], d.ctrl[:] = q, v, u
+                plain.qfrc_applied[:] = force(q, v)
+                mujoco.mj_forward(model, native)
+                mujoco.mj_forward(model, plain)
+                worst = max(worst, float(np.max(np.abs(native.qacc - plain.qacc))))
+        finally:
+            _free(slot)
+    if not worst <= SELF_CHECK_TOL:
+        raise NativeCallbackError(
+            f"self-check failed: the native passive-force callback changes q̈ by {worst:.3g} "
+            f"rad/s² against MuJoCo's own qfrc_applied path (mujoco {mujoco.__version__}); "
+            "this MuJoCo release calls mjcb_passive differently. Use a mujoco version inside "
+            "the range pyproject.toml states, or run with LBCL_MJ_NO_JIT=1"
+        )
 
 
 class Registration:
@@ -120,8 +174,8 @@ def _free(slot: int) -> None:
         _PARAMS[slot] = 0.0
 
 
-def register(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> Registration:
-    """Make the callback add ``force`` to ``data``'s passive force at every physics step."""
+def _claim(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> int:
+    """Fill a free slot of the table for ``data``; return its index."""
     from lbcl_mj.plant.paper_dynamics import DRIFT_IDS
 
     kinds = {**DRIFT_IDS, "coulomb": COULOMB}
@@ -131,7 +185,6 @@ def register(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> 
         raise ValueError(f"native force {force.kind!r} needs nv = 2, got {model.nv}")
     if len(force.params) > NPARAM:
         raise ValueError(f"native force: at most {NPARAM} parameters, got {len(force.params)}")
-    _install()
     with _LOCK:
         free = np.flatnonzero(_TABLE[:, 0] == 0)
         if not len(free):
@@ -141,4 +194,10 @@ def register(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> 
         _TABLE[s, 1:] = (data.qpos.ctypes.data, data.qvel.ctypes.data,
                          data.qfrc_passive.ctypes.data, kinds[force.kind], model.nv)  # fmt: skip
         _TABLE[s, 0] = data._address  # last: the slot goes live only when complete
-    return Registration(s, data)
+    return s
+
+
+def register(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> Registration:
+    """Make the callback add ``force`` to ``data``'s passive force at every physics step."""
+    _install()
+    return Registration(_claim(model, data, force), data)
