@@ -1,75 +1,72 @@
-"""History stack of the CL laws (Sec. IV.A, Sec. VI).
+"""History stack of the CL laws (Sec. IV.A, Sec. VI): the one ring buffer of the project.
 
-Samples (X_i, u_i, Δ̂_i) are recorded once per control step, and only from t_Δ on, into a
-sliding window of the last ``window`` samples. The stack the laws use is a snapshot of that
-window, refreshed every ``refresh`` new samples (paper: window 200 = 2 s, refresh 5 = 0.05 s).
+A sample is one row of numbers (the control loop stores [X_i, u_i, Δ̂_i, Φ(X_i, θ̂)] and, with
+``stack.reevaluate = false``, vec Φ′(X_i, θ̂); the regression setting stores [x_i, y_i]).
+Samples go into a sliding window of the last ``window`` rows; the stack the laws read is a
+snapshot of that window, oldest first, refreshed every ``refresh`` new samples (paper: window
+200 = 2 s, refresh 5 = 0.05 s). The control loop records only after the observer has settled,
+t ≥ t_Δ (:func:`after_t_delta`, the one definition of "after t_Δ").
 
-Decision D5: by default the laws re-evaluate Φ(X_i, θ̂) and Φ′(X_i, θ̂) at the current θ̂
-every control step ("dynamically reconstructing the history stack"); with
-``reevaluate = false`` the values computed when each sample was recorded are kept instead.
+Decision D5 (in the control step): by default the laws re-evaluate Φ(X_i, θ̂) and Φ′(X_i, θ̂)
+at the current θ̂ every control step ("dynamically reconstructing the history stack"); with
+``reevaluate = false`` the values stored with each sample are used instead.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
+from lbcl_mj._jit import jit
 from lbcl_mj.errors import ConfigError
 
 Array = np.ndarray
+COUNT, NEXT, SINCE, N_SNAP = range(4)  # indices into Stack.counters
+T_TOL = 1e-9  # t_k = k·dt is compared with t_Δ up to this round-off [s]
 
 
-class HistoryStack:
-    """Sliding-window buffer plus the snapshot the update laws read."""
+class Stack(NamedTuple):
+    """The window (ring buffer), the snapshot the laws read, and the counters."""
 
-    def __init__(
-        self, n_state: int, n_out: int, rho: int, window: int, refresh: int, t_delta: float
-    ) -> None:
-        if window < 1 or refresh < 1:
-            raise ConfigError(
-                f"history stack: window and refresh must be ≥ 1, got {window}, {refresh}"
-            )
-        if t_delta < 0:
-            raise ConfigError(f"history stack: t_delta must be ≥ 0 s, got {t_delta}")
-        self.window, self.refresh, self.t_delta = window, refresh, t_delta
-        self._buf = {
-            "X": np.zeros((window, n_state)),
-            "u": np.zeros((window, n_out)),
-            "delta": np.zeros((window, n_out)),
-            "phi": np.zeros((window, n_out)),
-            "jac": np.zeros((window, n_out, rho)),
-        }
-        self._count = 0  # samples in the window
-        self._next = 0  # ring-buffer write index
-        self._since_refresh = 0
-        self.total_recorded = 0
-        self._keep: tuple[str, ...] = ("X", "u", "delta", "phi")  # + "jac" once one is recorded
-        self.snapshot: dict[str, Array] = {k: v[:0].copy() for k, v in self._buf.items()}
+    ring: Array  # (window, width) rows in write order
+    snap: Array  # (window, width): the first counters[N_SNAP] rows are the stack, oldest first
+    counters: Array  # int64: samples in the window, next write row, since refresh, snapshot N
 
-    def __len__(self) -> int:
-        """Number of samples the laws currently see (N)."""
-        return len(self.snapshot["X"])
 
-    def accepts(self, t: float) -> bool:
-        """True once the observer has settled (t ≥ t_Δ)."""
-        return t >= self.t_delta - 1e-9
+def new_stack(window: int, refresh: int, width: int) -> Stack:
+    """An empty stack of ``window`` rows of ``width`` numbers (``refresh`` is only checked)."""
+    if window < 1 or refresh < 1:
+        raise ConfigError(f"history stack: window and refresh must be ≥ 1, got {window}, {refresh}")
+    return Stack(np.zeros((window, width)), np.zeros((window, width)), np.zeros(4, np.int64))
 
-    def record(self, X: Array, u: Array, delta: Array, phi: Array, jac: Array | None) -> bool:
-        """Add one sample; return True when the snapshot was refreshed."""
-        i = self._next
-        for key, value in (("X", X), ("u", u), ("delta", delta), ("phi", phi)):
-            self._buf[key][i] = value
-        if jac is not None:
-            self._buf["jac"][i] = jac
-            self._keep = (*self._keep[:4], "jac")
-        self._next = (i + 1) % self.window
-        self._count = min(self._count + 1, self.window)
-        self.total_recorded += 1
-        self._since_refresh += 1
-        if self._since_refresh < self.refresh:
-            return False
-        self._since_refresh = 0
-        order = (self._next - self._count + np.arange(self._count)) % self.window  # oldest first
-        snap = {k: v[order] for k, v in self._buf.items() if k in self._keep}
-        snap.setdefault("jac", self._buf["jac"][:0])  # frozen Φ′ only when D5 is off
-        self.snapshot = snap
-        return True
+
+@jit
+def after_t_delta(t, t_delta):
+    """True once the observer has settled, t ≥ t_Δ (a float, or an array of times)."""
+    return t >= t_delta - T_TOL
+
+
+@jit
+def stack_record(stack: Stack, row: Array, refresh: int) -> bool:
+    """Append ``row`` to the window; every ``refresh`` samples copy the window into the
+    snapshot, oldest first. Returns True when the snapshot was refreshed."""
+    ring, snap, c = stack.ring, stack.snap, stack.counters
+    W = ring.shape[0]
+    ring[c[NEXT]] = row
+    c[NEXT] = (c[NEXT] + 1) % W
+    c[COUNT] = min(c[COUNT] + 1, W)
+    c[SINCE] += 1
+    if c[SINCE] < refresh:
+        return False
+    c[SINCE] = 0
+    n = c[COUNT]
+    for j in range(n):
+        snap[j] = ring[(c[NEXT] - n + j) % W]
+    c[N_SNAP] = n
+    return True
+
+
+def snapshot(stack: Stack) -> Array:
+    """The rows the laws currently read (a view), oldest first."""
+    return stack.snap[: stack.counters[N_SNAP]]

@@ -17,7 +17,6 @@ Discrete time (D4): r̂ and ∫r̃ are stepped by explicit Euler at the control 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -27,14 +26,6 @@ from lbcl_mj.errors import ConfigError
 Array = np.ndarray
 
 INPUT_SIGNS = {"corrected": 1.0, "printed": -1.0}
-
-
-@dataclass(frozen=True)
-class ObserverGains:
-    alpha1: float  # [1/s]
-    alpha2: float  # [1/s]
-    k_delta: float  # [1/s]
-    input_sign: float = 1.0  # s in the implementable form (E1)
 
 
 def settling_time(
@@ -61,29 +52,25 @@ def settling_time(
     return t0 if num <= den else t0 + math.log(num / den) / lam1
 
 
-@dataclass(frozen=True)
-class ObserverState:
-    r_hat: Array  # r̂ [rad/s]
-    integral: Array  # ∫ r̃ dτ [rad]
-    r_tilde0: Array  # r̃(t0) [rad/s]
-    u0: Array  # u(t0) [rad/s²]
-    delta0: Array  # Δ̂(t0) [rad/s²]
+R_HAT, INTEGRAL, R_TILDE0, U0, DELTA0 = range(5)  # rows of the observer state (5, n)
 
 
-def observer_init(r0: Array, r_hat0: Array, u0: Array, delta0: Array) -> ObserverState:
-    """State at t0 (D3 default: r̂(t0) = r(t0), Δ̂(t0) = 0)."""
-    return ObserverState(r_hat0.copy(), np.zeros_like(r0), r0 - r_hat0, u0.copy(), delta0.copy())
-
-
-def observer_output(st: ObserverState, r: Array, u: Array, g: ObserverGains) -> tuple[Array, Array]:
-    """(r̃, Δ̂) at the current step from the implementable form."""
-    return output_form(r, u, st.r_hat, st.integral, st.r_tilde0, st.u0, st.delta0,
-                       g.k_delta, g.alpha2, g.input_sign)  # fmt: skip
+@jit
+def observer_start(r: Array, u: Array, r_hat0_zero: bool, delta0: float) -> Array:
+    """The state at t0 (D3 default: r̂(t0) = r(t0), Δ̂(t0) = 0): rows r̂ [rad/s], ∫r̃ [rad],
+    r̃(t0) [rad/s], u(t0) [rad/s²], Δ̂(t0) [rad/s²]."""
+    obs = np.zeros((5, r.shape[0]))
+    if not r_hat0_zero:
+        obs[R_HAT] = r
+    obs[R_TILDE0] = r - obs[R_HAT]
+    obs[U0] = u
+    obs[DELTA0] = delta0
+    return obs
 
 
 @jit
 def output_form(r, u, r_hat, integral, r_tilde0, u0, delta0, k_delta, alpha2, input_sign):
-    """The implementable form on arrays: (r̃, Δ̂)."""
+    """(r̃, Δ̂) at the current step from the implementable form (with the state's rows)."""
     r_tilde = r - r_hat
     delta_hat = (
         delta0
@@ -92,21 +79,6 @@ def output_form(r, u, r_hat, integral, r_tilde0, u0, delta0, k_delta, alpha2, in
         + (k_delta * alpha2 + 1.0) * integral
     )
     return r_tilde, delta_hat
-
-
-def observer_advance(
-    st: ObserverState,
-    r_tilde: Array,
-    delta_hat: Array,
-    xdd_d: Array,
-    edot: Array,
-    g: ObserverGains,
-    dt: float,
-) -> ObserverState:
-    """Euler step of r̂ (eq. r_obs_update) and of ∫r̃."""
-    r_hat, integral = advance_form(st.r_hat, st.integral, r_tilde, delta_hat, xdd_d, edot,
-                                   g.alpha1, g.alpha2, dt)  # fmt: skip
-    return ObserverState(r_hat, integral, st.r_tilde0, st.u0, st.delta0)
 
 
 @jit

@@ -30,6 +30,10 @@ class SumOfSines:
         """(x_d, ẋ_d, ẍ_d) at time t [s]."""
         return sines(t, self.amplitude, self.omega, self.phase, self.offset)
 
+    def arrays(self) -> tuple[Array, Array, Array, Array]:
+        """(amplitude, omega, phase, offset) for compiled code."""
+        return self.amplitude, self.omega, self.phase, self.offset
+
 
 @jit
 def sines(t: float, a: Array, omega: Array, phase: Array, offset: Array):

@@ -2,8 +2,9 @@
 
 No plant and no controller: the input x(t) = [x_d(t); ẋ_d(t)] is the scenario's reference, f
 its plant's truth, and δ(t) = δ̄ [sin(3.7 t); cos(2.9 t)] / √2 a bounded disturbance
-(‖δ‖ ≤ δ̄ = ``regression.disturbance``). Samples (x_i, y_i) enter a sliding-window history
-stack from t = 0 (y is measured: no observer, no t_Δ), refreshed as in ``[stack]``. Laws, all
+(‖δ‖ ≤ δ̄ = ``regression.disturbance``). Samples (x_i, y_i) enter the history stack of the control
+loop (``lbcl_mj.history``: sliding window, snapshot refreshed as in ``[stack]``) from t = 0
+(y is measured: no observer, no t_Δ). Laws, all
 stepped by explicit Euler at ``sim.control_dt`` and kept in Θ by the smooth projection:
 - ``nlr1`` (eq. NLR_ImplementableUpdate1): θ̂̇ = proj(γ1 Σ Φ′ᵢᵀ(y_i − Φ(x_i, θ̂)) − γ2 θ̂);
 - ``nlr2`` (eq. NLR_ImplementableUpdate2): θ̂̇ = proj(γ1 Σ Φ′ᵢᵀ(y_i − s Φ′ᵢ θ̂) − γ2 θ̂) with
@@ -24,6 +25,7 @@ import math
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.history import new_stack, snapshot, stack_record
 from lbcl_mj.laws.projection import clip_to_set, smooth_projection
 from lbcl_mj.metrics import offtraj_error
 
@@ -56,9 +58,7 @@ def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Arra
     sc, net = setup.scenario, setup.net
     rg, dt, K = sc.regression, sc.sim.control_dt, setup.steps
     sign = 1.0 if rg.nlr2_sign == "corrected" else -1.0
-    W = sc.stack.window
-    bx, by = np.zeros((W, net.n_in)), np.zeros((W, net.n_out))
-    snap = np.zeros((0, net.n_in)), np.zeros((0, net.n_out))
+    stack = new_stack(sc.stack.window, sc.stack.refresh, net.n_in + net.n_out)
     theta, eye = np.array(theta0, dtype=float), np.eye(net.rho)
     out = {k: np.full(K, np.nan) for k in ("t", "theta_err", "f_err", "f_off_err")}
     for k in range(K):
@@ -70,15 +70,14 @@ def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Arra
         out["t"][k], out["theta_err"][k] = t, np.linalg.norm(theta - theta_star)
         out["f_err"][k] = np.linalg.norm(f - phi[0])
         out["f_off_err"][k] = offtraj_error(setup.f_ot, net.forward(setup.X_ot, theta))
-        bx[k % W], by[k % W] = x, y
-        if (k + 1) % sc.stack.refresh == 0:  # snapshot of the window, oldest first
-            idx = np.arange(max(0, k + 1 - W), k + 1) % W
-            snap = bx[idx].copy(), by[idx].copy()
+        stack_record(stack, np.concatenate((x, y)), sc.stack.refresh)
+        rows = snapshot(stack)
         if law == "gradient":
             rate = gradient_rate(y, phi[0], jac[0], theta, rg.gradient_gain, rg.sigma)
-        elif len(snap[0]):
-            phi_i, jac_i = net.forward_jacobian(snap[0], theta)
-            rate = nlr_rate(law, snap[1], phi_i, jac_i, theta, rg.gamma1, rg.gamma2, sign)
+        elif len(rows):
+            phi_i, jac_i = net.forward_jacobian(rows[:, : net.n_in], theta)
+            y_i = rows[:, net.n_in :]
+            rate = nlr_rate(law, y_i, phi_i, jac_i, theta, rg.gamma1, rg.gamma2, sign)
         else:
             rate = -rg.gamma2 * theta
         v = smooth_projection(theta, rate, eye, sc.projection.theta_bar, setup.eps)

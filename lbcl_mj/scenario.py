@@ -38,7 +38,6 @@ class SimConfig:
     control_dt: float = _opt(0.01, gt=0)  # controller / adaptation period [s] (D4)
     physics_dt: float = _opt(0.001, gt=0)  # MuJoCo timestep [s], divides control_dt (D4)
     max_state: float = _opt(1e3, gt=0)  # ‖X‖ above which the run counts as diverged [-]
-    engine: str = _opt("auto", choices=("auto", "compiled", "python"))  # sim/engine.py
 
 
 @dataclass(frozen=True)
@@ -72,7 +71,6 @@ class InitialConfig:
 class NetworkConfig:
     widths: list[int] = _opt([2, 2, 2], item_ge=1)  # D1: three hidden layers of 2, ρ = 28
     activation: str = _opt("tanh", choices=("tanh", "sigmoid", "swish"))
-    backend: str = _opt("auto", choices=("auto", "numba", "numpy"))  # auto: numba if installed
 
 
 @dataclass(frozen=True)

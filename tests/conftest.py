@@ -1,4 +1,4 @@
-"""Shared helpers: the paper scenarios, shortened when a test needs only a few seconds."""
+"""Shared helpers: the shipped scenarios, shortened or changed where a test needs it."""
 
 from __future__ import annotations
 
@@ -9,16 +9,26 @@ from lbcl_mj.scenario import Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "scenarios" / "paper"
+ARM = REPO / "scenarios" / "arm"
 
 
-def paper_scenario(
-    name: str = "f1_circular", duration: float | None = None, **sections
-) -> Scenario:
-    """A paper scenario, optionally shortened; ``sections`` maps section → {field: value}."""
-    sc = load_scenario(PAPER / f"{name}.toml")
+def changed(sc: Scenario, duration: float | None = None, **sections) -> Scenario:
+    """``sc`` with ``sim.duration`` and any ``section={field: value}`` replaced."""
     changes = {}
     if duration is not None:
         changes["sim"] = dataclasses.replace(sc.sim, duration=duration)
     for sec, fields in sections.items():
         changes[sec] = dataclasses.replace(changes.get(sec, getattr(sc, sec)), **fields)
     return dataclasses.replace(sc, **changes)
+
+
+def paper_scenario(
+    name: str = "f1_circular", duration: float | None = None, **sections
+) -> Scenario:
+    """A paper scenario, optionally shortened; ``sections`` maps section → {field: value}."""
+    return changed(load_scenario(PAPER / f"{name}.toml"), duration, **sections)
+
+
+def arm_scenario(name: str = "circular", duration: float | None = None, **sections) -> Scenario:
+    """An arm scenario (scenarios/arm/NAME.toml), optionally shortened or changed."""
+    return changed(load_scenario(ARM / f"{name}.toml"), duration, **sections)

@@ -14,6 +14,7 @@ from lbcl_mj import ModelError
 from lbcl_mj.cli import main
 from lbcl_mj.plant import ArmTruth, MujocoPlant, load_model, pinocchio_model, read_friction
 from lbcl_mj.plant.check import residual_along_run, residual_random_states
+from lbcl_mj.plant.input_map import input_map
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
 
@@ -78,9 +79,10 @@ def test_input_map_makes_qdd_equal_f_plus_u():
     plant = MujocoPlant(ARM_SCENES[0], 1e-3, truth.force, "mass_matrix")
     plant.reset(np.array([0.3, -0.4]), np.array([0.5, 0.2]))
     u = np.array([1.5, -2.0])
-    tau, u_applied, saturated = plant.torque(u)
+    M = plant.mass_matrix()
+    tau, u_applied, saturated = input_map(M, u, plant.tau_min, plant.tau_max)
     assert not saturated and np.array_equal(u_applied, u)
-    np.testing.assert_allclose(tau, plant.mass_matrix() @ u, rtol=1e-14)
+    np.testing.assert_allclose(tau, M @ u, rtol=1e-14)
     f = truth.f_one(np.array([0.3, -0.4]), np.array([0.5, 0.2]))
     np.testing.assert_allclose(plant.qacc(tau), f + u, atol=1e-12)
 
@@ -89,9 +91,14 @@ def test_saturated_torque_is_clipped_and_u_reconstructed():
     truth = ArmTruth(ARM_SCENES[0])
     plant = MujocoPlant(ARM_SCENES[0], 1e-3, truth.force, "mass_matrix")
     plant.reset(np.zeros(2), np.zeros(2))
-    tau, u, saturated = plant.torque(np.array([1e4, 0.0]))
-    assert saturated and np.all(tau <= plant.u_max) and np.all(tau >= plant.u_min)
-    np.testing.assert_allclose(plant.mass_matrix() @ u, tau, atol=1e-12)
+    M = plant.mass_matrix()
+    u_cmd = np.linalg.solve(
+        M, [40.0, 5.0]
+    )  # asks 40 N m of the shoulder (limit 25), 5 of the elbow
+    tau, u, saturated = input_map(M, u_cmd, plant.tau_min, plant.tau_max)
+    assert saturated and plant.tau_max[0] == 25.0
+    np.testing.assert_allclose(tau, [25.0, 5.0], rtol=0, atol=1e-12)  # only the shoulder clips
+    np.testing.assert_allclose(M @ u, tau, atol=1e-12)  # u is what the clipped τ really gives
 
 
 def test_arm_f_is_of_the_order_of_the_papers():

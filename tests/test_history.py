@@ -1,4 +1,4 @@
-"""History stack: recorded from t_Δ on, sliding window, snapshot refreshed every k samples."""
+"""History stack: one ring buffer; sliding window, snapshot refreshed every k samples."""
 
 from __future__ import annotations
 
@@ -6,38 +6,42 @@ import numpy as np
 import pytest
 
 from lbcl_mj import ConfigError
-from lbcl_mj.history import HistoryStack
+from lbcl_mj.history import after_t_delta, new_stack, snapshot, stack_record
 
 
-def sample(i: int):
-    return np.full(4, float(i)), np.full(2, i + 0.5), np.full(2, i + 0.25), np.zeros(2)
-
-
-def test_snapshot_refreshes_every_k_samples_and_slides():
-    h = HistoryStack(4, 2, 3, window=4, refresh=2, t_delta=3.0)
-    assert not h.accepts(2.99) and h.accepts(3.0)
-    sizes = []
+def test_snapshot_refreshes_every_k_samples_and_slides_oldest_first():
+    stack = new_stack(window=4, refresh=2, width=3)
+    sizes, refreshed = [], []
     for i in range(9):
-        refreshed = h.record(*sample(i), None)
-        assert refreshed == ((i + 1) % 2 == 0)
-        sizes.append(len(h))
+        refreshed.append(stack_record(stack, np.full(3, float(i)), 2))
+        sizes.append(len(snapshot(stack)))
+    assert refreshed == [(i + 1) % 2 == 0 for i in range(9)]
     assert sizes == [0, 2, 2, 4, 4, 4, 4, 4, 4]
-    np.testing.assert_array_equal(h.snapshot["X"][:, 0], [4.0, 5.0, 6.0, 7.0])  # oldest first
-    np.testing.assert_array_equal(h.snapshot["u"][:, 0], [4.5, 5.5, 6.5, 7.5])
+    np.testing.assert_array_equal(snapshot(stack)[:, 0], [4.0, 5.0, 6.0, 7.0])  # not sample 8 yet
 
 
-def test_snapshot_is_a_copy():
-    h = HistoryStack(4, 2, 3, window=2, refresh=1, t_delta=0.0)
-    h.record(*sample(1), None)
-    snap = h.snapshot["X"].copy()
-    h.record(*sample(2), None)
-    h.record(*sample(3), None)
-    assert snap[0, 0] == 1.0
+def test_snapshot_does_not_follow_the_ring_between_refreshes():
+    """Samples written after a refresh overwrite ring rows the snapshot came from; the laws
+    must keep reading the values of the last refresh (the snapshot is not a view of the ring)."""
+    stack = new_stack(window=2, refresh=3, width=1)
+    for i in (1.0, 2.0, 3.0):
+        stack_record(stack, np.array([i]), 3)
+    seen = snapshot(stack)  # a view of the stack's own snapshot rows: [2, 3]
+    for i in (4.0, 5.0):  # both ring rows overwritten, no refresh yet
+        stack_record(stack, np.array([i]), 3)
+    np.testing.assert_array_equal(seen[:, 0], [2.0, 3.0])
+    np.testing.assert_array_equal(stack.ring[:, 0], [5.0, 4.0])
+    stack_record(stack, np.array([6.0]), 3)
+    np.testing.assert_array_equal(snapshot(stack)[:, 0], [5.0, 6.0])
 
 
-@pytest.mark.parametrize(
-    ("window", "refresh", "t_delta"), [(0, 5, 3.0), (200, 0, 3.0), (200, 5, -1.0)]
-)
-def test_impossible_settings_are_refused(window, refresh, t_delta):
+def test_after_t_delta_is_inclusive_up_to_round_off_on_floats_and_arrays():
+    t = np.arange(400) * 0.01  # t_k = k·dt: 3.0 is 299·0.01 + 0.01, not exactly 3.0
+    first = int(np.argmax(after_t_delta(t, 3.0)))
+    assert first == 300 and after_t_delta(float(t[300]), 3.0) and not after_t_delta(2.99, 3.0)
+
+
+@pytest.mark.parametrize(("window", "refresh"), [(0, 5), (200, 0)])
+def test_impossible_settings_are_refused(window, refresh):
     with pytest.raises(ConfigError):
-        HistoryStack(4, 2, 3, window, refresh, t_delta)
+        new_stack(window, refresh, 4)

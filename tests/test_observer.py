@@ -11,10 +11,14 @@ from conftest import REPO, paper_scenario
 
 from lbcl_mj.errors import ConfigError, ScenarioError
 from lbcl_mj.observer import (
-    ObserverGains,
-    observer_advance,
-    observer_init,
-    observer_output,
+    DELTA0,
+    INTEGRAL,
+    R_HAT,
+    R_TILDE0,
+    U0,
+    advance_form,
+    observer_start,
+    output_form,
     settling_time,
 )
 from lbcl_mj.runs import run
@@ -36,18 +40,19 @@ def known_signal(t: float):
 
 def observer_error(sign: float, dt: float, T: float) -> tuple[np.ndarray, np.ndarray]:
     """‖z‖ = ‖[r̃; Δ̃]‖ along the known signal (x_d = 0, so e = x, r = ẋ + α1 x)."""
-    g = ObserverGains(ALPHA1, ALPHA2, K_DELTA, sign)
-    st, ts, zs = None, [], []
+    obs, ts, zs = None, [], []
     for k in range(round(T / dt)):
         t = k * dt
         x, xd, xdd, u = known_signal(t)
         r = xd + ALPHA1 * x
-        if st is None:
-            st = observer_init(r, r, u, np.zeros(1))
-        r_tilde, delta_hat = observer_output(st, r, u, g)
+        if obs is None:
+            obs = observer_start(r, u, False, 0.0)
+        r_tilde, delta_hat = output_form(r, u, obs[R_HAT], obs[INTEGRAL], obs[R_TILDE0], obs[U0],
+                                         obs[DELTA0], K_DELTA, ALPHA2, sign)  # fmt: skip
         ts.append(t)
         zs.append(math.hypot(r_tilde[0], xdd[0] - delta_hat[0]))
-        st = observer_advance(st, r_tilde, delta_hat, np.zeros(1), xd, g, dt)
+        obs[R_HAT], obs[INTEGRAL] = advance_form(obs[R_HAT], obs[INTEGRAL], r_tilde, delta_hat,
+                                                 np.zeros(1), xd, ALPHA1, ALPHA2, dt)  # fmt: skip
     return np.array(ts), np.array(zs)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lbcl_mj.laws import outer_radius, smooth_projection, theta_step
+from lbcl_mj.laws import PLACEMENTS, outer_radius, smooth_projection, theta_step
 
 THETA_BAR = 100.0
 EPS = 0.1 * THETA_BAR**2  # the D3 default
@@ -35,7 +35,8 @@ def test_discrete_update_never_leaves_the_set(seed, radius_frac, step, dt, place
     theta *= radius_frac * RADIUS / np.linalg.norm(theta)
     tau = rng.normal(size=rho) * step  # any direction, any size
     Gamma = random_spd(rng, rho)
-    new = theta_step(theta, tau, Gamma, float(rng.normal()) * step, placement, THETA_BAR, EPS, dt)
+    new = theta_step(theta, tau, Gamma, float(rng.normal()) * step, PLACEMENTS.index(placement),
+                     THETA_BAR, EPS, dt)  # fmt: skip
     assert np.linalg.norm(new) <= RADIUS * (1 + 1e-12)
 
 

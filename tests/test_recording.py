@@ -84,17 +84,17 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
 
 def test_interrupted_run_leaves_a_readable_recording_and_metrics(tmp_path, monkeypatch):
     """Ctrl-C (KeyboardInterrupt) in the 151st plant step: exit 130, metrics and a recording
-    of the 151 control steps completed."""
+    of the 151 control steps done (the last one's physics was cut short)."""
     calls = {"n": 0}
-    original = MujocoPlant.step
+    original = MujocoPlant.advance
 
-    def step(self, tau, substeps):
+    def advance(self, substeps, qacc_out):
         calls["n"] += 1
         if calls["n"] > 150:
             raise KeyboardInterrupt
-        original(self, tau, substeps)
+        original(self, substeps, qacc_out)
 
-    monkeypatch.setattr(MujocoPlant, "step", step)
+    monkeypatch.setattr(MujocoPlant, "advance", advance)
     out, rrd = tmp_path / "o", tmp_path / "int.rrd"
     assert main(["run", str(short(tmp_path, 5.0)), "--out", str(out), "--rrd", str(rrd)]) == 130
     res = json.loads((out / "results.json").read_text())

@@ -138,19 +138,3 @@ def test_tracking_error_envelope_strictly_decreases_through_the_transient():
         peaks = [e[(t >= a) & (t < a + 0.25)].max() for a in np.arange(0.0, 2.0, 0.25)]
         assert all(b < a for a, b in itertools.pairwise(peaks)), (law, peaks)
         assert e[t >= 1.0].max() < 2e-3
-
-
-def test_compiled_network_kernel_keeps_the_closed_loop_within_1e_12():
-    """network.backend numba vs numpy: every recorded signal and θ̂(T) agree to 1e-12 over 5 s."""
-    pytest.importorskip("numba")
-    ref, _ = run(
-        paper_scenario("f1_circular", duration=5.0, network={"backend": "numpy"}), "alg1", 0
-    )
-    fast, _ = run(
-        paper_scenario("f1_circular", duration=5.0, network={"backend": "numba"}), "alg1", 0
-    )
-    for key in ("q", "qd", "u", "f_hat", "delta_hat", "theta_norm", "f_off_err"):
-        np.testing.assert_allclose(
-            fast.series[key], ref.series[key], rtol=0, atol=1e-12, err_msg=key
-        )
-    np.testing.assert_allclose(fast.theta_final, ref.theta_final, rtol=0, atol=1e-12)

@@ -21,6 +21,7 @@ import numpy as np
 
 from lbcl_mj._jit import jit
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.laws.dither import DITHER_GAMMA, DITHER_PROJ
 from lbcl_mj.laws.projection import clip_to_set, smooth_projection
 
 Array = np.ndarray
@@ -97,19 +98,19 @@ def theta_step(
     tau: Array,
     Gamma: Array,
     dither_value: float,
-    placement: str,
+    placement: int,
     theta_bar: float,
     eps: float,
     dt: float,
 ) -> Array:
     """One Euler step θ̂ ← θ̂ + dt·proj(Γτ + γ3 d(t) 1_ρ), kept in Π_ε (decisions D2, D4).
 
-    ``dither_value`` is γ3·d(t); ``placement`` is "proj" (inside proj, outside Γ), "gamma"
-    (inside Γ) or "none".
+    ``dither_value`` is γ3·d(t); ``placement`` is the index in ``dither.PLACEMENTS`` of
+    "proj" (inside proj, outside Γ), "gamma" (inside Γ) or "none".
     """
-    if placement == "gamma":
+    if placement == DITHER_GAMMA:
         v = Gamma @ (tau + dither_value)
-    elif placement == "proj":
+    elif placement == DITHER_PROJ:
         v = Gamma @ tau + dither_value
     else:
         v = Gamma @ tau

@@ -33,8 +33,8 @@ class DNN:
         widths: hidden-layer widths w_1..w_k (may be empty: Φ = v_0ᵀ X_a).
         n_out: output dimension n.
         activation: "tanh", "sigmoid" or "swish".
-        backend: "numba" (compiled kernel), "numpy" (the reference path), or "auto"
-            (numba when installed).
+        backend: "numba" (the compiled kernel, also what the control step runs), "numpy"
+            (the independent reference path), or "auto" (numba unless LBCL_MJ_NO_JIT=1).
     """
 
     def __init__(
@@ -48,7 +48,7 @@ class DNN:
         if backend not in BACKENDS:
             raise ConfigError(f"DNN: backend must be one of {BACKENDS}, got {backend!r}")
         if backend == "numba" and not kernel.available():
-            raise ConfigError("DNN: backend 'numba' asked for, but numba is not installed")
+            raise ConfigError("DNN: backend 'numba' asked for, but LBCL_MJ_NO_JIT=1 is set")
         self.backend = "numba" if backend == "auto" and kernel.available() else backend
         if self.backend == "auto":
             self.backend = "numpy"

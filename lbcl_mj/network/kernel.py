@@ -4,8 +4,8 @@ Same math as :class:`lbcl_mj.network.dnn.DNN`'s numpy path (the reference), laye
 over the whole batch (the loops over the points are innermost, so they vectorise): forward
 through the layers keeping the augmented activations φ_j, then B = ∂Φ/∂Φ_j from the output
 back, writing Φ′_j = B (I ⊗ φ_jᵀ) into the column-major θ layout. tanh is computed from one
-exp (:func:`_tanh`). A test keeps the two paths within 1e-12. numba is optional: without it
-the numpy path runs.
+exp (:func:`_tanh`). A test keeps the two paths within 1e-12. Under ``LBCL_MJ_NO_JIT=1`` the
+same source runs interpreted.
 """
 
 from __future__ import annotations
@@ -14,14 +14,12 @@ import math
 
 import numpy as np
 
-try:
-    from numba import njit
-except ImportError:  # pragma: no cover - exercised only where numba is absent
-    njit = None
+from lbcl_mj._jit import ENABLED, jit
 
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
 
 
+@jit(inline="always")
 def _tanh(y: float) -> float:
     """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd: one exp instead of libm's tanh (≈ 3× faster here).
 
@@ -38,6 +36,7 @@ def _tanh(y: float) -> float:
     return t if y >= 0.0 else -t
 
 
+@jit(inline="always")
 def _act(y: float, act: int) -> float:
     if act == 0:
         return _tanh(y)
@@ -45,6 +44,7 @@ def _act(y: float, act: int) -> float:
     return s if act == 1 else y * s
 
 
+@jit(inline="always")
 def _dact(y: float, a: float, act: int) -> float:
     """σ′(y), reusing a = σ(y) where it gives σ′ directly (tanh, sigmoid)."""
     if act == 0:
@@ -55,6 +55,7 @@ def _dact(y: float, a: float, act: int) -> float:
     return s + y * s * (1.0 - s)
 
 
+@jit
 def _forward(X, theta, rows, cols, offsets, act, A, P):
     """A[j, r, i] = φ_j[r] (φ_0 = X_a; last row the bias 1) and P[j, c, i] = Φ_j[c], all i."""
     N, L = X.shape[0], len(rows)
@@ -76,6 +77,7 @@ def _forward(X, theta, rows, cols, offsets, act, A, P):
                     P[j, c, i] += w * A[j, r, i]
 
 
+@jit
 def _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac):
     """jac[i, o, :] = ∂Φ_o/∂θ at every point, from B = ∂Φ/∂Φ_j (back to front)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
@@ -103,7 +105,8 @@ def _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac):
         B[:, : R - 1, :] = Bn[:, : R - 1, :]
 
 
-def _fj_kernel(X, theta, rows, cols, offsets, act, want_jac):
+@jit
+def forward_jacobian_kernel(X, theta, rows, cols, offsets, act, want_jac):
     """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points."""
     N, L = X.shape[0], len(rows)
     n_out = cols[L - 1]
@@ -120,17 +123,16 @@ def _fj_kernel(X, theta, rows, cols, offsets, act, want_jac):
     return phi, jac
 
 
-if njit is not None:
-    _tanh = njit(cache=True, inline="always")(_tanh)
-    _act = njit(cache=True, inline="always")(_act)
-    _dact = njit(cache=True, inline="always")(_dact)
-    _forward = njit(cache=True)(_forward)
-    _backward = njit(cache=True)(_backward)
-    forward_jacobian_kernel = njit(cache=True)(_fj_kernel)
-else:  # pragma: no cover
-    forward_jacobian_kernel = None
+@jit
+def forward_each(X, thetas, rows, cols, offsets, act):
+    """Φ(X, θ_k) for every row θ_k of ``thetas``: shape (K, N, n_out)."""
+    K, N, n_out = thetas.shape[0], X.shape[0], cols[len(rows) - 1]
+    out = np.empty((K, N, n_out))
+    for k in range(K):
+        out[k] = forward_jacobian_kernel(X, thetas[k], rows, cols, offsets, act, False)[0]
+    return out
 
 
 def available() -> bool:
-    """True when the compiled kernel can run."""
-    return forward_jacobian_kernel is not None
+    """True when the kernel runs compiled (not under ``LBCL_MJ_NO_JIT=1``)."""
+    return ENABLED

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lbcl_mj.plant.input_map import input_map
 from lbcl_mj.plant.mujoco_plant import MujocoPlant
 from lbcl_mj.plant.truth import ArmTruth
 from lbcl_mj.scenario import InitialConfig, PlantConfig, Scenario, SimConfig
@@ -27,8 +28,11 @@ def residual_random_states(path: str | Path, n_states: int = 200, seed: int = 0)
     for _ in range(n_states):
         q, qd = rng.uniform(-np.pi, np.pi, truth.n), rng.uniform(-3.0, 3.0, truth.n)
         plant.reset(q, qd)
-        tau, u, _ = plant.torque(rng.uniform(-20.0, 20.0, truth.n))
+        plant.prepare()
+        tau, u, _ = input_map(plant.M, rng.uniform(-20.0, 20.0, truth.n), plant.tau_min,
+                              plant.tau_max)  # fmt: skip
         worst = max(worst, float(np.max(np.abs(plant.qacc(tau) - (truth.f_one(q, qd) + u)))))
+    plant.close()
     return worst
 
 

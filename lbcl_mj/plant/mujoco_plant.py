@@ -4,13 +4,15 @@ The controller runs at the control rate; between two control steps the motor com
 (ZOH, decision D4) while MuJoCo integrates at its own, finer ``physics_dt``. An optional
 generalized force (the paper's drift f, or the arm's smooth Coulomb friction −τ_c) acts at
 every physics step, from the state at the start of that step: computed inside MuJoCo's step by
-the native passive-force callback (:mod:`lbcl_mj.plant.native_force`) when the plant is given
-its ``native`` description and numba is installed, else written into ``qfrc_applied`` from Python
-before each physics step (the reference path; the two agree to round-off, tested).
+the native passive-force callback (:mod:`lbcl_mj.plant.native_force`), or — under
+``LBCL_MJ_NO_JIT=1`` — written into ``qfrc_applied`` from Python before each physics step (the
+reference path; the two agree to round-off, tested).
 
-Input map: the theory needs ẍ = f + u. The paper plant has M = I, so τ = u ("identity"); an
-arm has τ = M(q)·u ("mass_matrix", M from ``mj_fullM`` at each control step). The torque is
-clipped to the motors' ``ctrlrange``; the u the plant then really receives is M⁻¹ τ_clipped.
+What the loop needs from the plant per control step: :meth:`prepare` (M(q) for the arm's input
+map τ = M(q)·u), the views of :meth:`io` that the compiled step reads and writes, and
+:meth:`advance`, which also hands back MuJoCo's q̈ at the control step's state under the held τ
+(``qacc`` of the first physics step: MuJoCo's forward dynamics at that state, for Euler and the
+implicit integrators; RK4 overwrites it, so there one ``mj_forward`` runs first).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import numpy as np
 
 from lbcl_mj.errors import ConfigError, ModelError
 from lbcl_mj.plant import native_force
+from lbcl_mj.plant.input_map import PlantIO, write_ctrl
 
 Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
@@ -59,6 +62,17 @@ def check_actuation(model: mujoco.MjModel, path: str | Path) -> None:
             raise ModelError(f"{path}: actuator '{name}' must be a <motor>")
 
 
+def torque_limits(model: mujoco.MjModel) -> tuple[Array, Array]:
+    """Joint-torque limits [N m] in joint order: gear · ctrlrange of each joint's motor."""
+    lo, hi = np.full(model.nv, -np.inf), np.full(model.nv, np.inf)
+    for a in range(model.nu):
+        if model.actuator_ctrllimited[a]:
+            j, g = model.actuator_trnid[a, 0], model.actuator_gear[a, 0]
+            ends = sorted(g * model.actuator_ctrlrange[a])
+            lo[j], hi[j] = ends
+    return lo, hi
+
+
 class MujocoPlant:
     """Stateful wrapper around ``MjModel``/``MjData`` for the simulation loop."""
 
@@ -85,10 +99,12 @@ class MujocoPlant:
         if native is not None and force is not None and native_force.available():
             self._native = native_force.register(self.model, self.data, native)
         self.n = self.model.nv
-        limited = self.model.actuator_ctrllimited.astype(bool)
-        rng = self.model.actuator_ctrlrange
-        self.u_min = np.where(limited, rng[:, 0], -np.inf)  # [N m]
-        self.u_max = np.where(limited, rng[:, 1], np.inf)  # [N m]
+        self.tau_min, self.tau_max = torque_limits(self.model)  # [N m]
+        self.M = np.eye(self.n)  # M(q) [kg m²]; stays I for the identity map
+        self._act_joint = self.model.actuator_trnid[:, 0].astype(np.int64)
+        self._gear = self.model.actuator_gear[:, 0].copy()
+        self._rk4 = self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+        self.watched = np.array([int(getattr(mujoco.mjtWarning, w)) for w in DIVERGENCE_WARNINGS])
 
     @property
     def native(self) -> bool:
@@ -112,53 +128,76 @@ class MujocoPlant:
         """Copies of (q, q̇)."""
         return self.data.qpos.copy(), self.data.qvel.copy()
 
-    def mass_matrix(self) -> Array:
-        """M(q) at the current state [kg m²] (position stage only; ``qacc`` runs the rest)."""
-        mujoco.mj_fwdPosition(self.model, self.data)
-        M = np.zeros((self.n, self.n))
-        mujoco.mj_fullM(self.model, self.data, M)
-        return M
+    def io(self) -> PlantIO:
+        """The arrays the compiled control step reads and writes (views into MjData)."""
+        d = self.data
+        return PlantIO(d.qpos, d.qvel, d.ctrl, self.M, self.tau_min, self.tau_max,
+                       self._act_joint, self._gear)  # fmt: skip
 
-    def torque(self, u_cmd: Array) -> tuple[Array, Array, bool]:
-        """(τ applied, u the plant receives, whether a motor saturated) for a commanded u."""
-        if self.input_map == "identity":
-            tau = np.clip(u_cmd, self.u_min, self.u_max)
-            return tau, tau, bool(np.any(tau != u_cmd))
-        M = self.mass_matrix()
-        tau_cmd = M @ u_cmd
-        tau = np.clip(tau_cmd, self.u_min, self.u_max)
-        if np.array_equal(tau, tau_cmd):
-            return tau, u_cmd, False
-        return tau, np.linalg.solve(M, tau), True
+    def warnings(self) -> Array:
+        """MuJoCo's warning counters (a view), indexed by ``mjtWarning``."""
+        return self.data.warning.number
+
+    def prepare(self) -> None:
+        """Before a control step: M(q) into ``self.M`` for the arm's input map."""
+        if self.input_map == "mass_matrix":
+            self._mass_matrix(self.M)
+
+    def mass_matrix(self) -> Array:
+        """M(q) at the current state [kg m²] (a new array)."""
+        return self._mass_matrix(np.zeros((self.n, self.n)))
+
+    def _mass_matrix(self, out: Array) -> Array:
+        mujoco.mj_fwdPosition(self.model, self.data)  # the position stage is all M needs
+        mujoco.mj_fullM(self.model, self.data, out)
+        return out
+
+    def apply(self, tau: Array) -> None:
+        """Command the joint torque τ [N m] through the motors."""
+        write_ctrl(self.data.ctrl, np.asarray(tau, dtype=float), self._act_joint, self._gear)
 
     def qacc(self, tau: Array) -> Array:
         """MuJoCo's q̈ (``qacc`` after ``mj_forward``) at the current state under τ."""
+        self.apply(tau)
+        self._set_force()
+        mujoco.mj_forward(self.model, self.data)
+        return self.data.qacc.copy()
+
+    def advance(self, substeps: int, qacc_out: Array) -> None:
+        """Hold the commanded τ for ``substeps`` physics steps; write MuJoCo's q̈ at the
+        starting state into ``qacc_out``."""
         m, d = self.model, self.data
-        d.ctrl[:] = tau
+        if self._rk4:  # RK4's stages overwrite qacc: take it from a forward pass first
+            self._set_force()
+            mujoco.mj_forward(m, d)
+            qacc_out[:] = d.qacc
+        if self.force is not None and self._native is None:
+            self._advance_reference(substeps, qacc_out)
+            return
+        mujoco.mj_step(m, d, nstep=1)
+        if not self._rk4:
+            qacc_out[:] = d.qacc
+        if substeps > 1:
+            mujoco.mj_step(m, d, nstep=substeps - 1)
+
+    def _advance_reference(self, substeps: int, qacc_out: Array) -> None:
+        """The same, with the force written into ``qfrc_applied`` from Python each step."""
+        for i in range(substeps):
+            self._set_force()
+            mujoco.mj_step(self.model, self.data)
+            if i == 0 and not self._rk4:
+                qacc_out[:] = self.data.qacc
+
+    def _set_force(self) -> None:
         if self._native is None:
+            d = self.data
             d.qfrc_applied[:] = self.force(d.qpos, d.qvel) if self.force else 0.0
-        mujoco.mj_forward(m, d)
-        return d.qacc.copy()
 
     def body_poses(self) -> tuple[Array, Array]:
         """World positions [m] and quaternions (w, x, y, z) of every body, from the last forward."""
         return self.data.xpos.copy(), self.data.xquat.copy()
 
     def step(self, tau: Array, substeps: int) -> None:
-        """Hold ``tau`` on the motors for ``substeps`` physics steps."""
-        m, d = self.model, self.data
-        d.ctrl[:] = tau
-        if self.force is None or self._native is not None:
-            mujoco.mj_step(m, d, nstep=substeps)
-            return
-        q, v, qfrc, force = d.qpos, d.qvel, d.qfrc_applied, self.force
-        for _ in range(substeps):
-            qfrc[:] = force(q, v)
-            mujoco.mj_step(m, d)
-
-    def divergence_warning(self) -> str | None:
-        """Name of a MuJoCo divergence warning raised so far (MuJoCo resets on those)."""
-        for name in DIVERGENCE_WARNINGS:
-            if self.data.warning[getattr(mujoco.mjtWarning, name)].number > 0:
-                return name
-        return None
+        """Hold ``tau`` on the motors for ``substeps`` physics steps (tests and checks)."""
+        self.apply(tau)
+        self.advance(substeps, np.empty(self.n))

@@ -75,15 +75,26 @@ def _log_signals(rec: rr.RecordingStream, root: str, series: dict[str, Array], l
     return count
 
 
+def body_poses(model: mujoco.MjModel, q: Array) -> tuple[Array, Array]:
+    """World positions [m] and quaternions (w, x, y, z) of every body at each recorded q."""
+    data = mujoco.MjData(model)
+    pos, quat = np.empty((len(q), model.nbody, 3)), np.empty((len(q), model.nbody, 4))
+    for k, qk in enumerate(q):
+        data.qpos[:] = qk
+        mujoco.mj_kinematics(model, data)
+        pos[k], quat[k] = data.xpos, data.xquat
+    return pos, quat
+
+
 def _log_arm(rec: rr.RecordingStream, root: str, model: mujoco.MjModel, series) -> None:
     """Static link capsules in body frames, and body poses over time."""
     time = [rr.TimeColumn("sim_time", duration=series["t"])]
+    pos, quat = body_poses(model, series["q"])
     for b in range(1, model.nbody):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
         entity = f"{root}/world/{name}"
-        quat_xyzw = series["body_quat"][:, b][:, [1, 2, 3, 0]]
         rec.send_columns(entity, indexes=time, columns=rr.Transform3D.columns(
-            translation=series["body_pos"][:, b], quaternion=quat_xyzw))  # fmt: skip
+            translation=pos[:, b], quaternion=quat[:, b][:, [1, 2, 3, 0]]))  # fmt: skip
         for g in np.flatnonzero(model.geom_bodyid == b):
             if int(model.geom_type[g]) in _ROUND_GEOMS:
                 rec.log(f"{entity}/geom{g}", _capsule(model, g), static=True)

@@ -1,73 +1,37 @@
-"""The simulation loop: the controller at the control rate, MuJoCo in between (D4).
+"""The simulation loop: one driver for every plant (decision D4).
 
-One control step k at t_k = k·dt:
-  1. read X = [q; q̇]; reference x_d, ẋ_d, ẍ_d; errors e, ė, r (eqs. error, resError);
-  2. one batched Φ, Φ′ at X and at every stack point (D5);
-  3. u (eq. u); the plant's input map gives τ (= u, or M(q)·u on an arm), clipped to the
-     motors' ctrlrange (saturation is counted and reported);
-  4. observer output r̃, Δ̂ (E1); the truth f(X) and MuJoCo's q̈ under τ, whose difference
-     from f + u is the truth residual recorded every step;
-  5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
-     observer ← Euler step, then the sample (X, u, Δ̂) enters the history stack if t ≥ t_Δ;
-  6. MuJoCo integrates the plant with τ held for control_dt.
-The math lives in pure functions elsewhere; this module only threads the state through.
-For the paper plant the same step runs compiled (:mod:`lbcl_mj.sim.engine`, chosen by
-``sim.engine``); this loop is the reference it is tested against, and the arm's loop.
+Per control step k: the plant prepares the input map (M(q) for an arm), the compiled control
+step (:func:`lbcl_mj.sim.step.control_step`) measures, controls, observes, records and adapts
+and writes τ to the motors; MuJoCo then integrates the plant with τ held for ``control_dt``
+(``mj_step`` with ``nstep``), handing back its q̈ at the step's state for the truth check; a
+divergence check closes the step. After the loop the truth scores the record
+(:mod:`lbcl_mj.scoring`) and :mod:`lbcl_mj.metrics` reduces it (D6).
+
+Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step
+(measured: the driver's own cost is a few µs of the ≈ 100 µs step; ``make bench``).
 A run that produces a non-finite value, leaves ‖X‖ ≤ max_state, or trips a MuJoCo divergence
-warning stops there with ``diverged = True`` and the metrics of the steps it completed.
+warning stops there with ``diverged = True`` and the metrics of the steps it completed; Ctrl-C
+stops it cleanly after the current step (``interrupted = True``).
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj.controller import control_law, tracking_errors
-from lbcl_mj.errors import ConfigError
-from lbcl_mj.history import HistoryStack
-from lbcl_mj.identify.fe import fe_metrics, fe_monitor
-from lbcl_mj.laws import (
-    GainState,
-    dither,
-    eig_range,
-    initial_gain,
-    stack_information,
-    stack_residuals,
-    step_gain,
-    theta_step,
-    update_direction,
-)
-from lbcl_mj.metrics import offtraj_error, run_metrics
-from lbcl_mj.observer import (
-    ObserverState,
-    observer_advance,
-    observer_init,
-    observer_output,
-)
-from lbcl_mj.sim import engine
+from lbcl_mj.history import new_stack
+from lbcl_mj.identify.fe import fe_metrics
+from lbcl_mj.laws import PLACEMENTS, initial_gain
+from lbcl_mj.metrics import run_metrics
+from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS
+from lbcl_mj.scoring import score
+from lbcl_mj.sim import step
 from lbcl_mj.sim.setup import Setup
 
 Array = np.ndarray
-
-SERIES_VECTORS = (
-    "q", "qd", "x_d", "e", "u", "tau", "f", "f_hat", "delta_hat", "delta_tilde", "r_tilde"
-)  # fmt: skip
-SERIES_SCALARS = (
-    "t",
-    "f_off_err",
-    "theta_norm",
-    "stack_n",
-    "stack_lambda_min",
-    "gamma_eig_min",
-    "gamma_eig_max",
-    "truth_residual",
-    "stack_rank",  # rank test of Lemma 1 (iii) on the stack (identify/fe.py)
-    "step_wall",  # wall time of the control step and its physics [s] (for profiling only)
-)
 
 
 @dataclass
@@ -82,189 +46,104 @@ class RunResult:
     interrupted: bool = False
 
 
-@dataclass
-class LoopState:
-    """The only state that changes during a run."""
-
-    theta: Array
-    gain: GainState
-    stack: HistoryStack
-    obs: ObserverState | None = None
-    saturated: int = 0
-
-
-def _allocate(setup: Setup) -> dict[str, Array]:
-    K, n = setup.steps, setup.net.n_out
-    nbody = setup.plant.model.nbody
-    out = {k: np.full((K, n), np.nan) for k in SERIES_VECTORS}
-    out.update({k: np.full(K, np.nan) for k in SERIES_SCALARS})
-    out["theta_layer_norm"] = np.full((K, len(setup.net.shapes)), np.nan)
-    out["body_pos"] = np.full((K, nbody, 3), np.nan)
-    out["body_quat"] = np.full((K, nbody, 4), np.nan)
-    return out
+def divergence_reason(code: int, max_state: float) -> str | None:
+    """The words for a step / divergence code of :mod:`lbcl_mj.sim.step`."""
+    if code == step.OK:
+        return None
+    words = {step.NONFINITE_U: "non-finite control input",
+             step.NONFINITE_X: "non-finite state or weights",
+             step.MAX_STATE: f"‖X‖ exceeded sim.max_state = {max_state}"}  # fmt: skip
+    return words.get(code) or DIVERGENCE_WARNINGS[code - step.WARNING]
 
 
-def _check(setup: Setup, X: Array, theta: Array) -> str | None:
-    """Divergence reason after a step, or None."""
-    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(theta))):
-        return engine.NONFINITE_X
-    if float(np.linalg.norm(X)) > setup.scenario.sim.max_state:
-        return engine.max_state_reason(setup.scenario.sim.max_state)
-    return setup.plant.divergence_warning()
+def step_params(setup: Setup) -> step.StepParams:
+    sc, g = setup.scenario, setup.scenario.gains
+    return step.StepParams(
+        sc.sim.control_dt, g.alpha1, g.alpha2, g.k1, g.k_delta, g.beta, setup.gamma1,
+        setup.gamma2, g.gamma3, sc.gain.lambda_min, sc.gain.lambda_max,
+        sc.projection.theta_bar, setup.eps, setup.input_sign, sc.stack.t_delta,
+        sc.observer.delta0, sc.observer.r_hat0 != "r0", setup.law.prediction == "linearized",
+        sc.stack.reevaluate, PLACEMENTS.index(sc.dither.placement), sc.stack.refresh,
+        sc.metrics.monitor_every, sc.metrics.rank_rtol, setup.net._act_id,
+    )  # fmt: skip
+
+
+def _initial_state(setup: Setup, theta0: Array) -> step.LoopState:
+    gain = initial_gain(setup.net.rho, setup.scenario.gain.gamma0)
+    return step.LoopState(np.array(theta0, dtype=float), gain.Gamma.copy(),
+                          gain.Gamma_inv.copy(), gain.bounds.copy(),
+                          np.zeros((5, setup.net.n_out)), np.zeros(2, np.int64))  # fmt: skip
+
+
+def _record(setup: Setup) -> step.Record:
+    K, n, rho = setup.steps, setup.net.n_out, setup.net.rho
+    return step.Record(np.full((K, len(step.VEC), n), np.nan),
+                       np.full((K, len(step.SCA)), np.nan), np.full((K, rho), np.nan))  # fmt: skip
+
+
+def _sample_width(setup: Setup) -> int:
+    n, rho = setup.net.n_out, setup.net.rho
+    return 5 * n + (0 if setup.scenario.stack.reevaluate else n * rho)
 
 
 def simulate(setup: Setup, theta0: Array) -> RunResult:
-    """Run one scenario with one law from θ̂(0) = ``theta0``.
-
-    Never raises on divergence, and a Ctrl-C stops the run cleanly with the steps done so far
-    (``interrupted = True``). BLAS runs single-threaded inside: the matrices are tiny, extra
-    BLAS threads only spin, and a pool of runs would oversubscribe the cores (measured: a
-    2-process pool ran 5× slower with the default threads on a 2-core machine).
-    """
+    """Run one scenario with one law from θ̂(0) = ``theta0``; score it; never raise on
+    divergence. BLAS runs single-threaded: the matrices are tiny and extra threads only spin
+    (measured: a 2-process pool ran 5× slower with the default threads on 2 cores)."""
     with threadpool_limits(limits=1, user_api="blas"):
-        if engine.available(setup):
-            return engine.simulate_compiled(setup, theta0, partial(_finish, setup))
-        if setup.scenario.sim.engine == "compiled":
-            raise ConfigError(
-                "sim.engine = 'compiled' needs numba and a paper plant (plant.kind = 'paper')"
-            )
-        return _simulate(setup, theta0)
+        sc, plant, K = setup.scenario, setup.plant, setup.steps
+        plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
+        st, rec = _initial_state(setup, theta0), _record(setup)
+        stack = new_stack(sc.stack.window, sc.stack.refresh, _sample_width(setup))
+        net = setup.net
+        args = (step_params(setup), (net._rows, net._cols, net._offs), setup.reference.arrays(),
+                plant.io(), st, stack, rec)  # fmt: skip
+        qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
+        code, k_done, interrupted = step.OK, 0, False
+        clock[0] = time.perf_counter()
+        try:
+            for k in range(K):
+                plant.prepare()
+                code = step.control_step(k, *args)
+                k_done = k + 1
+                if code == step.OK:
+                    plant.advance(setup.substeps, qacc[k])
+                    code = step.divergence_code(plant.data.qpos, plant.data.qvel, st.theta,
+                                                sc.sim.max_state, plant.warnings(),
+                                                plant.watched)  # fmt: skip
+                clock[k + 1] = time.perf_counter()
+                if code != step.OK:
+                    break
+        except KeyboardInterrupt:
+            interrupted = True
+        wall = time.perf_counter() - clock[0]
+        series = _series(rec, qacc, clock, k_done)
+        return _finish(setup, series, st, code, interrupted, wall)
 
 
-def _simulate(setup: Setup, theta0: Array) -> RunResult:
-    sc, net = setup.scenario, setup.net
-    st = LoopState(
-        np.array(theta0, dtype=float),
-        initial_gain(net.rho, sc.gain.gamma0),
-        HistoryStack(net.n_in, net.n_out, net.rho, sc.stack.window, sc.stack.refresh,
-                     sc.stack.t_delta),
-    )  # fmt: skip
-    setup.plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
-    s = _allocate(setup)
-    reason, interrupted, k_done = None, False, 0
-    wall0 = time.perf_counter()
-    try:
-        for k in range(setup.steps):
-            t_step = time.perf_counter()
-            tau = _control_step(setup, st, k, s)
-            k_done = k + 1
-            reason = _advance_plant(setup, tau, st.theta)
-            s["step_wall"][k] = time.perf_counter() - t_step
-            if reason:
-                break
-    except KeyboardInterrupt:
-        interrupted = True
-    wall = time.perf_counter() - wall0
-    return _finish(setup, s, k_done, st.theta, st.saturated, reason, interrupted, wall)
+def _series(rec: step.Record, qacc: Array, clock: Array, k_done: int) -> dict[str, Array]:
+    s = {name: rec.vec[:k_done, i].copy() for i, name in enumerate(step.VEC)}
+    s.update({name: rec.sca[:k_done, i].copy() for i, name in enumerate(step.SCA)})
+    s["theta"], s["qacc"] = rec.theta[:k_done].copy(), qacc[:k_done].copy()
+    s["step_wall"] = np.diff(clock)[:k_done]  # wall time per step [s] (profiling only)
+    return s
 
 
-def _control_step(setup: Setup, st: LoopState, k: int, s: dict[str, Array]) -> Array:
-    """Measure, control, observe, record, adapt; return the motor torque to hold."""
-    sc, net, plant, g = setup.scenario, setup.net, setup.plant, setup.scenario.gains
-    t = k * sc.sim.control_dt
-    q, qd = plant.state()
-    X = np.concatenate([q, qd])
-    x_d, xdot_d, xdd_d = setup.reference(t)
-    e, edot, r = tracking_errors(q, qd, x_d, xdot_d, g.alpha1)
-    snap = st.stack.snapshot
-    reeval = setup.gamma1 != 0.0 and sc.stack.reevaluate and len(st.stack) > 0
-    phi_b, jac_b = net.forward_jacobian(np.vstack([X[None], snap["X"]]) if reeval else X[None],
-                                        st.theta)  # fmt: skip
-    u_cmd = control_law(xdd_d, phi_b[0], r, e, edot, g.k1, g.alpha1)
-    tau, u, sat = plant.torque(u_cmd)
-    st.saturated += sat
-    if st.obs is None:
-        r_hat0 = r if sc.observer.r_hat0 == "r0" else np.zeros_like(r)
-        st.obs = observer_init(r, r_hat0, u, np.full_like(r, sc.observer.delta0))
-    r_tilde, delta_hat = observer_output(st.obs, r, u, setup.observer)
-    f_true = setup.truth(X[None])[0]
-    qacc = plant.qacc(tau)
-    _record(s, k, t=t, q=q, qd=qd, x_d=x_d, e=e, u=u, tau=tau, f=f_true, f_hat=phi_b[0],
-            delta_hat=delta_hat, r_tilde=r_tilde, delta_tilde=f_true + u - delta_hat,
-            truth_residual=float(np.max(np.abs(qacc - (f_true + u)))),
-            f_off_err=offtraj_error(setup.f_ot, net.forward(setup.X_ot, st.theta)))  # fmt: skip
-    _record_state(s, k, setup, st, plant)
-    phi_i, jac_i = (phi_b[1:], jac_b[1:]) if reeval else (snap["phi"], snap["jac"])
-    _adapt(setup, st, t, r, jac_b[0], phi_i, jac_i, s, k)
-    st.obs = observer_advance(st.obs, r_tilde, delta_hat, xdd_d, edot, setup.observer,
-                              sc.sim.control_dt)  # fmt: skip
-    if st.stack.accepts(t):
-        st.stack.record(X, u, delta_hat, phi_b[0], None if sc.stack.reevaluate else jac_b[0])
-    return tau
-
-
-def _adapt(setup, st: LoopState, t, r, jac, phi_i, jac_i, s, k) -> None:
-    """θ̂ and Γ⁻¹ Euler steps of the law (eqs. Implementable_Update(2), AdaptiveGamma)."""
-    sc, g, net = setup.scenario, setup.scenario.gains, setup.net
-    snap = st.stack.snapshot
-    if setup.gamma1 != 0.0 and len(st.stack):
-        resid = stack_residuals(setup.law, snap["u"], snap["delta"], phi_i, jac_i, st.theta)
-        S = stack_information(jac_i)
-        if _monitor_now(setup, k):
-            s["stack_lambda_min"][k], s["stack_rank"][k] = fe_monitor(S, sc.metrics.rank_rtol)
-        else:  # sample and hold between monitor steps
-            s["stack_lambda_min"][k], s["stack_rank"][k] = (
-                s["stack_lambda_min"][k - 1],
-                s["stack_rank"][k - 1],
-            )
-    else:
-        resid, S = np.zeros((0, net.n_out)), None
-    direction = update_direction(jac, r, jac_i, resid, st.theta, setup.gamma1, setup.gamma2)
-    st.theta = theta_step(st.theta, direction, st.gain.Gamma, g.gamma3 * dither(t),
-                          sc.dither.placement, sc.projection.theta_bar, setup.eps,
-                          sc.sim.control_dt)  # fmt: skip
-    J = None if S is None else jac_i.reshape(-1, net.rho)
-    st.gain = step_gain(st.gain, S, g.beta, setup.gamma1, sc.sim.control_dt,
-                        sc.gain.lambda_min, sc.gain.lambda_max, J)  # fmt: skip
-
-
-def _advance_plant(setup: Setup, tau: Array, theta: Array) -> str | None:
-    """Hold τ for one control period; return a divergence reason or None."""
-    if not np.all(np.isfinite(tau)):
-        return engine.NONFINITE_U
-    setup.plant.step(tau, setup.substeps)
-    q, qd = setup.plant.state()
-    return _check(setup, np.concatenate([q, qd]), theta)
-
-
-def _monitor_now(setup: Setup, k: int) -> bool:
-    """Eigenvalue monitors (λmin of the stack, Γ's range) run every metrics.monitor_every steps."""
-    return k % setup.scenario.metrics.monitor_every == 0
-
-
-def _record(s: dict[str, Array], k: int, **values) -> None:
-    for key, value in values.items():
-        s[key][k] = value
-
-
-def _record_state(s, k: int, setup: Setup, st: LoopState, plant) -> None:
-    s["theta_norm"][k] = float(np.linalg.norm(st.theta))
-    s["theta_layer_norm"][k] = [np.linalg.norm(st.theta[sl]) for sl in setup.net.layer_slices()]
-    s["stack_n"][k] = len(st.stack)
-    if _monitor_now(setup, k):
-        s["gamma_eig_min"][k], s["gamma_eig_max"][k] = eig_range(st.gain)
-    else:  # sample and hold between monitor steps
-        s["gamma_eig_min"][k], s["gamma_eig_max"][k] = (
-            s["gamma_eig_min"][k - 1],
-            s["gamma_eig_max"][k - 1],
-        )
-    s["body_pos"][k], s["body_quat"][k] = plant.body_poses()
-
-
-def _finish(setup: Setup, s, k_done: int, theta, saturated: int, reason, interrupted, wall):
-    series = {k: v[:k_done] for k, v in s.items()}
-    metrics = run_metrics(series, setup.scenario.stack.t_delta, setup.f_ot)
-    m = setup.scenario.metrics
+def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bool, wall: float):
+    series = score(setup, series)
+    sc = setup.scenario
+    metrics = run_metrics(series, sc.stack.t_delta, setup.f_ot)
     metrics.update(fe_metrics(series["t"], series["stack_lambda_min"], series["stack_rank"],
-                              m.lambda_e, setup.net.rho))  # fmt: skip
+                              sc.metrics.lambda_e, setup.net.rho))  # fmt: skip
+    reason = divergence_reason(code, sc.sim.max_state)
     metrics.update(
-        final_theta_norm=float(np.linalg.norm(theta)),
+        final_theta_norm=float(np.linalg.norm(st.theta)),
         diverged=reason is not None,
         divergence_reason=reason,
         interrupted=interrupted,
-        steps=k_done,
+        steps=len(series["t"]),
         steps_planned=setup.steps,
-        saturated_steps=saturated,
+        saturated_steps=int(st.flags[step.SATURATED]),
         wall_s=wall,
     )
-    return RunResult(metrics, series, theta, reason is not None, reason, interrupted)
+    return RunResult(metrics, series, st.theta.copy(), reason is not None, reason, interrupted)

@@ -8,7 +8,7 @@ import numpy as np
 
 from lbcl_mj.laws import Law, effective_gains, get_law
 from lbcl_mj.network import DNN
-from lbcl_mj.observer import INPUT_SIGNS, ObserverGains
+from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
@@ -24,7 +24,7 @@ class Setup:
     plant: MujocoPlant
     truth: PaperDrift | ArmTruth  # f(X), batched, for scoring
     reference: SumOfSines
-    observer: ObserverGains
+    input_sign: float  # observer E1: +1 corrected, −1 printed
     gamma1: float  # as the law uses it (0 for the baseline)
     gamma2: float
     eps: float  # projection boundary layer ε
@@ -47,7 +47,7 @@ def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
 
 
 def build_network(sc: Scenario, n: int = 2) -> DNN:
-    return DNN(2 * n, sc.network.widths, n, sc.network.activation, sc.network.backend)
+    return DNN(2 * n, sc.network.widths, n, sc.network.activation)
 
 
 def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
@@ -79,7 +79,7 @@ def build(sc: Scenario, law_name: str | None = None) -> Setup:
         plant=plant,
         truth=truth,
         reference=sum_of_sines(ref.amplitude, ref.omega, ref.phase, ref.offset),
-        observer=ObserverGains(g.alpha1, g.alpha2, g.k_delta, INPUT_SIGNS[sc.observer.input_sign]),
+        input_sign=INPUT_SIGNS[sc.observer.input_sign],
         gamma1=gamma1,
         gamma2=gamma2,
         eps=sc.projection.epsilon_frac * sc.projection.theta_bar**2,

@@ -1,0 +1,60 @@
+"""The truth scores after the loop: what the plant did, against what f really is.
+
+The loop records what it measured and did at every control step — q, q̇, u, τ, Φ(X, θ̂), Δ̂,
+θ̂ and MuJoCo's q̈ under the held τ — and nothing else. Here, in batch, with the same
+definitions as decision D6:
+
+- f(X_k) on the recorded states (the paper's drift, or Pinocchio for an arm) — Pinocchio never
+  runs inside the control step;
+- Δ̃_k = f(X_k) + u_k − Δ̂_k (the observer's error) and the truth residual
+  max_j |q̈_MuJoCo,k − (f(X_k) + u_k)|_j: how exactly the truth describes the plant;
+- the off-trajectory error mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ̂_k)‖ at every step, with f(X_OT)
+  evaluated once per setup (``Setup.f_ot``);
+- ‖θ̂_k‖ in total and per layer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lbcl_mj._jit import jit
+from lbcl_mj.metrics import offtraj_error
+from lbcl_mj.network.kernel import forward_jacobian_kernel
+
+Array = np.ndarray
+
+
+@jit
+def offtraj_errors(X_ot, f_ot, thetas, rows, cols, offsets, act) -> Array:
+    """mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ_k)‖ for every row θ_k of ``thetas`` (D6)."""
+    out = np.empty(thetas.shape[0])
+    for k in range(thetas.shape[0]):
+        phi = forward_jacobian_kernel(X_ot, thetas[k], rows, cols, offsets, act, False)[0]
+        out[k] = offtraj_error(f_ot, phi)
+    return out
+
+
+def truth_residual(qacc: Array, f: Array, u: Array) -> Array:
+    """max_j |q̈_MuJoCo − (f + u)|_j per step [rad/s²] (NaN where q̈ was not reached)."""
+    return np.max(np.abs(qacc - (f + u)), axis=1) if len(f) else np.zeros(0)
+
+
+def score(setup, series: dict[str, Array]) -> dict[str, Array]:
+    """The recorded series plus the truth's: f, delta_tilde, truth_residual, f_off_err,
+    theta_norm, theta_layer_norm."""
+    net = setup.net
+    X = np.hstack([series["q"], series["qd"]])
+    f = setup.truth(X)
+    thetas = np.ascontiguousarray(series["theta"])
+    off = offtraj_errors(np.ascontiguousarray(setup.X_ot), np.ascontiguousarray(setup.f_ot),
+                         thetas, net._rows, net._cols, net._offs, net._act_id)  # fmt: skip
+    layers = [np.linalg.norm(thetas[:, sl], axis=1) for sl in net.layer_slices()]
+    return {
+        **series,
+        "f": f,
+        "delta_tilde": f + series["u"] - series["delta_hat"],
+        "truth_residual": truth_residual(series["qacc"], f, series["u"]),
+        "f_off_err": off,
+        "theta_norm": np.linalg.norm(thetas, axis=1),
+        "theta_layer_norm": np.stack(layers, axis=1).reshape(len(thetas), len(layers)),
+    }

@@ -1,0 +1,220 @@
+"""The control step at t_k = k·dt — written once, compiled by numba (interpreted under
+``LBCL_MJ_NO_JIT=1``), run for every plant by :mod:`lbcl_mj.sim.loop`.
+
+  1. read X = [q; q̇] from MuJoCo; reference x_d, ẋ_d, ẍ_d; errors e, ė, r (eqs. error, resError);
+  2. Φ, Φ′ at X and, re-evaluated with the current θ̂ (D5), at every stack point;
+  3. u (eq. u) and the input map τ = M(q)·u, clipped to the motors (plant/input_map.py);
+  4. observer output r̃, Δ̂ (E1); the step's record;
+  5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
+     observer ← Euler step; the sample (X, u, Δ̂) enters the history stack once t ≥ t_Δ;
+  6. τ to the motors (ctrl), held by the loop for control_dt (ZOH, D4).
+Every equation is a function of its home module; this module only threads the state through.
+Nothing here scores: the truth (f, MuJoCo's q̈, the off-trajectory points) is evaluated after
+the loop on what the record holds (:mod:`lbcl_mj.scoring`).
+
+State is a few arrays changed in place (:class:`LoopState`, the history :class:`Stack`); the
+record is preallocated (:class:`Record`). Sample-and-hold monitors (λmin and rank of the stack,
+Γ's spectrum) run every ``monitor_every`` steps.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from lbcl_mj._jit import jit
+from lbcl_mj.controller import control_law, tracking_errors
+from lbcl_mj.history import N_SNAP, Stack, after_t_delta, stack_record
+from lbcl_mj.identify.fe import fe_monitor
+from lbcl_mj.laws.dither import dither
+from lbcl_mj.laws.gain import gain_update, spectrum_range
+from lbcl_mj.laws.update import residuals, stack_information, theta_step, update_direction
+from lbcl_mj.network.kernel import forward_jacobian_kernel
+from lbcl_mj.observer import (
+    DELTA0,
+    INTEGRAL,
+    R_HAT,
+    R_TILDE0,
+    U0,
+    advance_form,
+    observer_start,
+    output_form,
+)
+from lbcl_mj.plant.input_map import PlantIO, input_map, write_ctrl
+from lbcl_mj.reference import sines
+
+Array = np.ndarray
+VEC = ("q", "qd", "x_d", "e", "u", "tau", "f_hat", "delta_hat", "r_tilde")  # (K, ·, n)
+SCA = ("t", "stack_n", "stack_lambda_min", "stack_rank", "gamma_eig_min", "gamma_eig_max")
+STARTED, SATURATED = range(2)  # LoopState.flags
+OK, NONFINITE_U, NONFINITE_X, MAX_STATE, WARNING = 0, 1, 2, 3, 10  # step / divergence codes
+
+
+class StepParams(NamedTuple):
+    dt: float  # control period [s]
+    alpha1: float  # [1/s]
+    alpha2: float  # [1/s]
+    k1: float  # [1/s]
+    k_delta: float  # [1/s]
+    beta: float  # forgetting [1/s]
+    gamma1: float  # as the law uses it (0 for the baseline)
+    gamma2: float
+    gamma3: float
+    lam_min: float  # λ_Γ,min
+    lam_max: float  # λ_Γ,max
+    theta_bar: float  # radius of Θ
+    eps: float  # projection boundary layer ε
+    input_sign: float  # E1: +1 corrected, −1 printed
+    t_delta: float  # [s]
+    delta0: float  # Δ̂(t0) [rad/s²]
+    r_hat0_zero: bool  # r̂(t0) = 0 instead of r(t0)
+    linearized: bool  # alg2's Φ′θ̂ prediction
+    reevaluate: bool  # D5
+    placement: int  # dither: index into laws.dither.PLACEMENTS
+    refresh: int  # stack snapshot period [samples]
+    monitor_every: int  # [steps]
+    rank_rtol: float
+    act: int  # activation id (network/kernel.py)
+
+
+class LoopState(NamedTuple):
+    theta: Array  # θ̂ (ρ,)
+    Gamma: Array  # Γ (ρ, ρ)
+    Gamma_inv: Array  # Γ⁻¹ (ρ, ρ)
+    bounds: Array  # certified bounds on Γ⁻¹'s spectrum (laws/gain.py)
+    obs: Array  # observer state (5, n), rows as in observer.py
+    flags: Array  # int64: observer started, saturated steps
+
+
+class Record(NamedTuple):
+    vec: Array  # (K, len(VEC), n)
+    sca: Array  # (K, len(SCA))
+    theta: Array  # (K, ρ): θ̂ used at each step (before its update)
+
+
+@jit
+def _hold(k: int, every: int) -> bool:
+    """Sample-and-hold monitors: compute at multiples of ``every``, else keep the last value."""
+    return k % every != 0
+
+
+@jit
+def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
+    """(X_i, u_i, Δ̂_i, Φ(X_i), Φ′(X_i)) of the snapshot, re-evaluated at θ̂ under D5."""
+    rows = stack.snap[: stack.counters[N_SNAP]]
+    N, rho = rows.shape[0], theta.shape[0]
+    Xi = np.ascontiguousarray(rows[:, : 2 * n])
+    ui = np.ascontiguousarray(rows[:, 2 * n : 3 * n])
+    di = np.ascontiguousarray(rows[:, 3 * n : 4 * n])
+    if p.gamma1 == 0.0 or N == 0:  # the stack term is off: nothing to evaluate
+        return Xi, ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
+    if p.reevaluate:
+        phi_i, jac_i = forward_jacobian_kernel(Xi, theta, net[0], net[1], net[2], p.act, True)
+        return Xi, ui, di, phi_i, jac_i
+    phi_i = np.ascontiguousarray(rows[:, 4 * n : 5 * n])
+    return Xi, ui, di, phi_i, np.ascontiguousarray(rows[:, 5 * n :]).reshape(N, n, rho)
+
+
+@jit
+def sample_row(X: Array, u: Array, delta_hat: Array, phi: Array, jac: Array, reevaluate: bool):
+    """The stack sample [X, u, Δ̂, Φ(X)] (+ vec Φ′(X) when D5 is off)."""
+    row = np.concatenate((X, u, delta_hat, phi))
+    return row if reevaluate else np.concatenate((row, jac.ravel()))
+
+
+@jit
+def _monitor_gain(k: int, p: StepParams, st: LoopState, rec: Record) -> None:
+    if _hold(k, p.monitor_every):
+        rec.sca[k, 4:6] = rec.sca[k - 1, 4:6]
+    else:
+        rec.sca[k, 4], rec.sca[k, 5] = spectrum_range(st.Gamma_inv, st.bounds)
+
+
+@jit
+def _monitor_stack(k: int, p: StepParams, S: Array, rec: Record) -> None:
+    if _hold(k, p.monitor_every):
+        rec.sca[k, 2:4] = rec.sca[k - 1, 2:4]
+    else:
+        rec.sca[k, 2], rec.sca[k, 3] = fe_monitor(S, p.rank_rtol)
+
+
+@jit
+def _adapt(k, t, p: StepParams, r, jac0, phi_i, jac_i, u_i, d_i, st: LoopState, rec: Record):
+    """θ̂ and Γ⁻¹ Euler steps (eqs. Implementable_Update(2), AdaptiveGamma), in place."""
+    rho, n, N = st.theta.shape[0], r.shape[0], jac_i.shape[0]
+    if N > 0:
+        resid = residuals(u_i, d_i, phi_i, jac_i, st.theta, p.linearized)
+        S = stack_information(jac_i)
+        _monitor_stack(k, p, S, rec)
+    else:
+        resid, S = np.zeros((0, n)), np.zeros((rho, rho))
+    J = jac_i.reshape(N * n, rho)
+    direction = update_direction(jac0, r, jac_i, resid, st.theta, p.gamma1, p.gamma2)
+    new_theta = theta_step(st.theta, direction, st.Gamma, p.gamma3 * dither(t), p.placement,
+                           p.theta_bar, p.eps, p.dt)  # fmt: skip
+    G, G_inv, b, accepted = gain_update(st.Gamma, st.Gamma_inv, st.bounds, S, J, p.beta,
+                                        p.gamma1, p.dt, p.lam_min, p.lam_max)  # fmt: skip
+    if accepted:
+        st.Gamma[:, :], st.Gamma_inv[:, :], st.bounds[:] = G, G_inv, b
+    st.theta[:] = new_theta
+
+
+@jit
+def _observe(p: StepParams, st: LoopState, r: Array, u: Array):
+    """(r̃, Δ̂) now; the observer starts at the first step (observer.observer_start)."""
+    obs = st.obs
+    if not st.flags[STARTED]:
+        obs[:, :] = observer_start(r, u, p.r_hat0_zero, p.delta0)
+        st.flags[STARTED] = 1
+    return output_form(r, u, obs[R_HAT], obs[INTEGRAL], obs[R_TILDE0], obs[U0], obs[DELTA0],
+                       p.k_delta, p.alpha2, p.input_sign)  # fmt: skip
+
+
+@jit
+def control_step(k, p: StepParams, net, ref, io: PlantIO, st: LoopState, stack: Stack,
+                 rec: Record) -> int:  # fmt: skip
+    """One control step (module docstring); OK, or NONFINITE_U when τ is not finite."""
+    n, t = io.qpos.shape[0], k * p.dt
+    X = np.concatenate((io.qpos, io.qvel))
+    q, qd = X[:n], X[n:]
+    x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
+    e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
+    phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net[0], net[1], net[2],
+                                           p.act, True)  # fmt: skip
+    _, u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
+    tau, u, saturated = input_map(io.M, control_law(xdd_d, phi_x[0], r, e, edot, p.k1, p.alpha1),
+                                  io.tau_min, io.tau_max)  # fmt: skip
+    st.flags[SATURATED] += saturated
+    r_tilde, delta_hat = _observe(p, st, r, u)
+    v = rec.vec[k]
+    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (q, qd, x_d, e, u, tau, phi_x[0],
+                                                             delta_hat, r_tilde)  # fmt: skip
+    rec.sca[k, 0], rec.sca[k, 1], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
+    _monitor_gain(k, p, st, rec)
+    _adapt(k, t, p, r, jac_x[0], phi_i, jac_i, u_i, d_i, st, rec)
+    st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(st.obs[R_HAT], st.obs[INTEGRAL], r_tilde,
+                                                   delta_hat, xdd_d, edot, p.alpha1, p.alpha2,
+                                                   p.dt)  # fmt: skip
+    if after_t_delta(t, p.t_delta):
+        stack_record(stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0], p.reevaluate),
+                     p.refresh)  # fmt: skip
+    if not np.all(np.isfinite(tau)):
+        return NONFINITE_U
+    write_ctrl(io.ctrl, tau, io.act_joint, io.gear)
+    return OK
+
+
+@jit
+def divergence_code(qpos, qvel, theta, max_state: float, warnings: Array, watched: Array) -> int:
+    """After the physics: NONFINITE_X, MAX_STATE, WARNING + i for MuJoCo warning watched[i]
+    (MuJoCo resets the state on those), else OK."""
+    X = np.concatenate((qpos, qvel))
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(theta))):
+        return NONFINITE_X
+    if np.linalg.norm(X) > max_state:
+        return MAX_STATE
+    for i in range(watched.shape[0]):
+        if warnings[watched[i]] > 0:
+            return WARNING + i
+    return OK
