@@ -20,18 +20,26 @@ LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
     gamma1=st.floats(0.0, 10.0),
 )
 def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
+    """Every step is either held or exactly the Euler step of eq. AdaptiveGamma; Γ is then
+    the inverse of Γ⁻¹, positive definite (Cholesky succeeds) and strictly inside its bounds,
+    and the monitored range is Γ's true spectrum."""
     rng = np.random.default_rng(seed)
     rho, dt = 8, 0.01
     state = initial_gain(rho, 1.0)
     for _ in range(200):
         J = rng.normal(size=(int(rng.integers(1, 20)), 2, rho)) * np.sqrt(scale)
-        flat = J.reshape(-1, rho)
-        state = step_gain(state, stack_information(J), beta, gamma1, dt, LAM_MIN, LAM_MAX, flat)
+        flat, S = J.reshape(-1, rho), stack_information(J)
+        new = step_gain(state, S, beta, gamma1, dt, LAM_MIN, LAM_MAX, flat)
+        if new is not state:
+            euler = state.Gamma_inv + dt * (-beta * state.Gamma_inv + gamma1 * S)
+            np.testing.assert_allclose(new.Gamma_inv, euler, rtol=1e-12, atol=0)
+        state = new
         G = state.Gamma
-        assert np.array_equal(G, G.T)
+        np.linalg.cholesky(G)  # raises unless Γ is positive definite
         w = np.linalg.eigvalsh(G)
         assert w[0] > LAM_MIN * (1 - 1e-9) and w[-1] < LAM_MAX * (1 + 1e-9)
-        np.testing.assert_allclose(G @ state.Gamma_inv, np.eye(rho), atol=1e-6)
+        direct = np.linalg.inv(state.Gamma_inv)
+        np.testing.assert_allclose(G, direct, rtol=0, atol=1e-8 * np.abs(direct).max())
         lo, hi = eig_range(state)
         assert np.isclose(lo, w[0], rtol=1e-6) and np.isclose(hi, w[-1], rtol=1e-6)
 

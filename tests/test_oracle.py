@@ -38,13 +38,28 @@ def test_oracle_on_a_linear_network_is_the_ridge_solution():
     np.testing.assert_allclose(fit.theta, ridge, rtol=0, atol=1e-8)
 
 
-def test_oracle_uses_warm_starts_and_rejects_bad_settings():
+def test_oracle_uses_warm_starts_and_reports_the_loss_of_its_theta():
+    """A random start given 3 evaluations cannot fit; the warm start at the target's own θ
+    can: the fit must pick it, and its reported cost must be L(θ*) recomputed from θ*."""
+    rng = np.random.default_rng(2)
+    net = DNN(4, [2], 2)
+    X = rng.uniform(-1, 1, (100, 4))
+    theta_true = rng.uniform(-1, 1, net.rho)
+    F = net.forward(X, theta_true)
+    sigma = 1e-6
+    fit = fit_oracle(net, X, F, sigma, rng, restarts=1, warm_starts=[theta_true], max_nfev=3)
+    assert len(fit.costs) == 2 and fit.costs[0] > 100 * fit.costs[1]
+    err = F - net.forward(X, fit.theta)
+    assert np.abs(err).max() < 1e-3  # the target's function (σ > 0 moves θ* a little off it)
+    loss = np.mean(np.sum(err * err, axis=1)) + sigma * fit.theta @ fit.theta
+    assert fit.cost == pytest.approx(loss, rel=1e-9)
+
+
+def test_oracle_rejects_bad_settings():
     rng = np.random.default_rng(2)
     net = DNN(4, [2], 2)
     X = rng.uniform(-1, 1, (100, 4))
     F = np.sin(X[:, :2])
-    fit = fit_oracle(net, X, F, 1e-6, rng, restarts=1, warm_starts=[np.zeros(net.rho)])
-    assert len(fit.costs) == 2 and fit.cost == min(fit.costs)
     with pytest.raises(ConfigError, match="sigma"):
         fit_oracle(net, X, F, -1.0, rng)
     with pytest.raises(ConfigError, match="start"):

@@ -9,6 +9,7 @@ import pytest
 from conftest import REPO
 
 from lbcl_mj.cli import main
+from lbcl_mj.errors import ConfigError
 from lbcl_mj.identify.oracle import oracle_for
 from lbcl_mj.regression import disturbance, gradient_rate, nlr_rate, regress
 from lbcl_mj.scenario import load_scenario
@@ -66,5 +67,5 @@ def test_regress_command_writes_its_report(tmp_path):
     md = (tmp_path / "o" / "report.md").read_text()
     assert all(f"| {law} |" in md for law in ("nlr1", "nlr2", "gradient"))
     assert (tmp_path / "o" / "regression_errors.png").stat().st_size > 0
-    with pytest.raises(Exception, match="unknown regression law"):
+    with pytest.raises(ConfigError, match="unknown regression law"):
         regress(build(load_scenario(path)), "nlr3", np.zeros(28), np.zeros(28))

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import REPO
 
 from lbcl_mj import ScenarioError
 from lbcl_mj.cli import main
-from lbcl_mj.scenario import Scenario, load_scenario
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build
 
 SCENARIOS = sorted((REPO / "scenarios").rglob("*.toml"))
 MODEL = (REPO / "models" / "paper_plant.xml").as_posix()
@@ -22,9 +24,22 @@ def write(tmp_path: Path, body: str) -> Path:
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: str(p.relative_to(REPO)))
-def test_every_scenario_file_loads(path):
+def test_every_scenario_file_loads_and_builds_a_consistent_run(path):
+    """Its model, truth, network, reference and initial state fit together: one joint count,
+    a whole number of control steps, a finite reference and truth at the start."""
     sc = load_scenario(path)
-    assert isinstance(sc, Scenario) and sc.model_path().is_file()
+    setup = build(sc)
+    try:
+        n = setup.plant.n
+        assert setup.net.n_in == 2 * n and setup.net.n_out == n == len(sc.initial.q)
+        assert setup.steps * sc.sim.control_dt == pytest.approx(sc.sim.duration, rel=1e-12)
+        x_d, xdot_d, xdd_d = setup.reference(0.0)
+        assert x_d.shape == xdot_d.shape == xdd_d.shape == (n,) and np.isfinite(xdd_d).all()
+        f0 = setup.truth(np.r_[sc.initial.q, sc.initial.qd][None])
+        assert f0.shape == (1, n) and np.isfinite(f0).all()
+        assert setup.f_ot.shape == (sc.metrics.offtraj_points, n)
+    finally:
+        setup.plant.close()
 
 
 def test_paper_scenarios_carry_every_value_of_sec_vi():
