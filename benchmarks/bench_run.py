@@ -1,57 +1,67 @@
-"""Benchmark: one paper run (f1 circular, 100 s = 10 k control steps, 100 k physics steps) on
-the compiled and the Python loop, the arm run of `make run` (Python loop: its truth is
-Pinocchio), and what a Rerun recording adds.
+"""Benchmark: 100 s runs (10 000 control steps, 100 000 MuJoCo steps) of the paper plant and
+the arm through the one loop, the physics floor, and what a recording adds.
 
-Prints a table of wall time per run and per control step, and the real-time factor, for each
-law, then the recording overhead (``send_columns`` of every signal of the run into an .rrd).
-Run with ``make bench`` (or ``python benchmarks/bench_run.py --repeat 3``). Timing is
-measured here only; no test asserts a time.
+Prints, for the paper's f1 circular scenario and the arm's circular scenario, per law: the
+wall time of the loop (``wall_s``), of the whole ``run()`` (set-up and scoring included), µs
+per control step, the real-time factor, and the arm / paper ratio of the loop; then the floor —
+the same 100 000 MuJoCo steps with only the plant's own forces (the drift or friction callback,
+τ = 0), stepped as the loop steps them — and what the control and learning step adds over it.
+Everything is measured in this one process, back to back, so the ratios compare like with
+like. Run with ``make bench``; no test asserts a time.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = (
-    ROOT / "scenarios" / "paper" / "f1_circular.toml",
-    ROOT / "scenarios" / "arm" / "circular.toml",
-)
+PAPER = ROOT / "scenarios" / "paper" / "f1_circular.toml"
+ARM = ROOT / "scenarios" / "arm" / "circular.toml"
 
 
-def time_runs(path: Path, laws: list[str], repeat: int, eng: str) -> list[tuple]:
+def time_law(path: Path, law: str, repeat: int) -> dict:
     sc = load_scenario(path)
-    sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, engine=eng))
-    run(sc, laws[0], 0)  # compile / load the cache outside the timing
-    rows = []
-    for law in laws:
-        walls = []
-        for _ in range(repeat):
-            t0 = time.perf_counter()
-            result, _ = run(sc, law, 0)
-            walls.append(time.perf_counter() - t0)
+    loops, totals = [], []
+    for _ in range(repeat):
         t0 = time.perf_counter()
-        with tempfile.TemporaryDirectory() as tmp:
-            write_recording(
-                Path(tmp) / "r.rrd", {law: (load_model(sc.model_path()), result.series)}
-            )
-        rec = time.perf_counter() - t0
-        loop, steps = result.metrics["wall_s"], result.metrics["steps"]
-        med = statistics.median(walls)
-        name = path.parent.name + "/" + path.stem
-        rows.append((name, eng, law, min(walls), med, 1e6 * loop / steps, sc.sim.duration / loop,
-                     rec, 100 * rec / med))  # fmt: skip
-    return rows
+        result, _ = run(sc, law, 0)
+        totals.append(time.perf_counter() - t0)
+        loops.append(result.metrics["wall_s"])
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        write_recording(Path(tmp) / "r.rrd", {law: (load_model(sc.model_path()), result.series)})
+    steps = result.metrics["steps"]
+    loop = statistics.median(loops)
+    return {"loop": loop, "total": statistics.median(totals), "us": 1e6 * loop / steps,
+            "rt": sc.sim.duration / loop, "rrd": time.perf_counter() - t0}  # fmt: skip
+
+
+def floor(path: Path, repeat: int) -> float:
+    """Wall time of the scenario's physics alone: K control periods of ``advance``, τ = 0."""
+    sc = load_scenario(path)
+    setup = build(sc, "baseline")
+    plant, qacc, walls = setup.plant, np.empty(setup.plant.n), []
+    for _ in range(repeat):
+        plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
+        plant.apply(np.zeros(plant.n))
+        t0 = time.perf_counter()
+        for _ in range(setup.steps):
+            plant.advance(setup.substeps, qacc)
+        walls.append(time.perf_counter() - t0)
+    plant.close()
+    return statistics.median(walls)
 
 
 def main() -> None:
@@ -60,28 +70,26 @@ def main() -> None:
     ap.add_argument("--laws", default="alg1,alg2,baseline")
     args = ap.parse_args()
     laws = args.laws.split(",")
-    plan = [(SCENARIOS[0], "compiled"), (SCENARIOS[0], "python"), (SCENARIOS[1], "python")]
-    rows = [r for path, eng in plan for r in time_runs(path, laws, args.repeat, eng)]
-    print(
-        "100 s simulated = 10 000 control steps at 100 Hz, 100 000 MuJoCo steps; "
-        f"repeat {args.repeat}"
-    )
-    head = (
-        "scenario",
-        "engine",
-        "law",
-        "min [s]",
-        "median [s]",
-        "µs/step",
-        "× real time",
-        "rrd [s]",
-        "rrd [%]",
-    )
-    print(f"{head[0]:<18} {head[1]:<9} {head[2]:<9} " + " ".join(f"{h:>11}" for h in head[3:]))
-    for name, eng, law, mn, med, us, rt, rec, pct in rows:
+    for path in (PAPER, ARM):  # compile / load the cache outside the timing
+        run(load_scenario(path), laws[0], 0)
+    rows = {(p, law): time_law(p, law, args.repeat) for p in (PAPER, ARM) for law in laws}
+    floors = {p: floor(p, args.repeat) for p in (PAPER, ARM)}
+    print(f"100 s simulated = 10 000 control steps, 100 000 MuJoCo steps; median of {args.repeat}")
+    head = ("scenario", "law", "loop [s]", "run() [s]", "µs/step", "× real time", "rrd [s]")
+    print(f"{head[0]:<18} {head[1]:<9} " + " ".join(f"{h:>11}" for h in head[2:]))
+    for (path, law), r in rows.items():
+        name = path.parent.name + "/" + path.stem
+        print(f"{name:<18} {law:<9} {r['loop']:11.3f} {r['total']:11.3f} {r['us']:11.1f} "
+              f"{r['rt']:11.1f} {r['rrd']:11.3f}")  # fmt: skip
+    for law in laws:
+        ratio = rows[ARM, law]["loop"] / rows[PAPER, law]["loop"]
+        print(f"arm / paper loop time, {law}: {ratio:.2f}")
+    for path, f in floors.items():
+        name = path.parent.name + "/" + path.stem
+        learn = rows[path, laws[0]]["loop"] - f
         print(
-            f"{name:<18} {eng:<9} {law:<9} {mn:11.3f} {med:11.3f} {us:11.1f} {rt:11.1f} "
-            f"{rec:11.3f} {pct:11.1f}"
+            f"floor {name}: physics alone {f:.3f} s ({1e6 * f / 1e4:.1f} µs per control "
+            f"step); {laws[0]} adds {learn:.3f} s ({1e6 * learn / 1e4:.1f} µs per step)"
         )
 
 

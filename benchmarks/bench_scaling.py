@@ -1,9 +1,9 @@
 """Benchmark: per-control-step cost versus stack size N and network size ρ.
 
-The paper's f1 circular scenario (Algorithm 1, compiled loop) runs with t_Δ = 0, a window of N
-and a refresh of 1, so the stack is full after N steps; the compiled loop runs in chunks of N
-steps (``engine.CHUNK``), and the cost per step at full stack is the wall time of the second
-chunk divided by N. Two sweeps: N = 50 … 800 at ρ = 28 (and ρ = 182), and ρ = 28 … ≈ 1 100 at
+The paper's f1 circular scenario (Algorithm 1) runs for 2N steps with t_Δ = 0, a window of N
+and a refresh of 1, so the stack is full after N steps; the cost per step at full stack is the
+median of the recorded per-step wall time (``step_wall``) over the second N steps.
+Two sweeps: N = 50 … 800 at ρ = 28 (and ρ = 182), and ρ = 28 … ≈ 1 100 at
 N = 50 and 200. "core" disables the eigenvalue monitors (``metrics.monitor_every`` huge);
 "monitored" keeps the scenario's every-10-steps λmin(ΣΦ′ᵀΦ′) and Γ range (O(ρ³) each).
 The last column is the log-log slope against the previous row of the same sweep.
@@ -18,9 +18,11 @@ import dataclasses
 import math
 from pathlib import Path
 
+import numpy as np
+
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build_network, engine
+from lbcl_mj.sim import build_network
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper" / "f1_circular.toml"
 OFF = 10**9  # monitor_every that never fires after k = 0
@@ -31,7 +33,7 @@ def scenario(n_stack: int, widths: list[int], monitor_every: int):
     sec = dataclasses.replace
     return sec(
         base,
-        sim=sec(base.sim, duration=2 * n_stack * base.sim.control_dt, engine="compiled"),
+        sim=sec(base.sim, duration=2 * n_stack * base.sim.control_dt),
         stack=sec(base.stack, t_delta=0.0, window=n_stack, refresh=1),
         network=sec(base.network, widths=widths),
         metrics=sec(base.metrics, monitor_every=monitor_every),
@@ -40,9 +42,8 @@ def scenario(n_stack: int, widths: list[int], monitor_every: int):
 
 def per_step(n_stack: int, widths: list[int], monitor_every: int) -> float:
     """Wall time per control step at a full stack of ``n_stack`` [s]."""
-    engine.CHUNK = n_stack
     result, _ = run(scenario(n_stack, widths, monitor_every), "alg1", 0)
-    return float(result.series["step_wall"][-1])
+    return float(np.median(result.series["step_wall"][n_stack:]))
 
 
 def sweep(points: list[tuple[int, list[int]]], label: str) -> None:
