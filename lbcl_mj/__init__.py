@@ -2,7 +2,8 @@
 
 The package follows the paper's story: ``network`` (Φ, Φ′) → ``laws`` (update laws, LS gain,
 projection, dither) → ``observer`` → ``controller`` → ``plant`` (MuJoCo plant and its truth)
-→ ``sim`` (the 100 Hz loop) → ``metrics`` → ``report`` → ``cli``.
+→ ``sim`` (the control step, once, and the 100 Hz loop) → ``scoring`` (the truth after the
+loop) → ``metrics`` → ``report`` → ``cli``.
 """
 
 from lbcl_mj.errors import ConfigError, LbclError, ModelError, ScenarioError

@@ -20,15 +20,15 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def cache_dir(package_dir: Path, env: Mapping[str, str]) -> str | None:
+def cache_dir(package_writable: bool, env: Mapping[str, str]) -> str | None:
     """The ``NUMBA_CACHE_DIR`` to set, or None to keep numba's choice (the user's, or in-tree)."""
-    if env.get("NUMBA_CACHE_DIR") or os.access(package_dir, os.W_OK):
+    if env.get("NUMBA_CACHE_DIR") or package_writable:
         return None
     base = env.get("XDG_CACHE_HOME") or str(Path(env.get("HOME", "~")).expanduser() / ".cache")
     return str(Path(base) / "lbcl_mj" / "numba")
 
 
-_cache = cache_dir(PACKAGE_DIR, os.environ)
+_cache = cache_dir(os.access(PACKAGE_DIR, os.W_OK), os.environ)
 if _cache is not None:
     os.environ["NUMBA_CACHE_DIR"] = _cache
 
@@ -50,3 +50,14 @@ def jit(fn=None, **options):
         return numba.njit(cache=True, **options)(f) if ENABLED else f
 
     return wrap(fn) if fn is not None else wrap
+
+
+def specialized(fn, *args):
+    """``fn`` compiled for the types of ``args`` (loaded from the cache when there), callable
+    without numba's per-call type dispatch: ``Dispatcher.compile`` returns the compiled
+    overload's entry point. The loop calls the control step 10 000 times per run with ≈ 50
+    argument objects, whose typing costs ≈ 5 µs a call. ``fn`` itself when not compiled."""
+    if not ENABLED:
+        return fn
+    entry = fn.compile(tuple(numba.typeof(a) for a in args))
+    return entry if callable(entry) else fn

@@ -193,10 +193,6 @@ class MujocoPlant:
             d = self.data
             d.qfrc_applied[:] = self.force(d.qpos, d.qvel) if self.force else 0.0
 
-    def body_poses(self) -> tuple[Array, Array]:
-        """World positions [m] and quaternions (w, x, y, z) of every body, from the last forward."""
-        return self.data.xpos.copy(), self.data.xquat.copy()
-
     def step(self, tau: Array, substeps: int) -> None:
         """Hold ``tau`` on the motors for ``substeps`` physics steps (tests and checks)."""
         self.apply(tau)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from lbcl_mj._jit import specialized
 from lbcl_mj.history import new_stack
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
@@ -98,19 +99,21 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
         net = setup.net
         args = (step_params(setup), (net._rows, net._cols, net._offs), setup.reference.arrays(),
                 plant.io(), st, stack, rec)  # fmt: skip
+        watch = (plant.data.qpos, plant.data.qvel, st.theta, sc.sim.max_state,
+                 plant.warnings(), plant.watched)  # fmt: skip
+        control = specialized(step.control_step, 0, *args)
+        diverged = specialized(step.divergence_code, *watch)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
         code, k_done, interrupted = step.OK, 0, False
         clock[0] = time.perf_counter()
         try:
             for k in range(K):
                 plant.prepare()
-                code = step.control_step(k, *args)
+                code = control(k, *args)
                 k_done = k + 1
                 if code == step.OK:
                     plant.advance(setup.substeps, qacc[k])
-                    code = step.divergence_code(plant.data.qpos, plant.data.qvel, st.theta,
-                                                sc.sim.max_state, plant.warnings(),
-                                                plant.watched)  # fmt: skip
+                    code = diverged(*watch)
                 clock[k + 1] = time.perf_counter()
                 if code != step.OK:
                     break

@@ -47,6 +47,7 @@ from lbcl_mj.reference import sines
 Array = np.ndarray
 VEC = ("q", "qd", "x_d", "e", "u", "tau", "f_hat", "delta_hat", "r_tilde")  # (K, ·, n)
 SCA = ("t", "stack_n", "stack_lambda_min", "stack_rank", "gamma_eig_min", "gamma_eig_max")
+T, STACK_N, STACK_LAMBDA, STACK_RANK, GAMMA_MIN, GAMMA_MAX = range(len(SCA))  # Record.sca columns
 STARTED, SATURATED = range(2)  # LoopState.flags
 OK, NONFINITE_U, NONFINITE_X, MAX_STATE, WARNING = 0, 1, 2, 3, 10  # step / divergence codes
 
@@ -101,19 +102,19 @@ def _hold(k: int, every: int) -> bool:
 
 @jit
 def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
-    """(X_i, u_i, Δ̂_i, Φ(X_i), Φ′(X_i)) of the snapshot, re-evaluated at θ̂ under D5."""
+    """(u_i, Δ̂_i, Φ(X_i), Φ′(X_i)) of the snapshot, re-evaluated at θ̂ under D5."""
     rows = stack.snap[: stack.counters[N_SNAP]]
     N, rho = rows.shape[0], theta.shape[0]
-    Xi = np.ascontiguousarray(rows[:, : 2 * n])
     ui = np.ascontiguousarray(rows[:, 2 * n : 3 * n])
     di = np.ascontiguousarray(rows[:, 3 * n : 4 * n])
     if p.gamma1 == 0.0 or N == 0:  # the stack term is off: nothing to evaluate
-        return Xi, ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
+        return ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
     if p.reevaluate:
+        Xi = np.ascontiguousarray(rows[:, : 2 * n])
         phi_i, jac_i = forward_jacobian_kernel(Xi, theta, net[0], net[1], net[2], p.act, True)
-        return Xi, ui, di, phi_i, jac_i
+        return ui, di, phi_i, jac_i
     phi_i = np.ascontiguousarray(rows[:, 4 * n : 5 * n])
-    return Xi, ui, di, phi_i, np.ascontiguousarray(rows[:, 5 * n :]).reshape(N, n, rho)
+    return ui, di, phi_i, np.ascontiguousarray(rows[:, 5 * n :]).reshape(N, n, rho)
 
 
 @jit
@@ -126,17 +127,17 @@ def sample_row(X: Array, u: Array, delta_hat: Array, phi: Array, jac: Array, ree
 @jit
 def _monitor_gain(k: int, p: StepParams, st: LoopState, rec: Record) -> None:
     if _hold(k, p.monitor_every):
-        rec.sca[k, 4:6] = rec.sca[k - 1, 4:6]
+        rec.sca[k, GAMMA_MIN : GAMMA_MAX + 1] = rec.sca[k - 1, GAMMA_MIN : GAMMA_MAX + 1]
     else:
-        rec.sca[k, 4], rec.sca[k, 5] = spectrum_range(st.Gamma_inv, st.bounds)
+        rec.sca[k, GAMMA_MIN], rec.sca[k, GAMMA_MAX] = spectrum_range(st.Gamma_inv, st.bounds)
 
 
 @jit
 def _monitor_stack(k: int, p: StepParams, S: Array, rec: Record) -> None:
     if _hold(k, p.monitor_every):
-        rec.sca[k, 2:4] = rec.sca[k - 1, 2:4]
+        rec.sca[k, STACK_LAMBDA : STACK_RANK + 1] = rec.sca[k - 1, STACK_LAMBDA : STACK_RANK + 1]
     else:
-        rec.sca[k, 2], rec.sca[k, 3] = fe_monitor(S, p.rank_rtol)
+        rec.sca[k, STACK_LAMBDA], rec.sca[k, STACK_RANK] = fe_monitor(S, p.rank_rtol)
 
 
 @jit
@@ -182,7 +183,7 @@ def control_step(k, p: StepParams, net, ref, io: PlantIO, st: LoopState, stack: 
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
     phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net[0], net[1], net[2],
                                            p.act, True)  # fmt: skip
-    _, u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
+    u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
     tau, u, saturated = input_map(io.M, control_law(xdd_d, phi_x[0], r, e, edot, p.k1, p.alpha1),
                                   io.tau_min, io.tau_max)  # fmt: skip
     st.flags[SATURATED] += saturated
@@ -190,7 +191,7 @@ def control_step(k, p: StepParams, net, ref, io: PlantIO, st: LoopState, stack: 
     v = rec.vec[k]
     v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (q, qd, x_d, e, u, tau, phi_x[0],
                                                              delta_hat, r_tilde)  # fmt: skip
-    rec.sca[k, 0], rec.sca[k, 1], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
+    rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
     _monitor_gain(k, p, st, rec)
     _adapt(k, t, p, r, jac_x[0], phi_i, jac_i, u_i, d_i, st, rec)
     st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(st.obs[R_HAT], st.obs[INTEGRAL], r_tilde,
