@@ -1,8 +1,11 @@
 """Command line: ``lbcl-mj run | reproduce | compare | sweep | regress | check-truth``.
 
-Errors the user can fix (bad scenario, missing file, wrong θ̂(0)) print one line naming the
-file and key and exit with status 2; a diverged run is not an error: it writes its partial
-metrics with ``diverged: true`` and exits with status 3 so scripts can tell.
+Exit status: 0 done; 2 bad input (one line naming the file and key: a bad scenario, a model
+the intake refuses, a missing file, a wrong θ̂(0)); 3 a run diverged (its partial metrics are
+written, ``diverged: true``); 4 the truth does not describe the plant (a run's residual
+max|q̈_MuJoCo − (f + u)| exceeded ``metrics.truth_tolerance``: its results are written with
+``truth_valid: false`` and are not a valid score; for ``check-truth``, the check failed);
+130 interrupted (Ctrl-C; what was done is written). Divergence outranks an invalid truth.
 """
 
 from __future__ import annotations
@@ -10,6 +13,8 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from lbcl_mj.errors import ConfigError, LbclError
 from lbcl_mj.laws import LAWS
@@ -69,6 +74,13 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("model", type=Path, nargs="?", default=DEFAULT_ARM)
     t.add_argument("--tol", type=float, default=1e-9, help="largest accepted residual [rad/s²]")
     t.add_argument("--states", type=int, default=200, help="random states to check")
+    t.add_argument(
+        "--qd-max",
+        type=float,
+        default=3.0,
+        help="velocity box |q̇| ≤ QD_MAX of the random states [rad/s or m/s]",
+    )
+    t.add_argument("--u-max", type=float, default=20.0, help="random |u| ≤ U_MAX [rad/s²]")
     t.add_argument("--duration", type=float, default=10.0, help="length of the run checked [s]")
     return p
 
@@ -84,17 +96,31 @@ def _progress(i: int, n: int, job) -> None:
         print(file=sys.stderr)
 
 
+TRUTH_INVALID = 4
+
+
+def _notes(sc) -> None:
+    for note in sc.notes:
+        print(f"lbcl-mj: {note}", file=sys.stderr)
+
+
+def _truth_line(m: dict) -> str:
+    ok = "≤" if m["truth_valid"] else ">"
+    return f"truth residual {m['truth_residual_max']:.3g} rad/s² ({ok} {m['truth_tolerance']:g})"
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from lbcl_mj.runs import load_theta0, run, run_record, write_run
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.sim import build_network
 
     sc = load_scenario(args.scenario)
+    _notes(sc)
     law = args.law or sc.law
     seed = sc.seed if args.seed is None else args.seed
     theta0, source = None, f"uniform, seed {seed}"
     if args.theta0 is not None:
-        theta0 = load_theta0(args.theta0, build_network(sc).rho)
+        theta0 = load_theta0(args.theta0, build_network(sc, len(sc.initial.q)).rho)
         source, seed = str(args.theta0), None
     result, theta0 = run(sc, law, seed, theta0)
     out = args.out or Path("out/runs") / f"{sc.name}_{law}_s{seed if seed is not None else 'file'}"
@@ -107,9 +133,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     m = result.metrics
     print(
         f"{sc.name} [{law}] rms_e={m['rms_e']:.4g} rad  rms_u={m['rms_u']:.4g}  "
-        f"rms_f={m['rms_f']:.4g}  rms_f_offtraj={m['rms_f_offtraj']:.4g}  "
-        f"wall={m['wall_s']:.2f} s  → {out}/results.json"
+        f"rms_f={m['rms_f']:.4g} (rel {m['rel_f']:.3g})  rms_f_offtraj={m['rms_f_offtraj']:.4g} "
+        f"(rel {m['rel_f_offtraj']:.3g})  {_truth_line(m)}  wall={m['wall_s']:.2f} s  "
+        f"→ {out}/results.json"
     )
+    for warning in worse_than_zero(m):
+        print(f"lbcl-mj: warning: {law}: {warning}", file=sys.stderr)
     done = f"after {m['steps']} of {m['steps_planned']} steps"
     if result.interrupted:
         print(f"interrupted {done}; the metrics and recording so far are written", file=sys.stderr)
@@ -117,7 +146,22 @@ def cmd_run(args: argparse.Namespace) -> int:
     if result.diverged:
         print(f"diverged {done}: {result.reason}", file=sys.stderr)
         return 3
+    if not m["truth_valid"]:
+        print(f"lbcl-mj: the {_truth_line(m)}: MuJoCo's plant is not ẍ = f + u with this truth, "
+              "so the f-errors are not a valid score (truth_valid: false); `lbcl-mj check-truth "
+              f"{sc.model_path()}` says why", file=sys.stderr)  # fmt: skip
+        return TRUTH_INVALID
     return 0
+
+
+def worse_than_zero(m: dict) -> list[str]:
+    """Sentences for a run whose f̂ scores worse than f̂ ≡ 0 would (relative error ≥ 1)."""
+    out = []
+    for key, where in (("rel_f", "on the trajectory"), ("rel_f_offtraj", "off the trajectory")):
+        if m.get(key) is not None and m[key] >= 1.0:
+            out.append(f"its f̂ is worse than f̂ ≡ 0 {where} (relative error {m[key]:.3g}): it "
+                       "has not learned f there")  # fmt: skip
+    return out
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -136,12 +180,26 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from lbcl_mj.report.compare import compare
     from lbcl_mj.scenario import load_scenario
 
-    out = args.out or Path("out/compare") / load_scenario(args.scenario).name
+    sc = load_scenario(args.scenario)
+    _notes(sc)
+    out = args.out or Path("out/compare") / sc.name
     res = compare(args.scenario, out, args.seeds, args.workers, not args.no_rrd, _progress)
     print((out / "report.md").read_text(encoding="utf-8"))
     print(f"wrote {out}/report.md, results.json, results.csv, {len(res['figures'])} figures"
           + ("" if args.no_rrd else ", recording.rrd"))  # fmt: skip
-    return 0
+    return _invalid_exit([m for ms in res["runs"].values() for m in ms])
+
+
+def _invalid_exit(metrics: list[dict]) -> int:
+    """4 (and one line) when any run's truth residual exceeded its tolerance, else 0."""
+    bad = [m for m in metrics if not m.get("truth_valid", True)]
+    if not bad:
+        return 0
+    worst = max(m["truth_residual_max"] for m in bad)
+    print(f"lbcl-mj: {len(bad)} of {len(metrics)} runs have a truth residual above their "
+          f"tolerance (worst {worst:.3g} rad/s²): their f-errors are not a valid score",
+          file=sys.stderr)  # fmt: skip
+    return TRUTH_INVALID
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -161,7 +219,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         f"{counts['ran']} runs done now, {counts['skipped']} found finished; "
         f"{len(results)}/{counts['total']} results in {args.out}/runs"
     )
-    return 0
+    return _invalid_exit(list(results.values()))
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
@@ -174,15 +232,24 @@ def cmd_regress(args: argparse.Namespace) -> int:
 
 
 def cmd_check_truth(args: argparse.Namespace) -> int:
-    from lbcl_mj.plant.check import residual_along_run, residual_random_states
+    from lbcl_mj.plant.check import check_along_run, check_random_states
 
-    rand = residual_random_states(args.model, args.states)
-    along = residual_along_run(args.model, args.duration)
-    worst = max(rand, along)
-    print(f"{args.model}: max |q̈_MuJoCo − (f_Pinocchio + u)| = {rand:.3g} rad/s² on "
-          f"{args.states} random states, {along:.3g} rad/s² along a {args.duration:g} s run; "
+    rand = check_random_states(args.model, args.states, qd_max=args.qd_max, u_max=args.u_max)
+    along = check_along_run(args.model, args.duration)
+    worst = max(rand.residual, along.residual)
+    print(f"{args.model}: max |q̈_MuJoCo − (f_Pinocchio + u)| = {rand.residual:.3g} rad/s² on "
+          f"{args.states} random states inside the joint ranges (|q̇| ≤ {args.qd_max:g}, "
+          f"|u| ≤ {args.u_max:g}), {along.residual:.3g} rad/s² along a {args.duration:g} s run; "
           f"tolerance {args.tol:g}: {'OK' if worst <= args.tol else 'FAILED'}")  # fmt: skip
-    return 0 if worst <= args.tol else 1
+    for label, check in (("random states", rand), ("the run", along)):
+        if check.residual > args.tol:
+            print(
+                f"  worst of {label}: q = {np.round(check.q, 4).tolist()}, "
+                f"q̇ = {np.round(check.qd, 4).tolist()}, u = {np.round(check.u, 3).tolist()}"
+            )
+            for reason in check.reasons:
+                print(f"    because {reason}")
+    return 0 if worst <= args.tol else TRUTH_INVALID
 
 
 def main(argv: list[str] | None = None) -> int:

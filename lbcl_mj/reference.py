@@ -51,14 +51,14 @@ def sum_of_sines(amplitude, omega, phase, offset) -> SumOfSines:
     """Build a :class:`SumOfSines` from per-joint values (a number, or one per component).
 
     ``omega`` and ``phase`` may also be one number for every joint; each joint's entries
-    broadcast to the largest component count m.
+    broadcast to the largest component count m; ``offset`` None is 0 for every joint.
     """
     amp = [np.atleast_1d(np.asarray(a, dtype=float)) for a in amplitude]
     n = len(amp)
     fields = [amp, *(_joints(v, n) for v in (omega, phase))]
     m = max(len(e) for f in fields for e in f)
     a, w, p = (np.stack([np.broadcast_to(e, (m,)) for e in f]) for f in fields)
-    c = np.broadcast_to(np.asarray(offset, dtype=float), (n,)).copy()
+    c = np.broadcast_to(np.asarray(0.0 if offset is None else offset, dtype=float), (n,)).copy()
     return SumOfSines(a, w, p, c)
 
 

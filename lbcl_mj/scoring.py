@@ -25,11 +25,12 @@ Array = np.ndarray
 
 
 @jit
-def offtraj_errors(X_ot, f_ot, thetas, rows, cols, offsets, act) -> Array:
-    """mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ_k)‖ for every row θ_k of ``thetas`` (D6)."""
+def offtraj_errors(X_ot, f_ot, thetas, net, act) -> Array:
+    """mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ_k)‖ for every row θ_k of ``thetas`` (D6); ``net`` the
+    network's kernel arguments (``DNN.kernel_args()``)."""
     out = np.empty(thetas.shape[0])
     for k in range(thetas.shape[0]):
-        phi = forward_jacobian_kernel(X_ot, thetas[k], rows, cols, offsets, act, False)[0]
+        phi = forward_jacobian_kernel(X_ot, thetas[k], *net, act, False)[0]
         out[k] = offtraj_error(f_ot, phi)
     return out
 
@@ -47,7 +48,7 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
     f = setup.truth(X)
     thetas = np.ascontiguousarray(series["theta"])
     off = offtraj_errors(np.ascontiguousarray(setup.X_ot), np.ascontiguousarray(setup.f_ot),
-                         thetas, net._rows, net._cols, net._offs, net._act_id)  # fmt: skip
+                         thetas, net.kernel_args(), net._act_id)  # fmt: skip
     layers = [np.linalg.norm(thetas[:, sl], axis=1) for sl in net.layer_slices()]
     return {
         **series,

@@ -13,7 +13,7 @@ from conftest import REPO
 from lbcl_mj import ModelError
 from lbcl_mj.cli import main
 from lbcl_mj.plant import ArmTruth, MujocoPlant, load_model, pinocchio_model, read_friction
-from lbcl_mj.plant.check import residual_along_run, residual_random_states
+from lbcl_mj.plant.check import check_along_run, check_random_states
 from lbcl_mj.plant.input_map import input_map
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
@@ -46,15 +46,13 @@ def test_pinocchio_model_has_mujocos_masses_and_inertias(path):
 @pytest.mark.parametrize("path", ARM_SCENES, ids=lambda p: p.name)
 def test_truth_residual_is_below_1e_9(path):
     """Pinocchio's f + u equals MuJoCo's q̈ (qacc after mj_forward), random states and a run."""
-    assert residual_random_states(path, n_states=100) <= 1e-9
-    assert residual_along_run(path, duration=2.0) <= 1e-9
+    assert check_random_states(path, n_states=100).residual <= 1e-9
+    assert check_along_run(path, duration=2.0).residual <= 1e-9
 
 
 def test_check_truth_command(capsys):
     assert main(["check-truth", str(ARM_SCENES[0]), "--states", "20", "--duration", "1"]) == 0
     assert "OK" in capsys.readouterr().out
-    assert main(["check-truth", str(REPO / "models" / "paper_plant.xml")]) == 2
-    assert "coulomb_friction" in capsys.readouterr().err
 
 
 def test_truth_is_minus_minv_of_coriolis_gravity_and_friction():
@@ -129,12 +127,12 @@ def test_missing_friction_parameter_is_named(tmp_path):
 
 def test_missing_actuator_or_joint_is_named(tmp_path):
     bad = _edited(tmp_path, '<motor name="elbow" joint="elbow" gear="1" ctrlrange="-12 12"/>', "")
-    with pytest.raises(ModelError, match="one actuator per 1-DOF joint"):
+    with pytest.raises(ModelError, match="joint 'elbow' has no actuator"):
         MujocoPlant(bad, 1e-3)
     bad = _edited(
         tmp_path,
         '<motor name="elbow" joint="elbow" gear="1"',
         '<motor name="elbow" joint="shoulder" gear="1"',
     )
-    with pytest.raises(ModelError, match="actuator 'elbow' must drive joint 1"):
+    with pytest.raises(ModelError, match="joint 'shoulder' has two motors"):
         MujocoPlant(bad, 1e-3)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lbcl_mj import ModelError
-from lbcl_mj.plant import MujocoPlant, PaperDrift, check_actuation, load_model
+from lbcl_mj.plant import MujocoPlant, PaperDrift, inspect_arm, load_model
 
 MODELS = sorted((Path(__file__).resolve().parents[1] / "models").glob("*.xml"))
 PAPER_PLANT = next(p for p in MODELS if p.name == "paper_plant.xml")
@@ -90,8 +90,8 @@ def test_model_without_matching_actuators_is_refused(tmp_path):
     )
     bad = tmp_path / "one_motor.xml"
     bad.write_text(xml)
-    with pytest.raises(ModelError, match="one actuator per 1-DOF joint"):
-        check_actuation(load_model(bad), bad)
+    with pytest.raises(ModelError, match="joint 'joint2' has no actuator"):
+        inspect_arm(load_model(bad), bad)
 
 
 def test_missing_model_file_is_a_clear_error(tmp_path):

@@ -25,7 +25,7 @@ def test_regressor_with_the_model_parameters_is_the_motor_torque():
     rng = np.random.default_rng(0)
     for _ in range(10):
         q, v, a = rng.uniform(-2, 2, (3, 2))
-        tau = pin.rnea(truth.model, truth.data, q, v, a) + truth.passive_torque(v)
+        tau = pin.rnea(truth.model, truth.data, q, v, a) + truth.passive_torque(q, v)
         np.testing.assert_allclose(regressor(truth, q, v, a) @ p, tau, rtol=0, atol=1e-12)
     X = rng.uniform(-1, 1, (5, 4))
     for x in X:

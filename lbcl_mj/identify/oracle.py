@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.scenario.fit import box
 
 Array = np.ndarray
 
@@ -78,8 +79,9 @@ def fit_oracle(
 
 def training_set(setup, n_omega: int, n_traj: int, rng: np.random.Generator) -> tuple[Array, Array]:
     """Dense samples of Ω (uniform in the off-trajectory box) and of the reference trajectory."""
-    m, sc = setup.scenario.metrics, setup.scenario
-    omega = rng.uniform(m.offtraj_low, m.offtraj_high, size=(n_omega, setup.net.n_in))
+    sc = setup.scenario
+    lo, hi = box(sc, setup.net.n_in)
+    omega = rng.uniform(lo, hi, size=(n_omega, setup.net.n_in))
     times = np.linspace(0.0, sc.sim.duration, n_traj)
     traj = np.array([np.concatenate(setup.reference(t)[:2]) for t in times])
     X = np.vstack([omega, traj])

@@ -1,8 +1,8 @@
 """A rigid-body comparator: recursive least squares on the arm's joint-torque regressor.
 
 What a user who knows the structure would pick instead of a DNN. The motor torque is linear in
-the parameters p = [π; a; D; F_c]:
-    τ = Y(q, q̇, q̈) π + diag(q̈) a + diag(q̇) D + diag(tanh(q̇ / v_s)) F_c = W(q, q̇, q̈) p,
+the parameters p = [π; a; D; (K); (F_c)]:
+    τ = Y(q, q̇, q̈) π + diag(q̈) a + diag(q̇) D + diag(q − q_s) K + diag(tanh(q̇ / v_s)) F_c,
 with Y Pinocchio's joint-torque regressor (π: 10 inertial parameters per body), a the rotor
 armature, D the viscous damping and F_c the smooth Coulomb levels (v_s, the friction law's
 velocity scale, is taken as known from the model: the structure, not the values). Only the
@@ -32,17 +32,27 @@ class RlsState:
 
 
 def regressor(truth, q: Array, v: Array, a: Array) -> Array:
-    """W(q, q̇, q̈) of shape (n, 10·n_bodies + 3n)."""
+    """W(q, q̇, q̈) of shape (n, 10·n_bodies + 2n (+ n springs) (+ n Coulomb)): the spring
+    columns diag(q − q_s) when the model has springs, the Coulomb ones when it has friction."""
     Y = pin.computeJointTorqueRegressor(truth.model, truth.data, q, v, a)
-    fric = np.tanh(v / truth.friction.v_s)
-    return np.hstack([Y, np.diag(a), np.diag(v), np.diag(fric)])
+    cols = [Y, np.diag(a), np.diag(v)]
+    if np.any(truth.stiffness):
+        cols.append(np.diag(q - truth.spring_origin))
+    if truth.friction is not None:
+        cols.append(np.diag(np.tanh(v / truth.friction.v_s)))
+    return np.hstack(cols)
 
 
 def true_parameters(truth) -> Array:
-    """p of the model itself (for tests): inertias, armature, damping, Coulomb levels."""
+    """p of the model itself (for tests): inertias, armature, damping, springs, Coulomb."""
     m = truth.model
     pi = np.concatenate([m.inertias[i].toDynamicParameters() for i in range(1, m.njoints)])
-    return np.concatenate([pi, m.armature, truth.damping, truth.friction.F_c])
+    parts = [pi, m.armature, truth.damping]
+    if np.any(truth.stiffness):
+        parts.append(truth.stiffness)
+    if truth.friction is not None:
+        parts.append(np.asarray(truth.friction.F_c))
+    return np.concatenate(parts)
 
 
 def rls_init(n_params: int, p0: float = 1e3) -> RlsState:

@@ -6,7 +6,13 @@ L_{k+1} = n_out. θ = [vec(v_0); …; vec(v_k)] with the paper's column-major ve
 entry v_j[r, c] sits at offset_j + r + c·L_j.
 
 Everything is batched over the first axis: one call evaluates the current state and all N
-history-stack points. The Jacobian uses the block formulas after eq. (Phij_DNN),
+history-stack points.
+
+Fixed input and output scaling (no parameters, so Φ(X, 0) = 0 still holds and the theory is
+unchanged): Φ(X, θ) = s_out ⊙ Φ̃((X − c) ⊙ s_in, θ), with Φ̃ the network above; its Jacobian is
+s_out ⊙ Φ̃′. The defaults c = 0, s_in = s_out = 1 change nothing (bit for bit). A scenario sets
+them to map its state box Ω to [−1, 1] and its f to order 1 (``network.input_scaling``,
+``network.output_scaling``). The Jacobian uses the block formulas after eq. (Phij_DNN),
 Φ′_j = (∏_{l=j+1..k} v_lᵀ φ′_l)(I_{L_{j+1}} ⊗ φ_jᵀ), accumulated back to front.
 """
 
@@ -44,6 +50,9 @@ class DNN:
         n_out: int,
         activation: str = "tanh",
         backend: str = "auto",
+        input_center: Sequence[float] | None = None,
+        input_halfwidth: Sequence[float] | None = None,
+        output_scale: Sequence[float] | None = None,
     ) -> None:
         if backend not in BACKENDS:
             raise ConfigError(f"DNN: backend must be one of {BACKENDS}, got {backend!r}")
@@ -72,6 +81,23 @@ class DNN:
         self._cols = np.array([c for _, c in self.shapes], dtype=np.int64)
         self._offs = np.array(self.offsets, dtype=np.int64)
         self._act_id = kernel.ACT_IDS[self.activation.name]
+        self.in_center = self._vector(input_center, self.n_in, 0.0, "input_center")
+        halfwidth = self._vector(input_halfwidth, self.n_in, 1.0, "input_halfwidth")
+        self.out_scale = self._vector(output_scale, self.n_out, 1.0, "output_scale")
+        if np.any(halfwidth <= 0) or np.any(self.out_scale <= 0):
+            raise ConfigError("DNN: input_halfwidth and output_scale must be > 0")
+        self.in_scale = 1.0 / halfwidth
+
+    @staticmethod
+    def _vector(value, size: int, default: float, name: str) -> Array:
+        out = np.full(size, default) if value is None else np.asarray(value, dtype=float)
+        if out.shape != (size,) or not np.all(np.isfinite(out)):
+            raise ConfigError(f"DNN: {name} must hold {size} finite numbers, got {value!r}")
+        return out
+
+    def kernel_args(self) -> tuple[Array, ...]:
+        """The layout and scaling arrays the compiled kernel takes after X and θ."""
+        return self._rows, self._cols, self._offs, self.in_center, self.in_scale, self.out_scale
 
     def __repr__(self) -> str:
         return (
@@ -106,7 +132,7 @@ class DNN:
         X = self._check_x(X)
         if self.backend == "numba":
             return self._kernel(X, self._check_theta(theta), False)[0]
-        return self._layers_forward(X, self.unflatten(theta))[0][-1]
+        return self._layers_forward(X, self.unflatten(theta))[0][-1] * self.out_scale
 
     def jacobian(self, X: Array, theta: Array) -> Array:
         """Φ′(X, θ) = ∂Φ/∂θ for X of shape (N, n_in); returns (N, n_out, ρ)."""
@@ -118,12 +144,12 @@ class DNN:
             return self._kernel(self._check_x(X), self._check_theta(theta), True)
         v = self.unflatten(theta)
         ys, acts = self._layers_forward(self._check_x(X), v)
-        return ys[-1], self._backward(ys, acts, v)
+        return ys[-1] * self.out_scale, self._backward(ys, acts, v)
 
     def _layers_forward(self, X: Array, v: list[Array]) -> tuple[list[Array], list[Array]]:
         """Pre-activations Φ_j (eq. Phij_DNN) and augmented inputs φ_j of every layer."""
         ones = np.ones((X.shape[0], 1))
-        a = np.hstack([X, ones])  # X_a
+        a = np.hstack([(X - self.in_center) * self.in_scale, ones])  # X_a, scaled
         ys, acts = [], []
         for j, vj in enumerate(v):
             if j > 0:
@@ -136,7 +162,7 @@ class DNN:
         """Φ′ blocks, back to front: B_j = ∂Φ/∂Φ_j, Φ′_j = B_j (I ⊗ φ_jᵀ)."""
         N = acts[0].shape[0]
         J = np.empty((N, self.n_out, self.rho))
-        B = np.broadcast_to(np.eye(self.n_out), (N, self.n_out, self.n_out))
+        B = np.broadcast_to(np.diag(self.out_scale), (N, self.n_out, self.n_out))
         for j in range(len(v) - 1, -1, -1):
             a = acts[j]
             block = B[:, :, :, None] * a[:, None, None, :]  # (N, n, L_{j+1}, L_j)
@@ -148,9 +174,7 @@ class DNN:
     def _kernel(self, X: Array, theta: Array, want_jac: bool) -> tuple[Array, Array]:
         X = np.ascontiguousarray(X)
         theta = np.ascontiguousarray(theta)
-        return kernel.forward_jacobian_kernel(
-            X, theta, self._rows, self._cols, self._offs, self._act_id, want_jac
-        )
+        return kernel.forward_jacobian_kernel(X, theta, *self.kernel_args(), self._act_id, want_jac)
 
     def _check_theta(self, theta: Array) -> Array:
         theta = np.asarray(theta, dtype=float)

@@ -56,12 +56,12 @@ def _dact(y: float, a: float, act: int) -> float:
 
 
 @jit
-def _forward(X, theta, rows, cols, offsets, act, A, P):
-    """A[j, r, i] = φ_j[r] (φ_0 = X_a; last row the bias 1) and P[j, c, i] = Φ_j[c], all i."""
+def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P):
+    """A[j, r, i] = φ_j[r] (φ_0 = X_a, scaled; last row the bias 1), P[j, c, i] = Φ̃_j[c]."""
     N, L = X.shape[0], len(rows)
     for r in range(rows[0] - 1):
         for i in range(N):
-            A[0, r, i] = X[i, r]
+            A[0, r, i] = (X[i, r] - center[r]) * scale[r]
     for j in range(L):
         R, off = rows[j], offsets[j]
         if j > 0:
@@ -78,12 +78,12 @@ def _forward(X, theta, rows, cols, offsets, act, A, P):
 
 
 @jit
-def _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac):
+def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac):
     """jac[i, o, :] = ∂Φ_o/∂θ at every point, from B = ∂Φ/∂Φ_j (back to front)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
     B[:, :, :] = 0.0
     for o in range(n_out):
-        B[o, o, :] = 1.0
+        B[o, o, :] = out_scale[o]
     for j in range(L - 1, -1, -1):
         R, C, off = rows[j], cols[j], offsets[j]
         for o in range(n_out):
@@ -106,31 +106,23 @@ def _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac):
 
 
 @jit
-def forward_jacobian_kernel(X, theta, rows, cols, offsets, act, want_jac):
-    """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points."""
+def forward_jacobian_kernel(X, theta, rows, cols, offsets, center, scale, out_scale, act,
+                            want_jac):  # fmt: skip
+    """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points.
+    ``center``, ``scale``, ``out_scale``: the fixed scaling of dnn.py (c, s_in, s_out)."""
     N, L = X.shape[0], len(rows)
     n_out = cols[L - 1]
     width = max(rows.max(), cols.max())
     A = np.empty((L, width, N))
     P = np.empty((L, width, N))
-    _forward(X, theta, rows, cols, offsets, act, A, P)
-    phi = np.ascontiguousarray(P[L - 1, :n_out, :].T)
+    _forward(X, theta, rows, cols, offsets, center, scale, act, A, P)
+    phi = np.ascontiguousarray(P[L - 1, :n_out, :].T) * out_scale
     jac = np.empty((N, n_out, offsets[L] if want_jac else 0))  # every entry is written
     if want_jac:
         B = np.empty((n_out, width, N))
         Bn = np.empty((n_out, width, N))
-        _backward(theta, rows, cols, offsets, act, A, P, B, Bn, jac)
+        _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac)
     return phi, jac
-
-
-@jit
-def forward_each(X, thetas, rows, cols, offsets, act):
-    """Φ(X, θ_k) for every row θ_k of ``thetas``: shape (K, N, n_out)."""
-    K, N, n_out = thetas.shape[0], X.shape[0], cols[len(rows) - 1]
-    out = np.empty((K, N, n_out))
-    for k in range(K):
-        out[k] = forward_jacobian_kernel(X, thetas[k], rows, cols, offsets, act, False)[0]
-    return out
 
 
 def available() -> bool:

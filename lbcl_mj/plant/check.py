@@ -1,51 +1,161 @@
 """Does the ground truth describe the plant? Pinocchio's f + u against MuJoCo's q̈.
 
-Two checks on an arm MJCF: random states (q ~ U(−π, π), q̇ ~ U(−3, 3) rad/s,
-u ~ U(−20, 20) rad/s², τ = M(q)u clipped to ctrlrange) and the states along a short closed-loop
-run (baseline law, circular reference). Each returns max |q̈_MuJoCo − (f + u)| [rad/s²], where
-q̈_MuJoCo is ``qacc`` after ``mj_forward`` with the plant's own forces.
+Two checks on an arm MJCF, each returning the largest residual max_j |q̈_MuJoCo − (f + u)|_j
+[rad/s²], the state where it occurs, and why (:func:`diagnose`):
+
+- random states inside the joint ranges (±π rad or ±1 m where a joint is unlimited) and the
+  velocity box |q̇| ≤ ``qd_max``, random u with |u| ≤ ``u_max``, τ = M(q)u clipped to the motors;
+- the states along a short closed-loop run (baseline law) on a sum of sines around the middle
+  of each joint's range, inside it.
+
+The diagnosis splits MuJoCo's q̈ into its terms — M(q), the bias C q̇ + g, the passive force,
+the actuator force, the constraint forces — and names every one that differs from the truth's,
+and every constraint that acts (a joint limit, a contact, dry friction), largest first.
 """
 
 from __future__ import annotations
 
-import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
+import pinocchio as pin
 
 from lbcl_mj.plant.input_map import input_map
+from lbcl_mj.plant.intake import name_of
 from lbcl_mj.plant.mujoco_plant import MujocoPlant
-from lbcl_mj.plant.truth import ArmTruth
-from lbcl_mj.scenario import InitialConfig, PlantConfig, Scenario, SimConfig
+from lbcl_mj.plant.truth import ArmTruth, sample_states
+
+Array = np.ndarray
+_CNSTR = mujoco.mjtConstraint
 
 
-def residual_random_states(path: str | Path, n_states: int = 200, seed: int = 0) -> float:
-    """max |q̈ − (f + u)| over random states and inputs."""
+@dataclass(frozen=True)
+class TruthCheck:
+    """The worst residual of a check, where it occurred, and why."""
+
+    residual: float  # [rad/s²]
+    q: Array
+    qd: Array
+    u: Array
+    reasons: tuple[str, ...]
+
+
+def _plant(truth: ArmTruth, physics_dt: float | None = None) -> MujocoPlant:
+    force = truth.force if truth.friction is not None else None
+    return MujocoPlant(truth.path, physics_dt, force, "mass_matrix", truth.native)
+
+
+def diagnose(truth: ArmTruth, plant: MujocoPlant, tau: Array, tol: float = 1e-9) -> tuple[str, ...]:
+    """Why MuJoCo's q̈ at the plant's current state under joint torque ``tau`` (applied)
+    differs from f + u."""
+    m, d, n = plant.model, plant.data, plant.n
+    q, qd = d.qpos.copy(), d.qvel.copy()
+    mujoco.mj_forward(m, d)
+    M = np.zeros((n, n))
+    mujoco.mj_fullM(m, d, M)
+    Mp = pin.crba(truth.model, truth.data, q)
+    Mp = np.triu(Mp) + np.triu(Mp, 1).T
+    terms = (("inertia M(q)", M - Mp),
+             ("bias C(q, q̇)q̇ + g(q)", d.qfrc_bias - pin.rnea(truth.model, truth.data, q, qd,
+                                                            np.zeros(n))),
+             ("passive force (damping, springs, Coulomb)",
+              d.qfrc_passive + d.qfrc_applied + truth.passive_torque(q, qd)),
+             ("actuator force (gear · ctrl)", d.qfrc_actuator - tau))  # fmt: skip
+    found = [(float(np.abs(v).max()), f"{what} differs from the truth's by {np.abs(v).max():.3g} "
+              f"(joint '{truth.info.joints[int(np.argmax(np.abs(v)))]}')")
+             for what, v in terms if np.abs(v).max() > tol]  # fmt: skip
+    found += _constraints(m, d)
+    if not found:
+        found = [(0.0, "every term agrees at this state (the residual comes from elsewhere)")]
+    return tuple(text for _, text in sorted(found, key=lambda x: -x[0]))
+
+
+def _constraints(m: mujoco.MjModel, d: mujoco.MjData) -> list[tuple[float, str]]:
+    """Constraint forces that act: joint limits, contacts, dry friction, equalities."""
+    out = []
+    for i in range(d.nefc):
+        force, kind = float(abs(d.efc_force[i])), int(d.efc_type[i])
+        if force == 0.0:
+            continue
+        if kind == _CNSTR.mjCNSTR_LIMIT_JOINT:
+            what = (
+                f"joint '{name_of(m, mujoco.mjtObj.mjOBJ_JOINT, int(d.efc_id[i]))}' is at its limit"
+            )
+        elif kind == _CNSTR.mjCNSTR_FRICTION_DOF:
+            what = f"dry friction (frictionloss) acts on dof {int(d.efc_id[i])}"
+        elif kind in (_CNSTR.mjCNSTR_EQUALITY,):
+            what = "an equality constraint acts"
+        else:
+            c = d.contact[int(d.efc_id[i])]
+            a, b = (name_of(m, mujoco.mjtObj.mjOBJ_GEOM, int(g)) for g in (c.geom1, c.geom2))
+            what = f"geoms '{a}' and '{b}' are in contact"
+        out.append((force, f"{what} (constraint force {force:.3g})"))
+    return out
+
+
+def check_random_states(path: str | Path, n_states: int = 200, seed: int = 0,
+                        qd_max: float = 3.0, u_max: float = 20.0) -> TruthCheck:  # fmt: skip
+    """The random-state check (module docstring)."""
     truth = ArmTruth(path)
-    plant = MujocoPlant(path, 1e-3, truth.force, "mass_matrix", truth.native)
+    plant = _plant(truth, 1e-3)
     rng = np.random.default_rng(seed)
-    worst = 0.0
-    for _ in range(n_states):
-        q, qd = rng.uniform(-np.pi, np.pi, truth.n), rng.uniform(-3.0, 3.0, truth.n)
-        plant.reset(q, qd)
-        plant.prepare()
-        tau, u, _ = input_map(plant.M, rng.uniform(-20.0, 20.0, truth.n), plant.tau_min,
-                              plant.tau_max)  # fmt: skip
-        worst = max(worst, float(np.max(np.abs(plant.qacc(tau) - (truth.f_one(q, qd) + u)))))
-    plant.close()
+    worst = TruthCheck(-1.0, np.zeros(0), np.zeros(0), np.zeros(0), ())
+    try:
+        for q, qd in zip(*sample_states(truth.info, n_states, rng, qd_max), strict=True):
+            plant.reset(q, qd)
+            plant.prepare()
+            tau, u, _ = input_map(plant.M, rng.uniform(-u_max, u_max, truth.n), plant.tau_min,
+                                  plant.tau_max)  # fmt: skip
+            res = float(np.max(np.abs(plant.qacc(tau) - (truth.f_one(q, qd) + u))))
+            if res > worst.residual:
+                worst = TruthCheck(res, q, qd, u, diagnose(truth, plant, tau))
+    finally:
+        plant.close()
     return worst
 
 
-def residual_along_run(path: str | Path, duration: float = 10.0) -> float:
-    """max |q̈ − (f + u)| at every control step of a baseline run on the circular reference."""
-    from lbcl_mj.runs import run  # late: runs imports the simulation, which imports plant
+def check_reference(truth: ArmTruth, duration: float):
+    """A sum of sines inside every joint's range, the scenario that runs it, and its start."""
+    from lbcl_mj.scenario import InitialConfig, PlantConfig, ReferenceConfig, Scenario, SimConfig
+    from lbcl_mj.scenario.schema import MetricsConfig
 
-    sc = Scenario(
-        name="check-truth",
-        law="baseline",
-        sim=SimConfig(duration=duration),
-        plant=PlantConfig(kind="arm", model=str(Path(path).resolve())),
-        initial=InitialConfig(q=[0.8, -0.2]),
-    )
-    result, _ = run(dataclasses.replace(sc, source=str(path)))
-    return float(result.metrics["truth_residual_max"])
+    info = truth.info
+    lo = np.where(info.limited, info.ranges[:, 0] + info.margins, -1.0)
+    hi = np.where(info.limited, info.ranges[:, 1] - info.margins, 1.0)
+    mid = np.where(info.limited, 0.5 * (lo + hi), 0.0)
+    amp = np.where(info.limited, np.minimum(0.3, 0.2 * (hi - lo)), 0.3)
+    phase = 0.5 * np.pi * np.arange(info.n)
+    q0 = mid + amp * np.sin(phase)
+    qlo, qhi = lo, hi
+    return Scenario(
+        name="check-truth", law="baseline", sim=SimConfig(duration=duration),
+        plant=PlantConfig(kind="arm", model=str(Path(truth.path).resolve())),
+        reference=ReferenceConfig(label="check", amplitude=amp.tolist(),
+                                  omega=[0.8] * info.n, phase=phase.tolist(), offset=mid.tolist()),
+        initial=InitialConfig(q=q0.tolist(), qd=[0.0] * info.n),
+        metrics=MetricsConfig(offtraj_low=[*qlo, *[-1.0] * info.n],
+                              offtraj_high=[*qhi, *[1.0] * info.n], offtraj_points=10),
+        source=str(truth.path),
+    )  # fmt: skip
+
+
+def check_along_run(path: str | Path, duration: float = 10.0) -> TruthCheck:
+    """The closed-loop check (module docstring)."""
+    from lbcl_mj.runs import run  # late: runs imports the simulation, which imports plant
+    from lbcl_mj.scenario.fit import fit_to_model
+
+    truth = ArmTruth(path)
+    sc = check_reference(truth, duration)
+    result, _ = run(fit_to_model(sc, str(path)))
+    s = result.series
+    k = int(np.nanargmax(s["truth_residual"]))
+    plant = _plant(truth, sc.sim.physics_dt)
+    try:
+        plant.reset(s["q"][k], s["qd"][k])
+        plant.apply(s["tau"][k])
+        reasons = diagnose(truth, plant, s["tau"][k])
+    finally:
+        plant.close()
+    return TruthCheck(float(s["truth_residual"][k]), s["q"][k], s["qd"][k], s["u"][k], reasons)

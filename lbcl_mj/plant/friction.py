@@ -5,7 +5,8 @@ the dynamics would no longer be a function of (q, q̇) alone (READING.md, "The r
 This smooth law keeps f a true C¹ function. Its parameters live in the model file as
 ``<custom><numeric name="coulomb_friction" data="F_c,1 … F_c,n"/>`` [N m] and
 ``<numeric name="coulomb_velocity" data="v_s"/>`` [rad/s], so one file feeds both MuJoCo and
-the ground truth.
+the ground truth. Both are optional: a model without them has no Coulomb term (one without the
+other is an error).
 """
 
 from __future__ import annotations
@@ -52,17 +53,32 @@ def _numeric(model: mujoco.MjModel, name: str, path: str | Path) -> Array:
         ) from None
 
 
-def read_friction(model: mujoco.MjModel, path: str | Path) -> CoulombFriction:
-    """The smooth-Coulomb parameters of ``model``; a clear error naming what is missing."""
+def read_friction(model: mujoco.MjModel, path: str | Path) -> CoulombFriction | None:
+    """The smooth-Coulomb parameters of ``model``, or None when it has neither numeric."""
+    present = [k for k in FRICTION_KEYS if _has_numeric(model, k)]
+    if not present:
+        return None
+    if len(present) == 1:
+        missing = next(k for k in FRICTION_KEYS if k not in present)
+        raise ModelError(f'{path}: friction parameter missing: <custom><numeric name="{missing}" '
+                         f"…/> (the model gives {present[0]!r}; give both or neither)")  # fmt: skip
     F_c = _numeric(model, FRICTION_KEYS[0], path)
     v_s = _numeric(model, FRICTION_KEYS[1], path)
     if F_c.shape != (model.nv,) or np.any(F_c < 0):
         raise ModelError(
-            f"{path}: numeric 'coulomb_friction' must hold {model.nv} values ≥ 0, "
-            f"got {F_c.tolist()}"
+            f"{path}: numeric 'coulomb_friction' must hold {model.nv} values ≥ 0 (one per "
+            f"joint), got {F_c.tolist()}"
         )
     if v_s.shape != (1,) or not v_s[0] > 0:
         raise ModelError(
             f"{path}: numeric 'coulomb_velocity' must be one value > 0, got {v_s.tolist()}"
         )
     return CoulombFriction(tuple(float(x) for x in F_c), float(v_s[0]))
+
+
+def _has_numeric(model: mujoco.MjModel, name: str) -> bool:
+    try:
+        model.numeric(name)
+    except KeyError:
+        return False
+    return True

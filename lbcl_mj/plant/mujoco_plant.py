@@ -26,6 +26,7 @@ import numpy as np
 from lbcl_mj.errors import ConfigError, ModelError
 from lbcl_mj.plant import native_force
 from lbcl_mj.plant.input_map import PlantIO, write_ctrl
+from lbcl_mj.plant.intake import INTEGRATORS, inspect_arm
 
 Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
@@ -45,64 +46,43 @@ def load_model(path: str | Path) -> mujoco.MjModel:
         raise ModelError(f"{path}: MuJoCo cannot compile it: {exc}") from None
 
 
-def check_actuation(model: mujoco.MjModel, path: str | Path) -> None:
-    """The theory needs one motor per joint with unit gear: τ_j = u_j."""
-    if model.nu != model.nv or model.nq != model.nv:
-        raise ModelError(
-            f"{path}: expected one actuator per 1-DOF joint, got nq={model.nq}, "
-            f"nv={model.nv}, nu={model.nu}"
-        )
-    for a in range(model.nu):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"#{a}"
-        if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
-            raise ModelError(f"{path}: actuator '{name}' must drive a joint")
-        if model.actuator_trnid[a, 0] != a or model.actuator_gear[a, 0] != 1.0:
-            raise ModelError(f"{path}: actuator '{name}' must drive joint {a} with gear 1")
-        if model.actuator_biastype[a] != 0 or model.actuator_gaintype[a] != 0:
-            raise ModelError(f"{path}: actuator '{name}' must be a <motor>")
-
-
-def torque_limits(model: mujoco.MjModel) -> tuple[Array, Array]:
-    """Joint-torque limits [N m] in joint order: gear · ctrlrange of each joint's motor."""
-    lo, hi = np.full(model.nv, -np.inf), np.full(model.nv, np.inf)
-    for a in range(model.nu):
-        if model.actuator_ctrllimited[a]:
-            j, g = model.actuator_trnid[a, 0], model.actuator_gear[a, 0]
-            ends = sorted(g * model.actuator_ctrlrange[a])
-            lo[j], hi[j] = ends
-    return lo, hi
-
-
 class MujocoPlant:
     """Stateful wrapper around ``MjModel``/``MjData`` for the simulation loop."""
 
     def __init__(
         self,
         path: str | Path,
-        physics_dt: float,
+        physics_dt: float | None = None,
         force: Force | None = None,
         input_map: str = "identity",
         native: native_force.NativeForce | None = None,
+        integrator: str | None = None,
     ) -> None:
-        if not physics_dt > 0:
+        if physics_dt is not None and not physics_dt > 0:
             raise ConfigError(f"physics_dt must be > 0 s, got {physics_dt}")
         if input_map not in INPUT_MAPS:
             raise ConfigError(f"input_map must be one of {INPUT_MAPS}, got {input_map!r}")
+        if integrator is not None and integrator not in INTEGRATORS:
+            raise ConfigError(
+                f"integrator must be one of {sorted(INTEGRATORS)}, got {integrator!r}"
+            )
         self.input_map = input_map
         self.path = Path(path)
         self.model = load_model(self.path)
-        check_actuation(self.model, self.path)
-        self.model.opt.timestep = physics_dt
+        self.info = inspect_arm(self.model, self.path)
+        if physics_dt is not None:  # else the file's own timestep
+            self.model.opt.timestep = physics_dt
+        if integrator is not None:
+            self.model.opt.integrator = INTEGRATORS[integrator]
         self.data = mujoco.MjData(self.model)
         self.force = force
         self._native = None
         if native is not None and force is not None and native_force.available():
             self._native = native_force.register(self.model, self.data, native)
         self.n = self.model.nv
-        self.tau_min, self.tau_max = torque_limits(self.model)  # [N m]
+        self.tau_min, self.tau_max = self.info.tau_min, self.info.tau_max  # [N m]
         self.M = np.eye(self.n)  # M(q) [kg m²]; stays I for the identity map
-        self._act_joint = self.model.actuator_trnid[:, 0].astype(np.int64)
-        self._gear = self.model.actuator_gear[:, 0].copy()
+        self._act_joint, self._gear = self.info.act_joint, self.info.gear
         self._rk4 = self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         self.watched = np.array([int(getattr(mujoco.mjtWarning, w)) for w in DIVERGENCE_WARNINGS])
 

@@ -1,10 +1,14 @@
-"""Ground truth for the arm from Pinocchio, built from the same MJCF as the MuJoCo plant.
+"""Ground truth for an arm from Pinocchio, built from the same MJCF as the MuJoCo plant.
 
-f(q, q̇) = −M(q)⁻¹ (C(q, q̇) q̇ + g(q) + D q̇ + τ_c(q̇)) — the drift the theory needs once the
-input map τ = M(q)·u makes ẍ = f + u (READING.md, "The robot arm"). It is exactly Pinocchio's
-ABA with joint torque −D q̇ − τ_c(q̇) (ABA ignores the model's damping, so it is passed in).
-Two parser gaps are closed here: Pinocchio ignores ``<option gravity>`` (copied from MuJoCo)
-and does not follow ``<include>`` (the file is flattened by MuJoCo's ``MjSpec`` first).
+f(q, q̇) = −M(q)⁻¹ (C(q, q̇) q̇ + g(q) + D q̇ + K (q − q_s) + τ_c(q̇)) — the drift the theory needs
+once the input map τ = M(q)·u makes ẍ = f + u (READING.md, "The robot arm"). It is exactly
+Pinocchio's ABA with the joint torque −(D q̇ + K (q − q_s) + τ_c(q̇)): ABA ignores the model's
+damping and knows no springs, so the passive torque is passed in (D, K and the spring origin
+q_s = ``qpos_spring`` from MuJoCo, which has applied the file's angle units; τ_c the optional
+smooth Coulomb friction). Parser gaps closed here: Pinocchio ignores ``<option gravity>`` (copied
+from MuJoCo, zero when gravity is disabled) and ``<include>`` (the file is flattened by MuJoCo's
+``MjSpec`` first). At load, M(q) and the bias C q̇ + g are compared with MuJoCo's at a few
+states inside the joint ranges: a parser disagreement is an error, never a silent wrong truth.
 """
 
 from __future__ import annotations
@@ -19,10 +23,12 @@ import pinocchio as pin
 
 from lbcl_mj.errors import ModelError
 from lbcl_mj.plant.friction import CoulombFriction, read_friction
+from lbcl_mj.plant.intake import ArmInfo, inspect_arm
 from lbcl_mj.plant.mujoco_plant import load_model
 from lbcl_mj.plant.native_force import NativeForce
 
 Array = np.ndarray
+AGREE_TOL = 1e-9  # Pinocchio vs MuJoCo, M(q) and bias, relative to their size [-]
 
 
 def pinocchio_model(path: str | Path, mj_model: mujoco.MjModel | None = None) -> pin.Model:
@@ -40,12 +46,18 @@ def pinocchio_model(path: str | Path, mj_model: mujoco.MjModel | None = None) ->
     finally:
         os.unlink(tmp)
     if model.nv != mj_model.nv:
-        raise ModelError(
-            f"{path}: Pinocchio sees {model.nv} joints, MuJoCo {mj_model.nv} "
-            "(Pinocchio reads one body tree: put every joint in one chain)"
-        )
-    model.gravity.linear = np.array(mj_model.opt.gravity, dtype=float)
+        raise ModelError(f"{path}: Pinocchio sees {model.nv} joints, MuJoCo {mj_model.nv}")
+    off = mj_model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
+    model.gravity.linear = np.zeros(3) if off else np.array(mj_model.opt.gravity, dtype=float)
     return model
+
+
+def sample_states(info: ArmInfo, count: int, rng: np.random.Generator, qd_max: float):
+    """(q, q̇) uniform inside the joint ranges (±π rad or ±1 m where unlimited), |q̇| ≤ qd_max."""
+    wide = np.array([np.pi if k == "hinge" else 1.0 for k in info.kinds])
+    lo = np.where(info.limited, info.ranges[:, 0], -wide)
+    hi = np.where(info.limited, info.ranges[:, 1], wide)
+    return rng.uniform(lo, hi, (count, info.n)), rng.uniform(-qd_max, qd_max, (count, info.n))
 
 
 class ArmTruth:
@@ -54,21 +66,26 @@ class ArmTruth:
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.mj_model = load_model(self.path)
-        self.friction: CoulombFriction = read_friction(self.mj_model, self.path)
+        self.info = inspect_arm(self.mj_model, self.path)
+        self.friction: CoulombFriction | None = read_friction(self.mj_model, self.path)
         self.model = pinocchio_model(self.path, self.mj_model)
         self.data = self.model.createData()
         self.n = self.model.nv
         self.damping = np.array(self.model.damping, dtype=float)  # D [N m s/rad]
+        self.stiffness = self.mj_model.jnt_stiffness.copy()  # K [N m/rad]
+        self.spring_origin = self.mj_model.qpos_spring.copy()  # q_s [rad]
         fr = self.friction
-        self.native = NativeForce("coulomb", (fr.v_s, *fr.F_c))  # −τ_c inside MuJoCo's step
+        self.native = None if fr is None else NativeForce("coulomb", (fr.v_s, *fr.F_c))
+        self._check_agreement()
 
-    def passive_torque(self, qd: Array) -> Array:
-        """D q̇ + τ_c(q̇): the joint friction the arm's f contains."""
-        return self.damping * qd + self.friction.torque(qd)
+    def passive_torque(self, q: Array, qd: Array) -> Array:
+        """D q̇ + K (q − q_s) + τ_c(q̇): the joint's own passive torque, part of f."""
+        tau = self.damping * qd + self.stiffness * (q - self.spring_origin)
+        return tau if self.friction is None else tau + self.friction.torque(qd)
 
     def f_one(self, q: Array, qd: Array) -> Array:
-        """f(q, q̇) = ABA(q, q̇, −D q̇ − τ_c(q̇))."""
-        return np.array(pin.aba(self.model, self.data, q, qd, -self.passive_torque(qd)))
+        """f(q, q̇) = ABA(q, q̇, −(D q̇ + K (q − q_s) + τ_c(q̇)))."""
+        return np.array(pin.aba(self.model, self.data, q, qd, -self.passive_torque(q, qd)))
 
     def __call__(self, X: Array) -> Array:
         """f(X) for X = [q; q̇] of shape (N, 2n); returns (N, n)."""
@@ -77,5 +94,26 @@ class ArmTruth:
         return np.stack([self.f_one(x[:n], x[n:]) for x in X]) if len(X) else np.zeros((0, n))
 
     def force(self, q: Array, qd: Array) -> list[float]:
-        """Generalized force MuJoCo adds each physics step: −τ_c(q̇) (the damping is MuJoCo's)."""
-        return [-t for t in self.friction.torque_floats(qd)]
+        """Generalized force lbcl-mj adds each physics step: −τ_c(q̇) (MuJoCo applies D and K)."""
+        return [0.0] * self.n if self.friction is None else (-self.friction.torque(qd)).tolist()
+
+    def _check_agreement(self, states: int = 5) -> None:
+        """M(q) and C q̇ + g of Pinocchio equal MuJoCo's (armature included)."""
+        m, d = self.mj_model, mujoco.MjData(self.mj_model)
+        M = np.zeros((self.n, self.n))
+        for q, qd in zip(*sample_states(self.info, states, np.random.default_rng(0), 1.0),
+                         strict=True):  # fmt: skip
+            d.qpos[:], d.qvel[:] = q, qd
+            mujoco.mj_forward(m, d)
+            mujoco.mj_fullM(m, d, M)
+            Mp = pin.crba(self.model, self.data, q)
+            Mp = np.triu(Mp) + np.triu(Mp, 1).T
+            bias = pin.rnea(self.model, self.data, q, qd, np.zeros(self.n))
+            for what, a, b in (("M(q)", M, Mp), ("C(q, q̇)q̇ + g(q)", d.qfrc_bias, bias)):
+                scale = max(1.0, float(np.abs(a).max()))
+                if np.abs(a - b).max() > AGREE_TOL * scale:
+                    raise ModelError(
+                        f"{self.path}: Pinocchio's {what} differs from MuJoCo's by "
+                        f"{np.abs(a - b).max():.3g} at q = {np.round(q, 3).tolist()}: the "
+                        "parser reads this model differently, so its truth cannot be trusted"
+                    )

@@ -93,11 +93,11 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
     (measured: a 2-process pool ran 5× slower with the default threads on 2 cores)."""
     with threadpool_limits(limits=1, user_api="blas"):
         sc, plant, K = setup.scenario, setup.plant, setup.steps
-        plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
+        plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd or np.zeros(plant.n)))
         st, rec = _initial_state(setup, theta0), _record(setup)
         stack = new_stack(sc.stack.window, sc.stack.refresh, _sample_width(setup))
         net = setup.net
-        args = (step_params(setup), (net._rows, net._cols, net._offs), setup.reference.arrays(),
+        args = (step_params(setup), net.kernel_args(), setup.reference.arrays(),
                 plant.io(), st, stack, rec)  # fmt: skip
         watch = (plant.data.qpos, plant.data.qvel, st.theta, sc.sim.max_state,
                  plant.warnings(), plant.watched)  # fmt: skip
@@ -139,7 +139,10 @@ def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bo
     metrics.update(fe_metrics(series["t"], series["stack_lambda_min"], series["stack_rank"],
                               sc.metrics.lambda_e, setup.net.rho))  # fmt: skip
     reason = divergence_reason(code, sc.sim.max_state)
+    tol = sc.metrics.truth_tolerance
     metrics.update(
+        truth_tolerance=tol,
+        truth_valid=bool(metrics["truth_residual_max"] <= tol),  # NaN (no q̈ measured): False
         final_theta_norm=float(np.linalg.norm(st.theta)),
         diverged=reason is not None,
         divergence_reason=reason,

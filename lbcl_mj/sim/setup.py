@@ -12,8 +12,10 @@ from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
+from lbcl_mj.scenario.fit import box
 
 Array = np.ndarray
+F_SCALE_POINTS = 2000  # samples of Ω for output_scaling = "model"
 
 
 @dataclass(frozen=True)
@@ -34,11 +36,13 @@ class Setup:
     f_ot: Array  # f(X_ot), (P, n)
 
 
-def offtraj_points(sc: Scenario, n_in: int) -> Array:
-    """The fixed off-trajectory test set (D6): its own seed, independent of the run seed."""
+def offtraj_points(sc: Scenario, n_in: int, count: int | None = None, stream: int = 0) -> Array:
+    """The fixed off-trajectory test set (D6) in Ω: its own seed (plus ``stream`` for other
+    uses of Ω), independent of the run seed."""
     m = sc.metrics
-    rng = np.random.default_rng(m.offtraj_seed)
-    return rng.uniform(m.offtraj_low, m.offtraj_high, size=(m.offtraj_points, n_in))
+    lo, hi = box(sc, n_in)
+    rng = np.random.default_rng(m.offtraj_seed + stream)
+    return rng.uniform(lo, hi, size=(count or m.offtraj_points, n_in))
 
 
 def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
@@ -46,28 +50,45 @@ def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
     return net.init_theta(np.random.default_rng(seed), sc.initial.theta_low, sc.initial.theta_high)
 
 
-def build_network(sc: Scenario, n: int = 2) -> DNN:
-    return DNN(2 * n, sc.network.widths, n, sc.network.activation)
+def network_scaling(sc: Scenario, n: int, truth=None) -> dict[str, Array | None]:
+    """The network's fixed scaling (dnn.py): Ω mapped to [−1, 1] with ``input_scaling = "box"``;
+    the output scale ``f_scale`` ("value"), or per joint the RMS of the truth's f over 2 000
+    points of Ω ("model": one magnitude per joint taken from the model, not the function)."""
+    net, out = sc.network, {"input_center": None, "input_halfwidth": None, "output_scale": None}
+    if net.input_scaling == "box":
+        lo, hi = box(sc, 2 * n)
+        out["input_center"], out["input_halfwidth"] = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    if net.output_scaling == "value":
+        out["output_scale"] = np.array(net.f_scale, dtype=float)
+    elif net.output_scaling == "model":
+        f = truth(offtraj_points(sc, 2 * n, F_SCALE_POINTS, stream=1))
+        out["output_scale"] = np.sqrt(np.mean(f * f, axis=0))
+    return out
+
+
+def build_network(sc: Scenario, n: int = 2, truth=None) -> DNN:
+    """Φ of the scenario: 2n inputs, n outputs (``truth`` only for output_scaling = "model")."""
+    scaling = network_scaling(sc, n, truth) if truth is not None else {}
+    return DNN(2 * n, sc.network.widths, n, sc.network.activation, **scaling)
 
 
 def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
     """The MuJoCo plant and its ground truth: analytic f (paper) or Pinocchio (arm)."""
     if sc.plant.kind == "arm":
         truth = ArmTruth(sc.model_path())
-        return MujocoPlant(
-            sc.model_path(), sc.sim.physics_dt, truth.force, "mass_matrix", truth.native
-        ), truth
+        force = truth.force if truth.friction is not None else None
+        return MujocoPlant(sc.model_path(), sc.sim.physics_dt, force, "mass_matrix",
+                           truth.native, sc.sim.integrator), truth  # fmt: skip
     truth = PaperDrift(sc.plant.drift)
-    return MujocoPlant(
-        sc.model_path(), sc.sim.physics_dt, truth.force, "identity", truth.native
-    ), truth
+    return MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force, "identity", truth.native,
+                       sc.sim.integrator), truth  # fmt: skip
 
 
 def build(sc: Scenario, law_name: str | None = None) -> Setup:
     """Assemble the run from a validated scenario."""
     law = get_law(law_name or sc.law)
     plant, truth = build_plant(sc)
-    net = build_network(sc, plant.n)
+    net = build_network(sc, plant.n, truth)
     ref = sc.reference
     g = sc.gains
     gamma1, gamma2 = effective_gains(law, g.gamma1, g.gamma2)
@@ -84,7 +105,7 @@ def build(sc: Scenario, law_name: str | None = None) -> Setup:
         gamma2=gamma2,
         eps=sc.projection.epsilon_frac * sc.projection.theta_bar**2,
         steps=round(sc.sim.duration / sc.sim.control_dt),
-        substeps=round(sc.sim.control_dt / sc.sim.physics_dt),
+        substeps=round(sc.sim.control_dt / plant.model.opt.timestep),
         X_ot=X_ot,
         f_ot=truth(X_ot),
     )

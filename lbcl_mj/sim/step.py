@@ -111,7 +111,7 @@ def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
         return ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
     if p.reevaluate:
         Xi = np.ascontiguousarray(rows[:, : 2 * n])
-        phi_i, jac_i = forward_jacobian_kernel(Xi, theta, net[0], net[1], net[2], p.act, True)
+        phi_i, jac_i = forward_jacobian_kernel(Xi, theta, *net, p.act, True)
         return ui, di, phi_i, jac_i
     phi_i = np.ascontiguousarray(rows[:, 4 * n : 5 * n])
     return ui, di, phi_i, np.ascontiguousarray(rows[:, 5 * n :]).reshape(N, n, rho)
@@ -181,8 +181,7 @@ def control_step(k, p: StepParams, net, ref, io: PlantIO, st: LoopState, stack: 
     q, qd = X[:n], X[n:]
     x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
-    phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net[0], net[1], net[2],
-                                           p.act, True)  # fmt: skip
+    phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, *net, p.act, True)
     u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
     tau, u, saturated = input_map(io.M, control_law(xdd_d, phi_x[0], r, e, edot, p.k1, p.alpha1),
                                   io.tau_min, io.tau_max)  # fmt: skip

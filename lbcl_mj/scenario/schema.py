@@ -1,4 +1,4 @@
-"""Scenario files (TOML): schema, defaults, validation.
+"""Scenario schema: the sections of a scenario file and their defaults, with units.
 
 A scenario is a set of sections, each a frozen dataclass below; every field has the paper's
 value (Sec. VI, READING.md) as its default, so a scenario file only states what it changes.
@@ -7,22 +7,18 @@ The decisions of READING.md are options here: E1 ``observer.input_sign``; D1
 ``projection.theta_bar/epsilon_frac``, ``observer.delta0/r_hat0``; D4 ``sim.control_dt``,
 ``sim.physics_dt``; D5 ``stack.reevaluate``; D6 ``metrics.*``.
 
-Validation is strict: an unknown section or key, a value of the wrong type, or an impossible
-value raises :class:`ScenarioError` naming the file and the dotted key.
+Fields marked ``per_joint`` hold one entry per joint of the plant's model; ``None`` means "from
+the model" (the physics step and integrator) or "zero for every joint" (q̇(0)); both are
+resolved when the scenario is loaded (``fit.py``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-from lbcl_mj.errors import ConfigError, ScenarioError
-from lbcl_mj.observer import settling_time
 
 
 def _opt(default: Any, **rules: Any) -> Any:
@@ -32,11 +28,15 @@ def _opt(default: Any, **rules: Any) -> Any:
     return field(default=default, metadata=rules)
 
 
+INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
+
+
 @dataclass(frozen=True)
 class SimConfig:
     duration: float = _opt(100.0, gt=0)  # T [s]
     control_dt: float = _opt(0.01, gt=0)  # controller / adaptation period [s] (D4)
-    physics_dt: float = _opt(0.001, gt=0)  # MuJoCo timestep [s], divides control_dt (D4)
+    physics_dt: float | None = _opt(None, gt=0)  # MuJoCo timestep [s]; None: the model's (D4)
+    integrator: str | None = _opt(None, choices=INTEGRATORS)  # None: the model's
     max_state: float = _opt(1e3, gt=0)  # ‖X‖ above which the run counts as diverged [-]
 
 
@@ -48,21 +48,22 @@ class PlantConfig:
 
 
 Sines = list[float | list[float]]  # per joint: one value, or one per sine component
+Box = float | list[float]  # one bound for every coordinate, or one per coordinate of X
 
 
 @dataclass(frozen=True)
 class ReferenceConfig:
     label: str = "circular"  # name used in tables and figures
-    amplitude: Sines = _opt([0.7, 0.7], length=2)  # per joint [rad]
-    omega: Sines = _opt([math.pi / 4, math.pi / 4], length=2, item_ge=0)  # [rad/s]
-    phase: Sines = _opt([math.pi / 2, 0.0], length=2)  # [rad]
-    offset: list[float] = _opt([0.0, 0.0], length=2)  # [rad]
+    amplitude: Sines = _opt([0.7, 0.7], per_joint=True)  # [rad]
+    omega: Sines = _opt([math.pi / 4, math.pi / 4], per_joint=True, item_ge=0)  # [rad/s]
+    phase: Sines = _opt([math.pi / 2, 0.0], per_joint=True)  # [rad]
+    offset: list[float] | None = _opt(None, per_joint=True)  # [rad]; None: 0 for every joint
 
 
 @dataclass(frozen=True)
 class InitialConfig:
-    q: list[float] = _opt([1.0472, -0.5236], length=2)  # x(0) [rad]
-    qd: list[float] = _opt([0.0, 0.0], length=2)  # ẋ(0) [rad/s]
+    q: list[float] = _opt([1.0472, -0.5236], per_joint=True)  # x(0) [rad]
+    qd: list[float] | None = _opt(None, per_joint=True)  # ẋ(0) [rad/s]; None: at rest
     theta_low: float = -1.0  # θ̂(0) ~ U(low, high)
     theta_high: float = 1.0
 
@@ -71,6 +72,11 @@ class InitialConfig:
 class NetworkConfig:
     widths: list[int] = _opt([2, 2, 2], item_ge=1)  # D1: three hidden layers of 2, ρ = 28
     activation: str = _opt("tanh", choices=("tanh", "sigmoid", "swish"))
+    # input (X − c)/h with Ω = metrics.offtraj_low/high mapped to [−1, 1] ("box"), or as is
+    input_scaling: str = _opt("none", choices=("none", "box"))
+    # output Φ = s ⊙ Φ̃: s = f_scale ("value"), or per joint the RMS of f over Ω ("model")
+    output_scaling: str = _opt("none", choices=("none", "value", "model"))
+    f_scale: list[float] = _opt([], item_ge=0)  # s per joint [rad/s²], with "value"
 
 
 @dataclass(frozen=True)
@@ -127,11 +133,12 @@ class DitherConfig:
 class MetricsConfig:
     offtraj_points: int = _opt(100, ge=1)  # D6
     offtraj_seed: int = _opt(20240101, ge=0)  # fixed, independent of the run seed
-    offtraj_low: float = -1.0  # X_OT ~ U(low, high)^{2n}
-    offtraj_high: float = 1.0
+    offtraj_low: Box = -1.0  # X_OT ~ U(low, high): Ω, per coordinate of X or one bound [rad, rad/s]
+    offtraj_high: Box = 1.0
     monitor_every: int = _opt(10, ge=1)  # eigenvalue monitors every k control steps [steps]
     lambda_e: float = _opt(1e-3, ge=0)  # λ_e of Assumption FE: λmin(ΣΦ′ᵀΦ′) ≥ λ_e [-]
     rank_rtol: float = _opt(1e-10, gt=0)  # rank test of Lemma 1 (iii), relative to λmax [-]
+    truth_tolerance: float = _opt(1e-9, gt=0)  # largest valid max|q̈_MuJoCo − (f + u)| [rad/s²]
 
 
 @dataclass(frozen=True)
@@ -175,6 +182,7 @@ class Scenario:
     regression: RegressionConfig = field(default_factory=RegressionConfig)
     source: str = field(default="<defaults>", compare=False)  # the file it came from
     base_dir: str = field(default=".", compare=False)  # resolves relative paths
+    notes: tuple[str, ...] = field(default=(), compare=False)  # what loading decided
 
     def model_path(self) -> Path:
         """The plant's MJCF, resolved against the scenario file's folder."""
@@ -184,130 +192,8 @@ class Scenario:
         """The scenario as resolved (every value, defaults included)."""
         out = dataclasses.asdict(self)
         out.pop("base_dir")
+        out["notes"] = list(self.notes)
         return out
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(str(path), None, "scenario file not found")
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ScenarioError(str(path), None, f"not valid TOML: {exc}") from None
-    sc = _build(Scenario, raw, str(path), "")
-    sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
-    _check_consistency(sc, str(path))
-    return _resolve_t_delta(sc, str(path))
-
-
-def _resolve_t_delta(sc: Scenario, path: str) -> Scenario:
-    """stack.t_delta_from = "lemma": t_Δ from Lemma ObserverLemma (observer.settling_time)."""
-    if sc.stack.t_delta_from != "lemma":
-        return sc
-    o, g = sc.observer, sc.gains
-    if not o.accuracy > 0:
-        raise ScenarioError(path, "observer.accuracy", "must be > 0 when t_delta_from = 'lemma'")
-    try:
-        t = settling_time(g.k_delta, g.alpha2, o.delta_f, o.accuracy, o.z0_norm)
-    except ConfigError as exc:
-        raise ScenarioError(path, "observer.accuracy", str(exc)) from None
-    return dataclasses.replace(sc, stack=dataclasses.replace(sc.stack, t_delta=t))
-
-
-def _build(cls: type, raw: dict[str, Any], path: str, prefix: str) -> Any:
-    """Instantiate dataclass ``cls`` from a TOML table, validating every key."""
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in ("source", "base_dir")}
-    unknown = sorted(set(raw) - set(fields))
-    if unknown:
-        raise ScenarioError(
-            path, prefix + unknown[0], f"unknown key; expected one of {sorted(fields)}"
-        )
-    values = {}
-    for name, value in raw.items():
-        key, hint = prefix + name, hints[name]
-        if dataclasses.is_dataclass(hint):
-            if not isinstance(value, dict):
-                raise ScenarioError(path, key, f"expected a table [{key}], got {value!r}")
-            values[name] = _build(hint, value, path, key + ".")
-        else:
-            values[name] = _check_value(value, hint, fields[name].metadata, path, key)
-    return cls(**values)
-
-
-def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
-    if typing.get_origin(hint) is list:
-        (item_t,) = typing.get_args(hint)
-        if not isinstance(value, list):
-            raise ScenarioError(path, key, f"expected a list, got {value!r}")
-        items = [_check_item(v, item_t, path, key) for v in value]
-        if "length" in rules and len(items) != rules["length"]:
-            raise ScenarioError(path, key, f"expected {rules['length']} values, got {len(items)}")
-        flat = [x for v in items for x in (v if isinstance(v, list) else [v])]
-        if "item_ge" in rules and any(v < rules["item_ge"] for v in flat):
-            raise ScenarioError(path, key, f"every value must be ≥ {rules['item_ge']}")
-        return items
-    value = _check_scalar(value, hint, path, key)
-    if "gt" in rules and not value > rules["gt"]:
-        raise ScenarioError(path, key, f"must be > {rules['gt']}, got {value!r}")
-    if "ge" in rules and not value >= rules["ge"]:
-        raise ScenarioError(path, key, f"must be ≥ {rules['ge']}, got {value!r}")
-    if "choices" in rules and value not in rules["choices"]:
-        raise ScenarioError(path, key, f"expected one of {list(rules['choices'])}, got {value!r}")
-    return value
-
-
-def _check_item(value: Any, item_t: Any, path: str, key: str) -> Any:
-    """One list item; ``float | list[float]`` accepts a number or a list of numbers."""
-    if typing.get_args(item_t):  # the Sines union
-        if isinstance(value, list):
-            return [_check_scalar(v, float, path, key) for v in value]
-        return _check_scalar(value, float, path, key)
-    return _check_scalar(value, item_t, path, key)
-
-
-def _check_scalar(value: Any, t: type, path: str, key: str) -> Any:
-    ok = {
-        float: isinstance(value, int | float) and not isinstance(value, bool),
-        int: isinstance(value, int) and not isinstance(value, bool),
-        bool: isinstance(value, bool),
-        str: isinstance(value, str),
-    }[t]
-    if not ok:
-        raise ScenarioError(path, key, f"expected {t.__name__}, got {value!r}")
-    if t is float:
-        value = float(value)
-        if not math.isfinite(value):
-            raise ScenarioError(path, key, f"must be finite, got {value!r}")
-    return value
-
-
-def _check_consistency(sc: Scenario, path: str) -> None:
-    """Rules that tie two keys together."""
-    ratio = sc.sim.control_dt / sc.sim.physics_dt
-    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-        raise ScenarioError(
-            path, "sim.physics_dt", f"must divide sim.control_dt = {sc.sim.control_dt} s exactly"
-        )
-    if not sc.gain.lambda_min < sc.gain.gamma0 < sc.gain.lambda_max:
-        raise ScenarioError(
-            path, "gain.gamma0", "must lie strictly between lambda_min and lambda_max"
-        )
-    if not sc.initial.theta_low <= sc.initial.theta_high:
-        raise ScenarioError(path, "initial.theta_high", "must be ≥ initial.theta_low")
-    if not sc.metrics.offtraj_low < sc.metrics.offtraj_high:
-        raise ScenarioError(path, "metrics.offtraj_high", "must be > metrics.offtraj_low")
-    ref = sc.reference
-    counts = {
-        len(v) if isinstance(v, list) else 1
-        for f in (ref.amplitude, ref.omega, ref.phase)
-        for v in f
-    }
-    if len(counts - {1}) > 1:
-        raise ScenarioError(
-            path, "reference.amplitude", "every joint needs the same number of sine components"
-        )
-    if not sc.model_path().is_file():
-        raise ScenarioError(path, "plant.model", f"model file not found: {sc.model_path()}")
+NOT_FROM_TOML = ("source", "base_dir", "notes")

@@ -1,0 +1,221 @@
+"""Model intake: what an arm's MJCF must be for ẍ = f(x, ẋ) + u to hold, checked at load.
+
+The theory scores a learned f̂ against the true f(q, q̇) = −M⁻¹(C q̇ + g + D q̇ + K(q − q_s) + τ_c),
+which Pinocchio computes from the same file (``truth.py``). That is the plant's whole
+acceleration only if nothing else acts, so the intake accepts, and says what it found:
+
+- n ≥ 1 hinge or slide joints in one body tree (Pinocchio's parser reads one root);
+- exactly one ``<motor>`` per joint, in any order, with any nonzero gear: joint torque
+  τ_j = gear · ctrl, limits ``ctrlrange`` (∩ ``forcerange``) · gear;
+- passive forces the truth includes: armature, damping, joint springs (``stiffness`` about
+  ``springref``), and the smooth Coulomb friction of the ``coulomb_friction`` /
+  ``coulomb_velocity`` numerics (optional: absent means no Coulomb term);
+- joint limits: the truth holds inside ``jnt_range`` (references must stay inside; a run that
+  reaches a limit shows it in its truth residual).
+
+and refuses, in one line naming the element: multi-DOF joints, unactuated joints, joints with
+two motors, actuators that are not motors or do not drive a joint, ``frictionloss``, contacts
+that can occur (geom pairs MuJoCo would test), tendons, equality constraints, explicit contact
+pairs, flexes, plugins, gravity compensation, fluid forces, and disabled springs, dampers or
+actuation. Disabled gravity is honoured (the truth then has none).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from lbcl_mj.errors import ModelError
+
+Array = np.ndarray
+JOINT_KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
+INTEGRATORS = {
+    "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "RK4": mujoco.mjtIntegrator.mjINT_RK4,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+}  # MJCF name → enum
+_OBJ = mujoco.mjtObj
+
+
+@dataclass(frozen=True)
+class ArmInfo:
+    """What the intake found (joint order = MuJoCo's dof order)."""
+
+    n: int
+    joints: tuple[str, ...]
+    kinds: tuple[str, ...]  # "hinge" | "slide"
+    limited: Array  # (n,) bool
+    ranges: Array  # (n, 2) [rad or m]; ±inf where unlimited
+    margins: Array  # (n,) jnt_margin: a limit acts this far inside its range [rad or m]
+    act_joint: Array  # (n_u,) joint of each actuator
+    gear: Array  # (n_u,)
+    tau_min: Array  # (n,) joint-torque limits [N m or N]
+    tau_max: Array
+    stiffness: Array  # (n,) [N m/rad or N/m]
+    timestep: float  # the file's physics step [s]
+    integrator: str  # the file's integrator (MJCF name)
+
+
+def name_of(model: mujoco.MjModel, kind: _OBJ, i: int) -> str:
+    return mujoco.mj_id2name(model, kind, i) or f"#{i}"
+
+
+def _refuse(path: Path, what: str) -> None:
+    raise ModelError(f"{path}: {what}")
+
+
+def _check_elements(m: mujoco.MjModel, path: Path) -> None:
+    """Elements whose forces the truth cannot know."""
+    for count, obj, what in ((m.ntendon, _OBJ.mjOBJ_TENDON, "tendon"),
+                             (m.neq, _OBJ.mjOBJ_EQUALITY, "equality constraint"),
+                             (m.npair, _OBJ.mjOBJ_PAIR, "explicit contact <pair>"),
+                             (m.nflex, _OBJ.mjOBJ_FLEX, "flex")):  # fmt: skip
+        if count:
+            _refuse(path, f"{what} '{name_of(m, obj, 0)}' is not supported: its forces are not "
+                          "part of the rigid-body truth f(q, q̇)")  # fmt: skip
+    if m.nplugin:
+        _refuse(path, "engine plugins are not supported (their forces are not in the truth)")
+    for b in np.flatnonzero(m.body_gravcomp != 0):
+        _refuse(path, f"body '{name_of(m, _OBJ.mjOBJ_BODY, int(b))}' has gravcomp: gravity "
+                      "compensation is a force the truth does not know")  # fmt: skip
+    if m.opt.density or m.opt.viscosity or np.any(m.opt.wind):
+        _refuse(path, "<option density/viscosity/wind>: fluid forces are not in the truth")
+    for flag in ("mjDSBL_SPRING", "mjDSBL_DAMPER", "mjDSBL_ACTUATION"):
+        if m.opt.disableflags & int(getattr(mujoco.mjtDisableBit, flag)):
+            what = flag[6:].lower()
+            _refuse(path, f"<option><flag {what}='disable'/>: lbcl-mj needs {what} forces on "
+                          "(the truth and the passive-force callback assume them)")  # fmt: skip
+
+
+def _check_joints(m: mujoco.MjModel, path: Path) -> None:
+    for j in range(m.njnt):
+        if int(m.jnt_type[j]) not in JOINT_KINDS:
+            kind = mujoco.mjtJoint(int(m.jnt_type[j])).name[6:].lower()
+            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' is a {kind} joint "
+                          "(multi-DOF): only 1-DOF hinge and slide joints are supported")  # fmt: skip
+        if m.dof_frictionloss[m.jnt_dofadr[j]] > 0:
+            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has frictionloss: MuJoCo's "
+                          "dry friction is a constraint whose force depends on the applied "
+                          "torque; use the smooth coulomb_friction numerics instead")  # fmt: skip
+    roots = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0 and _has_joint(m, b)]
+    if len(roots) > 1:
+        a, b = (name_of(m, _OBJ.mjOBJ_BODY, r) for r in roots[:2])
+        _refuse(path, f"bodies '{a}' and '{b}' start two separate chains from the world: "
+                      "Pinocchio's parser reads only one body tree; put every joint in one "
+                      "chain")  # fmt: skip
+    if m.njnt == 0:
+        _refuse(path, "the model has no joints")
+
+
+def _has_joint(m: mujoco.MjModel, root: int) -> bool:
+    """Whether the subtree of ``root`` holds a joint."""
+    return any(m.body_rootid[m.jnt_bodyid[j]] == root for j in range(m.njnt))
+
+
+def _actuation(m: mujoco.MjModel, path: Path) -> tuple[Array, Array]:
+    """(joint of each actuator, gear); every joint exactly one motor."""
+    owners: dict[int, int] = {}
+    for a in range(m.nu):
+        name = name_of(m, _OBJ.mjOBJ_ACTUATOR, a)
+        if m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
+            _refuse(path, f"actuator '{name}' does not drive a joint (its transmission is "
+                          f"{mujoco.mjtTrn(int(m.actuator_trntype[a])).name})")  # fmt: skip
+        motor = (m.actuator_dyntype[a] == 0 and m.actuator_gaintype[a] == 0
+                 and m.actuator_biastype[a] == 0 and m.actuator_gainprm[a, 0] == 1.0)  # fmt: skip
+        if not motor:
+            _refuse(path, f"actuator '{name}' is not a <motor> (a position, velocity or general "
+                          "actuator adds its own dynamics to the plant)")  # fmt: skip
+        if m.actuator_gear[a, 0] == 0:
+            _refuse(path, f"actuator '{name}' has gear 0")
+        j = int(m.actuator_trnid[a, 0])
+        if j in owners:
+            other = name_of(m, _OBJ.mjOBJ_ACTUATOR, owners[j])
+            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has two motors "
+                          f"('{other}', '{name}'): one per joint")  # fmt: skip
+        owners[j] = a
+    for j in range(m.njnt):
+        if j not in owners:
+            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has no actuator: every "
+                          "joint needs one <motor> (an unactuated joint is not ẍ = f + u)")  # fmt: skip
+    return m.actuator_trnid[:, 0].astype(np.int64), m.actuator_gear[:, 0].copy()
+
+
+def torque_limits(m: mujoco.MjModel) -> tuple[Array, Array]:
+    """Joint-torque limits in joint order: gear · (ctrlrange ∩ forcerange) of each motor."""
+    lo, hi = np.full(m.nv, -np.inf), np.full(m.nv, np.inf)
+    for a in range(m.nu):
+        c_lo, c_hi = -np.inf, np.inf
+        if m.actuator_ctrllimited[a]:
+            c_lo, c_hi = m.actuator_ctrlrange[a]
+        if m.actuator_forcelimited[a]:  # a motor's force is ctrl (gain 1)
+            c_lo, c_hi = (
+                max(c_lo, m.actuator_forcerange[a, 0]),
+                min(c_hi, m.actuator_forcerange[a, 1]),
+            )
+        j, g = int(m.actuator_trnid[a, 0]), float(m.actuator_gear[a, 0])
+        lo[j], hi[j] = sorted((g * c_lo, g * c_hi))
+    return lo, hi
+
+
+def contact_pairs(m: mujoco.MjModel) -> list[tuple[int, int]]:
+    """Geom pairs MuJoCo's collision detection would test (contype/conaffinity, same or
+    parent-child weld bodies filtered, <exclude>), unless contacts are disabled."""
+    off = int(mujoco.mjtDisableBit.mjDSBL_CONTACT) | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    if m.opt.disableflags & off:
+        return []
+    filterparent = not m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_FILTERPARENT)
+    excluded = set(int(s) for s in m.exclude_signature)
+    weld, pairs = m.body_weldid, []
+    for g1 in range(m.ngeom):
+        for g2 in range(g1 + 1, m.ngeom):
+            if not (m.geom_contype[g1] & m.geom_conaffinity[g2]
+                    or m.geom_contype[g2] & m.geom_conaffinity[g1]):  # fmt: skip
+                continue
+            b1, b2 = int(m.geom_bodyid[g1]), int(m.geom_bodyid[g2])
+            w1, w2 = int(weld[b1]), int(weld[b2])
+            if w1 == w2:
+                continue
+            p1, p2 = int(weld[m.body_parentid[w1]]), int(weld[m.body_parentid[w2]])
+            if filterparent and w1 and w2 and (w1 == p2 or w2 == p1):
+                continue
+            if ((min(b1, b2) << 16) + max(b1, b2)) in excluded:
+                continue
+            pairs.append((g1, g2))
+    return pairs
+
+
+def _check_contacts(m: mujoco.MjModel, path: Path) -> None:
+    pairs = contact_pairs(m)
+    if pairs:
+        g1, g2 = pairs[0]
+        a, b = name_of(m, _OBJ.mjOBJ_GEOM, g1), name_of(m, _OBJ.mjOBJ_GEOM, g2)
+        more = f" (and {len(pairs) - 1} more pairs)" if len(pairs) > 1 else ""
+        _refuse(path, f"geoms '{a}' and '{b}' can collide{more}: contact forces are not in the "
+                      "truth. Set contype/conaffinity to 0, add an <exclude>, or "
+                      "<option><flag contact='disable'/></option>")  # fmt: skip
+
+
+def inspect_arm(m: mujoco.MjModel, path: str | Path) -> ArmInfo:
+    """Check a compiled model against the list above; return what was found."""
+    path = Path(path)
+    _check_elements(m, path)
+    _check_joints(m, path)
+    act_joint, gear = _actuation(m, path)
+    _check_contacts(m, path)
+    lo, hi = torque_limits(m)
+    limited = m.jnt_limited.astype(bool) & ~bool(
+        m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_LIMIT))  # fmt: skip
+    ranges = np.where(limited[:, None], m.jnt_range, [-np.inf, np.inf])
+    return ArmInfo(
+        n=m.nv,
+        joints=tuple(name_of(m, _OBJ.mjOBJ_JOINT, j) for j in range(m.njnt)),
+        kinds=tuple(JOINT_KINDS[int(t)] for t in m.jnt_type),
+        limited=limited, ranges=ranges, margins=m.jnt_margin.copy(), act_joint=act_joint,
+        gear=gear, tau_min=lo, tau_max=hi, stiffness=m.jnt_stiffness.copy(),
+        timestep=float(m.opt.timestep),
+        integrator=next(k for k, v in INTEGRATORS.items() if int(v) == int(m.opt.integrator)),
+    )  # fmt: skip

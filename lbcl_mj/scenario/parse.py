@@ -1,0 +1,143 @@
+"""Scenario files (TOML) → validated :class:`~lbcl_mj.scenario.schema.Scenario`.
+
+Validation is strict: an unknown section or key, a value of the wrong type, or an impossible
+value raises :class:`ScenarioError` naming the file and the dotted key. After the types, the
+scenario is fitted to its model (``fit.py``: joint counts, ranges, the physics step).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import types
+import typing
+from pathlib import Path
+from typing import Any
+
+from lbcl_mj.errors import ConfigError, ScenarioError
+from lbcl_mj.observer import settling_time
+from lbcl_mj.scenario.fit import fit_to_model
+from lbcl_mj.scenario.schema import NOT_FROM_TOML, Scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(str(path), None, "scenario file not found")
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ScenarioError(str(path), None, f"not valid TOML: {exc}") from None
+    sc = _build(Scenario, raw, str(path), "")
+    sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
+    _check_consistency(sc, str(path))
+    return _resolve_t_delta(fit_to_model(sc, str(path)), str(path))
+
+
+def _resolve_t_delta(sc: Scenario, path: str) -> Scenario:
+    """stack.t_delta_from = "lemma": t_Δ from Lemma ObserverLemma (observer.settling_time)."""
+    if sc.stack.t_delta_from != "lemma":
+        return sc
+    o, g = sc.observer, sc.gains
+    if not o.accuracy > 0:
+        raise ScenarioError(path, "observer.accuracy", "must be > 0 when t_delta_from = 'lemma'")
+    try:
+        t = settling_time(g.k_delta, g.alpha2, o.delta_f, o.accuracy, o.z0_norm)
+    except ConfigError as exc:
+        raise ScenarioError(path, "observer.accuracy", str(exc)) from None
+    return dataclasses.replace(sc, stack=dataclasses.replace(sc.stack, t_delta=t))
+
+
+def _build(cls: type, raw: dict[str, Any], path: str, prefix: str) -> Any:
+    """Instantiate dataclass ``cls`` from a TOML table, validating every key."""
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in NOT_FROM_TOML}
+    unknown = sorted(set(raw) - set(fields))
+    if unknown:
+        raise ScenarioError(
+            path, prefix + unknown[0], f"unknown key; expected one of {sorted(fields)}"
+        )
+    values = {}
+    for name, value in raw.items():
+        key, hint = prefix + name, hints[name]
+        if dataclasses.is_dataclass(hint):
+            if not isinstance(value, dict):
+                raise ScenarioError(path, key, f"expected a table [{key}], got {value!r}")
+            values[name] = _build(hint, value, path, key + ".")
+        else:
+            values[name] = _check_value(value, hint, fields[name].metadata, path, key)
+    return cls(**values)
+
+
+def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):  # X | None, float | list
+        options = [a for a in typing.get_args(hint) if a is not type(None)]
+        listed = next((a for a in options if typing.get_origin(a) is list), None)
+        chosen = listed if isinstance(value, list) and listed else options[0]
+        return _check_value(value, chosen, rules, path, key)
+    if typing.get_origin(hint) is list:
+        (item_t,) = typing.get_args(hint)
+        if not isinstance(value, list):
+            raise ScenarioError(path, key, f"expected a list, got {value!r}")
+        items = [_check_item(v, item_t, path, key) for v in value]
+        flat = [x for v in items for x in (v if isinstance(v, list) else [v])]
+        if "item_ge" in rules and any(v < rules["item_ge"] for v in flat):
+            raise ScenarioError(path, key, f"every value must be ≥ {rules['item_ge']}")
+        return items
+    value = _check_scalar(value, hint, path, key)
+    if "gt" in rules and not value > rules["gt"]:
+        raise ScenarioError(path, key, f"must be > {rules['gt']}, got {value!r}")
+    if "ge" in rules and not value >= rules["ge"]:
+        raise ScenarioError(path, key, f"must be ≥ {rules['ge']}, got {value!r}")
+    if "choices" in rules and value not in rules["choices"]:
+        raise ScenarioError(path, key, f"expected one of {list(rules['choices'])}, got {value!r}")
+    return value
+
+
+def _check_item(value: Any, item_t: Any, path: str, key: str) -> Any:
+    """One list item; ``float | list[float]`` accepts a number or a list of numbers."""
+    if typing.get_args(item_t):  # the Sines union
+        if isinstance(value, list):
+            return [_check_scalar(v, float, path, key) for v in value]
+        return _check_scalar(value, float, path, key)
+    return _check_scalar(value, item_t, path, key)
+
+
+def _check_scalar(value: Any, t: type, path: str, key: str) -> Any:
+    ok = {
+        float: isinstance(value, int | float) and not isinstance(value, bool),
+        int: isinstance(value, int) and not isinstance(value, bool),
+        bool: isinstance(value, bool),
+        str: isinstance(value, str),
+    }[t]
+    if not ok:
+        raise ScenarioError(path, key, f"expected {t.__name__}, got {value!r}")
+    if t is float:
+        value = float(value)
+        if not math.isfinite(value):
+            raise ScenarioError(path, key, f"must be finite, got {value!r}")
+    return value
+
+
+def _check_consistency(sc: Scenario, path: str) -> None:
+    """Rules that tie two keys together."""
+    if not sc.gain.lambda_min < sc.gain.gamma0 < sc.gain.lambda_max:
+        raise ScenarioError(
+            path, "gain.gamma0", "must lie strictly between lambda_min and lambda_max"
+        )
+    if not sc.initial.theta_low <= sc.initial.theta_high:
+        raise ScenarioError(path, "initial.theta_high", "must be ≥ initial.theta_low")
+    ref = sc.reference
+    counts = {
+        len(v) if isinstance(v, list) else 1
+        for f in (ref.amplitude, ref.omega, ref.phase)
+        for v in f
+    }
+    if len(counts - {1}) > 1:
+        raise ScenarioError(
+            path, "reference.amplitude", "every joint needs the same number of sine components"
+        )
+    if not sc.model_path().is_file():
+        raise ScenarioError(path, "plant.model", f"model file not found: {sc.model_path()}")
