@@ -95,8 +95,9 @@ def _check_joints(m: mujoco.MjModel, path: Path) -> None:
     for j in range(m.njnt):
         if int(m.jnt_type[j]) not in JOINT_KINDS:
             kind = mujoco.mjtJoint(int(m.jnt_type[j])).name[6:].lower()
-            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' is a {kind} joint "
-                          "(multi-DOF): only 1-DOF hinge and slide joints are supported")  # fmt: skip
+            joint = name_of(m, _OBJ.mjOBJ_JOINT, j)
+            _refuse(path, f"joint '{joint}' is a {kind} joint (multi-DOF): only 1-DOF hinge "
+                          "and slide joints are supported")  # fmt: skip
         if m.dof_frictionloss[m.jnt_dofadr[j]] > 0:
             _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has frictionloss: MuJoCo's "
                           "dry friction is a constraint whose force depends on the applied "
@@ -139,8 +140,9 @@ def _actuation(m: mujoco.MjModel, path: Path) -> tuple[Array, Array]:
         owners[j] = a
     for j in range(m.njnt):
         if j not in owners:
-            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has no actuator: every "
-                          "joint needs one <motor> (an unactuated joint is not ẍ = f + u)")  # fmt: skip
+            joint = name_of(m, _OBJ.mjOBJ_JOINT, j)
+            _refuse(path, f"joint '{joint}' has no actuator: every joint needs one <motor> "
+                          "(an unactuated joint is not ẍ = f + u)")  # fmt: skip
     return m.actuator_trnid[:, 0].astype(np.int64), m.actuator_gear[:, 0].copy()
 
 

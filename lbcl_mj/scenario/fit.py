@@ -36,8 +36,8 @@ def fit_to_model(sc: Scenario, path: str) -> Scenario:
     except ModelError as exc:
         raise ScenarioError(path, "plant.model", str(exc)) from None
     if sc.plant.kind == "paper" and info.n != 2:
-        raise ScenarioError(path, "plant.model", f"the paper's drifts f1, f2 are defined for 2 "
-                                                 f"joints; {sc.model_path().name} has {info.n}")  # fmt: skip
+        what = f"the paper's drifts f1, f2 are defined for 2 joints; {sc.model_path().name} has"
+        raise ScenarioError(path, "plant.model", f"{what} {info.n}")
     _check_lengths(sc, info, path)
     n = info.n
     sc = dataclasses.replace(
@@ -84,8 +84,8 @@ def box(sc: Scenario, size: int, path: str = "<scenario>") -> tuple[Array, Array
         arr = np.broadcast_to(np.asarray(value, dtype=float), (size,)) if np.ndim(value) == 0 \
             else np.asarray(value, dtype=float)  # fmt: skip
         if arr.shape != (size,):
-            raise ScenarioError(path, f"metrics.{key}", f"expected one number or {size} "
-                                f"(one per coordinate of X = [q; q̇]), got {len(value)}")  # fmt: skip
+            what = f"expected one number or {size} (one per coordinate of X = [q; q̇])"
+            raise ScenarioError(path, f"metrics.{key}", f"{what}, got {len(value)}")
         out.append(arr.copy())
     return out[0], out[1]
 
@@ -102,9 +102,12 @@ def _physics(sc: Scenario, info: ArmInfo, path: str) -> Scenario:
                             f"divide sim.control_dt = {sc.sim.control_dt} s exactly")  # fmt: skip
     own = (sc.sim.physics_dt is not None, sc.sim.integrator is not None)
     model = f"the model file {sc.model_path().name}"
-    where = {(True, True): "both set by the scenario", (False, False): f"both from {model}",
-             (True, False): f"timestep set by the scenario, integrator from {model}",
-             (False, True): f"integrator set by the scenario, timestep from {model}"}[own]  # fmt: skip
+    where = {
+        (True, True): "both set by the scenario",
+        (False, False): f"both from {model}",
+        (True, False): f"timestep set by the scenario, integrator from {model}",
+        (False, True): f"integrator set by the scenario, timestep from {model}",
+    }[own]
     note = (f"physics: {integrator} at {1e3 * dt:g} ms, {round(ratio)} steps per control step "
             f"({where})")  # fmt: skip
     sim = dataclasses.replace(sc.sim, physics_dt=dt, integrator=integrator)
@@ -118,9 +121,10 @@ def _inner(info: ArmInfo) -> tuple[Array, Array]:
 
 def _check_ranges(sc: Scenario, info: ArmInfo, path: str) -> None:
     lo, hi = _inner(info)
-    q0 = np.asarray(sc.initial.q)
-    for key, values in (("initial.q", q0), ("metrics.offtraj_low", box(sc, 2 * info.n)[0][: info.n]),
-                        ("metrics.offtraj_high", box(sc, 2 * info.n)[1][: info.n])):  # fmt: skip
+    q0, (o_lo, o_hi) = np.asarray(sc.initial.q), box(sc, 2 * info.n)
+    checks = (("initial.q", q0), ("metrics.offtraj_low", o_lo[: info.n]),
+              ("metrics.offtraj_high", o_hi[: info.n]))  # fmt: skip
+    for key, values in checks:
         bad = np.flatnonzero((values < lo) | (values > hi))
         if len(bad):
             j = int(bad[0])
