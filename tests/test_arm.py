@@ -7,6 +7,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import REPO
 
@@ -20,27 +21,32 @@ from lbcl_mj.scenario import load_scenario
 
 MODELS = sorted((REPO / "models").glob("*.xml"))
 ARM = REPO / "models" / "arm2dof.xml"
-ARM_SCENES = [REPO / "models" / "scene_arm2dof.xml", REPO / "models" / "scene_arm2dof_vertical.xml"]
+ARM_SCENES = [
+    REPO / "models" / f"scene_{name}.xml"
+    for name in ("arm2dof", "arm2dof_vertical", "linear_axis", "puma3dof", "panda7dof")
+]
 
 
 @pytest.mark.parametrize("path", MODELS, ids=lambda p: p.name)
-def test_pinocchio_model_has_mujocos_masses_and_inertias(path):
+def test_pinocchio_model_has_mujocos_masses_and_centre_of_mass(path):
+    """Each joint carries its body and the jointless bodies welded below it, and the moving
+    bodies' centre of mass is where MuJoCo puts it at random q (kinematics read alike)."""
     mj = load_model(path)
     pm = pinocchio_model(path, mj)
+    pd, d = pm.createData(), mujoco.MjData(mj)
     assert pm.nv == mj.nv
     for j in range(1, pm.njoints):
-        name = pm.names[j]
-        body = mj.jnt_bodyid[mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_JOINT, name)]
-        inertia = pm.inertias[j]
-        assert np.isclose(inertia.mass, mj.body_mass[body], rtol=1e-12)
-        np.testing.assert_allclose(inertia.lever, mj.body_ipos[body], atol=1e-12)
-        principal = np.sort(np.linalg.eigvalsh(inertia.inertia))
-        np.testing.assert_allclose(principal, np.sort(mj.body_inertia[body]), rtol=1e-9, atol=1e-15)
+        body = mj.jnt_bodyid[j - 1]
+        assert pm.inertias[j].mass == pytest.approx(mj.body_mass[mj.body_weldid == body].sum())
+    moving = mj.body_weldid != 0
+    for q in np.random.default_rng(0).uniform(-1, 1, (5, mj.nq)):
+        d.qpos[:] = q
+        mujoco.mj_kinematics(mj, d)
+        com = (mj.body_mass[moving, None] * d.xipos[moving]).sum(0) / mj.body_mass[moving].sum()
+        np.testing.assert_allclose(pin.centerOfMass(pm, pd, q), com, rtol=0, atol=1e-12)
     np.testing.assert_allclose(pm.armature, mj.dof_armature, rtol=0, atol=1e-15)
     np.testing.assert_allclose(pm.damping, mj.dof_damping, rtol=0, atol=1e-15)
-    np.testing.assert_array_equal(
-        pm.gravity.linear, mj.opt.gravity
-    )  # copied: the parser ignores it
+    np.testing.assert_array_equal(pm.gravity.linear, mj.opt.gravity)  # the parser ignores it
 
 
 @pytest.mark.parametrize("path", ARM_SCENES, ids=lambda p: p.name)

@@ -5,16 +5,24 @@ once the input map τ = M(q)·u makes ẍ = f + u (READING.md, "The robot arm").
 Pinocchio's ABA with the joint torque −(D q̇ + K (q − q_s) + τ_c(q̇)): ABA ignores the model's
 damping and knows no springs, so the passive torque is passed in (D, K and the spring origin
 q_s = ``qpos_spring`` from MuJoCo, which has applied the file's angle units; τ_c the optional
-smooth Coulomb friction). Parser gaps closed here: Pinocchio ignores ``<option gravity>`` (copied
-from MuJoCo, zero when gravity is disabled) and ``<include>`` (the file is flattened by MuJoCo's
-``MjSpec`` first). At load, M(q) and the bias C q̇ + g are compared with MuJoCo's at a few
-states inside the joint ranges: a parser disagreement is an error, never a silent wrong truth.
+smooth Coulomb friction).
+
+Pinocchio reads the kinematic tree (joint placements and axes) from the file itself. Gaps of
+its MJCF parser are closed here: it ignores ``<option gravity>`` (copied from MuJoCo, zero when
+gravity is disabled) and ``<include>`` (inlined here, every attribute's text kept — MuJoCo's
+``MjSpec.to_xml`` would round every number to 6 digits); and the inertial parameters it uses
+are MuJoCo's compiled ones (mass, centre of mass, inertia tensor of every body, jointless child
+bodies merged into their parent; armature; damping), so MuJoCo's own processing of the file —
+diagonalising a ``fullinertia``, inertia from geoms — cannot make the truth differ from the
+plant. At load, M(q) and the bias C q̇ + g are compared with MuJoCo's at a few states inside the
+joint ranges: a disagreement is an error, never a silent wrong truth.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
@@ -29,17 +37,51 @@ from lbcl_mj.plant.native_force import NativeForce
 
 Array = np.ndarray
 AGREE_TOL = 1e-9  # Pinocchio vs MuJoCo, M(q) and bias, relative to their size [-]
+MERGED = ("worldbody", "asset", "actuator", "custom", "contact", "tendon", "equality", "sensor")
+
+
+def flatten(path: Path) -> str:
+    """The MJCF text for Pinocchio: every ``<include>`` replaced by the included file's
+    elements; repeated top-level sections (a scene's second ``<worldbody>``) merged into the
+    first, as MuJoCo merges them (Pinocchio would read the chain twice); keyframes dropped
+    (irrelevant to f, and Pinocchio checks their size against the joints parsed so far)."""
+    try:
+        root = ET.parse(path).getroot()
+        _inline(root, path.parent)
+    except (ET.ParseError, OSError) as exc:
+        raise ModelError(f"{path}: cannot read it for Pinocchio: {exc}") from None
+    for key in root.findall("keyframe"):
+        root.remove(key)
+    for tag in MERGED:
+        first, *more = root.findall(tag) or [None]
+        for section in more:
+            first.extend(list(section))
+            root.remove(section)
+    return ET.tostring(root, encoding="unicode")
+
+
+def _inline(elem: ET.Element, folder: Path) -> None:
+    for child in list(elem):
+        if child.tag != "include":
+            _inline(child, folder)
+            continue
+        included = ET.parse(folder / child.get("file", "")).getroot()
+        _inline(included, folder)  # MuJoCo resolves nested includes from the main file's folder
+        at = list(elem).index(child)
+        elem.remove(child)
+        for k, element in enumerate(included):
+            elem.insert(at + k, element)
 
 
 def pinocchio_model(path: str | Path, mj_model: mujoco.MjModel | None = None) -> pin.Model:
-    """Pinocchio model of an MJCF file (includes resolved), with MuJoCo's gravity."""
+    """Pinocchio model of an MJCF file (includes resolved), with MuJoCo's gravity and MuJoCo's
+    compiled inertial parameters (module docstring)."""
     path = Path(path)
     mj_model = mj_model or load_model(path)
-    xml = mujoco.MjSpec.from_file(str(path)).to_xml()
     fd, tmp = tempfile.mkstemp(suffix=".xml")
     try:
         with os.fdopen(fd, "w") as fh:
-            fh.write(xml)
+            fh.write(flatten(path))
         model = pin.buildModelFromMJCF(tmp)
     except (ValueError, RuntimeError) as exc:
         raise ModelError(f"{path}: Pinocchio cannot read it: {exc}") from None
@@ -49,7 +91,42 @@ def pinocchio_model(path: str | Path, mj_model: mujoco.MjModel | None = None) ->
         raise ModelError(f"{path}: Pinocchio sees {model.nv} joints, MuJoCo {mj_model.nv}")
     off = mj_model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
     model.gravity.linear = np.zeros(3) if off else np.array(mj_model.opt.gravity, dtype=float)
+    _adopt_inertias(model, mj_model)
     return model
+
+
+def _body_inertia(m: mujoco.MjModel, b: int) -> pin.Inertia:
+    """Body b's compiled inertia, in its own frame."""
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, m.body_iquat[b])
+    R = R.reshape(3, 3)
+    return pin.Inertia(float(m.body_mass[b]), m.body_ipos[b].copy(),
+                       R @ np.diag(m.body_inertia[b]) @ R.T)  # fmt: skip
+
+
+def _pose_in(m: mujoco.MjModel, k: int, b: int) -> pin.SE3:
+    """Body k's frame in the frame of its ancestor b (bodies welded: no joint between)."""
+    pose = pin.SE3.Identity()
+    while k != b:
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, m.body_quat[k])
+        pose = pin.SE3(R.reshape(3, 3), m.body_pos[k].copy()) * pose
+        k = int(m.body_parentid[k])
+    return pose
+
+
+def _adopt_inertias(model: pin.Model, m: mujoco.MjModel) -> None:
+    """Each joint's inertia := MuJoCo's body with that joint plus the jointless bodies welded
+    below it, in the joint's frame; armature and damping := MuJoCo's (dof order = joint order)."""
+    for j in range(1, model.njoints):
+        b = int(m.jnt_bodyid[j - 1])
+        total = pin.Inertia.Zero()
+        for k in np.flatnonzero(m.body_weldid == b):
+            total += _pose_in(m, int(k), b).act(_body_inertia(m, int(k)))
+        offset = pin.SE3(np.eye(3), -m.jnt_pos[j - 1])  # joint frame at the joint's position
+        model.inertias[j] = offset.act(total)
+    model.armature = m.dof_armature.copy()
+    model.damping = m.dof_damping.copy()
 
 
 def sample_states(info: ArmInfo, count: int, rng: np.random.Generator, qd_max: float):
