@@ -18,6 +18,7 @@ import numpy as np
 
 from lbcl_mj.errors import ConfigError, LbclError
 from lbcl_mj.laws import LAWS
+from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
 
 DEFAULT_ARM = Path(__file__).resolve().parents[1] / "models" / "scene_arm2dof.xml"
 
@@ -137,8 +138,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"(rel {m['rel_f_offtraj']:.3g})  {_truth_line(m)}  wall={m['wall_s']:.2f} s  "
         f"→ {out}/results.json"
     )
-    for warning in worse_than_zero(m):
-        print(f"lbcl-mj: warning: {law}: {warning}", file=sys.stderr)
+    for warning in worse_than_zero(law, m):
+        print(f"lbcl-mj: warning: {warning}", file=sys.stderr)
     done = f"after {m['steps']} of {m['steps_planned']} steps"
     if result.interrupted:
         print(f"interrupted {done}; the metrics and recording so far are written", file=sys.stderr)
@@ -152,16 +153,6 @@ def cmd_run(args: argparse.Namespace) -> int:
               f"{sc.model_path()}` says why", file=sys.stderr)  # fmt: skip
         return TRUTH_INVALID
     return 0
-
-
-def worse_than_zero(m: dict) -> list[str]:
-    """Sentences for a run whose f̂ scores worse than f̂ ≡ 0 would (relative error ≥ 1)."""
-    out = []
-    for key, where in (("rel_f", "on the trajectory"), ("rel_f_offtraj", "off the trajectory")):
-        if m.get(key) is not None and m[key] >= 1.0:
-            out.append(f"its f̂ is worse than f̂ ≡ 0 {where} (relative error {m[key]:.3g}): it "
-                       "has not learned f there")  # fmt: skip
-    return out
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -196,9 +187,7 @@ def _invalid_exit(metrics: list[dict]) -> int:
     if not bad:
         return 0
     worst = max(m["truth_residual_max"] for m in bad)
-    print(f"lbcl-mj: {len(bad)} of {len(metrics)} runs have a truth residual above their "
-          f"tolerance (worst {worst:.3g} rad/s²): their f-errors are not a valid score",
-          file=sys.stderr)  # fmt: skip
+    print(f"lbcl-mj: {invalid_truth(len(bad), len(metrics), worst)}", file=sys.stderr)
     return TRUTH_INVALID
 
 

@@ -95,9 +95,11 @@ class DNN:
             raise ConfigError(f"DNN: {name} must hold {size} finite numbers, got {value!r}")
         return out
 
-    def kernel_args(self) -> tuple[Array, ...]:
-        """The layout and scaling arrays the compiled kernel takes after X and θ."""
-        return self._rows, self._cols, self._offs, self.in_center, self.in_scale, self.out_scale
+    def kernel_args(self, raw: bool = False) -> tuple[Array, ...]:
+        """The layout and scaling arrays the compiled kernel takes after X and θ; ``raw``
+        without the output scale (the kernel then returns Φ̃ and Φ̃′)."""
+        out = np.ones(self.n_out) if raw else self.out_scale
+        return self._rows, self._cols, self._offs, self.in_center, self.in_scale, out
 
     def __repr__(self) -> str:
         return (

@@ -130,10 +130,11 @@ def _adopt_inertias(model: pin.Model, m: mujoco.MjModel) -> None:
 
 
 def sample_states(info: ArmInfo, count: int, rng: np.random.Generator, qd_max: float):
-    """(q, q̇) uniform inside the joint ranges (±π rad or ±1 m where unlimited), |q̇| ≤ qd_max."""
+    """(q, q̇) uniform inside the joint ranges less their limit margins (±π rad or ±1 m where
+    unlimited), |q̇| ≤ qd_max."""
     wide = np.array([np.pi if k == "hinge" else 1.0 for k in info.kinds])
-    lo = np.where(info.limited, info.ranges[:, 0], -wide)
-    hi = np.where(info.limited, info.ranges[:, 1], wide)
+    lo = np.where(info.limited, info.ranges[:, 0] + info.margins, -wide)
+    hi = np.where(info.limited, info.ranges[:, 1] - info.margins, wide)
     return rng.uniform(lo, hi, (count, info.n)), rng.uniform(-qd_max, qd_max, (count, info.n))
 
 

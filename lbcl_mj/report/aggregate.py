@@ -25,6 +25,7 @@ from lbcl_mj.metrics import improvement
 from lbcl_mj.report.compare import ROWS
 from lbcl_mj.report.figures import LAW_COLORS
 from lbcl_mj.report.paper import LAW_LABELS, paper_value
+from lbcl_mj.report.warnings import worse_than_zero
 
 METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")
 # in the tables only (no box plot); their bootstrap uses its own generator, so adding them
@@ -103,6 +104,8 @@ def summarize(results: dict[tuple[str, str, int], dict]) -> list[dict[str, Any]]
                     ]
                     row["improvement"] = describe(imps, r)
                 row["diverged"] = sum(bool(results[name, law, s]["diverged"]) for s in seeds)
+                row["truth_invalid"] = sum(not results[name, law, s].get("truth_valid", True)
+                                           for s in seeds)  # fmt: skip
                 rows.append(row)
     return rows
 
@@ -144,11 +147,19 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         out += [
             "",
             "Diverged runs: "
+            + ", ".join(f"{lw} {next(r['diverged'] for r in sub if r['law'] == lw)}" for lw in laws)
+            + "; runs whose truth residual exceeds the tolerance (not a valid score): "
             + ", ".join(
-                f"{lw} {next(r['diverged'] for r in sub if r['law'] == lw)}" for lw in laws
+                f"{lw} {next(r.get('truth_invalid', 0) for r in sub if r['law'] == lw)}"
+                for lw in laws
             ),
             "",
         ]
+        for lw in laws:
+            rel = {r["metric"]: r.get("median") for r in sub if r["law"] == lw}
+            out += [f"**Warning**: {w}." for w in worse_than_zero(LAW_LABELS.get(lw, lw), rel,
+                                                                    "median ")]  # fmt: skip
+        out.append("")
     return "\n".join(out)
 
 

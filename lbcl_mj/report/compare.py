@@ -25,12 +25,11 @@ from lbcl_mj.report.figures import write_compare_figures
 from lbcl_mj.report.paper import LAW_LABELS, LAWS
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.report.stats import Stat, law_stats
+from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build
 from lbcl_mj.study import Job, run_jobs
-
-TRUTH_TOLERANCE = 1e-9  # max |q̈_MuJoCo − (f + u)| accepted [rad/s²]
 
 # (metric, label, improvement row?)
 ROWS = (
@@ -103,7 +102,7 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
         model = load_model(sc.model_path())
         write_recording(out / "recording.rrd", {law: (model, s) for law, s in series.items()})
     info = {"scenario": sc.to_dict(), "seeds": seeds, "truth_residual_max": residual,
-            "truth_tolerance": TRUTH_TOLERANCE, "environment": environment(),
+            "truth_tolerance": sc.metrics.truth_tolerance, "environment": environment(),
             "oracle": orc}  # fmt: skip
     aggregate = {m: _aggregate(runs, m) for m, _, _ in ROWS}
     write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": runs})
@@ -129,6 +128,17 @@ def oracle_summary(sc, series: dict, warm: dict) -> dict[str, Any]:
     setup.plant.close()
     return {"rls": rls, "theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
             "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law}  # fmt: skip
+
+
+def _warnings(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """A paragraph per law whose (median) f̂ scores worse than f̂ ≡ 0."""
+    out = []
+    for law in LAWS:
+        ms = runs[law]
+        rel = {k: float(np.median([m[k] for m in ms])) for k in ("rel_f", "rel_f_offtraj")}
+        how = "median " if len(ms) > 1 else ""
+        out += [f"**Warning**: {w}.\n" for w in worse_than_zero(LAW_LABELS[law], rel, how)]
+    return out
 
 
 def _count(ms: list[dict[str, Any]], key: str) -> str:
@@ -201,7 +211,8 @@ def _rls_lines(orc: dict[str, Any]) -> list[str]:
 def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
             orc: dict[str, Any]) -> str:  # fmt: skip
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
-    verdict = "within" if residual <= TRUTH_TOLERANCE else "ABOVE"
+    tol = sc.metrics.truth_tolerance
+    verdict = "within" if residual <= tol else "ABOVE (the f-errors are not a valid score)"
     lines = [
         f"# {sc.name}: Algorithm 1, Algorithm 2 and the baseline",
         "",
@@ -209,11 +220,12 @@ def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
         "laws start from the same θ̂(0) in each seed.",
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
-        f"{residual:.3g} rad/s², {verdict} the tolerance {TRUTH_TOLERANCE:g}.",
+        f"{residual:.3g} rad/s², {verdict} the tolerance {tol:g}.",
         "",
         table(runs),
         "Diverged runs: " + ", ".join(f"{law} {_count(runs[law], 'diverged')}" for law in LAWS),
         "",
+        *_warnings(runs),
         _fe_line(sc, runs),
         "",
         *_oracle_lines(sc, runs, orc),

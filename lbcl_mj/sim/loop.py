@@ -97,8 +97,8 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
         st, rec = _initial_state(setup, theta0), _record(setup)
         stack = new_stack(sc.stack.window, sc.stack.refresh, _sample_width(setup))
         net = setup.net
-        args = (step_params(setup), net.kernel_args(), setup.reference.arrays(),
-                plant.io(), st, stack, rec)  # fmt: skip
+        args = (step_params(setup), net.kernel_args(raw=True), net.out_scale,
+                setup.reference.arrays(), plant.io(), st, stack, rec)  # fmt: skip
         watch = (plant.data.qpos, plant.data.qvel, st.theta, sc.sim.max_state,
                  plant.warnings(), plant.watched)  # fmt: skip
         control = specialized(step.control_step, 0, *args)

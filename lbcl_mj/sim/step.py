@@ -9,6 +9,12 @@
      observer ← Euler step; the sample (X, u, Δ̂) enters the history stack once t ≥ t_Δ;
   6. τ to the motors (ctrl), held by the loop for control_dt (ZOH, D4).
 Every equation is a function of its home module; this module only threads the state through.
+
+Scaling (``network.output_scaling``, Φ = s ⊙ Φ̃): the controller uses Φ in physical units, the
+laws work on the problem divided by the f-scale s — the raw network's Φ̃′ (= diag(1/s)Φ′), r/s
+and the stack residuals (u_i − Δ̂_i)/s + Φ̃(X_i) — so the paper's gains keep the meaning they
+have for an f of order 1 (otherwise every adaptation gain would grow by s²). s = 1 (the
+default, and the paper) changes nothing, bit for bit.
 Nothing here scores: the truth (f, MuJoCo's q̈, the off-trajectory points) is evaluated after
 the loop on what the record holds (:mod:`lbcl_mj.scoring`).
 
@@ -102,7 +108,7 @@ def _hold(k: int, every: int) -> bool:
 
 @jit
 def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
-    """(u_i, Δ̂_i, Φ(X_i), Φ′(X_i)) of the snapshot, re-evaluated at θ̂ under D5."""
+    """(u_i, Δ̂_i, Φ̃(X_i), Φ̃′(X_i)) of the snapshot, re-evaluated at θ̂ under D5."""
     rows = stack.snap[: stack.counters[N_SNAP]]
     N, rho = rows.shape[0], theta.shape[0]
     ui = np.ascontiguousarray(rows[:, 2 * n : 3 * n])
@@ -119,7 +125,7 @@ def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
 
 @jit
 def sample_row(X: Array, u: Array, delta_hat: Array, phi: Array, jac: Array, reevaluate: bool):
-    """The stack sample [X, u, Δ̂, Φ(X)] (+ vec Φ′(X) when D5 is off)."""
+    """The stack sample [X, u, Δ̂, Φ̃(X)] (+ vec Φ̃′(X) when D5 is off)."""
     row = np.concatenate((X, u, delta_hat, phi))
     return row if reevaluate else np.concatenate((row, jac.ravel()))
 
@@ -173,26 +179,28 @@ def _observe(p: StepParams, st: LoopState, r: Array, u: Array):
 
 
 @jit
-def control_step(k, p: StepParams, net, ref, io: PlantIO, st: LoopState, stack: Stack,
+def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, stack: Stack,
                  rec: Record) -> int:  # fmt: skip
-    """One control step (module docstring); OK, or NONFINITE_U when τ is not finite."""
+    """One control step (module docstring); OK, or NONFINITE_U when τ is not finite.
+    ``net``: the raw network's kernel arguments (Φ̃); ``scale``: s, per joint."""
     n, t = io.qpos.shape[0], k * p.dt
     X = np.concatenate((io.qpos, io.qvel))
     q, qd = X[:n], X[n:]
     x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
     phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, *net, p.act, True)
+    f_hat = scale * phi_x[0]  # Φ = s ⊙ Φ̃ [rad/s²]
     u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
-    tau, u, saturated = input_map(io.M, control_law(xdd_d, phi_x[0], r, e, edot, p.k1, p.alpha1),
+    tau, u, saturated = input_map(io.M, control_law(xdd_d, f_hat, r, e, edot, p.k1, p.alpha1),
                                   io.tau_min, io.tau_max)  # fmt: skip
     st.flags[SATURATED] += saturated
     r_tilde, delta_hat = _observe(p, st, r, u)
     v = rec.vec[k]
-    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (q, qd, x_d, e, u, tau, phi_x[0],
+    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (q, qd, x_d, e, u, tau, f_hat,
                                                              delta_hat, r_tilde)  # fmt: skip
     rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
     _monitor_gain(k, p, st, rec)
-    _adapt(k, t, p, r, jac_x[0], phi_i, jac_i, u_i, d_i, st, rec)
+    _adapt(k, t, p, r / scale, jac_x[0], phi_i, jac_i, u_i / scale, d_i / scale, st, rec)
     st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(st.obs[R_HAT], st.obs[INTEGRAL], r_tilde,
                                                    delta_hat, xdd_d, edot, p.alpha1, p.alpha2,
                                                    p.dt)  # fmt: skip
