@@ -108,3 +108,29 @@ def test_compiled_kernel_matches_the_numpy_reference(widths, act):
     np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-12)
     np.testing.assert_allclose(J1, J0, rtol=0, atol=1e-12)
     np.testing.assert_allclose(fast.forward(X, theta), p0, rtol=0, atol=1e-12)
+
+
+def test_scaled_network_kernel_equals_numpy_and_its_jacobian_is_the_derivative():
+    """Fixed input/output scaling: Φ = s_out ⊙ Φ̃((X − c) ⊙ s_in): the compiled kernel equals the
+    numpy path to 1e-12, Φ′ is ∂Φ/∂θ by finite differences, and Φ(X, 0) = 0 still."""
+    rng = np.random.default_rng(7)
+    scaling = {"input_center": rng.uniform(-1, 1, 6), "input_halfwidth": rng.uniform(0.5, 3, 6),
+               "output_scale": rng.uniform(2, 30, 3)}  # fmt: skip
+    fast = DNN(6, [3, 4], 3, "tanh", "numba", **scaling)
+    ref = DNN(6, [3, 4], 3, "tanh", "numpy", **scaling)
+    X, theta = rng.uniform(-2, 2, (9, 6)), rng.uniform(-1, 1, fast.rho)
+    phi, jac = fast.forward_jacobian(X, theta)
+    phi_ref, jac_ref = ref.forward_jacobian(X, theta)
+    np.testing.assert_allclose(phi, phi_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(jac, jac_ref, rtol=0, atol=1e-12)
+    h = 1e-6
+    for i in rng.choice(fast.rho, 6, replace=False):
+        d = np.zeros(fast.rho)
+        d[i] = h
+        fd = (fast.forward(X, theta + d) - fast.forward(X, theta - d)) / (2 * h)
+        np.testing.assert_allclose(jac[:, :, i], fd, rtol=1e-6, atol=1e-6)
+    assert np.array_equal(fast.forward(X, np.zeros(fast.rho)), np.zeros((9, 3)))
+    unscaled = DNN(6, [3, 4], 3, "tanh", "numba")
+    Xs = (X - scaling["input_center"]) / scaling["input_halfwidth"]
+    np.testing.assert_allclose(phi, scaling["output_scale"] * unscaled.forward(Xs, theta),
+                               rtol=1e-12, atol=1e-12)  # fmt: skip

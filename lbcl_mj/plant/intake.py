@@ -209,8 +209,8 @@ def inspect_arm(m: mujoco.MjModel, path: str | Path) -> ArmInfo:
     act_joint, gear = _actuation(m, path)
     _check_contacts(m, path)
     lo, hi = torque_limits(m)
-    limited = m.jnt_limited.astype(bool) & ~bool(
-        m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_LIMIT))  # fmt: skip
+    limits_on = not m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_LIMIT)
+    limited = m.jnt_limited.astype(bool) & limits_on
     ranges = np.where(limited[:, None], m.jnt_range, [-np.inf, np.inf])
     return ArmInfo(
         n=m.nv,

@@ -21,6 +21,7 @@ import dataclasses
 import numpy as np
 
 from lbcl_mj.errors import ModelError, ScenarioError
+from lbcl_mj.plant.friction import read_friction
 from lbcl_mj.plant.intake import ArmInfo, inspect_arm
 from lbcl_mj.plant.mujoco_plant import load_model
 from lbcl_mj.scenario.schema import Scenario
@@ -32,7 +33,9 @@ MAX_SAMPLES = 200_000  # reference samples checked against the joint ranges
 def fit_to_model(sc: Scenario, path: str) -> Scenario:
     """Check ``sc`` against its model; fill in what the model decides (see the module)."""
     try:
-        info = inspect_arm(load_model(sc.model_path()), sc.model_path())
+        model = load_model(sc.model_path())
+        info = inspect_arm(model, sc.model_path())
+        read_friction(model, sc.model_path())
     except ModelError as exc:
         raise ScenarioError(path, "plant.model", str(exc)) from None
     if sc.plant.kind == "paper" and info.n != 2:
