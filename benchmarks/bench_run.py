@@ -6,8 +6,10 @@ wall time of the loop (``wall_s``), of the whole ``run()`` (set-up and scoring i
 per control step, the real-time factor, and the arm / paper ratio of the loop; then the floor —
 the same 100 000 MuJoCo steps with only the plant's own forces (the drift or friction callback,
 τ = 0), stepped as the loop steps them — and what the control and learning step adds over it.
-Everything is measured in this one process, back to back, so the ratios compare like with
-like. Run with ``make bench``; no test asserts a time.
+Then the cost per control step for n = 1, 2, 3, 7 joints (Algorithm 1 on the linear axis, the
+2-DOF arm, the PUMA's three joints and the 7-DOF Panda, each with the paper's network
+[2, 2, 2], so ρ grows only with n). Everything is measured in this one process, back to back,
+so the ratios compare like with like. Run with ``make bench``; no test asserts a time.
 """
 
 from __future__ import annotations
@@ -24,11 +26,13 @@ from lbcl_mj.plant import load_model
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build
+from lbcl_mj.sim import build, build_network
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper" / "f1_circular.toml"
 ARM = ROOT / "scenarios" / "arm" / "circular.toml"
+N_DOF = ROOT / "scenarios" / "n_dof"
+BY_N = (N_DOF / "linear_axis.toml", ARM, N_DOF / "puma3dof.toml", N_DOF / "panda7dof.toml")
 
 
 def time_law(path: Path, law: str, repeat: int) -> dict:
@@ -91,6 +95,21 @@ def main() -> None:
             f"floor {name}: physics alone {f:.3f} s ({1e6 * f / 1e4:.1f} µs per control "
             f"step); {laws[0]} adds {learn:.3f} s ({1e6 * learn / 1e4:.1f} µs per step)"
         )
+    by_n(args.repeat)
+
+
+def by_n(repeat: int) -> None:
+    """µs per control step of Algorithm 1 for n = 1, 2, 3, 7 joints, and the physics floor."""
+    print("\nper control step, alg1, network [2, 2, 2], full stack of 200 samples")
+    print(f"{'scenario':<22} {'n':>3} {'rho':>5} {'loop µs/step':>13} {'physics µs/step':>16}")
+    for path in BY_N:
+        sc = load_scenario(path)
+        run(sc, "alg1", 0)  # compile this network's size outside the timing
+        r = time_law(path, "alg1", repeat)
+        n = len(sc.initial.q)
+        phys = 1e6 * floor(path, repeat) / 1e4
+        name = path.parent.name + "/" + path.stem
+        print(f"{name:<22} {n:>3} {build_network(sc, n).rho:>5} {r['us']:>13.1f} {phys:>16.1f}")
 
 
 if __name__ == "__main__":

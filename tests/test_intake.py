@@ -191,3 +191,32 @@ def test_gear_and_actuator_order_do_not_change_f_or_the_run(tmp_path):
     for key in ("q", "qd", "tau", "u", "f", "f_hat", "theta"):
         np.testing.assert_allclose(b.series[key], a.series[key], rtol=0, atol=1e-9, err_msg=key)
     assert b.metrics["truth_residual_max"] <= 1e-9
+
+
+def test_without_friction_numerics_there_is_no_coulomb_term(tmp_path):
+    bare = edit('<numeric name="coulomb_friction" data="0.03 0.02"/>', "",
+                edit('<numeric name="coulomb_velocity" data="0.05"/>', ""))  # fmt: skip
+    sc = load_scenario(arm_files(tmp_path, bare))
+    result, _ = run(sc, "alg1", 0)
+    assert result.metrics["truth_valid"] and not result.diverged
+    from lbcl_mj.plant import ArmTruth
+
+    truth = ArmTruth(tmp_path / "scene.xml")
+    assert truth.friction is None and truth.native is None
+    qd = np.array([0.4, -0.3])
+    np.testing.assert_array_equal(truth.passive_torque(np.zeros(2), qd), truth.damping * qd)
+
+
+def test_joint_springs_are_in_the_truth_and_check_truth_proves_it(tmp_path):
+    from lbcl_mj.plant.check import check_along_run, check_random_states
+
+    sprung = edit(ELBOW, '<joint name="elbow" damping="0.015" stiffness="3.0" springref="0.4"/>')
+    arm_files(tmp_path, sprung)
+    scene = tmp_path / "scene.xml"
+    assert check_random_states(scene, n_states=50).residual <= 1e-9
+    assert check_along_run(scene, duration=1.0).residual <= 1e-9
+    from lbcl_mj.plant import ArmTruth
+
+    truth = ArmTruth(scene)
+    q, qd = np.array([0.0, 1.0]), np.zeros(2)
+    np.testing.assert_allclose(truth.passive_torque(q, qd)[1], 3.0 * (1.0 - 0.4), rtol=1e-12)
