@@ -6,7 +6,8 @@ Two checks on an arm MJCF, each returning the largest residual max_j |q̈_MuJoCo
 - random states inside the joint ranges (±π rad or ±1 m where a joint is unlimited) and the
   velocity box |q̇| ≤ ``qd_max``, random u with |u| ≤ ``u_max``, τ = M(q)u clipped to the motors;
 - the states along a short closed-loop run (baseline law) on a sum of sines around the middle
-  of each joint's range, inside it.
+  of each joint's range, inside it, at the model's own physics step and a control period of
+  the whole number of those steps nearest above 10 ms.
 
 The diagnosis splits MuJoCo's q̈ into its terms — M(q), the bias C q̇ + g, the passive force,
 the actuator force, the constraint forces — and names every one that differs from the truth's,
@@ -15,6 +16,7 @@ and every constraint that acts (a joint limit, a contact, dry friction), largest
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -129,8 +131,11 @@ def check_reference(truth: ArmTruth, duration: float):
     phase = 0.5 * np.pi * np.arange(info.n)
     q0 = mid + amp * np.sin(phase)
     qlo, qhi = lo, hi
+    dt = truth.info.timestep
+    control_dt = dt * max(1, math.ceil(0.01 / dt - 1e-9))  # ≥ 10 ms, whole physics steps
     return Scenario(
-        name="check-truth", law="baseline", sim=SimConfig(duration=duration),
+        name="check-truth", law="baseline",
+        sim=SimConfig(duration=max(duration, 2 * control_dt), control_dt=control_dt),
         plant=PlantConfig(kind="arm", model=str(Path(truth.path).resolve())),
         reference=ReferenceConfig(label="check", amplitude=amp.tolist(),
                                   omega=[0.8] * info.n, phase=phase.tolist(), offset=mid.tolist()),

@@ -100,9 +100,10 @@ def _physics(sc: Scenario, info: ArmInfo, path: str) -> Scenario:
     ratio = sc.sim.control_dt / dt
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
         key = "sim.physics_dt" if sc.sim.physics_dt else "sim.control_dt"
-        raise ScenarioError(path, key, f"the physics step {dt:g} s (from "
-                            f"{'the scenario' if sc.sim.physics_dt else 'the model'}) must "
-                            f"divide sim.control_dt = {sc.sim.control_dt} s exactly")  # fmt: skip
+        origin = "the scenario" if sc.sim.physics_dt else "the model"
+        raise ScenarioError(path, key, f"the physics step {dt:g} s (from {origin}) must divide "
+                            f"sim.control_dt = {sc.sim.control_dt} s exactly; set sim.physics_dt "
+                            "or sim.control_dt")  # fmt: skip
     own = (sc.sim.physics_dt is not None, sc.sim.integrator is not None)
     model = f"the model file {sc.model_path().name}"
     where = {
