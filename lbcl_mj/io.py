@@ -1,6 +1,10 @@
-"""Atomic output files: write to a temporary file in the same folder, then rename.
+"""Output files and folders.
 
-A crash or Ctrl-C mid-write leaves the previous file intact, never a truncated one.
+Atomic writes: a temporary file in the same folder, then a rename — a crash or Ctrl-C
+mid-write leaves the previous file intact, never a truncated one. Output locations are checked
+before a command computes anything (:func:`check_output_dir`, :func:`check_output_file`: of the
+right kind, and writable, without writing) and created once every input has passed
+(:func:`make_output_dir`), so a bad ``--out`` never costs a finished simulation.
 """
 
 from __future__ import annotations
@@ -15,8 +19,50 @@ from typing import IO, Any
 
 import numpy as np
 
+from lbcl_mj.errors import ConfigError
+
 _UMASK = os.umask(0)  # read the process umask (there is no getter) …
 os.umask(_UMASK)  # … and put it back
+
+
+def _ancestor(path: Path) -> Path:
+    """The nearest existing folder (or file) at or above ``path``."""
+    path = path.absolute()
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def check_output_dir(path: str | Path, arg: str) -> Path:
+    """``path`` can be (or become) a folder we write into; one-line error naming ``arg``."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"{arg} {path}: exists and is not a folder")
+    base = _ancestor(path)
+    if not base.is_dir():
+        raise ConfigError(f"{arg} {path}: {base} is a file, so no folder can be made there")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ConfigError(f"{arg} {path}: {base} is not writable")
+    return path
+
+
+def check_output_file(path: str | Path, arg: str) -> Path:
+    """``path`` can be (over)written as a file; one-line error naming ``arg``."""
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{arg} {path}: is a folder; expected a file name")
+    check_output_dir(path.parent, arg)
+    return path
+
+
+def make_output_dir(path: str | Path, arg: str) -> Path:
+    """Create the output folder (after every input was checked); a clear error if we cannot."""
+    path = check_output_dir(path, arg)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"{arg} {path}: cannot create this folder ({exc.strerror})") from None
+    return path
 
 
 @contextlib.contextmanager

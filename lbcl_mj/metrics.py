@@ -35,12 +35,25 @@ def offtraj_error(f_ot: Array, phi_ot: Array) -> float:
     return float(np.mean(np.sqrt(np.sum(d * d, axis=1))))
 
 
+def ratio(value: float, reference: float) -> float:
+    """value / reference, NaN (undefined) where the reference is 0 or not finite."""
+    if not (np.isfinite(reference) and reference != 0):
+        return float("nan")
+    return float(value / reference)
+
+
 def improvement(value: float | None, baseline: float | None) -> float:
     """1 − value/baseline (positive = better than the baseline); NaN if the baseline is 0 or
     either is missing (None)."""
     if value is None or baseline is None or baseline == 0:
         return float("nan")
     return float(1.0 - value / baseline)
+
+
+def _worst(residual: Array) -> float:
+    """The largest residual measured (NaN when none was: no step reached the physics)."""
+    finite = residual[np.isfinite(residual)]
+    return float(finite.max()) if len(finite) else float("nan")
 
 
 def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[str, float]:
@@ -64,11 +77,11 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
         "rms_f_reference": rms_norm(series["f"]),
         "offtraj_f_reference": float(np.mean(np.linalg.norm(f_ot, axis=1))),
         "rms_observer_error_after_t_delta": rms_norm(series["delta_tilde"][after]),
-        "truth_residual_max": float(np.nanmax(series["truth_residual"])) if len(f_err) else 0.0,
+        "truth_residual_max": _worst(series["truth_residual"]),
     }
     late = series["t"] >= 0.5 * (series["t"][-1] if len(f_err) else 0.0)
     out["rms_f_late"] = rms_norm(f_err[late])
     out["rms_f_offtraj_late"] = rms(series["f_off_err"][late])
-    out["rel_f"] = out["rms_f"] / out["rms_f_reference"]
-    out["rel_f_offtraj"] = out["rms_f_offtraj"] / out["offtraj_f_reference"]
+    out["rel_f"] = ratio(out["rms_f"], out["rms_f_reference"])  # undefined for f ≡ 0
+    out["rel_f_offtraj"] = ratio(out["rms_f_offtraj"], out["offtraj_f_reference"])
     return out

@@ -18,22 +18,35 @@ from lbcl_mj.sim import RunResult, build, initial_theta, simulate
 Array = np.ndarray
 
 
+NPY_MAGIC = b"\x93NUMPY"  # the first bytes of every .npy file
+
+
 def load_theta0(path: str | Path, rho: int) -> Array:
-    """θ̂(0) from a ``.npy`` of length ρ; a clear error otherwise."""
+    """θ̂(0) from a ``.npy`` holding one real vector of length ρ; a clear error otherwise."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"{path}: θ̂(0) file not found")
+        raise ConfigError(f"--theta0 {path}: file not found")
+    with path.open("rb") as fh:
+        head = fh.read(len(NPY_MAGIC))
+    if head[:2] == b"PK":
+        raise ConfigError(f"--theta0 {path}: a .npz archive; expected a .npy holding one vector "
+                          "(numpy.save(path, theta))")  # fmt: skip
+    if head != NPY_MAGIC:
+        raise ConfigError(f"--theta0 {path}: not a .npy file (no .npy header); expected a .npy "
+                          "holding one vector of length ρ (numpy.save(path, theta))")  # fmt: skip
     try:
         theta = np.load(path, allow_pickle=False)
     except (ValueError, OSError) as exc:
-        raise ConfigError(f"{path}: not a readable .npy array ({exc})") from None
-    theta = np.asarray(theta, dtype=float).reshape(-1) if theta.ndim <= 1 else theta
+        raise ConfigError(f"--theta0 {path}: not a readable .npy array ({exc})") from None
+    if theta.dtype.kind not in "fiu":
+        raise ConfigError(f"--theta0 {path}: holds {theta.dtype} values; expected real numbers")
+    theta = theta.astype(float).reshape(-1) if theta.size == rho else theta
     if theta.shape != (rho,):
         raise ConfigError(
-            f"{path}: θ̂(0) must be a vector of length ρ = {rho}, got shape {theta.shape}"
+            f"--theta0 {path}: θ̂(0) must be a vector of length ρ = {rho}, got shape {theta.shape}"
         )
     if not np.all(np.isfinite(theta)):
-        raise ConfigError(f"{path}: θ̂(0) contains non-finite values")
+        raise ConfigError(f"--theta0 {path}: θ̂(0) contains non-finite values")
     return theta
 
 

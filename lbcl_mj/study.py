@@ -8,10 +8,10 @@ each run is deterministic, so the pool size never changes a number.
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
+from lbcl_mj.parallel import map_ordered
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
 
@@ -39,19 +39,7 @@ def default_workers() -> int:
 
 
 def run_jobs(jobs: list[Job], workers: int | None = None, progress=None) -> list[dict[str, Any]]:
-    """Run every job, on ``workers`` processes (1 = in this process)."""
+    """Run every job on ``workers`` processes (1 = in this process); results in job order.
+    Ctrl-C stops at once (lbcl_mj/parallel.py)."""
     workers = default_workers() if workers is None else workers
-    if workers <= 1:
-        out = []
-        for i, job in enumerate(jobs):
-            out.append(run_job(job))
-            if progress:
-                progress(i + 1, len(jobs), job)
-        return out
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        out = []
-        for i, res in enumerate(pool.map(run_job, jobs)):
-            out.append(res)
-            if progress:
-                progress(i + 1, len(jobs), res["job"])
-        return out
+    return map_ordered(run_job, jobs, workers, progress)

@@ -1,15 +1,20 @@
-"""Seed sweeps: every (scenario, law, seed), one result file per run, resumable.
+"""Seed sweeps: every (scenario, law, seed), one result file per run, resumable, losing nothing.
 
 Layout of the output folder::
 
-    DIR/runs/<scenario name>/<law>/seed<S>.json   one per finished run (atomic write)
-    DIR/summary.md, summary.csv, summary.json     the aggregate (lbcl_mj.report.aggregate)
-    DIR/<scenario name>_<metric>.png              box plots per law
+    DIR/runs/<scenario name>/<fingerprint>/<law>/seed<S>.json         a finished run (atomic)
+    DIR/runs/<scenario name>/<fingerprint>/<law>/seed<S>.failed.json  a run that raised
+    DIR/summary.md, summary.csv, summary.json                         the aggregate
+    DIR/<scenario name>_boxplots.png                                  box plots per law
 
-A run's file holds its metrics, the job, and a fingerprint of the resolved scenario. Rerunning
-the same command skips every run whose file exists with the same fingerprint, so an
-interrupted sweep resumes and loses nothing; a changed scenario is rerun, not mixed in.
-θ̂(0) depends only on the seed, so it is shared across laws within a seed.
+The fingerprint hashes the resolved scenario and its model, so a changed scenario with the same
+name gets a folder of its own: earlier results are kept apart, never overwritten or mixed in.
+Rerunning the same command skips every run whose file exists and validates (a dict with this
+fingerprint and the metrics the summary needs; anything else is rerun, never trusted and never
+crashed on). A run that raises is recorded as failed, with its error, and the sweep goes on;
+the summary lists failures and a resume retries them. Ctrl-C stops within seconds (the pool
+is terminated, queued Dask futures cancelled), keeps every finished result and says how many
+runs are left. θ̂(0) depends only on the seed, so it is shared across laws within a seed.
 
 Executors: a local process pool (default), or dask.distributed (``--dask local`` starts a
 LocalCluster of ``--workers`` single-threaded processes; ``--dask tcp://HOST:PORT`` connects to
@@ -24,9 +29,9 @@ import hashlib
 import json
 import sys
 import time
+import traceback
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -34,8 +39,14 @@ import mujoco
 
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import write_json
+from lbcl_mj.parallel import imap_unordered
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.study import Job, default_workers, run_job
+
+REQUIRED = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj", "diverged",
+            "steps")  # fmt: skip
+PAPER_DIR = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
+DASK_TIMEOUT = 5  # seconds to reach a scheduler
 
 
 @dataclass(frozen=True)
@@ -44,25 +55,35 @@ class SweepJob:
     name: str  # scenario name (folder)
     law: str
     seed: int
-    fingerprint: str  # hash of the resolved scenario
+    fingerprint: str  # hash of the resolved scenario and its model
 
-    def path(self, out: Path) -> Path:
-        return out / "runs" / self.name / self.law / f"seed{self.seed}.json"
+    def path(self, out: Path, failed: bool = False) -> Path:
+        folder = out / "runs" / self.name / self.fingerprint / self.law
+        return folder / f"seed{self.seed}{'.failed' if failed else ''}.json"
+
+
+@dataclass
+class Counts:
+    total: int
+    skipped: int  # found finished
+    ran: int = 0  # finished now
+    failed: int = 0  # raised now
+    interrupted: bool = False
+    left: int = field(default=0)  # not run when interrupted
 
 
 def fingerprint(scenario: str | Path) -> str:
     """SHA-256 of the resolved scenario (values, not formatting) and of its model, with every
     ``<include>`` resolved (MuJoCo's flattened XML)."""
     sc = load_scenario(scenario)
-    blob = json.dumps({k: v for k, v in sc.to_dict().items() if k != "source"}, sort_keys=True)
+    values = {k: v for k, v in sc.to_dict().items() if k not in ("source", "notes")}
     model = mujoco.MjSpec.from_file(str(sc.model_path())).to_xml()
-    return hashlib.sha256((blob + model).encode()).hexdigest()[:16]
+    return hashlib.sha256((json.dumps(values, sort_keys=True) + model).encode()).hexdigest()[:16]
 
 
 def plan(scenarios: Iterable[str | Path], laws: list[str], seeds: list[int]) -> list[SweepJob]:
     """Every combination, seed-major so partial sweeps hold complete seeds first."""
-    specs = []
-    names = set()
+    specs, names = [], set()
     for path in scenarios:
         sc = load_scenario(path)
         if sc.name in names:
@@ -72,48 +93,82 @@ def plan(scenarios: Iterable[str | Path], laws: list[str], seeds: list[int]) -> 
     return [SweepJob(p, n, law, s, fp) for s in seeds for p, n, fp in specs for law in laws]
 
 
-def is_done(job: SweepJob, out: Path) -> bool:
-    path = job.path(out)
+def unmodified_paper(jobs: list[SweepJob]) -> set[str]:
+    """Names of the sweep's scenarios that are the shipped paper scenarios, unmodified (only
+    those are shown beside the paper's values)."""
+    shipped = {}
+    for path in sorted(PAPER_DIR.glob("*.toml")):
+        shipped[load_scenario(path).name] = fingerprint(path)
+    return {j.name for j in jobs if shipped.get(j.name) == j.fingerprint}
+
+
+def read_result(job: SweepJob, out: Path) -> dict[str, Any] | None:
+    """The metrics of a finished run whose file validates, else None (the run is redone)."""
     try:
-        return json.loads(path.read_text())["fingerprint"] == job.fingerprint
-    except (OSError, ValueError, KeyError):
-        return False
+        data = json.loads(job.path(out).read_text())
+    except (OSError, ValueError):
+        return None
+    metrics = data.get("metrics") if isinstance(data, dict) else None
+    if not (isinstance(metrics, dict) and data.get("fingerprint") == job.fingerprint):
+        return None
+    ok = all(k in metrics and (metrics[k] is None or isinstance(metrics[k], int | float))
+             for k in REQUIRED)  # fmt: skip
+    return metrics if ok else None
 
 
 def execute(job: SweepJob) -> dict[str, Any]:
-    """Run one job (in a worker); return what its result file holds."""
-    res = run_job(Job(job.scenario, job.law, job.seed))
+    """Run one job (in a worker); what its result file holds — or its failure's."""
+    try:
+        res = run_job(Job(job.scenario, job.law, job.seed))
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # recorded, and the sweep goes on
+        lines = traceback.format_exception(exc)
+        return {**asdict(job), "status": "failed", "error": f"{type(exc).__name__}: {exc}",
+                "traceback": "".join(lines[-6:])}  # fmt: skip
     if res["metrics"]["interrupted"]:  # Ctrl-C inside the loop: not a finished run
         raise KeyboardInterrupt
-    return {**asdict(job), "metrics": res["metrics"]}
+    return {**asdict(job), "status": "done", "metrics": res["metrics"]}
 
 
-def _pool(jobs: list[SweepJob], workers: int) -> Iterator[dict[str, Any]]:
-    if workers <= 1:
-        yield from map(execute, jobs)
+def check_dask_address(address: str | None) -> None:
+    """A well-formed ``--dask`` value, checked before anything is made (reachability is
+    checked when the sweep connects)."""
+    if address is None or address == "local":
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(execute, j) for j in jobs]
-        for fut in as_completed(futures):
-            yield fut.result()
+    from distributed.comm import parse_address
+
+    try:
+        parse_address(address)
+        host_port = address.split("://")[-1]
+        if ":" not in host_port:
+            raise ValueError(f"missing port number in address {address!r}")
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"--dask {address}: {exc}; expected 'local' or an address such as "
+                          "tcp://HOST:8786") from None  # fmt: skip
 
 
 def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str, Any]]:
     from dask.distributed import Client, LocalCluster
     from dask.distributed import as_completed as dask_completed
 
+    cluster = None
     if address == "local":
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-        client = Client(cluster)
-    else:
-        cluster, client = None, Client(address)
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)  # fmt: skip
     try:
-        futures = client.map(execute, jobs, pure=False)
+        client = Client(cluster or address, timeout=DASK_TIMEOUT)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise ConfigError(f"--dask {address}: cannot reach the scheduler ({exc}); expected "
+                          "'local' or an address such as tcp://HOST:8786") from None  # fmt: skip
+    futures = client.map(execute, jobs, pure=False)
+    try:
         for fut in dask_completed(futures):
             yield fut.result()
-    finally:
+    finally:  # Ctrl-C or done: nothing keeps running
+        client.cancel(futures)
         client.close()
         if cluster is not None:
             cluster.close()
@@ -145,32 +200,62 @@ def _hms(seconds: float) -> str:
     return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
-def sweep(
-    jobs: list[SweepJob],
-    out: str | Path,
-    workers: int | None = None,
-    dask: str | None = None,
-    progress: Callable[[int, int], Progress] | None = Progress,
-) -> dict[str, int]:
-    """Run the jobs not yet done, writing each result as it arrives; return counts."""
-    out = Path(out)
-    todo = [j for j in jobs if not is_done(j, out)]
-    workers = default_workers() if workers is None else workers
-    bar = progress(len(todo), len(jobs) - len(todo)) if progress and todo else None
-    results = _dask(todo, workers, dask) if dask else _pool(todo, workers)
-    for res in results:
-        job = SweepJob(**{k: res[k] for k in ("scenario", "name", "law", "seed", "fingerprint")})
+def _record(res: dict[str, Any], out: Path) -> SweepJob:
+    """Write a result (or a failure) atomically; a success clears an earlier failure."""
+    job = SweepJob(**{k: res[k] for k in ("scenario", "name", "law", "seed", "fingerprint")})
+    if res["status"] == "done":
         write_json(job.path(out), res)
-        if bar:
-            bar(job)
-    return {"total": len(jobs), "ran": len(todo), "skipped": len(jobs) - len(todo)}
+        job.path(out, failed=True).unlink(missing_ok=True)
+    else:
+        write_json(job.path(out, failed=True), res)
+    return job
+
+
+def sweep(jobs: list[SweepJob], out: str | Path, workers: int | None = None,
+          dask: str | None = None, progress: Callable[[int, int], Progress] | None = Progress,
+          ) -> Counts:  # fmt: skip
+    """Run the jobs not yet finished, writing each result as it arrives (see the module)."""
+    out = Path(out)
+    todo = [j for j in jobs if read_result(j, out) is None]
+    counts = Counts(total=len(jobs), skipped=len(jobs) - len(todo))
+    workers = default_workers() if workers is None else workers
+    bar = progress(len(todo), counts.skipped) if progress and todo else None
+    results = _dask(todo, workers, dask) if dask else (
+        res for _, res in imap_unordered(execute, todo, workers))  # fmt: skip
+    try:
+        for res in results:
+            job = _record(res, out)
+            counts.ran += res["status"] == "done"
+            counts.failed += res["status"] != "done"
+            if bar:
+                bar(job)
+    except KeyboardInterrupt:
+        counts.interrupted = True
+        counts.left = len(todo) - counts.ran - counts.failed
+    return counts
 
 
 def load_results(jobs: list[SweepJob], out: str | Path) -> dict[tuple[str, str, int], dict]:
-    """(scenario name, law, seed) → metrics, for every finished job."""
+    """(scenario name, law, seed) → metrics, for every finished job whose file validates."""
     out = Path(out)
     found = {}
     for job in jobs:
-        if is_done(job, out):
-            found[job.name, job.law, job.seed] = json.loads(job.path(out).read_text())["metrics"]
+        metrics = read_result(job, out)
+        if metrics is not None:
+            found[job.name, job.law, job.seed] = metrics
     return found
+
+
+def load_failures(jobs: list[SweepJob], out: str | Path) -> list[tuple[SweepJob, str]]:
+    """(job, its error) for every job that raised and has not finished since."""
+    out = Path(out)
+    failures = []
+    for job in jobs:
+        path = job.path(out, failed=True)
+        if read_result(job, out) is None and path.is_file():
+            try:
+                error = str(json.loads(path.read_text()).get("error", "unknown error"))
+            except (OSError, ValueError, AttributeError):
+                error = "unreadable failure record"
+            failures.append((job, error))
+    return failures

@@ -50,11 +50,11 @@ def test_interrupted_sweep_resumes_to_the_same_final_set(tmp_path):
         stderr=subprocess.DEVNULL,
     )
     deadline = time.time() + 120
-    while time.time() < deadline and len(list(out.glob("runs/*/*/seed*.json"))) < 2:
+    while time.time() < deadline and len(list(out.glob("runs/*/*/*/seed*.json"))) < 2:
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=60) != 0  # it was stopped, not finished
-    partial = sorted(out.glob("runs/*/*/seed*.json"))
+    partial = sorted(out.glob("runs/*/*/*/seed*.json"))
     assert 2 <= len(partial) < 8
     before = {p: p.read_bytes() for p in partial}
     assert main(["sweep", *args, "--out", str(out)]) == 0
@@ -67,12 +67,14 @@ def test_interrupted_sweep_resumes_to_the_same_final_set(tmp_path):
 def test_changed_scenario_is_rerun_not_mixed(tmp_path):
     sc = scenario(tmp_path, "changes", 2.0)
     jobs = plan([sc], ["baseline"], [0])
-    assert sweep(jobs, tmp_path / "o", workers=1, progress=None)["ran"] == 1
-    assert sweep(jobs, tmp_path / "o", workers=1, progress=None)["ran"] == 0
+    assert sweep(jobs, tmp_path / "o", workers=1, progress=None).ran == 1
+    assert sweep(jobs, tmp_path / "o", workers=1, progress=None).ran == 0
+    first = jobs[0].path(tmp_path / "o")
+    kept = first.read_bytes()
     sc.write_text(sc.read_text() + "[gains]\nk1 = 30.0\n")
-    assert (
-        sweep(plan([sc], ["baseline"], [0]), tmp_path / "o", workers=1, progress=None)["ran"] == 1
-    )
+    changed = plan([sc], ["baseline"], [0])
+    assert sweep(changed, tmp_path / "o", workers=1, progress=None).ran == 1
+    assert changed[0].path(tmp_path / "o") != first and first.read_bytes() == kept  # kept apart
 
 
 def test_summary_has_paired_improvements_and_ci(tmp_path):
@@ -83,11 +85,14 @@ def test_summary_has_paired_improvements_and_ci(tmp_path):
                 m: val
                 for m in ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")
             } | {"diverged": False}
-    rows = {(r["law"], r["metric"]): r for r in summarize(results)}
+    rows = {
+        (r["law"], r["metric"]): r for r in summarize(results, frozenset({"paper_f1_circular"}))
+    }
     imp = rows["alg1", "rms_f"]["improvement"]
     expected = np.median([1 - (1.0 + 0.1 * s) / (2.0 + 0.1 * s) for s in range(6)])
     assert np.isclose(imp["median"], expected) and imp["ci95_lo"] <= imp["median"] <= imp["ci95_hi"]
     assert rows["alg1", "rms_f"]["paper"] == 0.4121  # the paper's single seed, marked
+    assert summarize(results)[0]["paper"] is None  # not beside a scenario that is not the paper's
 
 
 def test_bootstrap_ci_is_deterministic_and_brackets_the_median():

@@ -35,6 +35,25 @@ INPUT_MAPS = ("identity", "mass_matrix")
 DIVERGENCE_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADCTRL")
 
 
+_WARNINGS: list[str] = []  # MuJoCo's warning messages since the last take_warnings()
+
+
+def _collect(message: str) -> None:
+    if len(_WARNINGS) < 100:
+        _WARNINGS.append(message)
+
+
+if mujoco.get_mju_user_warning() is None:  # else someone else's handler: leave it
+    mujoco.set_mju_user_warning(_collect)  # MuJoCo would write MUJOCO_LOG.TXT into the cwd
+
+
+def take_warnings() -> list[str]:
+    """MuJoCo's warnings since the last call (they go into the run's results, not a log file)."""
+    out = _WARNINGS.copy()
+    _WARNINGS.clear()
+    return out
+
+
 def load_model(path: str | Path) -> mujoco.MjModel:
     """Compile an MJCF file; raise :class:`ModelError` naming the file on failure."""
     path = Path(path)

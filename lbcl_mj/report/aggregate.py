@@ -62,11 +62,14 @@ def describe(values: list[float], rng: np.random.Generator) -> dict[str, float]:
     }
 
 
-def paper_reference(scenario: str, law: str, metric: str) -> float | None:
-    """The paper's single-seed value for a paper scenario (name paper_<drift>_<traj>)."""
+def paper_reference(scenario: str, law: str, metric: str, paper: frozenset = frozenset()
+                    ) -> float | None:  # fmt: skip
+    """The paper's single-seed value for an unmodified paper scenario (name
+    paper_<drift>_<traj>, listed in ``paper``), else None."""
     parts = scenario.split("_")
     if (
-        len(parts) != 3
+        scenario not in paper
+        or len(parts) != 3
         or parts[0] != "paper"
         or metric not in ("rms_e", "rms_u", "rms_f", "rms_f_offtraj")
     ):
@@ -74,7 +77,8 @@ def paper_reference(scenario: str, law: str, metric: str) -> float | None:
     return paper_value(parts[2], parts[1], law, metric)
 
 
-def summarize(results: dict[tuple[str, str, int], dict]) -> list[dict[str, Any]]:
+def summarize(results: dict[tuple[str, str, int], dict], paper: frozenset = frozenset()
+              ) -> list[dict[str, Any]]:  # fmt: skip
     """Rows per (scenario, law, metric): stats of the metric and of the paired improvement."""
     rng, rng_extra = np.random.default_rng(0), np.random.default_rng(1)
     rows = []
@@ -91,7 +95,7 @@ def summarize(results: dict[tuple[str, str, int], dict]) -> list[dict[str, Any]]
                     "law": law,
                     "metric": metric,
                     **describe(vals, r),
-                    "paper": paper_reference(name, law, metric),
+                    "paper": paper_reference(name, law, metric, paper),
                 }
                 paired = [s for s in seeds if (name, "baseline", s) in results]
                 if law != "baseline" and paired:
@@ -168,7 +172,8 @@ def _cell(r: dict[str, Any]) -> str:
     return _fmt(r) + paper
 
 
-def box_figures(results: dict[tuple[str, str, int], dict], out: str | Path) -> list[Path]:
+def box_figures(results: dict[tuple[str, str, int], dict], out: str | Path,
+                paper: frozenset = frozenset()) -> list[Path]:  # fmt: skip
     """Per scenario: a box plot per metric, one box per law, the paper's value marked."""
     paths = []
     for name in sorted({k[0] for k in results}):
@@ -183,7 +188,7 @@ def box_figures(results: dict[tuple[str, str, int], dict], out: str | Path) -> l
                 patch.set_facecolor(LAW_COLORS.get(lw, "0.8"))
                 patch.set_alpha(0.5)
             ax.set_xticks(range(1, len(laws) + 1), [LAW_LABELS.get(lw, lw) for lw in laws])
-            marks = [paper_reference(name, lw, metric) for lw in laws]
+            marks = [paper_reference(name, lw, metric, paper) for lw in laws]
             if any(m is not None for m in marks):
                 ax.plot(
                     [i + 1 for i, m in enumerate(marks) if m is not None],
@@ -205,19 +210,30 @@ def box_figures(results: dict[tuple[str, str, int], dict], out: str | Path) -> l
     return paths
 
 
-def write_summary(results: dict[tuple[str, str, int], dict], out: str | Path) -> str:
-    """summary.md, summary.csv, summary.json and the box plots into ``out``; return the md."""
+def write_summary(results: dict[tuple[str, str, int], dict], out: str | Path,
+                  paper: frozenset = frozenset(), failures: list = ()) -> str:  # fmt: skip
+    """summary.md, summary.csv, summary.json and the box plots into ``out``; return the md.
+    ``paper``: the unmodified paper scenarios (the only ones shown beside the paper's values);
+    ``failures``: (job, error) of runs that raised, listed at the end."""
     out = Path(out)
-    rows = summarize(results)
-    text = "# Sweep summary\n\n" + markdown(rows)
+    rows = summarize(results, paper)
+    text = "# Sweep summary\n\n" + markdown(rows) + _failures(failures)
     write_json(out / "summary.json", rows)
     write_text(out / "summary.csv", to_csv(rows))
-    figures = box_figures(results, out)
+    figures = box_figures(results, out, paper)
     write_text(
         out / "summary.md",
         text + "\n" + "\n".join(f"![{p.stem}]({p.name})" for p in figures) + "\n",
     )
     return text
+
+
+def _failures(failures: list) -> str:
+    if not failures:
+        return ""
+    lines = [f"\n## Failed runs ({len(failures)}; rerun the same command to retry them)\n"]
+    lines += [f"- {job.name} {job.law} seed {job.seed}: {error}" for job, error in failures]
+    return "\n".join(lines) + "\n"
 
 
 def to_csv(rows: list[dict[str, Any]]) -> str:

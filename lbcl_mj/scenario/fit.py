@@ -24,6 +24,7 @@ from lbcl_mj.errors import ModelError, ScenarioError
 from lbcl_mj.plant.friction import read_friction
 from lbcl_mj.plant.intake import ArmInfo, inspect_arm
 from lbcl_mj.plant.mujoco_plant import load_model
+from lbcl_mj.scenario.budget import check_budget
 from lbcl_mj.scenario.schema import Scenario
 
 Array = np.ndarray
@@ -38,10 +39,10 @@ def fit_to_model(sc: Scenario, path: str) -> Scenario:
         read_friction(model, sc.model_path())
     except ModelError as exc:
         raise ScenarioError(path, "plant.model", str(exc)) from None
-    if sc.plant.kind == "paper" and info.n != 2:
-        what = f"the paper's drifts f1, f2 are defined for 2 joints; {sc.model_path().name} has"
-        raise ScenarioError(path, "plant.model", f"{what} {info.n}")
+    if sc.plant.kind == "paper":
+        _check_double_integrator(model, info, sc, path)
     _check_lengths(sc, info, path)
+    check_budget(sc, info.n, path)
     n = info.n
     sc = dataclasses.replace(
         sc,
@@ -51,6 +52,27 @@ def fit_to_model(sc: Scenario, path: str) -> Scenario:
     sc = _physics(sc, info, path)
     _check_ranges(sc, info, path)
     return sc
+
+
+def _check_double_integrator(model, info: ArmInfo, sc: Scenario, path: str) -> None:
+    """plant.kind = "paper" adds the drift to a model that must be ẍ = u by itself: two joints,
+    M(q) = I, and no acceleration of its own (no gravity, Coriolis, passive force)."""
+    import mujoco
+
+    if info.n != 2:
+        what = f"the paper's drifts f1, f2 are defined for 2 joints; {sc.model_path().name} has"
+        raise ScenarioError(path, "plant.model", f"{what} {info.n}")
+    d, M = mujoco.MjData(model), np.zeros((2, 2))
+    for q, qd in np.random.default_rng(0).uniform(-1.0, 1.0, (5, 2, 2)):
+        d.qpos[:], d.qvel[:] = q, qd
+        mujoco.mj_forward(model, d)
+        mujoco.mj_fullM(model, d, M)
+        off = max(float(np.abs(M - np.eye(2)).max()), float(np.abs(d.qacc).max()))
+        if off > 1e-9:
+            raise ScenarioError(path, "plant.model", f"plant.kind = 'paper' needs a model that "
+                                f"is ẍ = u by itself (M(q) = I, no gravity, Coriolis or passive "
+                                f"force); {sc.model_path().name} is off by {off:.3g} at q = "
+                                f"{np.round(q, 3).tolist()}: use plant.kind = 'arm'")  # fmt: skip
 
 
 def _joints(sc: Scenario, info: ArmInfo) -> str:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 import types
 import typing
@@ -121,8 +122,15 @@ def _check_scalar(value: Any, t: type, path: str, key: str) -> Any:
     return value
 
 
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")  # a file-name-safe word, ≤ 100 chars
+
+
 def _check_consistency(sc: Scenario, path: str) -> None:
-    """Rules that tie two keys together."""
+    """The name (it becomes part of output paths), and rules that tie two keys together."""
+    if not NAME.fullmatch(sc.name) or ".." in sc.name:
+        raise ScenarioError(path, "name", f"{sc.name!r} is not a name: use letters, digits, "
+                                          "'_', '-' and '.', starting with a letter or digit, "
+                                          "no '..', at most 100 characters")  # fmt: skip
     if not sc.gain.lambda_min < sc.gain.gamma0 < sc.gain.lambda_max:
         raise ScenarioError(
             path, "gain.gamma0", "must lie strictly between lambda_min and lambda_max"

@@ -27,7 +27,7 @@ from lbcl_mj.history import new_stack
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.metrics import run_metrics
-from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS
+from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.scoring import score
 from lbcl_mj.sim import step
 from lbcl_mj.sim.setup import Setup
@@ -93,6 +93,7 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
     (measured: a 2-process pool ran 5× slower with the default threads on 2 cores)."""
     with threadpool_limits(limits=1, user_api="blas"):
         sc, plant, K = setup.scenario, setup.plant, setup.steps
+        take_warnings()  # a fresh list for this run
         plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd or np.zeros(plant.n)))
         st, rec = _initial_state(setup, theta0), _record(setup)
         stack = new_stack(sc.stack.window, sc.stack.refresh, _sample_width(setup))
@@ -150,6 +151,7 @@ def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bo
         steps=len(series["t"]),
         steps_planned=setup.steps,
         saturated_steps=int(st.flags[step.SATURATED]),
+        mujoco_warnings=take_warnings(),  # MuJoCo's own messages (never a MUJOCO_LOG.TXT)
         wall_s=wall,
     )
     return RunResult(metrics, series, st.theta.copy(), reason is not None, reason, interrupted)

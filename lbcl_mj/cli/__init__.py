@@ -1,0 +1,32 @@
+"""Command line: ``lbcl-mj run | reproduce | compare | sweep | regress | check-truth``.
+
+``args.py`` parses and validates the arguments, ``commands.py`` runs them; :func:`main` maps
+every error a user can cause to one line and exit status 2 (README, "Exit status and errors").
+"""
+
+from __future__ import annotations
+
+import sys
+
+from lbcl_mj.cli.args import parser
+from lbcl_mj.cli.commands import COMMANDS
+from lbcl_mj.errors import LbclError
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as exc:  # a bad argument (one line, status 2) or --help (0)
+        return int(exc.code or 0)
+    try:
+        return COMMANDS[args.command](args)
+    except LbclError as exc:
+        print(f"lbcl-mj: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("lbcl-mj: interrupted; files written so far are complete", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,144 @@
+"""The command line's arguments: one parser, and a type for everything a user can type.
+
+Every bad argument is refused by argparse before anything runs, in one line naming the
+argument and the expected form (exit 2): seeds are non-negative integers (at most
+:data:`MAX_SEEDS` in one command), counts positive integers, tolerances and boxes positive
+finite numbers, laws one of the three.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from lbcl_mj.laws import LAWS
+
+MAX_SEEDS = 100_000  # seeds in one command
+DEFAULT_ARM = Path(__file__).resolve().parents[2] / "models" / "scene_arm2dof.xml"
+
+
+class Parser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line (no usage block) and exit 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"lbcl-mj: error: {message} (see `{self.prog} --help`)\n")
+
+
+def seed(text: str) -> int:
+    """A seed: an integer ≥ 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {value}")
+    return value
+
+
+def seed_list(text: str) -> list[int]:
+    """``K`` → seeds 0..K-1; ``A:B`` → A..B-1 (0 ≤ A < B, at most MAX_SEEDS seeds)."""
+    try:
+        a, b = (seed(p) for p in text.split(":")) if ":" in text else (0, seed(text))
+    except (ValueError, argparse.ArgumentTypeError):
+        raise argparse.ArgumentTypeError(
+            f"expected K or A:B (integers ≥ 0), got {text!r}"
+        ) from None
+    if not a < b:
+        raise argparse.ArgumentTypeError(f"no seeds in {text!r} (expected K ≥ 1 or A < B)")
+    if b - a > MAX_SEEDS:
+        raise argparse.ArgumentTypeError(f"{b - a} seeds in {text!r}; at most {MAX_SEEDS}")
+    return list(range(a, b))
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {value}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def law_list(text: str) -> list[str]:
+    laws = [x for x in text.split(",") if x]
+    unknown = sorted(set(laws) - set(LAWS))
+    if unknown or not laws:
+        raise argparse.ArgumentTypeError(f"unknown law(s) {unknown or [text]}; expected some of "
+                                         f"{sorted(LAWS)}, comma-separated")  # fmt: skip
+    return laws
+
+
+def _run(sub) -> None:
+    r = sub.add_parser("run", help="run one scenario with one law")
+    r.add_argument("scenario", type=Path)
+    r.add_argument("--law", choices=sorted(LAWS), help="override the scenario's law")
+    r.add_argument("--seed", type=seed, help="seed of θ̂(0) ~ U (default: the scenario's)")
+    r.add_argument("--theta0", type=Path, help="θ̂(0) from a .npy of length ρ (overrides --seed)")
+    r.add_argument("--out", type=Path, help="output folder (default: out/runs/NAME_LAW_sSEED)")
+    r.add_argument("--rrd", type=Path, help="also write a Rerun recording to this .rrd file")
+
+
+def _studies(sub) -> None:
+    for name, helptext, out in (
+        ("reproduce", "regenerate the paper's Tables I and II and Figs 1–4", Path("out/paper")),
+        ("compare", "the three laws on one scenario, as a report", None),
+    ):
+        p = sub.add_parser(name, help=helptext)
+        if name == "compare":
+            p.add_argument("scenario", type=Path)
+            p.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
+        p.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
+        default = f" (default: {out})" if out else " (default: out/compare/NAME)"
+        p.add_argument("--out", type=Path, default=out, help="output folder" + default)
+        p.add_argument("--workers", type=positive_int, default=None,
+                       help="processes (default: CPU count)")  # fmt: skip
+    w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
+    w.add_argument("scenarios", type=Path, nargs="+")
+    w.add_argument("--laws", type=law_list, default=sorted(LAWS), help="comma-separated laws")
+    w.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
+    w.add_argument("--workers", type=positive_int, default=None,
+                   help="processes (default: CPU count)")  # fmt: skip
+    w.add_argument(
+        "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
+    )
+    w.add_argument("--out", type=Path, required=True)
+    g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
+    g.add_argument("scenario", type=Path)
+    g.add_argument("--seeds", type=seed_list, default=[0], help="K or A:B (default: seed 0)")
+    g.add_argument("--out", type=Path, default=Path("out/regression"))
+
+
+def _check_truth(sub) -> None:
+    t = sub.add_parser("check-truth", help="Pinocchio's f + u against MuJoCo's q̈ on a model")
+    t.add_argument("model", type=Path, nargs="?", default=DEFAULT_ARM)
+    t.add_argument("--tol", type=positive_float, default=1e-9,
+                   help="largest accepted residual [rad/s²]")  # fmt: skip
+    t.add_argument("--states", type=positive_int, default=200, help="random states to check")
+    t.add_argument("--qd-max", type=positive_float, default=3.0,
+                   help="velocity box |q̇| ≤ QD_MAX of the random states [rad/s, m/s]")  # fmt: skip
+    t.add_argument("--u-max", type=positive_float, default=20.0, help="random |u| ≤ U_MAX [rad/s²]")
+    t.add_argument("--duration", type=positive_float, default=10.0,
+                   help="length of the run checked [s]")  # fmt: skip
+
+
+def parser() -> Parser:
+    p = Parser(prog="lbcl-mj", description="Lyapunov-based concurrent-learning DNN control in "
+                                           "MuJoCo: run, compare, reproduce, sweep, regress, "
+                                           "check-truth")  # fmt: skip
+    sub = p.add_subparsers(dest="command", required=True)
+    _run(sub)
+    _studies(sub)
+    _check_truth(sub)
+    return p

@@ -1,0 +1,74 @@
+"""What a run will need, checked when its scenario loads — before anything runs or is written.
+
+A run records every control step (the step's signals, θ̂ and MuJoCo's q̈), keeps the history
+stack and evaluates the network on it every step, holds Γ and Γ⁻¹ (ρ × ρ), and scores the
+off-trajectory points at every step. :func:`run_bytes` adds these up per scenario key;
+:func:`check_budget` refuses a scenario whose total exceeds :data:`LIMIT_GB` GiB (set
+``LBCL_MJ_MAX_RUN_GB`` to change it), naming the key that needs the most and the figure.
+A duration shorter than one control step is refused too (it would score nothing).
+"""
+
+from __future__ import annotations
+
+import os
+
+from lbcl_mj.errors import ScenarioError
+from lbcl_mj.scenario.schema import Scenario
+
+GiB = 2**30
+LIMIT_GB = float(os.environ.get("LBCL_MJ_MAX_RUN_GB", "4"))  # per run [GiB]
+F64 = 8  # bytes per number
+
+
+def network_size(n: int, widths: list[int]) -> tuple[int, int, int]:
+    """(ρ, layers, widest layer) of the network 2n → widths → n (network/dnn.py)."""
+    rows, cols = [2 * n + 1] + [w + 1 for w in widths], [*widths, n]
+    return sum(r * c for r, c in zip(rows, cols, strict=True)), len(rows), max(rows + cols)
+
+
+def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
+    """Bytes a run needs, attributed to the key that sets each part."""
+    rho, layers, width = network_size(n, sc.network.widths)
+    K = sc.sim.duration / sc.sim.control_dt  # control steps
+    W, P = sc.stack.window, sc.metrics.offtraj_points
+    per_step = 9 * n + 6 + rho + n + 1  # the step's record, θ̂, q̈, clock (step.py, loop.py)
+    scored = 4 * n + 6 + layers  # f, Δ̃, residual, off-trajectory error, ‖θ̂‖ (scoring.py)
+    sample = 5 * n + (0 if sc.stack.reevaluate else n * rho)
+    return {
+        "sim.duration": K * (2 * per_step + scored) * F64,  # the record and its copy
+        "stack.window": (2 * W * sample + W * n * rho + 4 * layers * width * W) * F64,
+        "network.widths": 5 * rho * rho * F64,  # Γ, Γ⁻¹, the candidate, its inverse, S
+        "metrics.offtraj_points": (3 * n + 2 * layers * width) * P * F64,
+    }
+
+
+def oracle_bytes(sc: Scenario, n: int) -> float:
+    """The offline fit's dense Jacobian (points·n × ρ) and the solver's copies of it."""
+    rho = network_size(n, sc.network.widths)[0]
+    points = sc.oracle.omega_points + sc.oracle.trajectory_points
+    return 3 * (points * n + rho) * rho * F64
+
+
+def check_oracle_budget(sc: Scenario, n: int, path: str) -> None:
+    """The oracle fit of ``compare`` under the same limit, named by ``oracle.omega_points``."""
+    need = oracle_bytes(sc, n)
+    if need > LIMIT_GB * GiB:
+        limit = f"the limit is {LIMIT_GB:g} GiB (environment LBCL_MJ_MAX_RUN_GB)"
+        raise ScenarioError(path, "oracle.omega_points", f"the oracle fit would need ≈ "
+                            f"{need / GiB:.3g} GiB of memory; {limit}")  # fmt: skip
+
+
+def check_budget(sc: Scenario, n: int, path: str) -> None:
+    """Refuse a scenario that scores nothing, or needs more memory than the limit."""
+    if sc.sim.duration < sc.sim.control_dt * (1 - 1e-9):
+        what = f"control period (sim.control_dt = {sc.sim.control_dt:g} s)"
+        raise ScenarioError(
+            path, "sim.duration", f"{sc.sim.duration:g} s is shorter than one {what}"
+        )
+    parts = run_bytes(sc, n)
+    total = sum(parts.values())
+    if total > LIMIT_GB * GiB:
+        key = max(parts, key=parts.get)
+        limit = f"the limit is {LIMIT_GB:g} GiB per run (environment LBCL_MJ_MAX_RUN_GB)"
+        raise ScenarioError(path, key, f"this run would need ≈ {total / GiB:.3g} GiB of memory "
+                            f"({key} alone {parts[key] / GiB:.3g} GiB); {limit}")  # fmt: skip
