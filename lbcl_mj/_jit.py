@@ -44,12 +44,28 @@ if ENABLED:
 
 
 def jit(fn=None, **options):
-    """``numba.njit(cache=True)`` when :data:`ENABLED`, else the function unchanged."""
+    """``numba.njit(cache=True, inline="always")`` when :data:`ENABLED`, else the function
+    unchanged.
+
+    Inlined at numba's IR level into the compiled caller by default: numba links every
+    compiled callee into its caller and runs LLVM's full optimisation again on the linked
+    module, so a helper five calls deep was optimised five times. Inlined, the control step is
+    typed and optimised once, as one function (measured on a 10 s arm run from an empty
+    cache: 47 → 37 s, the same speed after). A function called from Python still compiles and
+    caches on its own. Entry points — the functions the loop and the scoring call from
+    Python — are :func:`entry`; the network's two loops, called from three compiled sites,
+    are ``jit(inline="never")``: inlined they would be typed and optimised three times.
+    """
 
     def wrap(f):
-        return numba.njit(cache=True, **options)(f) if ENABLED else f
+        return numba.njit(cache=True, **{"inline": "always", **options})(f) if ENABLED else f
 
     return wrap(fn) if fn is not None else wrap
+
+
+def entry(fn):
+    """A compiled function called from Python (compiled, optimised and cached on its own)."""
+    return jit(fn, inline="never")
 
 
 def specialized(fn, *args):

@@ -17,20 +17,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from lbcl_mj._jit import jit
+from lbcl_mj._jit import entry
 from lbcl_mj.metrics import offtraj_error
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 
 Array = np.ndarray
 
 
-@jit
+@entry
 def offtraj_errors(X_ot, f_ot, thetas, net, act) -> Array:
     """mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ_k)‖ for every row θ_k of ``thetas`` (D6); ``net`` the
     network's kernel arguments (``DNN.kernel_args()``)."""
     out = np.empty(thetas.shape[0])
     for k in range(thetas.shape[0]):
-        phi = forward_jacobian_kernel(X_ot, thetas[k], *net, act, False)[0]
+        phi = forward_jacobian_kernel(X_ot, thetas[k], net, act, False)[0]
         out[k] = offtraj_error(f_ot, phi)
     return out
 

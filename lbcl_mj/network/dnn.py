@@ -176,7 +176,7 @@ class DNN:
     def _kernel(self, X: Array, theta: Array, want_jac: bool) -> tuple[Array, Array]:
         X = np.ascontiguousarray(X)
         theta = np.ascontiguousarray(theta)
-        return kernel.forward_jacobian_kernel(X, theta, *self.kernel_args(), self._act_id, want_jac)
+        return kernel.forward_jacobian_kernel(X, theta, self.kernel_args(), self._act_id, want_jac)
 
     def _check_theta(self, theta: Array) -> Array:
         theta = np.asarray(theta, dtype=float)

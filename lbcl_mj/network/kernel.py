@@ -19,7 +19,7 @@ from lbcl_mj._jit import ENABLED, jit
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
 
 
-@jit(inline="always")
+@jit
 def _tanh(y: float) -> float:
     """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd: one exp instead of libm's tanh (≈ 3× faster here).
 
@@ -36,7 +36,7 @@ def _tanh(y: float) -> float:
     return t if y >= 0.0 else -t
 
 
-@jit(inline="always")
+@jit
 def _act(y: float, act: int) -> float:
     if act == 0:
         return _tanh(y)
@@ -44,7 +44,7 @@ def _act(y: float, act: int) -> float:
     return s if act == 1 else y * s
 
 
-@jit(inline="always")
+@jit
 def _dact(y: float, a: float, act: int) -> float:
     """σ′(y), reusing a = σ(y) where it gives σ′ directly (tanh, sigmoid)."""
     if act == 0:
@@ -55,7 +55,7 @@ def _dact(y: float, a: float, act: int) -> float:
     return s + y * s * (1.0 - s)
 
 
-@jit
+@jit(inline="never")  # called from three compiled sites: compiled once (lbcl_mj/_jit.py)
 def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P):
     """A[j, r, i] = φ_j[r] (φ_0 = X_a, scaled; last row the bias 1), P[j, c, i] = Φ̃_j[c]."""
     N, L = X.shape[0], len(rows)
@@ -77,7 +77,7 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P):
                     P[j, c, i] += w * A[j, r, i]
 
 
-@jit
+@jit(inline="never")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac):
     """jac[i, o, :] = ∂Φ_o/∂θ at every point, from B = ∂Φ/∂Φ_j (back to front)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
@@ -106,10 +106,11 @@ def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac):
 
 
 @jit
-def forward_jacobian_kernel(X, theta, rows, cols, offsets, center, scale, out_scale, act,
-                            want_jac):  # fmt: skip
+def forward_jacobian_kernel(X, theta, net, act, want_jac):
     """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points.
-    ``center``, ``scale``, ``out_scale``: the fixed scaling of dnn.py (c, s_in, s_out)."""
+    ``net`` = (rows, cols, offsets, center, scale, out_scale) (``DNN.kernel_args``): the
+    layer shapes and the fixed scaling of dnn.py (c, s_in, s_out)."""
+    rows, cols, offsets, center, scale, out_scale = net
     N, L = X.shape[0], len(rows)
     n_out = cols[L - 1]
     width = max(rows.max(), cols.max())

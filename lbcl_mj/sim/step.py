@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lbcl_mj._jit import jit
+from lbcl_mj._jit import entry, jit
 from lbcl_mj.controller import control_law, tracking_errors
 from lbcl_mj.history import N_SNAP, Stack, after_t_delta, stack_record
 from lbcl_mj.identify.fe import fe_monitor
@@ -117,7 +117,7 @@ def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
         return ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
     if p.reevaluate:
         Xi = np.ascontiguousarray(rows[:, : 2 * n])
-        phi_i, jac_i = forward_jacobian_kernel(Xi, theta, *net, p.act, True)
+        phi_i, jac_i = forward_jacobian_kernel(Xi, theta, net, p.act, True)
         return ui, di, phi_i, jac_i
     phi_i = np.ascontiguousarray(rows[:, 4 * n : 5 * n])
     return ui, di, phi_i, np.ascontiguousarray(rows[:, 5 * n :]).reshape(N, n, rho)
@@ -178,7 +178,7 @@ def _observe(p: StepParams, st: LoopState, r: Array, u: Array):
                        p.k_delta, p.alpha2, p.input_sign)  # fmt: skip
 
 
-@jit
+@entry
 def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, stack: Stack,
                  rec: Record) -> int:  # fmt: skip
     """One control step (module docstring); OK, or NONFINITE_U when τ is not finite.
@@ -188,7 +188,7 @@ def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, 
     q, qd = X[:n], X[n:]
     x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
-    phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, *net, p.act, True)
+    phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net, p.act, True)
     f_hat = scale * phi_x[0]  # Φ = s ⊙ Φ̃ [rad/s²]
     u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
     tau, u, saturated = input_map(io.M, control_law(xdd_d, f_hat, r, e, edot, p.k1, p.alpha1),
@@ -213,7 +213,7 @@ def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, 
     return OK
 
 
-@jit
+@entry
 def divergence_code(qpos, qvel, theta, max_state: float, warnings: Array, watched: Array) -> int:
     """After the physics: NONFINITE_X, MAX_STATE, WARNING + i for MuJoCo warning watched[i]
     (MuJoCo resets the state on those), else OK."""
