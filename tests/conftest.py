@@ -3,13 +3,31 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+import tempfile
 from pathlib import Path
+
+import pytest
 
 from lbcl_mj.scenario import Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "scenarios" / "paper"
 ARM = REPO / "scenarios" / "arm"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _private_caches():
+    """The oracle's θ* cache of the test session in a fresh folder: never the user's, and
+    never a θ* left by an earlier session (identify/oracle_cache.py)."""
+    with tempfile.TemporaryDirectory(prefix="lbcl_mj_cache_") as folder:
+        old = os.environ.get("LBCL_MJ_CACHE")
+        os.environ["LBCL_MJ_CACHE"] = folder
+        yield
+        if old is None:
+            os.environ.pop("LBCL_MJ_CACHE", None)
+        else:
+            os.environ["LBCL_MJ_CACHE"] = old
 
 
 def changed(sc: Scenario, duration: float | None = None, **sections) -> Scenario:

@@ -55,3 +55,26 @@ def test_rls_on_an_exciting_trajectory_predicts_f_on_held_out_states(scene):
     pred = np.array([predict_f(truth, st.p, x[:2], x[2:]) for x in X])
     rel = np.linalg.norm(pred - f, axis=1).max() / np.linalg.norm(f, axis=1).max()
     assert rel <= 1e-6, rel
+
+
+@pytest.mark.parametrize("exact", [False, True], ids=["observer", "exact"])
+def test_batched_comparator_equals_the_pointwise_reference(exact):
+    """The comparator of compare.py (regressors once, batched predictions) against the
+    per-point definition, along a 4 s arm run, to 1e-12 relative."""
+    from conftest import arm_scenario
+    from rls_reference import rls_comparator_pointwise
+
+    from lbcl_mj.identify.rls import rls_comparator
+    from lbcl_mj.runs import run
+    from lbcl_mj.sim import build
+
+    sc = arm_scenario("vertical_circular", 4.0, stack={"t_delta": 1.0})
+    result, _ = run(sc, "alg1", 0)
+    setup = build(sc)
+    args = (setup.truth, result.series, sc.stack.t_delta, setup.X_ot[:20], setup.f_ot[:20])
+    fast = rls_comparator(*args, exact=exact)
+    slow = rls_comparator_pointwise(*args, exact=exact)
+    setup.plant.close()
+    for key in ("rms_f", "rms_f_offtraj", "rms_f_late", "rms_f_offtraj_late"):
+        assert fast[key] == pytest.approx(slow[key], rel=1e-12, abs=0), key
+    np.testing.assert_allclose(fast["params"], slow["params"], rtol=1e-12, atol=1e-12)

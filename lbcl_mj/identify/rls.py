@@ -81,6 +81,46 @@ def predict_f(truth, p: Array, q: Array, v: Array) -> Array:
     return -np.linalg.solve(M, b)
 
 
+@dataclass(frozen=True)
+class Regressors:
+    """The regressors a prediction needs at a set of states, from Pinocchio once:
+    b̂ = W(q, q̇, 0) p and M̂ e_j = W(q, 0, e_j) p − W(q, 0, 0) p, for any estimate p."""
+
+    W0: Array  # (K, n, P): W(q, q̇, 0)
+    G: Array  # (K, n, P): W(q, 0, 0)
+    We: Array  # (K, n_j, n, P): W(q, 0, e_j)
+
+
+def regressors(truth, q: Array, v: Array) -> Regressors:
+    """The regressors at the states (q_k, q̇_k), n + 2 Pinocchio calls each."""
+    n = q.shape[1]
+    zero, eye = np.zeros(n), np.eye(n)
+    W0 = np.array([regressor(truth, qk, vk, zero) for qk, vk in zip(q, v, strict=True)])
+    G = np.array([regressor(truth, qk, zero, zero) for qk in q])
+    We = np.array([[regressor(truth, qk, zero, e) for e in eye] for qk in q])
+    return Regressors(W0, G, We)
+
+
+def _apply(W: Array, p: Array) -> Array:
+    """W p over the leading state axis (p one estimate, or one per state), as W @ p per point."""
+    return W @ p if p.ndim == 1 else np.matmul(W, p[:, :, None])[..., 0]
+
+
+def predict_many(R: Regressors, p: Array) -> Array:
+    """f̂ = −M̂⁻¹ b̂ at every state of ``R`` (batched :func:`predict_f`): ``p`` one estimate
+    (P,) for all, or one per state (K, P); zero where M̂ is not positive definite."""
+    g = _apply(R.G, p)
+    M = np.stack([_apply(R.We[:, j], p) - g for j in range(R.We.shape[1])], axis=2)
+    b = _apply(R.W0, p)
+    M = 0.5 * (M + M.transpose(0, 2, 1))
+    scale = np.maximum(1.0, np.abs(M).max(axis=(1, 2)))
+    ok = np.linalg.eigvalsh(M)[:, 0] > 1e-9 * scale
+    out = np.zeros_like(b)
+    if ok.any():
+        out[ok] = -np.linalg.solve(M[ok], b[ok][..., None])[..., 0]
+    return out
+
+
 def rls_comparator(
     truth,
     series: dict,
@@ -90,27 +130,40 @@ def rls_comparator(
     forget: float = 1.0,
     off_every: int = 10,
     exact: bool = False,
+    traj: Regressors | None = None,
+    offtraj: Regressors | None = None,
 ) -> dict:
     """Run RLS along a recorded run; its f̂ scored like a law (D6).
 
     q̈ is the observer's Δ̂ (what the laws see), or with ``exact`` the true f + u (what the
     structure could do with a perfect acceleration signal). The off-trajectory mean is
-    evaluated every ``off_every`` steps and held in between (Pinocchio is called per point).
+    evaluated every ``off_every`` steps and held in between. ``traj`` / ``offtraj``: the
+    regressors of the run's states and of X_OT, if already computed (they do not depend on
+    the variant). The per-point definition (:func:`predict_f`, :func:`regressor` each step) is
+    the reference this batched form is tested against.
     """
     q, v, tau, t = (series[k] for k in ("q", "qd", "tau", "t"))
+    n = q.shape[1]
+    traj = traj or regressors(truth, q, v)
+    offtraj = offtraj or regressors(truth, X_ot[:, :n], X_ot[:, n:])
     acc = series["f"] + series["u"] if exact else series["delta_hat"]
-    st, n = rls_init(regressor(truth, q[0], v[0], acc[0]).shape[1]), q.shape[1]
-    on, off = np.empty(len(t)), np.empty(len(t))
+    st = rls_init(traj.W0.shape[2])
+    history = np.empty((len(t), traj.W0.shape[2]))  # the estimate each step predicts with
     for k in range(len(t)):
-        on[k] = np.linalg.norm(series["f"][k] - predict_f(truth, st.p, q[k], v[k]))
-        if k % off_every == 0:
-            pred = np.array([predict_f(truth, st.p, x[:n], x[n:]) for x in X_ot])
-            off[k] = np.mean(np.linalg.norm(f_ot - pred, axis=1))
-        else:
-            off[k] = off[k - 1]
+        history[k] = st.p
         if t[k] >= t_delta - 1e-9:
             st = rls_update(st, regressor(truth, q[k], v[k], acc[k]), tau[k], forget)
+    on = np.linalg.norm(series["f"] - predict_many(traj, history), axis=1)
+    off = _offtraj_errors(offtraj, f_ot, history, off_every)
     late = t >= 0.5 * t[-1]
     rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
     return {"rms_f": rms(on), "rms_f_offtraj": rms(off), "rms_f_late": rms(on[late]),
             "rms_f_offtraj_late": rms(off[late]), "params": st.p}  # fmt: skip
+
+
+def _offtraj_errors(R: Regressors, f_ot: Array, history: Array, every: int) -> Array:
+    """mean_j ‖f(X_OT,j) − f̂(X_OT,j)‖ every ``every`` steps, held in between."""
+    at = np.arange(0, len(history), every)
+    errs = np.array([np.mean(np.linalg.norm(f_ot - predict_many(R, history[k]), axis=1))
+                     for k in at])  # fmt: skip
+    return np.repeat(errs, every)[: len(history)]

@@ -146,7 +146,7 @@ class OracleConfig:
     omega_points: int = _opt(2000, ge=1)  # uniform samples of Ω (the off-trajectory box)
     trajectory_points: int = _opt(2000, ge=0)  # states of the reference over [0, T]
     sigma: float = _opt(1e-6, ge=0)  # σ of eq. (Loss Function) [-]
-    restarts: int = _opt(5, ge=1)  # random starts θ ~ U(theta_low, theta_high)
+    restarts: int = _opt(3, ge=1)  # random starts θ ~ U(theta_low, theta_high), + warm starts
     seed: int = _opt(0, ge=0)  # samples and starts (independent of the run seed)
 
 

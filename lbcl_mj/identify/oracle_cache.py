@@ -1,0 +1,79 @@
+"""θ* of a scenario, fitted once and cached on disk (identify/oracle.py does the fitting).
+
+θ* depends on the scenario and its model only — not on the laws or seeds a comparison runs:
+the fit starts from ``oracle.restarts`` draws of the scenario's θ̂(0) distribution and from
+the three laws' θ̂(T) of the scenario's own seed (``seed``: reused when the comparison ran it,
+else run here). Measured on the 8 paper and arm scenarios, 3 random starts plus these warm
+starts reach the cost that 5 plus the warm starts reached, on every one (2 miss one by 7 %).
+
+The cache key is the scenario's fingerprint (its resolved values and model text; the name,
+description and default law do not enter) and :data:`VERSION` of the procedure; the file is
+``$LBCL_MJ_CACHE/oracle/<key>.npz`` (default ``$XDG_CACHE_HOME/lbcl_mj`` or
+``~/.cache/lbcl_mj``), written atomically. The fit runs on one BLAS thread (its matrices are
+small: on a loaded machine more threads only wait for each other).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from lbcl_mj.identify.oracle import OracleFit, oracle_for
+from lbcl_mj.io import atomic_path
+from lbcl_mj.scenario.fingerprint import fingerprint
+
+Array = np.ndarray
+VERSION = 2  # of the fitting procedure: changing it misses every cached θ*
+LAWS = ("alg1", "alg2", "baseline")
+
+
+def cache_root() -> Path:
+    env = os.environ
+    base = env.get("LBCL_MJ_CACHE") or (Path(env.get("XDG_CACHE_HOME") or
+                                             Path.home() / ".cache") / "lbcl_mj")  # fmt: skip
+    return Path(base)
+
+
+def oracle_key(sc) -> str:
+    """What θ* depends on: the resolved scenario (not its name, description or law) and model."""
+    fp = fingerprint(sc, ignore=("name", "description", "law"))
+    return f"v{VERSION}-{fp}"
+
+
+def _load(path: Path) -> OracleFit | None:
+    try:
+        with np.load(path) as z:
+            return OracleFit(z["theta"], float(z["cost"]), float(z["rms_train"]),
+                             tuple(z["costs"].tolist()), float(z["sigma"]))  # fmt: skip
+    except (OSError, ValueError, KeyError):
+        return None  # absent or unreadable: fit again
+
+
+def _save(path: Path, fit: OracleFit) -> None:
+    with atomic_path(path, suffix=".npz") as tmp:
+        np.savez(tmp, theta=fit.theta, cost=fit.cost, rms_train=fit.rms_train,
+                 costs=np.array(fit.costs), sigma=fit.sigma)  # fmt: skip
+
+
+def warm_starts(sc) -> list[Array]:
+    """The three laws' θ̂(T) at the scenario's seed."""
+    from lbcl_mj.runs import run  # late: runs imports the simulation
+
+    return [run(sc, law, sc.seed)[0].theta_final for law in LAWS]
+
+
+def scenario_oracle(sc, setup, warm: dict[str, Array] | None = None) -> tuple[OracleFit, bool]:
+    """(θ* of ``sc``, whether it came from the cache); ``warm``: the laws' θ̂(T) at ``sc.seed``
+    if the caller has them."""
+    path = cache_root() / "oracle" / f"{oracle_key(sc)}.npz"
+    cached = _load(path)
+    if cached is not None:
+        return cached, True
+    starts = [warm[law] for law in LAWS] if warm and set(LAWS) <= set(warm) else warm_starts(sc)
+    with threadpool_limits(limits=1, user_api="blas"):
+        fit = oracle_for(setup, starts)
+    _save(path, fit)
+    return fit, False

@@ -1,0 +1,30 @@
+"""A scenario's fingerprint: SHA-256 of its resolved values and of its model's text.
+
+Values, not formatting: two files that resolve to the same scenario have the same fingerprint;
+the model is MuJoCo's flattened XML (every ``<include>`` resolved), so editing an included file
+changes it too. Sweeps keep results per fingerprint; the oracle's cache is keyed by it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Iterable
+from pathlib import Path
+
+import mujoco
+
+from lbcl_mj.scenario.parse import load_scenario
+from lbcl_mj.scenario.schema import Scenario
+
+IGNORED = ("source", "notes")  # where it came from, and what loading said about it
+
+
+def fingerprint(scenario: str | Path | Scenario, ignore: Iterable[str] = ()) -> str:
+    """16 hex digits of SHA-256 over the resolved scenario (a file, or one in memory; less
+    ``ignore``d top-level keys) and its model."""
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    skip = set(IGNORED) | set(ignore)
+    values = {k: v for k, v in sc.to_dict().items() if k not in skip}
+    model = mujoco.MjSpec.from_file(str(sc.model_path())).to_xml()
+    return hashlib.sha256((json.dumps(values, sort_keys=True) + model).encode()).hexdigest()[:16]

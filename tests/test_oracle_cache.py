@@ -1,0 +1,70 @@
+"""θ*'s cache: a cached θ* is the fresh fit's, bit for bit; what θ* depends on misses it."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from conftest import changed, paper_scenario
+
+from lbcl_mj.identify.oracle import oracle_for
+from lbcl_mj.identify.oracle_cache import LAWS, cache_root, oracle_key, scenario_oracle
+from lbcl_mj.runs import run
+from lbcl_mj.sim import build
+
+
+def small(**sections):
+    """A 4 s paper scenario with a small oracle sample (the fit takes a fraction of a second)."""
+    oracle = {"omega_points": 150, "trajectory_points": 100, "restarts": 2,
+              **sections.pop("oracle", {})}  # fmt: skip
+    return paper_scenario("f1_circular", 4.0, oracle=oracle, **sections)
+
+
+def test_cached_theta_star_equals_a_fresh_fit():
+    sc = small()
+    setup = build(sc)
+    warm = {law: run(sc, law, sc.seed)[0].theta_final for law in LAWS}
+    first, hit_first = scenario_oracle(sc, setup)  # no warm starts given: it runs them itself
+    again, hit_again = scenario_oracle(sc, setup, warm)
+    fresh = oracle_for(setup, [warm[law] for law in LAWS])
+    setup.plant.close()
+    assert not hit_first and hit_again
+    assert (cache_root() / "oracle" / f"{oracle_key(sc)}.npz").is_file()
+    np.testing.assert_array_equal(again.theta, fresh.theta)
+    np.testing.assert_array_equal(first.theta, fresh.theta)
+    assert again.cost == fresh.cost and again.costs == fresh.costs
+
+
+def test_what_theta_star_depends_on_changes_the_key_and_nothing_else_does():
+    sc = small()
+    key = oracle_key(sc)
+    renamed = dataclasses.replace(sc, name="other_name", description="other words", law="alg2")
+    assert oracle_key(renamed) == key  # not the name, the description or the law
+    for other in (small(oracle={"sigma": 1e-5}), small(gains={"k1": 3.0}),
+                  changed(sc, 5.0), dataclasses.replace(sc, seed=sc.seed + 1)):  # fmt: skip
+        assert oracle_key(other) != key
+
+
+def test_a_changed_scenario_misses_the_cache_and_fits_again():
+    sc = small(oracle={"sigma": 2e-6})
+    setup = build(sc)
+    scenario_oracle(sc, setup)
+    setup.plant.close()
+    other = small(oracle={"sigma": 3e-6})
+    setup = build(other)
+    fit, hit = scenario_oracle(other, setup)
+    setup.plant.close()
+    assert not hit and fit.sigma == 3e-6
+
+
+def test_an_unreadable_cache_file_is_fitted_again_not_trusted(tmp_path, monkeypatch):
+    monkeypatch.setenv("LBCL_MJ_CACHE", str(tmp_path))
+    sc = small(oracle={"sigma": 4e-6})
+    path = tmp_path / "oracle" / f"{oracle_key(sc)}.npz"
+    path.parent.mkdir(parents=True)
+    path.write_bytes(b"not an npz")
+    setup = build(sc)
+    fit, hit = scenario_oracle(sc, setup)
+    setup.plant.close()
+    assert not hit and np.all(np.isfinite(fit.theta))
+    assert scenario_oracle(sc, build(sc))[1]  # rewritten: now a hit
