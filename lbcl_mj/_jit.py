@@ -14,7 +14,11 @@ chosen here before numba is imported.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+import sys
+import threading
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -77,3 +81,38 @@ def specialized(fn, *args):
         return fn
     entry = fn.compile(tuple(numba.typeof(a) for a in args))
     return entry if callable(entry) else fn
+
+
+ANNOUNCE_AFTER = 1.5  # [s] loading the compiled step from the cache takes ≈ 0.3 s
+FIRST_COMPILE = 40  # [s] the first compile on a 2-core machine (measured; README "Speed")
+_depth = 0  # nesting of :func:`compiling` blocks: only the outermost announces
+
+
+def _announce() -> None:
+    print(f"lbcl-mj: compiling, once, ≈ {FIRST_COMPILE} s (numba; the result is cached and "
+          "later runs start at once) …", file=sys.stderr, flush=True)  # fmt: skip
+
+
+@contextmanager
+def compiling() -> Iterator[dict[str, float]]:
+    """A block that compiles or loads compiled code; if it lasts longer than a cache load it
+    is compiling, and stderr says so (once, from the outermost block) and how long it took.
+    Yields a dict whose ``"s"`` holds the block's duration [s] when it ends."""
+    global _depth
+    out = {"s": 0.0}
+    outer = ENABLED and _depth == 0
+    timer = threading.Timer(ANNOUNCE_AFTER, _announce) if outer else None
+    if timer:
+        timer.daemon = True
+        timer.start()
+    _depth += 1
+    t0 = time.perf_counter()
+    try:
+        yield out
+    finally:
+        _depth -= 1
+        out["s"] = time.perf_counter() - t0
+        if timer:
+            timer.cancel()
+            if out["s"] > ANNOUNCE_AFTER:
+                print(f"lbcl-mj: compiled in {out['s']:.0f} s", file=sys.stderr, flush=True)

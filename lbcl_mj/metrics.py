@@ -7,11 +7,20 @@ the RMS over time. Improvement over the baseline = 1 − metric(law) / metric(ba
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from lbcl_mj._jit import jit
 
 Array = np.ndarray
+
+TIMINGS = frozenset({"wall_s", "compile_s"})  # clock readings: the only metrics a rerun may change
+
+
+def deterministic(metrics: dict) -> dict:
+    """The metrics without clock readings: equal, bit for bit, for the same scenario and seed."""
+    return {k: v for k, v in metrics.items() if k not in TIMINGS}
 
 
 def rms_norm(v: Array) -> float:
@@ -56,6 +65,16 @@ def _worst(residual: Array) -> float:
     return float(finite.max()) if len(finite) else float("nan")
 
 
+def _offtraj_extremes(t: Array, off: Array) -> dict[str, float]:
+    """min over the run of e_OT(t), when, and e_OT at the last step that has it (NaN: none)."""
+    ok = np.isfinite(off)
+    if not ok.any():
+        return dict.fromkeys(("f_offtraj_min", "f_offtraj_min_t", "f_offtraj_final"), math.nan)
+    k = int(np.argmin(np.where(ok, off, np.inf)))
+    return {"f_offtraj_min": float(off[k]), "f_offtraj_min_t": float(t[k]),
+            "f_offtraj_final": float(off[ok][-1])}  # fmt: skip
+
+
 def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[str, float]:
     """The D6 metrics of one run (partial runs included) from its recorded series.
 
@@ -64,7 +83,9 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
     ``rel_f_offtraj`` are the errors relative to them. ``truth_residual_max`` is the largest
     |q̈_MuJoCo − (f + u)| seen along the run: how exactly the truth describes the plant.
     ``rms_f_late`` and ``rms_f_offtraj_late`` are the same RMS over the second half of the run
-    only: what was learned, without the start-up transient.
+    only: what was learned, without the start-up transient. ``f_offtraj_min`` (at
+    ``f_offtraj_min_t``) and ``f_offtraj_final`` are the off-trajectory error e_OT(t) at its
+    best and at the end: a late drift away from what was learned shows as final > min.
     """
     after = series["t"] >= t_delta - 1e-9
     f_err = series["f"] - series["f_hat"]
@@ -82,6 +103,7 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
     late = series["t"] >= 0.5 * (series["t"][-1] if len(f_err) else 0.0)
     out["rms_f_late"] = rms_norm(f_err[late])
     out["rms_f_offtraj_late"] = rms(series["f_off_err"][late])
+    out.update(_offtraj_extremes(series["t"], series["f_off_err"]))
     out["rel_f"] = ratio(out["rms_f"], out["rms_f_reference"])  # undefined for f ≡ 0
     out["rel_f_offtraj"] = ratio(out["rms_f_offtraj"], out["offtraj_f_reference"])
     return out

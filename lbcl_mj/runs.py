@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import platform
+import time
 from pathlib import Path
 from typing import Any
 
@@ -64,6 +66,24 @@ def run(
         return simulate(setup, theta0), theta0
     finally:
         setup.plant.close()  # frees the native callback's slot now, not at garbage collection
+
+
+_warm = False  # whether this process has compiled (or loaded) the step already
+
+
+def warm_up(sc: Scenario) -> float:
+    """One control step of ``sc`` in this process: compiles (or loads from numba's cache)
+    everything a run runs compiled — one compile serves every scenario and law — so that
+    forked pool workers inherit it instead of each compiling it. Returns its seconds (0 when
+    this process has done it before)."""
+    global _warm
+    if _warm:
+        return 0.0
+    one = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=sc.sim.control_dt))
+    t0 = time.perf_counter()
+    run(one)
+    _warm = True
+    return time.perf_counter() - t0
 
 
 def environment() -> dict[str, str]:

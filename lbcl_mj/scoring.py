@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lbcl_mj._jit import entry
+from lbcl_mj._jit import entry, specialized
 from lbcl_mj.metrics import offtraj_error
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 
@@ -35,6 +35,17 @@ def offtraj_errors(X_ot, f_ot, thetas, net, act) -> Array:
     return out
 
 
+def _offtraj_args(setup, thetas: Array) -> tuple:
+    net = setup.net
+    return (np.ascontiguousarray(setup.X_ot), np.ascontiguousarray(setup.f_ot),
+            np.ascontiguousarray(thetas), net.kernel_args(), net._act_id)  # fmt: skip
+
+
+def prepare_scoring(setup, thetas: Array) -> None:
+    """Compile (or load) the batch scoring before the loop, with the compiled step."""
+    specialized(offtraj_errors, *_offtraj_args(setup, thetas))
+
+
 def truth_residual(qacc: Array, f: Array, u: Array) -> Array:
     """max_j |q̈_MuJoCo − (f + u)|_j per step [rad/s²] (NaN where q̈ was not reached)."""
     return np.max(np.abs(qacc - (f + u)), axis=1) if len(f) else np.zeros(0)
@@ -47,8 +58,7 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
     X = np.hstack([series["q"], series["qd"]])
     f = setup.truth(X)
     thetas = np.ascontiguousarray(series["theta"])
-    off = offtraj_errors(np.ascontiguousarray(setup.X_ot), np.ascontiguousarray(setup.f_ot),
-                         thetas, net.kernel_args(), net._act_id)  # fmt: skip
+    off = offtraj_errors(*_offtraj_args(setup, thetas))
     layers = [np.linalg.norm(thetas[:, sl], axis=1) for sl in net.layer_slices()]
     return {
         **series,

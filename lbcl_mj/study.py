@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from lbcl_mj.parallel import map_ordered
-from lbcl_mj.runs import run
+from lbcl_mj.runs import run, warm_up
 from lbcl_mj.scenario import load_scenario
 
 
@@ -22,6 +22,9 @@ class Job:
     law: str
     seed: int
     keep_series: bool = False
+
+    def describe(self) -> str:
+        return f"{self.law} seed {self.seed} of {self.scenario}"
 
 
 def run_job(job: Job) -> dict[str, Any]:
@@ -40,6 +43,8 @@ def default_workers() -> int:
 
 def run_jobs(jobs: list[Job], workers: int | None = None, progress=None) -> list[dict[str, Any]]:
     """Run every job on ``workers`` processes (1 = in this process); results in job order.
-    Ctrl-C stops at once (lbcl_mj/parallel.py)."""
+    Ctrl-C stops at once; a job's error is raised naming the job (lbcl_mj/parallel.py)."""
     workers = default_workers() if workers is None else workers
+    if workers > 1 and len(jobs) > 1:
+        warm_up(load_scenario(jobs[0].scenario))  # compile once, here, not in every worker
     return map_ordered(run_job, jobs, workers, progress)

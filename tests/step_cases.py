@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 from conftest import REPO, arm_scenario, paper_scenario
 
+from lbcl_mj.metrics import deterministic
+
 NAMES = ("paper_alg1_tanh", "paper_alg2_sigmoid", "paper_baseline_swish",
          "paper_frozen_stack_options", "paper_gain_at_bound", "paper_diverging",
          "paper_diverging_to_a_mujoco_warning", "arm_alg1", "arm_saturating")  # fmt: skip
@@ -82,7 +84,7 @@ def main(path: str) -> None:
     arrays = {f"{n}/{k}": v for n, r in results.items() for k, v in r.series.items()}
     arrays.update({f"{n}/theta_final": r.theta_final for n, r in results.items()})
     np.savez(path + ".npz", **arrays)
-    metrics = {n: {k: v for k, v in r.metrics.items() if k != "wall_s"} for n, r in results.items()}
+    metrics = {n: deterministic(r.metrics) for n, r in results.items()}
     with open(path + ".json", "w") as fh:
         json.dump(metrics, fh)
 

@@ -12,6 +12,7 @@ from conftest import REPO, paper_scenario
 
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
+from lbcl_mj.metrics import deterministic
 from lbcl_mj.runs import load_theta0, run
 from lbcl_mj.study import Job, run_jobs
 
@@ -62,9 +63,7 @@ def test_pool_and_in_process_agree_bit_for_bit(tmp_path):
     serial = run_jobs(jobs, workers=1)
     pooled = run_jobs(jobs, workers=2)
     for s, p in zip(serial, pooled, strict=True):
-        assert {k: v for k, v in s["metrics"].items() if k != "wall_s"} == {
-            k: v for k, v in p["metrics"].items() if k != "wall_s"
-        }
+        assert deterministic(s["metrics"]) == deterministic(p["metrics"])
 
 
 def test_theta0_file_is_used_and_checked(tmp_path):

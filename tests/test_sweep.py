@@ -15,6 +15,7 @@ from conftest import REPO
 
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
+from lbcl_mj.metrics import deterministic
 from lbcl_mj.report.aggregate import bootstrap_ci, summarize
 from lbcl_mj.sweep import load_results, plan, sweep
 
@@ -28,7 +29,7 @@ def scenario(tmp_path: Path, name: str, duration: float) -> Path:
 
 
 def comparable(results):
-    return {k: {m: v for m, v in r.items() if m != "wall_s"} for k, r in results.items()}
+    return {k: deterministic(r) for k, r in results.items()}
 
 
 def test_dask_local_cluster_equals_process_pool(tmp_path):

@@ -22,13 +22,13 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj._jit import specialized
+from lbcl_mj._jit import compiling, specialized
 from lbcl_mj.history import new_stack
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.metrics import run_metrics
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
-from lbcl_mj.scoring import score
+from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import step
 from lbcl_mj.sim.setup import Setup
 
@@ -102,8 +102,10 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
                 setup.reference.arrays(), plant.io(), st, stack, rec)  # fmt: skip
         watch = (plant.data.qpos, plant.data.qvel, st.theta, sc.sim.max_state,
                  plant.warnings(), plant.watched)  # fmt: skip
-        control = specialized(step.control_step, 0, *args)
-        diverged = specialized(step.divergence_code, *watch)
+        with compiling() as compile_time:  # before the clock: wall_s never includes it
+            control = specialized(step.control_step, 0, *args)
+            diverged = specialized(step.divergence_code, *watch)
+            prepare_scoring(setup, rec.theta)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
         code, k_done, interrupted = step.OK, 0, False
         clock[0] = time.perf_counter()
@@ -122,7 +124,7 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
             interrupted = True
         wall = time.perf_counter() - clock[0]
         series = _series(rec, qacc, clock, k_done)
-        return _finish(setup, series, st, code, interrupted, wall)
+        return _finish(setup, series, st, code, interrupted, wall, compile_time["s"])
 
 
 def _series(rec: step.Record, qacc: Array, clock: Array, k_done: int) -> dict[str, Array]:
@@ -133,12 +135,14 @@ def _series(rec: step.Record, qacc: Array, clock: Array, k_done: int) -> dict[st
     return s
 
 
-def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bool, wall: float):
+def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bool, wall: float,
+            compile_s: float):  # fmt: skip
     series = score(setup, series)
     sc = setup.scenario
     metrics = run_metrics(series, sc.stack.t_delta, setup.f_ot)
     metrics.update(fe_metrics(series["t"], series["stack_lambda_min"], series["stack_rank"],
-                              sc.metrics.lambda_e, setup.net.rho))  # fmt: skip
+                              sc.metrics.lambda_e, setup.net.rho,
+                              setup.law.concurrent))  # fmt: skip
     reason = divergence_reason(code, sc.sim.max_state)
     tol = sc.metrics.truth_tolerance
     metrics.update(
@@ -152,6 +156,7 @@ def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bo
         steps_planned=setup.steps,
         saturated_steps=int(st.flags[step.SATURATED]),
         mujoco_warnings=take_warnings(),  # MuJoCo's own messages (never a MUJOCO_LOG.TXT)
-        wall_s=wall,
+        wall_s=wall,  # the loop alone [s]
+        compile_s=compile_s,  # compiling the step, or loading it from numba's cache [s]
     )
     return RunResult(metrics, series, st.theta.copy(), reason is not None, reason, interrupted)
