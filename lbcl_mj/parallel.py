@@ -1,10 +1,16 @@
-"""Jobs on a process pool that stops at once on Ctrl-C.
+"""Jobs on a process pool that stops at once on Ctrl-C and names the job that failed.
 
 The terminal sends SIGINT to the whole process group; the pool's workers ignore it, and the
-parent, on KeyboardInterrupt, terminates the pool — runs in progress are dropped (they are
+parent, on KeyboardInterrupt, terminates the workers — runs in progress are dropped (they are
 unfinished), every result already yielded is the caller's — and re-raises. Results arrive as
 they finish, with their job's index. With one worker (or one job) everything runs in this
 process, where a Ctrl-C interrupts the run itself.
+
+A job that raises is reported as that job's error: :class:`JobError` carries the job and the
+original exception (whose type and message survive the trip from the worker). A worker that
+dies without raising (killed by the system, a crash inside native code) is a
+:class:`JobError` too, naming the jobs that were running — never a bare ``BrokenProcessPool``
+or a pool that waits for ever.
 """
 
 from __future__ import annotations
@@ -12,33 +18,87 @@ from __future__ import annotations
 import multiprocessing
 import signal
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
+
+from lbcl_mj.errors import LbclError
+
+
+class JobError(LbclError):
+    """A job raised (``cause`` is its exception) or its worker died (``cause`` is None)."""
+
+    def __init__(self, jobs: Sequence[Any], cause: BaseException | None) -> None:
+        self.jobs, self.cause = tuple(jobs), cause
+        what = ", ".join(map(describe, jobs))
+        if cause is None:
+            text = (f"a worker process died (killed by the system or crashed in native code) "
+                    f"while running one of: {what}; rerun with --workers 1 to see the "
+                    "error")  # fmt: skip
+        else:
+            text = f"{what}: {type(cause).__name__}: {cause}"
+        super().__init__(text)
+
+
+def describe(job: Any) -> str:
+    """A job in words: its ``describe()`` if it has one, else its repr."""
+    return job.describe() if hasattr(job, "describe") else repr(job)
 
 
 def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _call(task: tuple[Callable, int, Any]) -> tuple[int, Any]:
-    fn, i, job = task
-    return i, fn(job)
+def _call(fn: Callable, job: Any) -> Any:
+    return fn(job)
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Stop every worker now (the executor's own shutdown would wait for running jobs)."""
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _in_flight(jobs: Sequence, pending: dict[Future, int], i: int, workers: int) -> list:
+    """The jobs a dead worker may have been running: the first unfinished ones in submission
+    order, as many as the pool had handed out (one per worker, and one queued)."""
+    unfinished = sorted([i, *pending.values()])
+    return [jobs[j] for j in unfinished[: workers + 1]]
+
+
+def _pooled(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, Any]]:
+    ctx = multiprocessing.get_context("fork")
+    pool = ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_ignore_sigint)
+    pending: dict[Future, int] = {pool.submit(_call, fn, job): i for i, job in enumerate(jobs)}
+    try:
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in sorted(done, key=pending.__getitem__):
+                i = pending.pop(fut)
+                try:
+                    yield i, fut.result()
+                except BrokenProcessPool:
+                    raise JobError(_in_flight(jobs, pending, i, workers), None) from None
+                except Exception as exc:
+                    raise JobError([jobs[i]], exc) from exc
+        pool.shutdown(wait=True)
+    except BaseException:  # Ctrl-C, a job's error, or the caller stopped iterating
+        _terminate(pool)
+        raise
 
 
 def imap_unordered(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, Any]]:
-    """(index, fn(job)) for every job, in the order they finish; ``fn`` must be picklable."""
+    """(index, fn(job)) for every job, in the order they finish; ``fn`` must be picklable.
+    A job's exception (or its worker's death) is raised as :class:`JobError`."""
     if workers <= 1 or len(jobs) <= 1:
         for i, job in enumerate(jobs):
-            yield i, fn(job)
+            try:
+                yield i, fn(job)
+            except Exception as exc:
+                raise JobError([job], exc) from exc
         return
-    pool = multiprocessing.get_context("fork").Pool(workers, initializer=_ignore_sigint)
-    try:
-        yield from pool.imap_unordered(_call, [(fn, i, job) for i, job in enumerate(jobs)])
-        pool.close()
-    except BaseException:  # Ctrl-C, a worker's error, or the caller stopped iterating
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
+    yield from _pooled(fn, jobs, workers)
 
 
 def map_ordered(fn: Callable, jobs: Sequence, workers: int, progress=None) -> list:

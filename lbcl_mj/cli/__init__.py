@@ -7,10 +7,14 @@ every error a user can cause to one line and exit status 2 (README, "Exit status
 from __future__ import annotations
 
 import sys
+import traceback
 
 from lbcl_mj.cli.args import parser
 from lbcl_mj.cli.commands import COMMANDS
 from lbcl_mj.errors import LbclError
+from lbcl_mj.parallel import JobError
+
+INTERNAL = 1  # a bug, or a worker process that died: not something the input caused
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -20,6 +24,14 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         return COMMANDS[args.command](args)
+    except JobError as exc:
+        if exc.cause is None or not isinstance(exc.cause, LbclError):
+            if exc.cause is not None:
+                traceback.print_exception(exc.cause)
+            print(f"lbcl-mj: internal error: {exc}", file=sys.stderr)
+            return INTERNAL
+        print(f"lbcl-mj: error: {exc}", file=sys.stderr)
+        return 2
     except LbclError as exc:
         print(f"lbcl-mj: error: {exc}", file=sys.stderr)
         return 2

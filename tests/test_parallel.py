@@ -1,0 +1,76 @@
+"""The pool names the job that failed: a job's exception, or a worker that died, is a
+``JobError`` naming the job — never a bare BrokenProcessPool, never a pool that waits for ever."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from dataclasses import dataclass
+
+import pytest
+from conftest import REPO
+
+from lbcl_mj.cli import main
+from lbcl_mj.errors import ConfigError
+from lbcl_mj.parallel import JobError, map_ordered
+
+
+@dataclass(frozen=True)
+class Task:
+    value: int
+    action: str = "ok"  # "ok", "raise", "die"
+
+    def describe(self) -> str:
+        return f"task {self.value}"
+
+
+def work(task: Task) -> int:
+    if task.action == "raise":
+        raise ConfigError(f"bad value {task.value}")
+    if task.action == "die":
+        os.kill(os.getpid(), signal.SIGKILL)  # as the system's OOM killer would
+    time.sleep(0.05)
+    return task.value * 10
+
+
+def failing_run_job(job):
+    raise ConfigError("the model went away")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_results_come_back_in_job_order(workers):
+    assert map_ordered(work, [Task(i) for i in range(5)], workers) == [0, 10, 20, 30, 40]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_job_that_raises_is_reported_as_that_jobs_error(workers):
+    jobs = [Task(0), Task(1), Task(2, "raise"), Task(3)]
+    with pytest.raises(JobError) as info:
+        map_ordered(work, jobs, workers)
+    assert info.value.jobs == (jobs[2],) and isinstance(info.value.cause, ConfigError)
+    assert str(info.value) == "task 2: ConfigError: bad value 2"
+
+
+def test_a_worker_that_dies_is_reported_naming_the_jobs_it_may_have_run():
+    jobs = [Task(0), Task(1, "die"), Task(2), Task(3)]
+    t0 = time.perf_counter()
+    with pytest.raises(JobError) as info:
+        map_ordered(work, jobs, 2)
+    assert time.perf_counter() - t0 < 30  # reported, not waited for
+    assert info.value.cause is None and jobs[1] in info.value.jobs
+    assert "worker process died" in str(info.value) and "task 1" in str(info.value)
+
+
+def test_cli_reports_a_failing_run_as_that_run_in_one_line(tmp_path, capsys, monkeypatch):
+    """A run that fails inside a pool worker: one line naming law, seed and scenario, exit 2."""
+    import lbcl_mj.study as study
+
+    monkeypatch.setattr(study, "run_job", failing_run_job)
+    monkeypatch.setattr(study, "warm_up", lambda sc: 0.0)
+    scenario = REPO / "scenarios" / "paper" / "f1_circular.toml"
+    code = main(["compare", str(scenario), "--out", str(tmp_path / "c"), "--workers", "2"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert code == 2
+    assert err.startswith("lbcl-mj: error: alg1 seed 0 of ") and "f1_circular.toml" in err
+    assert err.endswith("ConfigError: the model went away") and "Traceback" not in err
