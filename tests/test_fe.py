@@ -51,4 +51,5 @@ def test_run_reports_the_fe_monitor():
     monitored = np.isfinite(s["stack_rank"])
     assert monitored.any() and np.all(s["t"][monitored] >= sc.stack.t_delta)
     base, _ = run(sc, "baseline", 0)
-    assert base.metrics["stack_rank_max"] == 0  # no stack term: nothing monitored
+    assert base.metrics["stack_rank_max"] is None  # no stack term: not applicable
+    assert base.metrics["stack_lambda_min_max"] is None and base.metrics["fe_time"] is None

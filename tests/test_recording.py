@@ -5,6 +5,7 @@ from __future__ import annotations
 import collections
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from rerun.chunk import RrdReader
 from lbcl_mj.cli import main
 from lbcl_mj.plant import MujocoPlant
 from lbcl_mj.report.compare import ROWS, compare
+from lbcl_mj.report.phases import Phases
 from lbcl_mj.scenario import load_scenario
 
 ARM_CIRCULAR = REPO / "scenarios" / "arm" / "circular.toml"
@@ -64,9 +66,21 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
 
 def test_compare_writes_report_results_figures_and_recording(tmp_path):
     out = tmp_path / "cmp"
-    res = compare(short(tmp_path, 3.0), out, [0], workers=1)
+    phases = Phases()
+    res = compare(short(tmp_path, 3.0), out, [0], workers=1, phases=phases)
     md = (out / "report.md").read_text()
-    assert "| RMS ‖f − f̂‖ [rad/s²] |" in md and "relative ‖f − f̂‖ / ‖f‖" in md
+    assert "| RMS ‖f − f̂‖ along the run [rad/s²] |" in md and "relative ‖f − f̂‖ / ‖f‖" in md
+    row = {line.split(" | ")[0].strip("| "): line.split(" | ")[1:] for line in md.splitlines()
+           if line.startswith("| ")}  # fmt: skip
+    rank = [c.strip(" |") for c in row["max rank of the stack (Lemma 1 (iii): = ρ)"]]
+    assert rank[2] == "n/a" and "n/a" not in rank[:2]  # the baseline has no stack
+    assert row["max over the run of λmin(Σ Φ′ᵢᵀΦ′ᵢ) (FE: ≥ λ_e)"][2].strip(" |") == "n/a"
+    assert "min over the run of e_OT(t) [rad/s²]" in row and "e_OT(T), at the end [rad/s²]" in row
+    assert "One seed is noisy" in md and "--seeds 10" in md
+    assert "-0.0 %" not in md and not re.search(r"\bnan\b", md, re.IGNORECASE)
+    assert "% improvement over baseline" not in md.split("wall time")[1].split("\n")[1]
+    assert list(phases.durations) == ["start", "runs", "oracle", "comparator", "figures",
+                                      "recording"]  # fmt: skip
     assert "Truth residual" in md and "within the tolerance" in md
     assert "Oracle θ*" in md and "Finite excitation" in md
     data = json.loads((out / "results.json").read_text())

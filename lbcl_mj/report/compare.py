@@ -16,52 +16,61 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
-from lbcl_mj.identify.oracle import floors, oracle_for
-from lbcl_mj.identify.rls import rls_comparator
+from lbcl_mj.identify.oracle import floors
+from lbcl_mj.identify.oracle_cache import scenario_oracle
+from lbcl_mj.identify.rls import regressors, rls_comparator
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.plant import load_model
+from lbcl_mj.report.cells import defined, number, percent
 from lbcl_mj.report.figures import write_compare_figures
 from lbcl_mj.report.paper import LAW_LABELS, LAWS
+from lbcl_mj.report.phases import Phases
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.report.stats import Stat, law_stats
 from lbcl_mj.report.warnings import worse_than_zero
-from lbcl_mj.runs import environment
+from lbcl_mj.runs import environment, warm_up
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build
 from lbcl_mj.study import Job, run_jobs
 
-# (metric, label, improvement row?)
+# (metric, label, improvement row?). e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, the
+# off-trajectory error of the figures; its rows are its RMS over time (D6), min and final.
 ROWS = (
     ("rms_e", "RMS ‖e‖ [rad]", True),
     ("rms_u", "RMS ‖u‖ [rad/s²]", True),
     ("rms_tau", "RMS ‖τ‖ [N m]", True),
-    ("rms_f", "RMS ‖f − f̂‖ [rad/s²]", True),
-    ("rms_f_offtraj", "RMS ‖f(X_OT) − f̂(X_OT)‖ [rad/s²]", True),
+    ("rms_f", "RMS ‖f − f̂‖ along the run [rad/s²]", True),
+    ("rms_f_offtraj", "RMS of e_OT(t), off the trajectory [rad/s²]", True),
     ("rms_f_late", "RMS ‖f − f̂‖, second half of the run [rad/s²]", True),
-    ("rms_f_offtraj_late", "RMS ‖f(X_OT) − f̂(X_OT)‖, second half [rad/s²]", True),
-    ("rel_f", "relative ‖f − f̂‖ / ‖f‖ on the trajectory", False),
-    ("rel_f_offtraj", "relative ‖f − f̂‖ / ‖f‖ off the trajectory", False),
-    ("rms_f_reference", "f̂ ≡ 0 would score, on the trajectory [rad/s²]", False),
+    ("rms_f_offtraj_late", "RMS of e_OT(t), second half [rad/s²]", True),
+    ("f_offtraj_min", "min over the run of e_OT(t) [rad/s²]", False),
+    ("f_offtraj_min_t", "… reached at t [s]", False),
+    ("f_offtraj_final", "e_OT(T), at the end [rad/s²]", False),
+    ("rel_f", "relative ‖f − f̂‖ / ‖f‖ along the run", False),
+    ("rel_f_offtraj", "relative e_OT / mean ‖f‖ off the trajectory", False),
+    ("rms_f_reference", "f̂ ≡ 0 would score, along the run [rad/s²]", False),
     ("offtraj_f_reference", "f̂ ≡ 0 would score, off the trajectory [rad/s²]", False),
     ("final_theta_norm", "‖θ̂(T)‖", False),
     ("stack_lambda_min_max", "max over the run of λmin(Σ Φ′ᵢᵀΦ′ᵢ) (FE: ≥ λ_e)", False),
     ("stack_rank_max", "max rank of the stack (Lemma 1 (iii): = ρ)", False),
     ("saturated_steps", "saturated control steps", False),
     ("truth_residual_max", "truth residual, max abs(q̈ − (f + u)) [rad/s²]", False),
-    ("wall_s", "wall time in the loop [s]", False),
+    ("wall_s", "wall time in the loop [s] (compiling excluded)", False),
 )
 
 
 def _fmt(stat: Stat, pct: bool = False) -> str:
-    f = (lambda x: f"{100 * x:.1f} %") if pct else (lambda x: f"{x:.4g}")
-    if stat.n > 1:
+    f = percent if pct else number
+    if stat.n > 1 and defined(stat.median):
         return f"{f(stat.median)} [{f(stat.q25)}, {f(stat.q75)}]"
     return f(stat.median)
 
 
 def table(runs: dict[str, list[dict[str, Any]]]) -> str:
-    """Markdown table in the paper's layout: metric rows, law columns."""
+    """Markdown table in the paper's layout: metric rows, law columns; "n/a" where a law does
+    not have the quantity (the baseline's stack), "–" for the baseline's own improvement."""
     out = ["| | " + " | ".join(LAW_LABELS[law] for law in LAWS) + " |", "|---" * 4 + "|"]
     for metric, label, with_imp in ROWS:
         stats = law_stats(runs, metric)
@@ -85,25 +94,41 @@ def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
 
 
 def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: int | None = None,
-            record: bool = True, progress=None) -> dict[str, Any]:  # fmt: skip
-    """Run the three laws × seeds on one scenario and write the report into ``out``."""
-    sc = load_scenario(scenario)
+            record: bool = True, progress=None,
+            phases: Phases | None = None) -> dict[str, Any]:  # fmt: skip
+    """Run the three laws × seeds on one scenario and write the report into ``out``; every
+    phase (runs, oracle, comparator, figures, recording) announced and timed on ``phases``."""
+    sc, ph = load_scenario(scenario), phases or Phases()
     jobs = [Job(str(scenario), law, s, keep_series=(s == seeds[0])) for s in seeds for law in LAWS]
-    results = run_jobs(jobs, workers, progress)
-    runs = {law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
-            for law in LAWS}  # fmt: skip
-    series = {j.law: r["series"] for j, r in zip(jobs, results, strict=True) if "series" in r}
-    warm = {j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True) if "series" in r}
-    orc = oracle_summary(sc, series, warm)
+    with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see oracle_cache.py
+        with ph("start", "loading the compiled control step (compiling it the first time)"):
+            warm_up(sc)
+        with ph(
+            "runs",
+            f"{len(jobs)} runs ({len(LAWS)} laws × {len(seeds)} seed{'s' * (len(seeds) > 1)})",
+        ):
+            results = run_jobs(jobs, workers, progress)
+        runs = {law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
+                for law in LAWS}  # fmt: skip
+        series = {j.law: r["series"] for j, r in zip(jobs, results, strict=True) if "series" in r}
+        first = {j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True)
+                 if j.seed == seeds[0]}  # fmt: skip
+        at_seed = {j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True)
+                   if j.seed == sc.seed}  # fmt: skip
+        orc = oracle_summary(sc, series, first, at_seed, ph)
+        out = Path(out)
+        with ph("figures", "drawing the figures"):
+            bounds = (sc.gain.lambda_min, sc.gain.lambda_max)
+            figures = write_compare_figures(series, out, sc.name, sc.metrics.lambda_e, bounds)
+        if record:
+            with ph("recording", "writing recording.rrd"):
+                model = load_model(sc.model_path())
+                write_recording(out / "recording.rrd",
+                                {law: (model, s) for law, s in series.items()})  # fmt: skip
     residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
-    out = Path(out)
-    figures = write_compare_figures(series, out, sc.name)
-    if record:
-        model = load_model(sc.model_path())
-        write_recording(out / "recording.rrd", {law: (model, s) for law, s in series.items()})
     info = {"scenario": sc.to_dict(), "seeds": seeds, "truth_residual_max": residual,
             "truth_tolerance": sc.metrics.truth_tolerance, "environment": environment(),
-            "oracle": orc}  # fmt: skip
+            "oracle": orc, "phases_s": ph.durations}  # fmt: skip
     aggregate = {m: _aggregate(runs, m) for m, _, _ in ROWS}
     write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": runs})
     write_text(out / "results.csv", to_csv(runs))
@@ -112,22 +137,38 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
             "oracle": orc}  # fmt: skip
 
 
-def oracle_summary(sc, series: dict, warm: dict) -> dict[str, Any]:
-    """θ* (identify/oracle.py, warm-started also from the laws' θ̂(T)) and its floors."""
+def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> dict[str, Any]:
+    """θ* (identify/oracle_cache.py: cached per scenario; warm-started from the laws' θ̂(T) at
+    the scenario's seed, ``at_seed`` when this comparison ran it) and its floors; ``first``:
+    the laws' θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
     setup = build(sc)
-    fit = oracle_for(setup, list(warm.values()))
-    per_law = {}
-    for law, s in series.items():
-        per_law[law] = floors(setup.net, fit.theta, s, setup.X_ot, setup.f_ot)
-        per_law[law]["theta_distance"] = float(np.linalg.norm(warm[law] - fit.theta))
-    rls = None
-    if sc.plant.kind == "arm" and "alg1" in series:
-        rls = {kind: rls_comparator(setup.truth, series["alg1"], sc.stack.t_delta, setup.X_ot,
-                                    setup.f_ot, exact=kind == "exact")
-               for kind in ("observer", "exact")}  # fmt: skip
-    setup.plant.close()
+    try:
+        with ph("oracle", "θ*, the network fitted offline"):
+            fit, hit = scenario_oracle(sc, setup, at_seed)
+            ph.note("oracle", "from the cache" if hit else "fitted and cached")
+        per_law = {}
+        for law, s in series.items():
+            per_law[law] = floors(setup.net, fit.theta, s, setup.X_ot, setup.f_ot)
+            per_law[law]["theta_distance"] = float(np.linalg.norm(first[law] - fit.theta))
+        rls = None
+        if sc.plant.kind == "arm" and "alg1" in series:
+            with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
+                rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
+    finally:
+        setup.plant.close()
     return {"rls": rls, "theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
-            "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law}  # fmt: skip
+            "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law,
+            "cached": hit}  # fmt: skip
+
+
+def rls_variants(setup, s: dict, t_delta: float) -> dict[str, dict]:
+    """The comparator fed the observer's q̈ and the exact one, on regressors computed once."""
+    n = s["q"].shape[1]
+    traj = regressors(setup.truth, s["q"], s["qd"])
+    off = regressors(setup.truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
+    return {kind: rls_comparator(setup.truth, s, t_delta, setup.X_ot, setup.f_ot,
+                                 exact=kind == "exact", traj=traj, offtraj=off)
+            for kind in ("observer", "exact")}  # fmt: skip
 
 
 def _warnings(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
@@ -172,8 +213,10 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
     for law in LAWS:
         on = np.median([m["rms_f"] for m in runs[law]]) - orc["per_law"][law]["oracle_rms_f"]
         off = np.median([m["rms_f_offtraj"] for m in runs[law]]) - first["oracle_rms_f_offtraj"]
-        gaps.append(f"{law} {on:.3g} / {off:.3g}")
-    dist = ", ".join(f"{law} {v['theta_distance']:.3g}" for law, v in orc["per_law"].items())
+        gaps.append(f"{law} {number(on, '.3g')} / {number(off, '.3g')}")
+    dist = ", ".join(
+        f"{law} {number(v['theta_distance'], '.3g')}" for law, v in orc["per_law"].items()
+    )
     return [
         f"Oracle θ* (the same network fitted offline to L(θ), σ = {o.sigma:g}, on "
         f"{o.omega_points} points of Ω and {o.trajectory_points} of the reference; "
@@ -188,7 +231,7 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
 
 
 def _pair(m: dict[str, float], suffix: str = "") -> str:
-    return f"{m['rms_f' + suffix]:.4g} / {m['rms_f_offtraj' + suffix]:.4g}"
+    return f"{number(m['rms_f' + suffix])} / {number(m['rms_f_offtraj' + suffix])}"
 
 
 def _rls_lines(orc: dict[str, Any]) -> list[str]:
@@ -208,6 +251,16 @@ def _rls_lines(orc: dict[str, Any]) -> list[str]:
     ]
 
 
+def _one_seed(sc, seeds: list[int]) -> list[str]:
+    """With one seed: say that one seed is noisy, and how to get medians over ten."""
+    if len(seeds) > 1:
+        return []
+    return [f"One seed is noisy: θ̂(0) is random, and the laws' errors and improvements vary "
+            "from seed to seed by more than the differences a single run shows. For medians "
+            f"and interquartile ranges over ten seeds: `lbcl-mj compare {sc.source} --seeds "
+            "10`.", ""]  # fmt: skip
+
+
 def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
             orc: dict[str, Any]) -> str:  # fmt: skip
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
@@ -217,12 +270,15 @@ def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
         f"# {sc.name}: Algorithm 1, Algorithm 2 and the baseline",
         "",
         f"{sc.description} — scenario `{sc.source}`, {sc.sim.duration:g} s, {which}; the three "
-        "laws start from the same θ̂(0) in each seed.",
+        "laws start from the same θ̂(0) in each seed. e_OT(t) is the off-trajectory error at "
+        "time t, the mean over the fixed test points X_OT of ‖f − f̂‖ (the figures' lower "
+        "panel); n/a: the law does not have the quantity (the baseline has no stack).",
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
-        f"{residual:.3g} rad/s², {verdict} the tolerance {tol:g}.",
+        f"{number(residual, '.3g')} rad/s², {verdict} the tolerance {tol:g}.",
         "",
         table(runs),
+        *_one_seed(sc, seeds),
         "Diverged runs: " + ", ".join(f"{law} {_count(runs[law], 'diverged')}" for law in LAWS),
         "",
         *_warnings(runs),
