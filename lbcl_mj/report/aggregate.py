@@ -23,8 +23,8 @@ import numpy as np
 from lbcl_mj.io import save_figure, write_json, write_text
 from lbcl_mj.metrics import improvement
 from lbcl_mj.report.compare import ROWS
-from lbcl_mj.report.figures import LAW_COLORS
 from lbcl_mj.report.paper import LAW_LABELS, paper_value
+from lbcl_mj.report.plotting import LAW_COLORS
 from lbcl_mj.report.warnings import worse_than_zero
 
 METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")

@@ -1,4 +1,10 @@
-"""Matplotlib figures in the spirit of the paper's Figs 1–4: ‖f − f̂‖ over time per law."""
+"""Matplotlib figures: the paper's Figs 1–4 (‖f − f̂‖ over time per law) and the comparison
+figures of ``lbcl-mj compare`` (tracking, input, f and f̂, function errors, ‖θ̂‖, excitation).
+
+Symbols, colours, dash patterns and the per-panel notes are :mod:`lbcl_mj.report.plotting`'s.
+The off-trajectory error is e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, in the figures and
+in the reports alike (whose rows are its RMS over time, min and final value).
+"""
 
 from __future__ import annotations
 
@@ -11,31 +17,30 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from lbcl_mj.io import save_figure
-from lbcl_mj.report.paper import DRIFTS, LAW_LABELS, LAWS
-
-LAW_COLORS = {"alg1": "tab:blue", "alg2": "tab:orange", "baseline": "tab:gray"}
+from lbcl_mj.report.paper import DRIFTS, LAWS
+from lbcl_mj.report.plotting import (
+    E_OT,
+    E_OT_DEF,
+    F_ERR,
+    F_HAT,
+    LAW_COLORS,
+    figure,
+    level,
+    lines,
+)
 
 # (file stem, trajectory, series key, title)
 PAPER_FIGURES = (
-    ("fig1_circular_on_trajectory", "circular", "on", "‖f(x, ẋ) − f̂(x, ẋ)‖, circular trajectory"),
-    ("fig2_sinusoid_on_trajectory", "sinusoid", "on", "‖f(x, ẋ) − f̂(x, ẋ)‖, sinusoidal trajectory"),
-    (
-        "fig3_circular_off_trajectory",
-        "circular",
-        "off",
-        "mean ‖f(X_OT) − f̂(X_OT)‖, circular trajectory",
-    ),
-    (
-        "fig4_sinusoid_off_trajectory",
-        "sinusoid",
-        "off",
-        "mean ‖f(X_OT) − f̂(X_OT)‖, sinusoidal trajectory",
-    ),
-)
+    ("fig1_circular_on_trajectory", "circular", "on", F_ERR + " along the run, circular reference"),
+    ("fig2_sinusoid_on_trajectory", "sinusoid", "on", F_ERR + " along the run, sinusoidal one"),
+    ("fig3_circular_off_trajectory", "circular", "off", E_OT_DEF + ", circular trajectory"),
+    ("fig4_sinusoid_off_trajectory", "sinusoid", "off", E_OT_DEF + ", sinusoidal trajectory"),
+)  # fmt: skip
+UNIT = "rad/s²"  # of f, f̂ and their errors (ẍ = f + u)
 
 
-def function_error(series: dict[str, np.ndarray], which: str) -> np.ndarray:
-    """On-trajectory ‖f − f̂‖ per step, or the off-trajectory mean error per step."""
+def function_error(series: dict, which: str):
+    """On-trajectory ‖f − f̂‖ per step, or the off-trajectory e_OT per step."""
     if which == "off":
         return series["f_off_err"]
     return np.linalg.norm(series["f"] - series["f_hat"], axis=1)
@@ -43,14 +48,13 @@ def function_error(series: dict[str, np.ndarray], which: str) -> np.ndarray:
 
 def paper_figure(series, traj: str, which: str, title: str, seed: int, t_delta: float):
     """One figure: a panel per drift (f1, f2), one line per law, shared time axis."""
-    fig, axes = plt.subplots(len(DRIFTS), 1, sharex=True, figsize=(8, 5.5), layout="constrained")
-    for ax, drift in zip(axes, DRIFTS, strict=True):
+    fig, axes = figure(len(DRIFTS), 1, f"{title} (seed {seed})")
+    for ax, drift in zip(axes[:, 0], DRIFTS, strict=True):
         runs = {law: series[traj, drift, law] for law in LAWS}
-        _lines(ax, runs, lambda s: function_error(s, which), "N m", f"{drift}: error")
+        label = F_ERR if which == "on" else E_OT
+        lines(ax, runs, lambda s: function_error(s, which), UNIT, f"{drift}: {label}")
         ax.axvline(t_delta, color="k", ls=":", lw=0.8, label="t_Δ (stack starts)")
-    axes[0].legend(loc="upper right", ncols=4, fontsize="small")
-    axes[-1].set_xlabel("time t [s]")
-    fig.suptitle(f"{title} (seed {seed})")
+    axes[0, 0].legend(loc="upper right", ncols=4, fontsize="small")
     return fig
 
 
@@ -59,58 +63,24 @@ def write_paper_figures(series, out: str | Path, seed: int, t_delta: float) -> l
     paths = []
     for stem, traj, which, title in PAPER_FIGURES:
         fig = paper_figure(series, traj, which, title, seed, t_delta)
-        path = Path(out) / f"{stem}.png"
-        save_figure(fig, path)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(_save(fig, Path(out) / f"{stem}.png"))
     return paths
 
 
+def _save(fig, path: Path) -> Path:
+    save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
 # -- per-scenario comparison figures (lbcl-mj compare) -------------------------------------
-def _lines(ax, runs, values, unit: str, label: str) -> None:
-    """One line per law of ``values(series)`` on a shared time axis."""
-    ys = []
-    for law, s in runs.items():
-        y = values(s)
-        ax.plot(s["t"], y, color=LAW_COLORS.get(law, "k"), lw=0.9, label=LAW_LABELS.get(law, law))
-        ys.append((s["t"], y))
-    ax.set_ylabel(f"{label} [{unit}]")
-    ax.grid(alpha=0.3)
-    _clip_transient(ax, ys)
-
-
-def _clip_transient(ax, ys, after: float = 1.0) -> None:
-    """If the first ``after`` seconds dwarf the rest, zoom on the rest and say so."""
-    late = np.concatenate([y[t >= after] for t, y in ys])
-    full = np.concatenate([y for _, y in ys])
-    late, full = late[np.isfinite(late)], full[np.isfinite(full)]
-    if not len(late) or not len(full):
-        return
-    lo, hi = np.percentile(late, [0.5, 99.5])
-    span = max(hi - lo, 1e-12)
-    if full.max() > hi + 2 * span or full.min() < lo - 2 * span:
-        ax.set_ylim(lo - 0.15 * span, hi + 0.15 * span)
-        ax.text(0.01, 0.02, f"y zoomed: transient of the first {after:g} s clipped",
-                transform=ax.transAxes, fontsize="x-small", color="0.4")  # fmt: skip
-
-
-def _figure(rows: int, cols: int, title: str):
-    size = (5 * cols + 3, 2.6 * rows + 1)  # [in]
-    fig, axes = plt.subplots(rows, cols, sharex=True, squeeze=False, figsize=size,
-                             layout="constrained")  # fmt: skip
-    fig.suptitle(title)
-    for ax in axes[-1]:
-        ax.set_xlabel("time t [s]")
-    return fig, axes
-
-
 def _joint_grid(runs, title: str, signals) -> plt.Figure:
     """Rows = joints, columns = ``signals`` = [(series key, label, unit)]."""
     n = next(iter(runs.values()))["q"].shape[1]
-    fig, axes = _figure(n, len(signals), title)
+    fig, axes = figure(n, len(signals), title)
     for j in range(n):
         for c, (key, label, unit) in enumerate(signals):
-            _lines(
+            lines(
                 axes[j, c], runs, lambda s, k=key, j=j: s[k][:, j], unit, f"{label}, joint {j + 1}"
             )
     axes[0, -1].legend(loc="upper right", fontsize="small")
@@ -119,20 +89,21 @@ def _joint_grid(runs, title: str, signals) -> plt.Figure:
 
 def _function_fig(runs, title: str) -> plt.Figure:
     n = next(iter(runs.values()))["q"].shape[1]
-    fig, axes = _figure(n, 1, title)
+    fig, axes = figure(n, 1, title)
     first = next(iter(runs.values()))
     for j in range(n):
-        _lines(axes[j, 0], runs, lambda s, j=j: s["f_hat"][:, j], "rad/s²", f"f, f̂ joint {j + 1}")
-        axes[j, 0].plot(first["t"], first["f"][:, j], color="k", lw=0.8, ls="--", label="true f")
+        lines(
+            axes[j, 0], runs, lambda s, j=j: s["f_hat"][:, j], UNIT, f"$f$, {F_HAT}, joint {j + 1}"
+        )
+        axes[j, 0].plot(first["t"], first["f"][:, j], color="k", lw=0.8, ls="--", label="true $f$")
     axes[0, 0].legend(loc="upper right", ncols=4, fontsize="small")
     return fig
 
 
 def _error_fig(runs, title: str) -> plt.Figure:
-    fig, axes = _figure(2, 1, title)
-    _lines(axes[0, 0], runs, lambda s: function_error(s, "on"), "rad/s²", "‖f − f̂‖ on trajectory")
-    _lines(axes[1, 0], runs, lambda s: function_error(s, "off"), "rad/s²",
-           "mean ‖f − f̂‖ off trajectory")  # fmt: skip
+    fig, axes = figure(2, 1, title)
+    lines(axes[0, 0], runs, lambda s: function_error(s, "on"), UNIT, F_ERR + " along the run")
+    lines(axes[1, 0], runs, lambda s: function_error(s, "off"), UNIT, E_OT_DEF)
     axes[0, 0].legend(loc="upper right", ncols=3, fontsize="small")
     return fig
 
@@ -140,12 +111,12 @@ def _error_fig(runs, title: str) -> plt.Figure:
 def _theta_fig(runs, title: str) -> plt.Figure:
     layers = next(iter(runs.values()))["theta_layer_norm"].shape[1]
     cols = 2
-    fig, axes = _figure((layers + 1 + 1) // cols, cols, title)
+    fig, axes = figure((layers + 1 + 1) // cols, cols, title)
     flat = axes.ravel()
-    _lines(flat[0], runs, lambda s: s["theta_norm"], "-", "‖θ̂‖ (all)")
+    lines(flat[0], runs, lambda s: s["theta_norm"], "-", r"$\|\hat{\theta}\|$ (all)")
     for layer in range(layers):
-        _lines(flat[layer + 1], runs, lambda s, i=layer: s["theta_layer_norm"][:, i], "-",
-               f"‖vec(v_{layer})‖")  # fmt: skip
+        lines(flat[layer + 1], runs, lambda s, i=layer: s["theta_layer_norm"][:, i], "-",
+              rf"$\|\mathrm{{vec}}(\hat{{V}}_{layer})\|$")  # fmt: skip
     for i in range(layers + 1, len(flat)):  # hide spare panels, keep the time axis above them
         flat[i].set_visible(False)
         flat[i - cols].tick_params(labelbottom=True)
@@ -154,41 +125,50 @@ def _theta_fig(runs, title: str) -> plt.Figure:
     return fig
 
 
-def _excitation_fig(runs, title: str) -> plt.Figure:
-    fig, axes = _figure(2, 1, title)
-    _lines(axes[0, 0], runs, lambda s: s["stack_lambda_min"], "-", "λmin(Σ Φ′ᵢᵀΦ′ᵢ)")
-    _lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min (solid), max (dotted)")
+def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, float]) -> plt.Figure:
+    """λmin of the stack against λ_e, and Γ's extreme eigenvalues between its bounds (D3)."""
+    fig, axes = figure(2, 1, title)
+    stacked = {law: s for law, s in runs.items() if law != "baseline"}
+    lines(
+        axes[0, 0],
+        stacked,
+        lambda s: s["stack_lambda_min"],
+        "-",
+        r"$\lambda_{min}(\Sigma_i\,\Phi_i'^T\Phi_i')$",
+    )
+    level(axes[0, 0], lambda_e, rf"$\lambda_e$ = {lambda_e:g} (FE)")
+    note = "the baseline has no stack term (γ1 = γ2 = 0): no curve"
+    axes[0, 0].set_title(note, loc="right", fontsize="x-small", color="0.3")
+    lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min, and max (thin)")
     for law, s in runs.items():
-        axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=LAW_COLORS.get(law, "k"), lw=0.9, ls=":")
+        axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=LAW_COLORS.get(law, "k"), lw=0.5)
+    level(axes[1, 0], bounds[0], f"Γ's bounds λ_Γ,min = {bounds[0]:g}, λ_Γ,max = {bounds[1]:g}")
+    axes[1, 0].axhline(bounds[1], color="k", lw=0.9, ls="-.")
     for ax in axes[:, 0]:
         ax.set_yscale("log")
-    axes[0, 0].legend(loc="lower right", fontsize="small")
+        ax.legend(loc="best", fontsize="small")
     return fig
 
 
-COMPARE_FIGURES = (
-    ("tracking_error", lambda r, t: _joint_grid(r, f"{t}: tracking error", [("e", "e", "rad")])),
-    (
-        "input",
-        lambda r, t: _joint_grid(r, f"{t}: input", [("u", "u", "rad/s²"), ("tau", "τ", "N m")]),
-    ),
-    ("f_vs_fhat", lambda r, t: _function_fig(r, f"{t}: true f and learned f̂ per joint")),
-    (
-        "function_error",
-        lambda r, t: _error_fig(r, f"{t}: function error on and off the trajectory"),
-    ),
-    ("theta_norm", lambda r, t: _theta_fig(r, f"{t}: ‖θ̂‖ per layer")),
-    ("excitation", lambda r, t: _excitation_fig(r, f"{t}: stack excitation and LS gain")),
-)
+def compare_figures(runs: dict[str, dict], title: str, lambda_e: float,
+                    gamma_bounds: tuple[float, float]) -> dict[str, plt.Figure]:  # fmt: skip
+    """The comparison figures of one scenario (``runs`` = {law: series}) by file stem;
+    ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the excitation figure."""
+    u = [("u", "$u$", UNIT), ("tau", r"$\tau$", "N m")]
+    return {
+        "tracking_error": _joint_grid(runs, f"{title}: tracking error", [("e", "$e$", "rad")]),
+        "input": _joint_grid(runs, f"{title}: input", u),
+        "f_vs_fhat": _function_fig(runs, f"{title}: true $f$ and learned {F_HAT} per joint"),
+        "function_error": _error_fig(runs, f"{title}: function error along and off the run"),
+        "theta_norm": _theta_fig(runs, rf"{title}: $\|\hat{{\theta}}\|$ per layer"),
+        "excitation": _excitation_fig(
+            runs, f"{title}: stack excitation and LS gain", lambda_e, gamma_bounds
+        ),
+    }
 
 
-def write_compare_figures(runs: dict[str, dict], out: str | Path, title: str) -> list[Path]:
-    """The comparison figures of one scenario (``runs`` = {law: series}) as PNG in ``out``."""
-    paths = []
-    for stem, make in COMPARE_FIGURES:
-        fig = make(runs, title)
-        path = Path(out) / f"{stem}.png"
-        save_figure(fig, path)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+def write_compare_figures(runs: dict[str, dict], out: str | Path, title: str, lambda_e: float,
+                          gamma_bounds: tuple[float, float]) -> list[Path]:  # fmt: skip
+    """:func:`compare_figures` as PNG in ``out``; return their paths."""
+    made = compare_figures(runs, title, lambda_e, gamma_bounds)
+    return [_save(fig, Path(out) / f"{stem}.png") for stem, fig in made.items()]

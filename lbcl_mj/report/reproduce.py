@@ -63,7 +63,10 @@ def reproduce(
     for traj in TRAJECTORIES:  # the per-scenario figures of `lbcl-mj compare`, per experiment
         for drift in DRIFTS:
             runs = {law: series[traj, drift, law] for law in LAWS}
-            figures += write_compare_figures(runs, out / f"{drift}_{traj}", f"{drift} {traj}")
+            sc = load_scenario(scenario_file(Path(folder), traj, drift))
+            figures += write_compare_figures(runs, out / f"{drift}_{traj}", f"{drift} {traj}",
+                                             sc.metrics.lambda_e,
+                                             (sc.gain.lambda_min, sc.gain.lambda_max))  # fmt: skip
     write_text(out / "tables.csv", to_csv(rows))
     write_json(out / "tables.json", {"summary": info, "rows": to_json(rows)})
     write_json(
