@@ -25,7 +25,7 @@ deterministic, so the executor never changes a number.
 
 from __future__ import annotations
 
-import hashlib
+import contextlib
 import json
 import sys
 import time
@@ -35,17 +35,18 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import mujoco
-
+from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import write_json
 from lbcl_mj.parallel import imap_unordered
+from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.scenario.fingerprint import fingerprint
 from lbcl_mj.study import Job, default_workers, run_job
 
 REQUIRED = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj", "diverged",
             "steps")  # fmt: skip
-PAPER_DIR = Path(__file__).resolve().parents[1] / "scenarios" / "paper"
+PAPER_DIR = shipped.scenarios() / "paper"
 DASK_TIMEOUT = 5  # seconds to reach a scheduler
 
 
@@ -61,6 +62,9 @@ class SweepJob:
         folder = out / "runs" / self.name / self.fingerprint / self.law
         return folder / f"seed{self.seed}{'.failed' if failed else ''}.json"
 
+    def describe(self) -> str:
+        return f"{self.law} seed {self.seed} of {self.scenario}"
+
 
 @dataclass
 class Counts:
@@ -70,15 +74,6 @@ class Counts:
     failed: int = 0  # raised now
     interrupted: bool = False
     left: int = field(default=0)  # not run when interrupted
-
-
-def fingerprint(scenario: str | Path) -> str:
-    """SHA-256 of the resolved scenario (values, not formatting) and of its model, with every
-    ``<include>`` resolved (MuJoCo's flattened XML)."""
-    sc = load_scenario(scenario)
-    values = {k: v for k, v in sc.to_dict().items() if k not in ("source", "notes")}
-    model = mujoco.MjSpec.from_file(str(sc.model_path())).to_xml()
-    return hashlib.sha256((json.dumps(values, sort_keys=True) + model).encode()).hexdigest()[:16]
 
 
 def plan(scenarios: Iterable[str | Path], laws: list[str], seeds: list[int]) -> list[SweepJob]:
@@ -211,6 +206,13 @@ def _record(res: dict[str, Any], out: Path) -> SweepJob:
     return job
 
 
+def _warm_up(job: SweepJob) -> None:
+    """Compile here before the pool forks (runs.warm_up); a scenario that cannot run fails in
+    its own job, where the failure is recorded."""
+    with contextlib.suppress(Exception):
+        warm_up(load_scenario(job.scenario))
+
+
 def sweep(jobs: list[SweepJob], out: str | Path, workers: int | None = None,
           dask: str | None = None, progress: Callable[[int, int], Progress] | None = Progress,
           ) -> Counts:  # fmt: skip
@@ -219,6 +221,8 @@ def sweep(jobs: list[SweepJob], out: str | Path, workers: int | None = None,
     todo = [j for j in jobs if read_result(j, out) is None]
     counts = Counts(total=len(jobs), skipped=len(jobs) - len(todo))
     workers = default_workers() if workers is None else workers
+    if not dask and workers > 1 and len(todo) > 1:
+        _warm_up(todo[0])
     bar = progress(len(todo), counts.skipped) if progress and todo else None
     results = _dask(todo, workers, dask) if dask else (
         res for _, res in imap_unordered(execute, todo, workers))  # fmt: skip

@@ -1,7 +1,9 @@
 """The command line's arguments: one parser, and a type for everything a user can type.
 
 Every bad argument is refused by argparse before anything runs, in one line naming the
-argument and the expected form (exit 2): seeds are non-negative integers (at most
+argument and the expected form (exit 2): files named as the README names them
+(``scenarios/…``, ``models/…``) are found from any folder (lbcl_mj/shipped.py); seeds are
+non-negative integers (at most
 :data:`MAX_SEEDS` in one command), counts positive integers, tolerances and boxes positive
 finite numbers, laws one of the three.
 """
@@ -12,10 +14,11 @@ import argparse
 import math
 from pathlib import Path
 
+from lbcl_mj import shipped
 from lbcl_mj.laws import LAWS
 
 MAX_SEEDS = 100_000  # seeds in one command
-DEFAULT_ARM = Path(__file__).resolve().parents[2] / "models" / "scene_arm2dof.xml"
+DEFAULT_ARM = shipped.models() / "scene_arm2dof.xml"
 
 
 class Parser(argparse.ArgumentParser):
@@ -82,12 +85,13 @@ def law_list(text: str) -> list[str]:
 
 def _run(sub) -> None:
     r = sub.add_parser("run", help="run one scenario with one law")
-    r.add_argument("scenario", type=Path)
+    r.add_argument("scenario", type=shipped.locate)
     r.add_argument("--law", choices=sorted(LAWS), help="override the scenario's law")
     r.add_argument("--seed", type=seed, help="seed of θ̂(0) ~ U (default: the scenario's)")
     r.add_argument("--theta0", type=Path, help="θ̂(0) from a .npy of length ρ (overrides --seed)")
     r.add_argument("--out", type=Path, help="output folder (default: out/runs/NAME_LAW_sSEED)")
     r.add_argument("--rrd", type=Path, help="also write a Rerun recording to this .rrd file")
+    r.add_argument("--duration", type=positive_float, help="override sim.duration [s]")
 
 
 def _studies(sub) -> None:
@@ -97,7 +101,7 @@ def _studies(sub) -> None:
     ):
         p = sub.add_parser(name, help=helptext)
         if name == "compare":
-            p.add_argument("scenario", type=Path)
+            p.add_argument("scenario", type=shipped.locate)
             p.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
         p.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
         default = f" (default: {out})" if out else " (default: out/compare/NAME)"
@@ -105,7 +109,7 @@ def _studies(sub) -> None:
         p.add_argument("--workers", type=positive_int, default=None,
                        help="processes (default: CPU count)")  # fmt: skip
     w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
-    w.add_argument("scenarios", type=Path, nargs="+")
+    w.add_argument("scenarios", type=shipped.locate, nargs="+")
     w.add_argument("--laws", type=law_list, default=sorted(LAWS), help="comma-separated laws")
     w.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
     w.add_argument("--workers", type=positive_int, default=None,
@@ -115,14 +119,14 @@ def _studies(sub) -> None:
     )
     w.add_argument("--out", type=Path, required=True)
     g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
-    g.add_argument("scenario", type=Path)
+    g.add_argument("scenario", type=shipped.locate)
     g.add_argument("--seeds", type=seed_list, default=[0], help="K or A:B (default: seed 0)")
     g.add_argument("--out", type=Path, default=Path("out/regression"))
 
 
 def _check_truth(sub) -> None:
     t = sub.add_parser("check-truth", help="Pinocchio's f + u against MuJoCo's q̈ on a model")
-    t.add_argument("model", type=Path, nargs="?", default=DEFAULT_ARM)
+    t.add_argument("model", type=shipped.locate, nargs="?", default=DEFAULT_ARM)
     t.add_argument("--tol", type=positive_float, default=1e-9,
                    help="largest accepted residual [rad/s²]")  # fmt: skip
     t.add_argument("--states", type=positive_int, default=200, help="random states to check")

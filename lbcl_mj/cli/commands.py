@@ -11,14 +11,16 @@ max|q̈_MuJoCo − (f + u)| exceeded ``metrics.truth_tolerance``: its results ar
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
+from lbcl_mj.report.cells import number
 from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
-from lbcl_mj.scenario.budget import check_oracle_budget
+from lbcl_mj.scenario.budget import check_budget, check_oracle_budget
 
 
 def _progress(i: int, n: int, job) -> None:
@@ -42,7 +44,7 @@ def _notes(sc) -> None:
 
 def num(x, fmt: str = ".4g") -> str:
     """A number for the console; "n/a" for an undefined one (None, NaN)."""
-    return "n/a" if x is None or x != x else format(x, fmt)
+    return number(x, fmt)
 
 
 def _truth_line(m: dict) -> str:
@@ -57,6 +59,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from lbcl_mj.sim import build_network
 
     sc = load_scenario(args.scenario)
+    if args.duration is not None:
+        sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=args.duration))
+        check_budget(sc, len(sc.initial.q), "--duration")
     law = args.law or sc.law
     seed = sc.seed if args.seed is None else args.seed
     theta0, source = None, f"uniform, seed {seed}"
@@ -115,16 +120,19 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     from lbcl_mj.report.compare import compare
+    from lbcl_mj.report.phases import Phases
     from lbcl_mj.scenario import load_scenario
 
     sc = load_scenario(args.scenario)
     check_oracle_budget(sc, len(sc.initial.q), sc.source)
     out = make_output_dir(args.out or Path("out/compare") / sc.name, "--out")
     _notes(sc)
-    res = compare(args.scenario, out, args.seeds, args.workers, not args.no_rrd, _progress)
+    phases = Phases(sys.stderr)
+    res = compare(args.scenario, out, args.seeds, args.workers, not args.no_rrd, _progress, phases)
     print((out / "report.md").read_text(encoding="utf-8"))
     print(f"wrote {out}/report.md, results.json, results.csv, {len(res['figures'])} figures"
           + ("" if args.no_rrd else ", recording.rrd"))  # fmt: skip
+    print(phases.summary())
     return _invalid_exit([m for ms in res["runs"].values() for m in ms])
 
 

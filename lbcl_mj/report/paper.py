@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from lbcl_mj import shipped
 from lbcl_mj.report.stats import law_stats
 
-REPO = Path(__file__).resolve().parents[2]
-PAPER_SCENARIOS = REPO / "scenarios" / "paper"
+PAPER_SCENARIOS = shipped.scenarios() / "paper"
 
 TRAJECTORIES = ("circular", "sinusoid")
 DRIFTS = ("f1", "f2")

@@ -16,6 +16,7 @@ import typing
 from pathlib import Path
 from typing import Any
 
+from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError, ScenarioError
 from lbcl_mj.observer import settling_time
 from lbcl_mj.scenario.fit import fit_to_model
@@ -26,7 +27,8 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario TOML file."""
     path = Path(path)
     if not path.is_file():
-        raise ScenarioError(str(path), None, "scenario file not found")
+        raise ScenarioError(str(path), None, "scenario file not found (here, nor among the "
+                            f"shipped ones in {shipped.scenarios()})")  # fmt: skip
     try:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

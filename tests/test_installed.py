@@ -1,0 +1,88 @@
+"""lbcl-mj installed as a package, not from the checkout: a wheel built from a copy of the
+checkout, installed into a fresh environment, runs from an empty folder with the shipped
+models and scenarios — and its first run, which compiles, reports the compile apart from the
+loop's wall time.
+
+The fresh environment borrows the test environment's third-party packages (numpy, mujoco, pin
+…) through a ``.pth`` line instead of downloading them again; lbcl-mj itself comes only from
+the wheel (the checkout's editable hook is not a site folder there, so it is not run)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import venv
+from pathlib import Path
+
+import pytest
+from conftest import REPO
+
+IGNORE = shutil.ignore_patterns(".venv", ".git", "out", "build", "__pycache__", "*.egg-info",
+                                ".pytest_cache", ".ruff_cache", "*.rrd")  # fmt: skip
+DURATION = "60"  # [s] of simulation: ≈ 0.5 s of loop, long enough to time within 10 %
+
+
+def _purelib(prefix: Path) -> Path:
+    return Path(sysconfig.get_path("purelib", vars={"base": str(prefix), "platbase": str(prefix)}))
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> tuple[Path, dict[str, str]]:
+    """(bin folder of the fresh environment, its environment variables)."""
+    tmp = tmp_path_factory.mktemp("installed")
+    src = tmp / "src"
+    shutil.copytree(REPO, src, ignore=IGNORE)
+    wheels = tmp / "wheels"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                    "--no-build-isolation", "-w", str(wheels), str(src)],
+                   check=True, cwd=tmp)  # fmt: skip
+    env_dir = tmp / "env"
+    venv.create(env_dir, with_pip=False)
+    site = _purelib(env_dir)
+    ours = _purelib(Path(sys.prefix))
+    (site / "00_deps.pth").write_text(f"{ours}\n")  # numpy, mujoco, pin …: not lbcl_mj
+    for pth in ours.glob("*.pth"):  # packages that set themselves up by .pth (cmeel: pin)
+        if "lbcl_mj" not in pth.name:
+            shutil.copy(pth, site / pth.name)
+    (wheel,) = wheels.glob("lbcl_mj-*.whl")
+    py = env_dir / "bin" / "python"
+    subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], check=True)
+    env = {**os.environ, "HOME": str(tmp / "home"), "LBCL_MJ_CACHE": str(tmp / "cache")}
+    env.pop("PYTHONPATH", None)
+    env.pop("NUMBA_CACHE_DIR", None)  # numba's cache: beside the installed package, empty
+    return env_dir / "bin", env
+
+
+def lbcl(installed, folder: Path, *args: str) -> subprocess.CompletedProcess:
+    bin_dir, env = installed
+    return subprocess.run([str(bin_dir / "lbcl-mj"), *args], cwd=folder, env=env,
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+
+
+def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed, tmp_path):
+    bin_dir, env = installed
+    code = "import lbcl_mj, lbcl_mj.shipped as s; print(lbcl_mj.__file__); print(s.root())"
+    where = subprocess.run([str(bin_dir / "python"), "-c", code], cwd=tmp_path, env=env,
+                           capture_output=True, text=True, check=True)  # fmt: skip
+    package, root = where.stdout.split()
+    assert str(REPO) not in package and root.endswith("lbcl_mj/_shipped")
+    assert len(list(Path(root, "scenarios", "paper").glob("*.toml"))) == 4
+    runs = []
+    for name in ("r1", "r2"):
+        proc = lbcl(installed, tmp_path, "run", "scenarios/arm/circular.toml",
+                    "--duration", DURATION, "--out", name)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        runs.append((proc, json.loads((tmp_path / name / "results.json").read_text())))
+    (first, cold), (second, warm) = runs
+    assert "compiling, once" in first.stderr and cold["compile_s"] > 5  # it compiled …
+    assert "compiling" not in second.stderr and warm["compile_s"] < 2  # … once
+    assert abs(cold["wall_s"] / warm["wall_s"] - 1) <= 0.10  # the loop alone, both times
+    assert cold["rms_e"] == warm["rms_e"]  # and the same numbers
+    print(f"compile {cold['compile_s']:.1f} s; wall {cold['wall_s']:.3f} / {warm['wall_s']:.3f} s")
+    truth = lbcl(installed, tmp_path, "check-truth")
+    assert truth.returncode == 0, truth.stderr
+    assert "_shipped" in truth.stdout + truth.stderr
