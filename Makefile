@@ -10,6 +10,7 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/lbcl-mj compile
 	touch $(STAMP)
 
 ## run: the main job, headless — the arm's circular scenario, three laws compared, with the
@@ -33,9 +34,11 @@ lint: $(STAMP)
 	$(BIN)/ruff check lbcl_mj tests benchmarks
 	$(BIN)/ruff format --check lbcl_mj tests benchmarks
 
-## bench: timing table of one paper run (no timed assertions anywhere)
+## bench: timing tables — 100 s runs per law, per-step cost by n, the main job (`make run`,
+## warm and with θ* not yet cached) and the first compile (no timed assertions anywhere)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_run.py
+	$(BIN)/python benchmarks/bench_main_job.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache

@@ -84,7 +84,7 @@ def specialized(fn, *args):
 
 
 ANNOUNCE_AFTER = 1.5  # [s] loading the compiled step from the cache takes ≈ 0.3 s
-FIRST_COMPILE = 40  # [s] the first compile on a 2-core machine (measured; README "Speed")
+FIRST_COMPILE = 35  # [s] the first compile on a 2-core machine (measured 31–37 s; README "Speed")
 _depth = 0  # nesting of :func:`compiling` blocks: only the outermost announces
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO, paper_scenario
+from conftest import REPO, arm_scenario, paper_scenario
 
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
@@ -137,3 +137,10 @@ def test_tracking_error_envelope_strictly_decreases_through_the_transient():
         peaks = [e[(t >= a) & (t < a + 0.25)].max() for a in np.arange(0.0, 2.0, 0.25)]
         assert all(b < a for a, b in itertools.pairwise(peaks)), (law, peaks)
         assert e[t >= 1.0].max() < 2e-3
+
+
+def test_compile_command_compiles_what_a_run_then_loads(tmp_path, capsys):
+    assert main(["compile"]) == 0
+    assert "compiled and cached" in capsys.readouterr().out
+    res, _ = run(arm_scenario(duration=2.0), "baseline", 0)
+    assert res.metrics["compile_s"] < 2  # loaded, not compiled: one compile serves every law

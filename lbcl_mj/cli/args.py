@@ -137,12 +137,17 @@ def _check_truth(sub) -> None:
                    help="length of the run checked [s]")  # fmt: skip
 
 
+def _compile(sub) -> None:
+    sub.add_parser("compile", help="compile the control step now (the first run would; once)")
+
+
 def parser() -> Parser:
     p = Parser(prog="lbcl-mj", description="Lyapunov-based concurrent-learning DNN control in "
                                            "MuJoCo: run, compare, reproduce, sweep, regress, "
-                                           "check-truth")  # fmt: skip
+                                           "check-truth, compile")  # fmt: skip
     sub = p.add_subparsers(dest="command", required=True)
     _run(sub)
     _studies(sub)
     _check_truth(sub)
+    _compile(sub)
     return p

@@ -214,5 +214,19 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
     return 0 if worst <= args.tol else TRUTH_INVALID
 
 
+def cmd_compile(args: argparse.Namespace) -> int:
+    """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
+    install, so that the first ``make run`` starts at once. One compile serves every scenario,
+    law and arm (the network's sizes are values, not types)."""
+    from lbcl_mj import shipped
+    from lbcl_mj.runs import warm_up
+    from lbcl_mj.scenario import load_scenario
+
+    seconds = warm_up(load_scenario(shipped.scenarios() / "arm" / "circular.toml"))
+    print(f"lbcl-mj: the control step is compiled and cached ({seconds:.1f} s)")
+    return 0
+
+
 COMMANDS = {"run": cmd_run, "reproduce": cmd_reproduce, "compare": cmd_compare,
-            "check-truth": cmd_check_truth, "regress": cmd_regress, "sweep": cmd_sweep}  # fmt: skip
+            "check-truth": cmd_check_truth, "regress": cmd_regress, "sweep": cmd_sweep,
+            "compile": cmd_compile}  # fmt: skip
