@@ -4,7 +4,7 @@
 the fit starts from ``oracle.restarts`` draws of the scenario's θ̂(0) distribution and from
 the three laws' θ̂(T) of the scenario's own seed (``seed``: reused when the comparison ran it,
 else run here). Measured on the 8 paper and arm scenarios, 3 random starts plus these warm
-starts reach the cost that 5 plus the warm starts reached, on every one (2 miss one by 7 %).
+starts reach the best cost that 5 plus the warm starts reached, within 1 %, on every one.
 
 The cache key is the scenario's fingerprint (its resolved values and model text; the name,
 description and default law do not enter) and :data:`VERSION` of the procedure; the file is

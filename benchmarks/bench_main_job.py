@@ -1,0 +1,92 @@
+"""Benchmark: the main job, ``make run`` (``lbcl-mj compare scenarios/arm/circular.toml``), as a
+user meets it, and the first compile.
+
+Each measurement is a fresh ``lbcl-mj`` process, timed from outside:
+- the first compile: ``lbcl-mj compile`` with an empty numba cache (what ``make`` does once);
+- ``make run`` with the oracle's θ* not yet cached (the first run of a scenario), then again
+  with it cached — the warm main job. Beside each: its phases (results.json ``phases_s``), the
+  sum of its three runs' loop times (``wall_s``) and the bar ``1.5 × loops + 5 s``.
+
+``--load N`` keeps N busy processes running meanwhile (a loaded machine: N = 2 fills both
+cores). Run with ``make bench``; no test asserts a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+LBCL = Path(sys.executable).with_name("lbcl-mj")
+SCENARIO = ROOT / "scenarios" / "arm" / "circular.toml"
+
+
+def timed(args: list[str], env: dict[str, str]) -> float:
+    """Seconds of one ``lbcl-mj`` process (its output discarded; a failure raises)."""
+    t0 = time.perf_counter()
+    subprocess.run([str(LBCL), *args], cwd=ROOT, env=env, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    return time.perf_counter() - t0
+
+
+def first_compile(env: dict[str, str]) -> float:
+    with tempfile.TemporaryDirectory(prefix="numba_") as cache:
+        return timed(["compile"], {**env, "NUMBA_CACHE_DIR": cache})
+
+
+def main_job(env: dict[str, str], out: Path) -> dict:
+    total = timed(["compare", str(SCENARIO), "--out", str(out)], env)
+    res = json.loads((out / "results.json").read_text())
+    loops = sum(m["wall_s"] for ms in res["runs"].values() for m in ms)
+    return {"total": total, "loops": loops, "bar": 1.5 * loops + 5, "phases": res["phases_s"]}
+
+
+def _busy() -> None:
+    while True:
+        pass
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--load", type=int, default=0, help="busy processes meanwhile")
+    ap.add_argument("--no-compile", action="store_true", help="skip the first-compile timing")
+    args = ap.parse_args()
+    busy = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
+    for p in busy:
+        p.start()
+    try:
+        with tempfile.TemporaryDirectory(prefix="bench_main_") as tmp:
+            env = {**os.environ, "LBCL_MJ_CACHE": str(Path(tmp) / "oracle")}
+            timed(["compile"], env)  # the control step compiled (or loaded) before timing
+            rows = {"oracle not cached": main_job(env, Path(tmp) / "a"),
+                    "warm (make run)": main_job(env, Path(tmp) / "b")}  # fmt: skip
+            compile_s = None if args.no_compile else first_compile(env)
+    finally:
+        for p in busy:
+            p.terminate()
+    report(rows, compile_s, args.load)
+
+
+def report(rows: dict[str, dict], compile_s: float | None, load: int) -> None:
+    print(f"make run = lbcl-mj compare {SCENARIO.relative_to(ROOT)}; {load} busy processes")
+    phases = list(next(iter(rows.values()))["phases"])
+    head = ["", "total [s]", "loops [s]", "bar [s]", "within", *phases]
+    print(f"{head[0]:<18}" + "".join(f"{h:>11}" for h in head[1:]))
+    for name, r in rows.items():
+        ok = "yes" if r["total"] <= r["bar"] else "NO"
+        cells = [f"{r['total']:.2f}", f"{r['loops']:.2f}", f"{r['bar']:.2f}", ok]
+        cells += [f"{r['phases'][p]:.2f}" for p in phases]
+        print(f"{name:<18}" + "".join(f"{c:>11}" for c in cells))
+    if compile_s is not None:
+        print(f"first compile (lbcl-mj compile, empty numba cache): {compile_s:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
