@@ -64,7 +64,7 @@ def coincident(ys: list[tuple[str, np.ndarray, np.ndarray]], height: float) -> s
     if len(ys) < 2 or any(len(y) != len(ys[0][2]) or not len(y) for _, _, y in ys):
         return None
     gaps = np.concatenate([np.abs(y - ys[0][2]) for _, _, y in ys[1:]])
-    gaps = gaps[np.isfinite(gaps)]  # a curve that is undefined (NaN) somewhere is not compared there
+    gaps = gaps[np.isfinite(gaps)]  # where a curve is undefined (NaN) it is not compared
     worst = float(gaps.max()) if len(gaps) else math.inf
     if not (height > 0 and worst <= COINCIDE * height):
         return None
