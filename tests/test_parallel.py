@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import time
 from dataclasses import dataclass
@@ -72,5 +73,6 @@ def test_cli_reports_a_failing_run_as_that_run_in_one_line(tmp_path, capsys, mon
     code = main(["compare", str(scenario), "--out", str(tmp_path / "c"), "--workers", "2"])
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert code == 2
-    assert err.startswith("lbcl-mj: error: alg1 seed 0 of ") and "f1_circular.toml" in err
+    assert re.match(r"lbcl-mj: error: (alg1|alg2|baseline) seed 0 of ", err)  # the first to fail
+    assert "f1_circular.toml" in err
     assert err.endswith("ConfigError: the model went away") and "Traceback" not in err
