@@ -22,14 +22,16 @@ class Job:
     law: str
     seed: int
     keep_series: bool = False
+    changes: tuple[tuple[str, Any], ...] = ()  # ("section.key", value): a variant of the file
 
     def describe(self) -> str:
-        return f"{self.law} seed {self.seed} of {self.scenario}"
+        variant = "".join(f", {k} = {v}" for k, v in self.changes)
+        return f"{self.law} seed {self.seed} of {self.scenario}{variant}"
 
 
 def run_job(job: Job) -> dict[str, Any]:
     """Run one job; return its metrics (and series if asked)."""
-    sc = load_scenario(job.scenario)
+    sc = load_scenario(job.scenario, dict(job.changes))
     result, _ = run(sc, job.law, job.seed)
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:

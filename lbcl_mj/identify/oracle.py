@@ -5,9 +5,9 @@ integral replaced by the mean over a dense sample: uniform points of Ω (the off
 of ``metrics``) and the reference trajectory's states [x_d; ẋ_d] at ``oracle.trajectory_points``
 times. Solved by ``scipy.optimize.least_squares`` on the residual
 [(f − Φ(X, θ)) / √M ; √σ θ] with its analytic Jacobian [−Φ′(X, θ) / √M ; √σ I], from
-``oracle.restarts`` draws θ ~ U(theta_low, theta_high) (and any warm starts, e.g. the laws'
-θ̂(T)); the lowest cost wins. The floors reported beside the laws are Φ(·, θ*) scored exactly
-as a law is (D6): on the run's own states, and on the off-trajectory test points.
+``oracle.restarts`` draws of θ̂(0)'s distribution (``initial.theta_init``) and any warm starts
+(e.g. the laws' θ̂(T)); the lowest cost wins. The floors reported beside the laws are Φ(·, θ*)
+scored exactly as a law is (D6): on the run's own states, and on the off-trajectory points.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.network.init import draw_theta
 from lbcl_mj.scenario.fit import box
 
 Array = np.ndarray
@@ -56,6 +57,7 @@ def fit_oracle(
     high: float = 1.0,
     warm_starts: list[Array] | None = None,
     max_nfev: int = 2000,
+    init: str = "uniform",
 ) -> OracleFit:
     """θ* by regularised least squares from several starts (see the module docstring)."""
     if restarts < 1 and not warm_starts:
@@ -63,7 +65,8 @@ def fit_oracle(
     if sigma < 0:
         raise ConfigError(f"oracle: sigma must be ≥ 0, got {sigma}")
     fun, jac = _residual(net, np.asarray(X, float), np.asarray(F, float), sigma)
-    starts = [rng.uniform(low, high, net.rho) for _ in range(restarts)] + list(warm_starts or [])
+    starts = [draw_theta(net, rng, init, low, high) for _ in range(restarts)]
+    starts += list(warm_starts or [])
     fits = [least_squares(fun, s, jac=jac, method="trf", max_nfev=max_nfev, x_scale="jac")
             for s in starts]  # fmt: skip
     best = min(fits, key=lambda r: r.cost)
@@ -94,7 +97,7 @@ def oracle_for(setup, warm_starts: list[Array] | None = None) -> OracleFit:
     rng = np.random.default_rng(o.seed)
     X, F = training_set(setup, o.omega_points, o.trajectory_points, rng)
     return fit_oracle(setup.net, X, F, o.sigma, rng, o.restarts, init.theta_low,
-                      init.theta_high, warm_starts)  # fmt: skip
+                      init.theta_high, warm_starts, init=init.theta_init)  # fmt: skip
 
 
 def floors(net, theta: Array, series: dict[str, Array], X_ot: Array, f_ot: Array) -> dict:

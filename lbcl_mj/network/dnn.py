@@ -124,10 +124,6 @@ class DNN:
         """Inverse of :meth:`unflatten`: θ = [vec(v_0); …; vec(v_k)]."""
         return np.concatenate([np.asarray(v, dtype=float).T.ravel() for v in layers])
 
-    def init_theta(self, rng: np.random.Generator, low: float = -1.0, high: float = 1.0) -> Array:
-        """θ̂(0) ~ U(low, high)^ρ drawn from ``rng`` (Sec. VI)."""
-        return rng.uniform(low, high, size=self.rho)
-
     # -- evaluation ------------------------------------------------------------------------
     def forward(self, X: Array, theta: Array) -> Array:
         """Φ(X, θ) for X of shape (N, n_in); returns (N, n_out)."""

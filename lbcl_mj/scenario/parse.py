@@ -13,6 +13,7 @@ import re
 import tomllib
 import types
 import typing
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +24,9 @@ from lbcl_mj.scenario.fit import fit_to_model
 from lbcl_mj.scenario.schema import NOT_FROM_TOML, Scenario
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file."""
+def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) -> Scenario:
+    """Read and validate a scenario TOML file; ``changes`` ({"section.key": value}) replace
+    or add values before validation, as if the file said so (a study's variants of a file)."""
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(str(path), None, "scenario file not found (here, nor among the "
@@ -33,10 +35,19 @@ def load_scenario(path: str | Path) -> Scenario:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(str(path), None, f"not valid TOML: {exc}") from None
+    for key, value in (changes or {}).items():
+        _set_dotted(raw, key, value)
     sc = _build(Scenario, raw, str(path), "")
     sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
     _check_consistency(sc, str(path))
     return _resolve_t_delta(fit_to_model(sc, str(path)), str(path))
+
+
+def _set_dotted(raw: dict[str, Any], key: str, value: Any) -> None:
+    *sections, name = key.split(".")
+    for sec in sections:
+        raw = raw.setdefault(sec, {})
+    raw[name] = list(value) if isinstance(value, tuple) else value
 
 
 def _resolve_t_delta(sc: Scenario, path: str) -> Scenario:

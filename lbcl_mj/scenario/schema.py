@@ -64,8 +64,10 @@ class ReferenceConfig:
 class InitialConfig:
     q: list[float] = _opt([1.0472, -0.5236], per_joint=True)  # x(0) [rad]
     qd: list[float] | None = _opt(None, per_joint=True)  # ẋ(0) [rad/s]; None: at rest
-    theta_low: float = -1.0  # θ̂(0) ~ U(low, high)
+    theta_low: float = -1.0  # θ̂(0) ~ U(low, high) with theta_init = "uniform"
     theta_high: float = 1.0
+    # θ̂(0): "uniform" (as printed), "xavier" (the group's code), "patil" (0.5·U(−1, 1))
+    theta_init: str = _opt("uniform", choices=("uniform", "xavier", "patil"))
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,7 @@ class StackConfig:
 @dataclass(frozen=True)
 class DitherConfig:
     placement: str = _opt("proj", choices=("proj", "gamma", "none"))  # D2
+    shape: str = _opt("printed", choices=("printed", "group"))  # d(t): laws/dither.py
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from lbcl_mj._jit import compiling, specialized
 from lbcl_mj.history import new_stack
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
+from lbcl_mj.laws.dither import SHAPES
 from lbcl_mj.metrics import run_metrics
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.scoring import prepare_scoring, score
@@ -64,7 +65,8 @@ def step_params(setup: Setup) -> step.StepParams:
         setup.gamma2, g.gamma3, sc.gain.lambda_min, sc.gain.lambda_max,
         sc.projection.theta_bar, setup.eps, setup.input_sign, sc.stack.t_delta,
         sc.observer.delta0, sc.observer.r_hat0 != "r0", setup.law.prediction == "linearized",
-        sc.stack.reevaluate, PLACEMENTS.index(sc.dither.placement), sc.stack.refresh,
+        sc.stack.reevaluate, PLACEMENTS.index(sc.dither.placement),
+        SHAPES.index(sc.dither.shape), sc.stack.refresh,
         sc.metrics.monitor_every, sc.metrics.rank_rtol, setup.net._act_id,
     )  # fmt: skip
 

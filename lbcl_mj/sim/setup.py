@@ -8,6 +8,7 @@ import numpy as np
 
 from lbcl_mj.laws import Law, effective_gains, get_law
 from lbcl_mj.network import DNN
+from lbcl_mj.network.init import draw_theta
 from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift
 from lbcl_mj.reference import SumOfSines, sum_of_sines
@@ -46,8 +47,11 @@ def offtraj_points(sc: Scenario, n_in: int, count: int | None = None, stream: in
 
 
 def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
-    """θ̂(0) ~ U(theta_low, theta_high)^ρ from ``default_rng(seed)`` (shared across laws)."""
-    return net.init_theta(np.random.default_rng(seed), sc.initial.theta_low, sc.initial.theta_high)
+    """θ̂(0) from ``default_rng(seed)`` as ``initial.theta_init`` says (network/init.py; shared
+    across laws)."""
+    init = sc.initial
+    return draw_theta(net, np.random.default_rng(seed), init.theta_init, init.theta_low,
+                      init.theta_high)  # fmt: skip
 
 
 def network_scaling(sc: Scenario, n: int, truth=None) -> dict[str, Array | None]:

@@ -79,6 +79,7 @@ class StepParams(NamedTuple):
     linearized: bool  # alg2's Φ′θ̂ prediction
     reevaluate: bool  # D5
     placement: int  # dither: index into laws.dither.PLACEMENTS
+    dither_shape: int  # d(t): index into laws.dither.SHAPES
     refresh: int  # stack snapshot period [samples]
     monitor_every: int  # [steps]
     rank_rtol: float
@@ -158,8 +159,9 @@ def _adapt(k, t, p: StepParams, r, jac0, phi_i, jac_i, u_i, d_i, st: LoopState, 
         resid, S = np.zeros((0, n)), np.zeros((rho, rho))
     J = jac_i.reshape(N * n, rho)
     direction = update_direction(jac0, r, jac_i, resid, st.theta, p.gamma1, p.gamma2)
-    new_theta = theta_step(st.theta, direction, st.Gamma, p.gamma3 * dither(t), p.placement,
-                           p.theta_bar, p.eps, p.dt)  # fmt: skip
+    d = p.gamma3 * dither(t, p.dither_shape)
+    new_theta = theta_step(st.theta, direction, st.Gamma, d, p.placement, p.theta_bar, p.eps,
+                           p.dt)  # fmt: skip
     G, G_inv, b, accepted = gain_update(st.Gamma, st.Gamma_inv, st.bounds, S, J, p.beta,
                                         p.gamma1, p.dt, p.lam_min, p.lam_max)  # fmt: skip
     if accepted:
