@@ -94,6 +94,20 @@ def _run(sub) -> None:
     r.add_argument("--duration", type=positive_float, help="override sim.duration [s]")
 
 
+def experiment_folder(text: str) -> Path:
+    """A folder of the paper's four experiments ({f1,f2}_{circular,sinusoid}.toml): a shipped
+    set's name (``paper``, ``paper_as_run``) or a path."""
+    folder = Path(text) if Path(text).is_dir() else shipped.scenarios() / text
+    missing = [f"{d}_{t}.toml" for d in ("f1", "f2") for t in ("circular", "sinusoid")
+               if not (folder / f"{d}_{t}.toml").is_file()]  # fmt: skip
+    if missing:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a folder of the four experiments (expected 'paper', "
+            f"'paper_as_run' or a folder holding {', '.join(missing)})"
+        )
+    return folder
+
+
 def _studies(sub) -> None:
     for name, helptext, out in (
         ("reproduce", "regenerate the paper's Tables I and II and Figs 1–4", Path("out/paper")),
@@ -103,6 +117,10 @@ def _studies(sub) -> None:
         if name == "compare":
             p.add_argument("scenario", type=shipped.locate)
             p.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
+        else:
+            p.add_argument("--scenarios", type=experiment_folder, default="paper",
+                           help="'paper' (as printed, default), 'paper_as_run' (as the "
+                                "authors' code runs it) or a folder")  # fmt: skip
         p.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
         default = f" (default: {out})" if out else " (default: out/compare/NAME)"
         p.add_argument("--out", type=Path, default=out, help="output folder" + default)
@@ -137,6 +155,15 @@ def _check_truth(sub) -> None:
                    help="length of the run checked [s]")  # fmt: skip
 
 
+def _ablation(sub) -> None:
+    a = sub.add_parser("ablation", help="paper as printed → as run, one change at a time; γ3 scan")
+    a.add_argument("--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B")
+    a.add_argument("--no-scan", action="store_true", help="the ablation only, no γ3 scan")
+    a.add_argument("--out", type=Path, default=Path("out/ablation"))
+    a.add_argument("--workers", type=positive_int, default=None,
+                   help="processes (default: CPU count)")  # fmt: skip
+
+
 def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
@@ -144,10 +171,11 @@ def _compile(sub) -> None:
 def parser() -> Parser:
     p = Parser(prog="lbcl-mj", description="Lyapunov-based concurrent-learning DNN control in "
                                            "MuJoCo: run, compare, reproduce, sweep, regress, "
-                                           "check-truth, compile")  # fmt: skip
+                                           "check-truth, ablation, compile")  # fmt: skip
     sub = p.add_subparsers(dest="command", required=True)
     _run(sub)
     _studies(sub)
     _check_truth(sub)
+    _ablation(sub)
     _compile(sub)
     return p

@@ -109,7 +109,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from lbcl_mj.report.reproduce import reproduce
 
     make_output_dir(args.out, "--out")
-    res = reproduce(args.out, args.seeds, args.workers, progress=_progress)
+    res = reproduce(args.out, args.seeds, args.workers, args.scenarios, progress=_progress)
     print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))
     print(
         f"wrote {args.out}/tables.md, tables.csv, tables.json, runs.json and "
@@ -214,6 +214,16 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
     return 0 if worst <= args.tol else TRUTH_INVALID
 
 
+def cmd_ablation(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.ablation import ablation
+
+    make_output_dir(args.out, "--out")
+    res = ablation(args.out, args.seeds, args.workers, not args.no_scan, _progress)
+    print(res["markdown"])
+    print(f"wrote {args.out}/ablation.md, ablation.json, ablation.csv")
+    return 0
+
+
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
@@ -229,4 +239,4 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
 COMMANDS = {"run": cmd_run, "reproduce": cmd_reproduce, "compare": cmd_compare,
             "check-truth": cmd_check_truth, "regress": cmd_regress, "sweep": cmd_sweep,
-            "compile": cmd_compile}  # fmt: skip
+            "ablation": cmd_ablation, "compile": cmd_compile}  # fmt: skip
