@@ -5,14 +5,18 @@ They are compiled (and cached on disk) by default; with ``LBCL_MJ_NO_JIT=1`` in 
 environment they run as plain Python on numpy — the interpreted reference the compiled run is
 tested against (``tests/test_step.py``). numba is a required dependency either way.
 
-Cache folder: numba writes its cache into ``__pycache__`` beside the sources. When the package
-folder is not writable (a system-wide install) and ``NUMBA_CACHE_DIR`` is not set, it goes to a
-per-user folder instead, ``$XDG_CACHE_HOME/lbcl_mj/numba`` (default ``~/.cache/lbcl_mj/numba``),
-chosen here before numba is imported.
+Cache folder, chosen here before numba is imported: ``NUMBA_CACHE_DIR`` if set, else
+``lbcl_mj/__pycache__/numba`` beside the sources, or, when the package folder is not writable
+(a system-wide install), ``$XDG_CACHE_HOME/lbcl_mj/numba`` (default ``~/.cache/lbcl_mj/numba``)
+— and in it a subfolder ``src-<hash>`` named by the SHA-256 of every source file of the
+package. numba keys a cached function on its own file only; the control step inlines helpers
+from a dozen modules, so an edit of one of them would otherwise run the stale compiled step.
+Any edit of the sources now means one new compile; old ``src-*`` folders can be deleted.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
 import threading
@@ -24,17 +28,35 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def cache_dir(package_writable: bool, env: Mapping[str, str]) -> str | None:
-    """The ``NUMBA_CACHE_DIR`` to set, or None to keep numba's choice (the user's, or in-tree)."""
-    if env.get("NUMBA_CACHE_DIR") or package_writable:
-        return None
-    base = env.get("XDG_CACHE_HOME") or str(Path(env.get("HOME", "~")).expanduser() / ".cache")
-    return str(Path(base) / "lbcl_mj" / "numba")
+def source_hash(package: Path = PACKAGE_DIR) -> str:
+    """SHA-256 (16 hex digits) of every ``.py`` file of the package, by relative path."""
+    h = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        rel = path.relative_to(package)
+        if rel.parts[0] != "_shipped":
+            h.update(str(rel).encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
 
 
-_cache = cache_dir(os.access(PACKAGE_DIR, os.W_OK), os.environ)
-if _cache is not None:
-    os.environ["NUMBA_CACHE_DIR"] = _cache
+def cache_dir(package_writable: bool, env: Mapping[str, str], sources: str) -> str:
+    """The ``NUMBA_CACHE_DIR`` to set: the base folder (module docstring) / ``src-<sources>``;
+    unchanged when it already is one (a child process of ours)."""
+    leaf = f"src-{sources}"
+    given = env.get("NUMBA_CACHE_DIR")
+    if given and Path(given).name == leaf:
+        return given
+    if given:
+        base = Path(given)
+    elif package_writable:
+        base = PACKAGE_DIR / "__pycache__" / "numba"
+    else:
+        home = env.get("XDG_CACHE_HOME") or str(Path(env.get("HOME", "~")).expanduser() / ".cache")
+        base = Path(home) / "lbcl_mj" / "numba"
+    return str(base / leaf)
+
+
+os.environ["NUMBA_CACHE_DIR"] = cache_dir(os.access(PACKAGE_DIR, os.W_OK), os.environ,
+                                          source_hash())  # fmt: skip
 
 import numba  # noqa: E402  (after the cache folder is chosen)
 

@@ -1,15 +1,33 @@
-"""The numba cache folder: beside the sources, or per user when the package is read-only."""
+"""The numba cache folder: beside the sources, or per user when the package is read-only —
+and always keyed by the hash of every source file, so no edit ever runs a stale compile."""
 
 from __future__ import annotations
 
-from lbcl_mj._jit import cache_dir
+import shutil
+
+from lbcl_mj._jit import PACKAGE_DIR, cache_dir, source_hash
 
 
 def test_cache_stays_beside_a_writable_package():
-    assert cache_dir(True, {"HOME": "/home/u"}) is None
+    assert cache_dir(True, {"HOME": "/home/u"}, "abc") == str(
+        PACKAGE_DIR / "__pycache__" / "numba" / "src-abc"
+    )
 
 
 def test_read_only_package_caches_per_user_unless_the_user_chose():
-    assert cache_dir(False, {"HOME": "/home/u"}) == "/home/u/.cache/lbcl_mj/numba"
-    assert cache_dir(False, {"HOME": "/h", "XDG_CACHE_HOME": "/x"}) == "/x/lbcl_mj/numba"
-    assert cache_dir(False, {"NUMBA_CACHE_DIR": "/mine"}) is None
+    assert cache_dir(False, {"HOME": "/home/u"}, "abc") == "/home/u/.cache/lbcl_mj/numba/src-abc"
+    assert cache_dir(False, {"HOME": "/h", "XDG_CACHE_HOME": "/x"}, "1") == "/x/lbcl_mj/numba/src-1"
+    assert cache_dir(False, {"NUMBA_CACHE_DIR": "/mine"}, "1") == "/mine/src-1"
+    assert cache_dir(True, {"NUMBA_CACHE_DIR": "/mine/src-1"}, "1") == "/mine/src-1"  # a child
+
+
+def test_editing_any_module_changes_the_cache_folder(tmp_path):
+    """numba keys a cache on the decorated function's own file; the control step inlines
+    helpers from other modules, so the folder must change when any of them changes."""
+    pkg = tmp_path / "lbcl_mj"
+    shutil.copytree(PACKAGE_DIR, pkg, ignore=shutil.ignore_patterns("__pycache__", "_shipped"))
+    before = source_hash(pkg)
+    assert before == source_hash(PACKAGE_DIR)
+    helper = pkg / "maxmin.py"
+    helper.write_text(helper.read_text() + "\n# an edit\n")
+    assert source_hash(pkg) != before
