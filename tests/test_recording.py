@@ -86,6 +86,9 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     data = json.loads((out / "results.json").read_text())
     floors = data["oracle"]["per_law"]["alg1"]
     assert floors["oracle_rms_f"] > 0 and floors["oracle_rms_f_offtraj"] > 0
+    traj = data["oracle"]["trajectory"]  # θ* from the curve alone: no better off it than θ*
+    assert "Trajectory-only θ*" in md and traj["per_law"]["alg1"]["theta_distance"] > 0
+    assert traj["rms_train"] <= data["oracle"]["rms_train"]
     rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9

@@ -91,11 +91,20 @@ def training_set(setup, n_omega: int, n_traj: int, rng: np.random.Generator) -> 
     return X, setup.truth(X)
 
 
-def oracle_for(setup, warm_starts: list[Array] | None = None) -> OracleFit:
-    """θ* for a run's setup, with the scenario's ``[oracle]`` settings."""
+REGIONS = ("omega+trajectory", "trajectory")  # what θ* is fitted on
+
+
+def oracle_for(setup, warm_starts: list[Array] | None = None,
+               region: str = "omega+trajectory") -> OracleFit:  # fmt: skip
+    """θ* for a run's setup, with the scenario's ``[oracle]`` settings, fitted on Ω and the
+    reference (the default) or on the reference's states alone (``region = "trajectory"``:
+    what any learner can know from data along the curve)."""
     o, init = setup.scenario.oracle, setup.scenario.initial
+    if region not in REGIONS:
+        raise ConfigError(f"oracle: region must be one of {REGIONS}, got {region!r}")
     rng = np.random.default_rng(o.seed)
-    X, F = training_set(setup, o.omega_points, o.trajectory_points, rng)
+    n_omega = o.omega_points if region == REGIONS[0] else 0
+    X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
     return fit_oracle(setup.net, X, F, o.sigma, rng, o.restarts, init.theta_low,
                       init.theta_high, warm_starts, init=init.theta_init)  # fmt: skip
 

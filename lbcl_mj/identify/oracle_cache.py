@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj.identify.oracle import OracleFit, oracle_for
+from lbcl_mj.identify.oracle import REGIONS, OracleFit, oracle_for
 from lbcl_mj.io import atomic_path
 from lbcl_mj.scenario.fingerprint import fingerprint
 
@@ -37,10 +37,11 @@ def cache_root() -> Path:
     return Path(base)
 
 
-def oracle_key(sc) -> str:
-    """What θ* depends on: the resolved scenario (not its name, description or law) and model."""
+def oracle_key(sc, region: str = REGIONS[0]) -> str:
+    """What θ* depends on: the resolved scenario (not its name, description or law), its model
+    and the region it is fitted on."""
     fp = fingerprint(sc, ignore=("name", "description", "law"))
-    return f"v{VERSION}-{fp}"
+    return f"v{VERSION}-{fp}" + ("" if region == REGIONS[0] else "-trajectory")
 
 
 def _load(path: Path) -> OracleFit | None:
@@ -65,15 +66,16 @@ def warm_starts(sc) -> list[Array]:
     return [run(sc, law, sc.seed)[0].theta_final for law in LAWS]
 
 
-def scenario_oracle(sc, setup, warm: dict[str, Array] | None = None) -> tuple[OracleFit, bool]:
-    """(θ* of ``sc``, whether it came from the cache); ``warm``: the laws' θ̂(T) at ``sc.seed``
-    if the caller has them."""
-    path = cache_root() / "oracle" / f"{oracle_key(sc)}.npz"
+def scenario_oracle(sc, setup, warm: dict[str, Array] | None = None,
+                    region: str = REGIONS[0]) -> tuple[OracleFit, bool]:  # fmt: skip
+    """(θ* of ``sc`` fitted on ``region`` (oracle.REGIONS), whether it came from the cache);
+    ``warm``: the laws' θ̂(T) at ``sc.seed`` if the caller has them."""
+    path = cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz"
     cached = _load(path)
     if cached is not None:
         return cached, True
     starts = [warm[law] for law in LAWS] if warm and set(LAWS) <= set(warm) else warm_starts(sc)
     with threadpool_limits(limits=1, user_api="blas"):
-        fit = oracle_for(setup, starts)
+        fit = oracle_for(setup, starts, region)
     _save(path, fit)
     return fit, False

@@ -139,26 +139,35 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
 
 def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> dict[str, Any]:
     """θ* (identify/oracle_cache.py: cached per scenario; warm-started from the laws' θ̂(T) at
-    the scenario's seed, ``at_seed`` when this comparison ran it) and its floors; ``first``:
-    the laws' θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
+    the scenario's seed, ``at_seed`` when this comparison ran it) fitted on Ω and the curve,
+    and the trajectory-only θ* fitted on the curve alone; their floors; ``first``: the laws'
+    θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
     setup = build(sc)
     try:
-        with ph("oracle", "θ*, the network fitted offline"):
+        with ph("oracle", "θ*, the network fitted offline (on Ω and the curve; on the curve)"):
             fit, hit = scenario_oracle(sc, setup, at_seed)
-            ph.note("oracle", "from the cache" if hit else "fitted and cached")
-        per_law = {}
-        for law, s in series.items():
-            per_law[law] = floors(setup.net, fit.theta, s, setup.X_ot, setup.f_ot)
-            per_law[law]["theta_distance"] = float(np.linalg.norm(first[law] - fit.theta))
+            fit_t, hit_t = scenario_oracle(sc, setup, at_seed, "trajectory")
+            ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
+        per_law = {law: _floors(setup, fit.theta, s, first[law]) for law, s in series.items()}
+        per_traj = {law: _floors(setup, fit_t.theta, s, first[law]) for law, s in series.items()}
         rls = None
         if sc.plant.kind == "arm" and "alg1" in series:
             with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
                 rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
     finally:
         setup.plant.close()
+    trajectory = {"theta": fit_t.theta, "cost": fit_t.cost, "rms_train": fit_t.rms_train,
+                  "per_law": per_traj, "cached": hit_t}  # fmt: skip
     return {"rls": rls, "theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
             "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law,
-            "cached": hit}  # fmt: skip
+            "cached": hit, "trajectory": trajectory}  # fmt: skip
+
+
+def _floors(setup, theta, series: dict, theta_final) -> dict[str, float]:
+    """Φ(·, θ*)'s errors on the run's states and off the trajectory, and ‖θ̂(T) − θ*‖."""
+    out = floors(setup.net, theta, series, setup.X_ot, setup.f_ot)
+    out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
+    return out
 
 
 def rls_variants(setup, s: dict, t_delta: float) -> dict[str, dict]:
@@ -226,8 +235,22 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
         f"off): " + "; ".join(gaps) + f". ‖θ̂(T) − θ*‖ (first seed): {dist} — a distance in "
         "weight space, blind to the network's symmetries (permuted or sign-flipped hidden "
         "units give the same Φ).",
+        "",
+        _trajectory_line(orc["trajectory"]),
         *_rls_lines(orc),
     ]
+
+
+def _trajectory_line(traj: dict[str, Any]) -> str:
+    """The trajectory-only θ*: what any learner can know from data along this curve."""
+    first = next(iter(traj["per_law"].values()))
+    dist = ", ".join(f"{law} {number(v['theta_distance'], '.3g')}"
+                     for law, v in traj["per_law"].items())  # fmt: skip
+    return (f"Trajectory-only θ* (fitted on the reference's states alone — what any learner can "
+            f"know from data along this curve; training RMS {traj['rms_train']:.3g}): floor on "
+            f"the trajectory {first['oracle_rms_f']:.4g}, off it "
+            f"{first['oracle_rms_f_offtraj']:.4g} rad/s²; ‖θ̂(T) − θ*_traj‖ (first seed): "
+            f"{dist}.")  # fmt: skip
 
 
 def _pair(m: dict[str, float], suffix: str = "") -> str:
