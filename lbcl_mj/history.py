@@ -4,7 +4,9 @@ A sample is one row of numbers (the control loop stores [X_i, u_i, Δ̂_i, Φ(X_
 ``stack.reevaluate = false``, vec Φ′(X_i, θ̂); the regression setting stores [x_i, y_i]).
 Samples go into a sliding window of the last ``window`` rows; the stack the laws read is a
 snapshot of that window, oldest first, refreshed every ``refresh`` new samples (paper: window
-200 = 2 s, refresh 5 = 0.05 s). The control loop records only after the observer has settled,
+200 = 2 s, refresh 5 = 0.05 s) — the ``"window"`` policy. The ``"maxmin"`` policy (maxmin.py)
+keeps ``window`` samples chosen for their excitation instead, offered the new ones at each
+refresh. The control loop records only after the observer has settled,
 t ≥ t_Δ (:func:`after_t_delta`, the one definition of "after t_Δ").
 
 Decision D5 (in the control step): by default the laws re-evaluate Φ(X_i, θ̂) and Φ′(X_i, θ̂)
@@ -23,6 +25,8 @@ from lbcl_mj.errors import ConfigError
 
 Array = np.ndarray
 COUNT, NEXT, SINCE, N_SNAP = range(4)  # indices into Stack.counters
+POLICIES = ("window", "maxmin")  # stack.policy; compiled code takes the index
+WINDOW, MAXMIN = range(2)
 T_TOL = 1e-9  # t_k = k·dt is compared with t_Δ up to this round-off [s]
 
 
@@ -48,10 +52,10 @@ def after_t_delta(t, t_delta):
 
 
 @jit
-def stack_record(stack: Stack, row: Array, refresh: int) -> bool:
-    """Append ``row`` to the window; every ``refresh`` samples copy the window into the
-    snapshot, oldest first. Returns True when the snapshot was refreshed."""
-    ring, snap, c = stack.ring, stack.snap, stack.counters
+def stack_append(stack: Stack, row: Array, refresh: int) -> bool:
+    """Append ``row`` to the window; True when ``refresh`` samples have come since the last
+    refresh (the caller refreshes the snapshot: :func:`window_snapshot`, or maxmin.py)."""
+    ring, c = stack.ring, stack.counters
     W = ring.shape[0]
     ring[c[NEXT]] = row
     c[NEXT] = (c[NEXT] + 1) % W
@@ -60,10 +64,26 @@ def stack_record(stack: Stack, row: Array, refresh: int) -> bool:
     if c[SINCE] < refresh:
         return False
     c[SINCE] = 0
-    n = c[COUNT]
+    return True
+
+
+@jit
+def window_snapshot(stack: Stack) -> None:
+    """The window policy (the paper's): the snapshot is the window, oldest first."""
+    ring, snap, c = stack.ring, stack.snap, stack.counters
+    W, n = ring.shape[0], c[COUNT]
     for j in range(n):
         snap[j] = ring[(c[NEXT] - n + j) % W]
     c[N_SNAP] = n
+
+
+@jit
+def stack_record(stack: Stack, row: Array, refresh: int) -> bool:
+    """Append ``row`` to the window; every ``refresh`` samples copy the window into the
+    snapshot, oldest first. Returns True when the snapshot was refreshed."""
+    if not stack_append(stack, row, refresh):
+        return False
+    window_snapshot(stack)
     return True
 
 

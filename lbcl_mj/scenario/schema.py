@@ -121,7 +121,8 @@ class ObserverConfig:
 class StackConfig:
     t_delta: float = _opt(3.0, ge=0)  # observer settling time t_Δ [s]
     t_delta_from: str = _opt("value", choices=("value", "lemma"))  # lemma: Lemma ObserverLemma
-    window: int = _opt(200, ge=1)  # sliding window [samples]
+    window: int = _opt(200, ge=1)  # stack size: the sliding window, or maxmin's set [samples]
+    policy: str = _opt("window", choices=("window", "maxmin"))  # history.py, maxmin.py
     refresh: int = _opt(5, ge=1)  # snapshot refresh period [samples]
     reevaluate: bool = True  # D5: Φ, Φ′ of the stack at the current θ̂
 

@@ -23,7 +23,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lbcl_mj._jit import compiling, specialized
-from lbcl_mj.history import new_stack
+from lbcl_mj.history import POLICIES, new_stack
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
@@ -66,7 +66,7 @@ def step_params(setup: Setup) -> step.StepParams:
         sc.projection.theta_bar, setup.eps, setup.input_sign, sc.stack.t_delta,
         sc.observer.delta0, sc.observer.r_hat0 != "r0", setup.law.prediction == "linearized",
         sc.stack.reevaluate, PLACEMENTS.index(sc.dither.placement),
-        SHAPES.index(sc.dither.shape), sc.stack.refresh,
+        SHAPES.index(sc.dither.shape), sc.stack.refresh, POLICIES.index(sc.stack.policy),
         sc.metrics.monitor_every, sc.metrics.rank_rtol, setup.net._act_id,
     )  # fmt: skip
 
