@@ -164,6 +164,14 @@ def _ablation(sub) -> None:
                    help="processes (default: CPU count)")  # fmt: skip
 
 
+def _stack_study(sub) -> None:
+    a = sub.add_parser("stack-study", help="stack policies × laws on every paper and arm scenario")
+    a.add_argument("--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B")
+    a.add_argument("--out", type=Path, default=Path("out/stack_study"))
+    a.add_argument("--workers", type=positive_int, default=None,
+                   help="processes (default: CPU count)")  # fmt: skip
+
+
 def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
@@ -171,11 +179,13 @@ def _compile(sub) -> None:
 def parser() -> Parser:
     p = Parser(prog="lbcl-mj", description="Lyapunov-based concurrent-learning DNN control in "
                                            "MuJoCo: run, compare, reproduce, sweep, regress, "
-                                           "check-truth, ablation, compile")  # fmt: skip
+                                           "check-truth, ablation, stack-study, "
+                                           "compile")  # fmt: skip
     sub = p.add_subparsers(dest="command", required=True)
     _run(sub)
     _studies(sub)
     _check_truth(sub)
     _ablation(sub)
+    _stack_study(sub)
     _compile(sub)
     return p

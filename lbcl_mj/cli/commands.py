@@ -224,6 +224,16 @@ def cmd_ablation(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_stack_study(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.stack_study import stack_study
+
+    make_output_dir(args.out, "--out")
+    res = stack_study(args.out, args.seeds, args.workers, progress=_progress)
+    print(res["markdown"])
+    print(f"wrote {args.out}/stack_study.md, stack_study.json, stack_study.csv")
+    return 0
+
+
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
@@ -239,4 +249,5 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
 COMMANDS = {"run": cmd_run, "reproduce": cmd_reproduce, "compare": cmd_compare,
             "check-truth": cmd_check_truth, "regress": cmd_regress, "sweep": cmd_sweep,
-            "ablation": cmd_ablation, "compile": cmd_compile}  # fmt: skip
+            "ablation": cmd_ablation, "stack-study": cmd_stack_study,
+            "compile": cmd_compile}  # fmt: skip
