@@ -9,7 +9,8 @@ the same 100 000 MuJoCo steps with only the plant's own forces (the drift or fri
 Then the cost per control step for n = 1, 2, 3, 7 joints (Algorithm 1 on the linear axis, the
 2-DOF arm, the PUMA's three joints and the 7-DOF Panda, each with the paper's network
 [2, 2, 2], so ρ grows only with n). Everything is measured in this one process, back to back,
-so the ratios compare like with like. Run with ``make bench``; no test asserts a time.
+so the ratios compare like with like. Last, what the maxmin history-stack policy costs per
+step against the window. Run with ``make bench``; no test asserts a time.
 """
 
 from __future__ import annotations
@@ -35,8 +36,8 @@ N_DOF = ROOT / "scenarios" / "n_dof"
 BY_N = (N_DOF / "linear_axis.toml", ARM, N_DOF / "puma3dof.toml", N_DOF / "panda7dof.toml")
 
 
-def time_law(path: Path, law: str, repeat: int) -> dict:
-    sc = load_scenario(path)
+def time_law(path: Path, law: str, repeat: int, changes: dict | None = None) -> dict:
+    sc = load_scenario(path, changes)
     loops, totals = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -96,6 +97,21 @@ def main() -> None:
             f"step); {laws[0]} adds {learn:.3f} s ({1e6 * learn / 1e4:.1f} µs per step)"
         )
     by_n(args.repeat)
+    by_policy(args.repeat)
+
+
+def by_policy(repeat: int) -> None:
+    """What the maxmin stack policy costs per control step (lbcl_mj/maxmin.py)."""
+    print("\nhistory-stack policy, alg1, 200 samples, 100 s")
+    print(f"{'scenario':<22} {'policy':<8} {'loop [s]':>9} {'µs/step':>9} {'+ µs/step':>10}")
+    for path in (PAPER, ARM):
+        rows = {
+            p: time_law(path, "alg1", repeat, {"stack.policy": p}) for p in ("window", "maxmin")
+        }
+        name = path.parent.name + "/" + path.stem
+        for policy, r in rows.items():
+            extra = r["us"] - rows["window"]["us"]
+            print(f"{name:<22} {policy:<8} {r['loop']:>9.3f} {r['us']:>9.1f} {extra:>10.1f}")
 
 
 def by_n(repeat: int) -> None:

@@ -115,3 +115,18 @@ def test_baseline_runs_with_either_policy_unchanged():
     a = run(sc, "baseline", 0)[0]
     b = run(paper_scenario(duration=6.0, stack={"policy": "maxmin"}), "baseline", 0)[0]
     np.testing.assert_array_equal(a.theta_final, b.theta_final)
+
+
+def test_stack_study_plans_both_policies_and_reports_na_for_the_baseline():
+    from lbcl_mj.report.stack_study import _line, plan, study_scenarios
+
+    scenarios = study_scenarios()
+    assert {p.parent.name for p in scenarios} == {"paper", "arm"} and len(scenarios) == 8
+    jobs = plan(scenarios[:1], [0, 1])
+    assert len(jobs) == 2 * 2 * 3 and {dict(j.changes)["stack.policy"] for j in jobs} == {
+        "window", "maxmin"}  # fmt: skip
+    m = {"stack_lambda_min_max": None, "stack_rank_max": None, "fe_time": None, "rms_f": 0.5,
+         "rms_f_offtraj": 0.6, "rho": 28, "theta_distance_omega": 7.0,
+         "theta_distance_trajectory": 8.0}  # fmt: skip
+    cells = _line("maxmin", "baseline", [m], {"omega": (0.1, 0.2), "trajectory": (0.05, 0.3)})
+    assert cells.count("n/a") == 3 and "| 7 | 8 | 0.5 | 0.6 | 0.1 / 0.2 | 0.05 / 0.3 |" in cells
