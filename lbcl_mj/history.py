@@ -24,7 +24,7 @@ from lbcl_mj._jit import jit
 from lbcl_mj.errors import ConfigError
 
 Array = np.ndarray
-COUNT, NEXT, SINCE, N_SNAP = range(4)  # indices into Stack.counters
+COUNT, NEXT, SINCE, N_SNAP, DUE = range(5)  # indices into Stack.counters (DUE: maxmin.py)
 POLICIES = ("window", "maxmin")  # stack.policy; compiled code takes the index
 WINDOW, MAXMIN = range(2)
 T_TOL = 1e-9  # t_k = k·dt is compared with t_Δ up to this round-off [s]
@@ -35,14 +35,15 @@ class Stack(NamedTuple):
 
     ring: Array  # (window, width) rows in write order
     snap: Array  # (window, width): the first counters[N_SNAP] rows are the stack, oldest first
-    counters: Array  # int64: samples in the window, next write row, since refresh, snapshot N
+    counters: Array  # int64: samples in the window, next write row, since refresh, snapshot N,
+    # and a refresh due for a policy run outside the step (maxmin)
 
 
 def new_stack(window: int, refresh: int, width: int) -> Stack:
     """An empty stack of ``window`` rows of ``width`` numbers (``refresh`` is only checked)."""
     if window < 1 or refresh < 1:
         raise ConfigError(f"history stack: window and refresh must be ≥ 1, got {window}, {refresh}")
-    return Stack(np.zeros((window, width)), np.zeros((window, width)), np.zeros(4, np.int64))
+    return Stack(np.zeros((window, width)), np.zeros((window, width)), np.zeros(5, np.int64))
 
 
 @jit

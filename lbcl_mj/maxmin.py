@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from lbcl_mj._jit import jit
-from lbcl_mj.history import COUNT, N_SNAP, NEXT, Stack
+from lbcl_mj._jit import entry, jit
+from lbcl_mj.history import COUNT, DUE, N_SNAP, NEXT, Stack
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 
 Array = np.ndarray
@@ -116,14 +116,16 @@ def offer(S: Array, J: Array, Jc: Array, rtol: float) -> int:
     return _swap(S, J, Jc, rtol, spectrum, energy)
 
 
-@jit
+@entry
 def maxmin_refresh(stack: Stack, fresh: int, theta: Array, net, act: int, n: int,
                    rtol: float) -> int:  # fmt: skip
     """The maxmin policy's refresh: the last ``fresh`` samples of the window fill the set
     while it has room; once it is full, the one of them with the most energy in S's weak
     directions (Φ′ at the current θ̂) is offered — consecutive samples, 10 ms apart, are
-    near duplicates, so one offer per refresh. Returns the index replaced, or −1."""
+    near duplicates, so one offer per refresh. Returns the index replaced, or −1. The loop
+    calls it when the step has marked it due (``counters[DUE]``), and it clears the mark."""
     ring, snap, c = stack.ring, stack.snap, stack.counters
+    c[DUE] = 0
     W = ring.shape[0]
     fresh = min(fresh, c[COUNT])
     first = (c[NEXT] - fresh) % W

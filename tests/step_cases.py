@@ -18,7 +18,8 @@ from lbcl_mj.metrics import deterministic
 
 NAMES = ("paper_alg1_tanh", "paper_alg2_sigmoid", "paper_baseline_swish",
          "paper_frozen_stack_options", "paper_gain_at_bound", "paper_diverging",
-         "paper_diverging_to_a_mujoco_warning", "arm_alg1", "arm_saturating")  # fmt: skip
+         "paper_diverging_to_a_mujoco_warning", "arm_alg1", "arm_saturating",
+         "arm_maxmin_group_dither_xavier")  # fmt: skip
 STACK = {"t_delta": 0.5}  # the stack fills from 0.5 s on: the CL terms act in a short run
 
 
@@ -63,6 +64,12 @@ def cases(folder: Path):
         "arm_saturating": (
             arm_scenario("vertical_circular", 2.0, stack=STACK, initial={"q": [2.2, -1.6]}),
             "alg2", 5,
+        ),
+        "arm_maxmin_group_dither_xavier": (  # a small stack, full after 0.2 s: swaps happen
+            arm_scenario("circular", 3.0, stack={**STACK, "policy": "maxmin", "window": 20},
+                         dither={"shape": "group", "placement": "gamma"},
+                         initial={"theta_init": "xavier"}, gains={"gamma3": 0.02}),
+            "alg1", 0,
         ),
     }  # fmt: skip
 

@@ -23,10 +23,11 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lbcl_mj._jit import compiling, specialized
-from lbcl_mj.history import POLICIES, new_stack
+from lbcl_mj.history import DUE, POLICIES, new_stack
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
+from lbcl_mj.maxmin import maxmin_refresh
 from lbcl_mj.metrics import run_metrics
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.scoring import prepare_scoring, score
@@ -104,9 +105,13 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
                 setup.reference.arrays(), plant.io(), st, stack, rec)  # fmt: skip
         watch = (plant.data.qpos, plant.data.qvel, st.theta, sc.sim.max_state,
                  plant.warnings(), plant.watched)  # fmt: skip
+        refresh = (stack, sc.stack.refresh, st.theta, args[1], net._act_id, net.n_out,
+                   sc.metrics.rank_rtol)  # fmt: skip
         with compiling() as compile_time:  # before the clock: wall_s never includes it
             control = specialized(step.control_step, 0, *args)
             diverged = specialized(step.divergence_code, *watch)
+            policy = (specialized(maxmin_refresh, *refresh)
+                      if sc.stack.policy == "maxmin" else None)  # fmt: skip
             prepare_scoring(setup, rec.theta)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
         code, k_done, interrupted = step.OK, 0, False
@@ -115,6 +120,8 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
             for k in range(K):
                 plant.prepare()
                 code = control(k, *args)
+                if policy is not None and stack.counters[DUE]:
+                    policy(*refresh)  # the stack policy's refresh, marked due by the step
                 k_done = k + 1
                 if code == step.OK:
                     plant.advance(setup.substeps, qacc[k])

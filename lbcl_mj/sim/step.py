@@ -31,12 +31,19 @@ import numpy as np
 
 from lbcl_mj._jit import entry, jit
 from lbcl_mj.controller import control_law, tracking_errors
-from lbcl_mj.history import MAXMIN, N_SNAP, Stack, after_t_delta, stack_append, window_snapshot
+from lbcl_mj.history import (
+    DUE,
+    MAXMIN,
+    N_SNAP,
+    Stack,
+    after_t_delta,
+    stack_append,
+    window_snapshot,
+)
 from lbcl_mj.identify.fe import fe_monitor
 from lbcl_mj.laws.dither import dither
 from lbcl_mj.laws.gain import gain_update, spectrum_range
 from lbcl_mj.laws.update import residuals, stack_information, theta_step, update_direction
-from lbcl_mj.maxmin import maxmin_refresh
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 from lbcl_mj.observer import (
     DELTA0,
@@ -183,11 +190,13 @@ def _observe(p: StepParams, st: LoopState, r: Array, u: Array):
 
 
 @jit
-def _record_sample(p: StepParams, net, st: LoopState, stack: Stack, row: Array) -> None:
-    """The sample into the window; at a refresh, the stack the laws read by the policy."""
+def _record_sample(p: StepParams, stack: Stack, row: Array) -> None:
+    """The sample into the window; at a refresh, the window policy's snapshot here, or the
+    maxmin policy's marked due: the loop runs it (maxmin.maxmin_refresh, compiled on its own
+    and only for a scenario that uses it — inlined, it lengthened every first compile)."""
     if stack_append(stack, row, p.refresh):
         if p.policy == MAXMIN:
-            maxmin_refresh(stack, p.refresh, st.theta, net, p.act, st.obs.shape[1], p.rank_rtol)
+            stack.counters[DUE] = 1
         else:
             window_snapshot(stack)
 
@@ -219,8 +228,7 @@ def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, 
                                                    delta_hat, xdd_d, edot, p.alpha1, p.alpha2,
                                                    p.dt)  # fmt: skip
     if after_t_delta(t, p.t_delta):
-        _record_sample(p, net, st, stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0],
-                                                     p.reevaluate))  # fmt: skip
+        _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0], p.reevaluate))
     if not np.all(np.isfinite(tau)):
         return NONFINITE_U
     write_ctrl(io.ctrl, tau, io.act_joint, io.gear)
