@@ -19,7 +19,7 @@ from lbcl_mj.metrics import deterministic
 NAMES = ("paper_alg1_tanh", "paper_alg2_sigmoid", "paper_baseline_swish",
          "paper_frozen_stack_options", "paper_gain_at_bound", "paper_diverging",
          "paper_diverging_to_a_mujoco_warning", "arm_alg1", "arm_saturating",
-         "arm_maxmin_group_dither_xavier")  # fmt: skip
+         "arm_maxmin_group_dither_xavier", "paper_stack_at_current_state")  # fmt: skip
 STACK = {"t_delta": 0.5}  # the stack fills from 0.5 s on: the CL terms act in a short run
 
 
@@ -70,6 +70,10 @@ def cases(folder: Path):
                          dither={"shape": "group", "placement": "gamma"},
                          initial={"theta_init": "xavier"}, gains={"gamma3": 0.02}),
             "alg1", 0,
+        ),
+        "paper_stack_at_current_state": (
+            paper_scenario("f2_circular", 2.0, stack={**STACK, "evaluate_at": "current_state"}),
+            "alg2", 6,
         ),
     }  # fmt: skip
 

@@ -121,3 +121,27 @@ def test_ablation_rows_are_cumulative_and_cover_every_experiment_law_and_seed():
 def test_reproduce_refuses_a_folder_without_the_four_experiments(tmp_path, capsys):
     assert main(["reproduce", "--scenarios", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
     assert "--scenarios" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def test_the_groups_stack_bug_is_a_labelled_diagnostic_taking_every_point_at_the_state():
+    """stack.evaluate_at = "current_state": Φ̃, Φ̃′ of every stack point are the current
+    state's (the bug of the group's later code); the scenario's notes say it is a diagnostic."""
+    from lbcl_mj.history import N_SNAP, new_stack
+    from lbcl_mj.sim.loop import step_params
+    from lbcl_mj.sim.step import stack_points
+
+    sc = load_scenario(PAPER / "f1_circular.toml", {"stack.evaluate_at": "current_state"})
+    assert any(n.startswith("DIAGNOSTIC") for n in sc.notes)
+    assert not any("DIAGNOSTIC" in n for n in load_scenario(PAPER / "f1_circular.toml").notes)
+    setup = build(sc)
+    net, rng = setup.net, np.random.default_rng(5)
+    stack = new_stack(10, 5, 4 + 2 + 2 + 2)
+    stack.snap[:6] = rng.normal(size=(6, 10))
+    stack.counters[N_SNAP] = 6
+    theta, X = rng.uniform(-1, 1, net.rho), rng.normal(size=(1, 4))
+    args = net.kernel_args(raw=True)
+    phi_x, jac_x = net.forward(X, theta), net.jacobian(X, theta)
+    _, _, phi_i, jac_i = stack_points(step_params(setup), args, theta, stack, 2, phi_x, jac_x)
+    np.testing.assert_array_equal(phi_i, np.repeat(phi_x, 6, axis=0))
+    np.testing.assert_array_equal(jac_i, np.repeat(jac_x, 6, axis=0))
+    setup.plant.close()

@@ -40,7 +40,17 @@ def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) ->
     sc = _build(Scenario, raw, str(path), "")
     sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
     _check_consistency(sc, str(path))
-    return _resolve_t_delta(fit_to_model(sc, str(path)), str(path))
+    return _label_diagnostics(_resolve_t_delta(fit_to_model(sc, str(path)), str(path)))
+
+
+def _label_diagnostics(sc: Scenario) -> Scenario:
+    """Settings that are diagnostics, not the method, say so in the scenario's notes."""
+    if sc.stack.evaluate_at != "current_state":
+        return sc
+    note = ("DIAGNOSTIC: stack.evaluate_at = 'current_state' evaluates every stack point at "
+            "the current state (the bug of the authors' group's later code), not the paper's "
+            "law")  # fmt: skip
+    return dataclasses.replace(sc, notes=(*sc.notes, note))
 
 
 def _set_dotted(raw: dict[str, Any], key: str, value: Any) -> None:

@@ -123,6 +123,9 @@ class StackConfig:
     t_delta_from: str = _opt("value", choices=("value", "lemma"))  # lemma: Lemma ObserverLemma
     window: int = _opt(200, ge=1)  # stack size: the sliding window, or maxmin's set [samples]
     policy: str = _opt("window", choices=("window", "maxmin"))  # history.py, maxmin.py
+    # "current_state": every stack point's Φ, Φ′ taken at the current X — the bug of the
+    # group's later code (READING.md "Evidence"), a labelled diagnostic, never a default
+    evaluate_at: str = _opt("samples", choices=("samples", "current_state"))
     refresh: int = _opt(5, ge=1)  # snapshot refresh period [samples]
     reevaluate: bool = True  # D5: Φ, Φ′ of the stack at the current θ̂
 

@@ -68,6 +68,7 @@ def step_params(setup: Setup) -> step.StepParams:
         sc.observer.delta0, sc.observer.r_hat0 != "r0", setup.law.prediction == "linearized",
         sc.stack.reevaluate, PLACEMENTS.index(sc.dither.placement),
         SHAPES.index(sc.dither.shape), sc.stack.refresh, POLICIES.index(sc.stack.policy),
+        sc.stack.evaluate_at == "current_state",
         sc.metrics.monitor_every, sc.metrics.rank_rtol, setup.net._act_id,
     )  # fmt: skip
 

@@ -90,6 +90,7 @@ class StepParams(NamedTuple):
     dither_shape: int  # d(t): index into laws.dither.SHAPES
     refresh: int  # stack snapshot period [samples]
     policy: int  # stack: index into history.POLICIES (window, maxmin)
+    at_current_state: bool  # stack.evaluate_at = "current_state": the group's bug (diagnostic)
     monitor_every: int  # [steps]
     rank_rtol: float
     act: int  # activation id (network/kernel.py)
@@ -117,14 +118,22 @@ def _hold(k: int, every: int) -> bool:
 
 
 @jit
-def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int):
-    """(u_i, Δ̂_i, Φ̃(X_i), Φ̃′(X_i)) of the snapshot, re-evaluated at θ̂ under D5."""
+def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int, phi_x: Array,
+                 jac_x: Array):  # fmt: skip
+    """(u_i, Δ̂_i, Φ̃(X_i), Φ̃′(X_i)) of the snapshot, re-evaluated at θ̂ under D5 — or, with
+    ``stack.evaluate_at = "current_state"`` (a diagnostic of the group's code's bug, never a
+    default), every point's Φ̃, Φ̃′ taken at the current state: ``phi_x``, ``jac_x``."""
     rows = stack.snap[: stack.counters[N_SNAP]]
     N, rho = rows.shape[0], theta.shape[0]
     ui = np.ascontiguousarray(rows[:, 2 * n : 3 * n])
     di = np.ascontiguousarray(rows[:, 3 * n : 4 * n])
     if p.gamma1 == 0.0 or N == 0:  # the stack term is off: nothing to evaluate
         return ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
+    if p.at_current_state:
+        phi_i, jac_i = np.empty((N, n)), np.empty((N, n, rho))
+        for i in range(N):
+            phi_i[i], jac_i[i] = phi_x[0], jac_x[0]
+        return ui, di, phi_i, jac_i
     if p.reevaluate:
         Xi = np.ascontiguousarray(rows[:, : 2 * n])
         phi_i, jac_i = forward_jacobian_kernel(Xi, theta, net, p.act, True)
@@ -213,7 +222,7 @@ def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, 
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
     phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net, p.act, True)
     f_hat = scale * phi_x[0]  # Φ = s ⊙ Φ̃ [rad/s²]
-    u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n)
+    u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n, phi_x, jac_x)
     tau, u, saturated = input_map(io.M, control_law(xdd_d, f_hat, r, e, edot, p.k1, p.alpha1),
                                   io.tau_min, io.tau_max)  # fmt: skip
     st.flags[SATURATED] += saturated
