@@ -28,6 +28,7 @@ import numpy as np
 
 from lbcl_mj._jit import entry, jit
 from lbcl_mj.history import COUNT, DUE, N_SNAP, NEXT, Stack
+from lbcl_mj.laws.update import stack_information
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 
 Array = np.ndarray
@@ -36,8 +37,14 @@ NEW_DIRECTION = 1e150  # score of a sample that adds a direction to a rank-defic
 
 
 @jit
+def _zero_floor(lam: Array, rtol: float) -> float:
+    """Eigenvalues at or below this are numerically zero: rtol·λmax (the FE rank test's)."""
+    return rtol * max(lam[-1], 0.0)
+
+
+@jit
 def _clip(lam: Array, rtol: float) -> Array:
-    return np.where(lam > rtol * max(lam[-1], 0.0), lam, 0.0)
+    return np.where(lam > _zero_floor(lam, rtol), lam, 0.0)
 
 
 @jit
@@ -83,14 +90,6 @@ def promising(Jc: Array, V0: Array, v: Array, energy: Array, floor: float) -> fl
 
 
 @jit
-def information(J: Array) -> Array:
-    """S = Σ_i J_iᵀ J_i for J of shape (N, n, ρ)."""
-    N, n, rho = J.shape
-    flat = J.reshape(N * n, rho)
-    return flat.T @ flat
-
-
-@jit
 def _swap(S: Array, J: Array, Jc: Array, rtol: float, spectrum: Array, energy: Array) -> int:
     """The first of the :data:`TRIES` removals that hurt least (least weak energy) whose swap
     for ``Jc`` makes S's leximin spectrum better; applied to ``S``, ``J`` in place. −1: none."""
@@ -105,25 +104,31 @@ def _swap(S: Array, J: Array, Jc: Array, rtol: float, spectrum: Array, energy: A
 
 
 @jit
-def offer(S: Array, J: Array, Jc: Array, rtol: float) -> int:
-    """Offer the sample with Φ′ = ``Jc`` (n, ρ) to the full set with Φ′ᵢ = ``J`` (N, n, ρ) and
-    information ``S``: the index it replaces, or −1 when no swap improves S (module
-    docstring). A sample that cannot help to first order (:func:`promising`) is refused at
-    once. ``S``, ``J`` change in place on a swap."""
+def offer(S: Array, J: Array, Jc: Array, rtol: float) -> tuple[int, int]:
+    """Offer new samples with Φ′ = ``Jc`` (M, n, ρ) to the full set with Φ′ᵢ = ``J`` (N, n, ρ)
+    and information ``S``: the most promising of them (:func:`promising`) is tried, the
+    others are near duplicates of it. Returns (the index it replaced, or −1 when no swap
+    improves S or none can help to first order; which of ``Jc`` was tried). ``S`` and ``J``
+    change in place on a swap."""
     spectrum, V0, v, energy = weak_energy(S, J, rtol)
-    if promising(Jc, V0, v, energy, rtol * max(spectrum[-1], 0.0)) <= 0.0:
-        return -1
-    return _swap(S, J, Jc, rtol, spectrum, energy)
+    floor = _zero_floor(spectrum, rtol)
+    scores = np.empty(Jc.shape[0])
+    for i in range(Jc.shape[0]):
+        scores[i] = promising(np.ascontiguousarray(Jc[i]), V0, v, energy, floor)
+    best = int(np.argmax(scores))
+    if scores[best] <= 0.0:
+        return -1, best
+    return _swap(S, J, np.ascontiguousarray(Jc[best]), rtol, spectrum, energy), best
 
 
 @entry
 def maxmin_refresh(stack: Stack, fresh: int, theta: Array, net, act: int, n: int,
                    rtol: float) -> int:  # fmt: skip
     """The maxmin policy's refresh: the last ``fresh`` samples of the window fill the set
-    while it has room; once it is full, the one of them with the most energy in S's weak
-    directions (Φ′ at the current θ̂) is offered — consecutive samples, 10 ms apart, are
-    near duplicates, so one offer per refresh. Returns the index replaced, or −1. The loop
-    calls it when the step has marked it due (``counters[DUE]``), and it clears the mark."""
+    while it has room; once it is full, they are offered (:func:`offer`, Φ′ at the current
+    θ̂) — consecutive samples, 10 ms apart, are near duplicates, so one offer per refresh.
+    Returns the index replaced, or −1. The loop calls it when the step has marked it due
+    (``counters[DUE]``), and it clears the mark."""
     ring, snap, c = stack.ring, stack.snap, stack.counters
     c[DUE] = 0
     W = ring.shape[0]
@@ -136,21 +141,10 @@ def maxmin_refresh(stack: Stack, fresh: int, theta: Array, net, act: int, n: int
     c[N_SNAP] = N
     if j == fresh:
         return -1
+    rows = ring[(first + np.arange(j, fresh)) % W]
     J = forward_jacobian_kernel(np.ascontiguousarray(snap[:, : 2 * n]), theta, net, act, True)[1]
-    S = information(J)
-    spectrum, V0, v, energy = weak_energy(S, J, rtol)
-    floor = rtol * max(spectrum[-1], 0.0)
-    rows = np.empty((fresh - j, ring.shape[1]))
-    for i in range(j, fresh):
-        rows[i - j] = ring[(first + i) % W]
     Jc = forward_jacobian_kernel(np.ascontiguousarray(rows[:, : 2 * n]), theta, net, act, True)[1]
-    gains = np.empty(Jc.shape[0])
-    for i in range(Jc.shape[0]):
-        gains[i] = promising(np.ascontiguousarray(Jc[i]), V0, v, energy, floor)
-    best = int(np.argmax(gains))
-    if gains[best] <= 0.0:
-        return -1
-    out = _swap(S, J, np.ascontiguousarray(Jc[best]), rtol, spectrum, energy)
+    out, which = offer(stack_information(J), J, Jc, rtol)
     if out >= 0:
-        snap[out] = rows[best]
+        snap[out] = rows[which]
     return out

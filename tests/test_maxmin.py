@@ -10,7 +10,8 @@ import pytest
 from conftest import arm_scenario, paper_scenario
 
 from lbcl_mj.history import N_SNAP, new_stack, stack_append, stack_record, window_snapshot
-from lbcl_mj.maxmin import information, leximin_better, leximin_spectrum, maxmin_refresh, offer
+from lbcl_mj.laws.update import stack_information
+from lbcl_mj.maxmin import leximin_better, leximin_spectrum, maxmin_refresh, offer
 from lbcl_mj.network import DNN
 from lbcl_mj.runs import run
 
@@ -30,14 +31,15 @@ def test_offer_never_lowers_lambda_min_and_swaps_only_to_improve():
     rng = np.random.default_rng(0)
     N, n, rho = 6, 1, 4
     J = rng.normal(size=(N, n, rho)) * rng.uniform(0.1, 2, (N, 1, 1))
-    S = information(J)
+    S = stack_information(J)
     swaps = 0
     for _ in range(300):
         before = leximin_spectrum(S, RTOL)
         Jc = rng.normal(size=(n, rho)) * rng.uniform(0.01, 3)
-        out = offer(S, J, Jc, RTOL)
+        out, which = offer(S, J, Jc.reshape(1, n, rho), RTOL)
+        assert which == 0
         after = leximin_spectrum(S, RTOL)
-        np.testing.assert_allclose(S, information(J), rtol=1e-9, atol=1e-12)  # S tracks J
+        np.testing.assert_allclose(S, stack_information(J), rtol=1e-9, atol=1e-12)  # S tracks J
         if out < 0:
             np.testing.assert_array_equal(after, before)
         else:
@@ -53,9 +55,9 @@ def test_keeps_the_best_excited_subset_of_a_constructed_stream():
     e = np.eye(3)
     stream = [e[0]] * 4 + [0.5 * e[1], 0.8 * e[2]] + [e[0], 2 * e[0], 0.1 * e[1]] * 3
     J = np.array([v.reshape(1, 3) for v in stream[:3]])
-    S = information(J)
+    S = stack_information(J)
     for v in stream[3:]:
-        offer(S, J, v.reshape(1, 3), RTOL)
+        offer(S, J, v.reshape(1, 1, 3), RTOL)
 
     def lam_min(subset) -> float:
         return np.linalg.eigvalsh(sum(np.outer(stream[i], stream[i]) for i in subset))[0]
@@ -80,7 +82,7 @@ def test_refresh_on_a_network_fills_then_keeps_a_full_set_with_rising_excitation
         if stack_append(stack, row, 5):
             maxmin_refresh(stack, 5, theta, args, net._act_id, 2, RTOL)
             X = stack.snap[: stack.counters[N_SNAP], :4]
-            lam.append(leximin_spectrum(information(net.jacobian(X, theta)), RTOL))
+            lam.append(leximin_spectrum(stack_information(net.jacobian(X, theta)), RTOL))
     assert stack.counters[N_SNAP] == W
     full = lam[W // 5 - 1 :]  # from the first full set on
     assert all(not leximin_better(a, b) for a, b in itertools.pairwise(full))  # never worse

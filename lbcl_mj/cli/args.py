@@ -28,15 +28,20 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"lbcl-mj: error: {message} (see `{self.prog} --help`)\n")
 
 
-def seed(text: str) -> int:
-    """A seed: an integer ≥ 0."""
+def _integer_from(text: str, least: int) -> int:
+    """An integer ≥ ``least``; an ArgumentTypeError saying so otherwise."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {value}")
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ {least}, got {text!r}") from None
+    if value < least:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ {least}, got {value}")
     return value
+
+
+def seed(text: str) -> int:
+    """A seed: an integer ≥ 0."""
+    return _integer_from(text, 0)
 
 
 def seed_list(text: str) -> list[int]:
@@ -55,13 +60,7 @@ def seed_list(text: str) -> list[int]:
 
 
 def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {value}")
-    return value
+    return _integer_from(text, 1)
 
 
 def positive_float(text: str) -> float:

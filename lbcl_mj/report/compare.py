@@ -223,9 +223,7 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
         on = np.median([m["rms_f"] for m in runs[law]]) - orc["per_law"][law]["oracle_rms_f"]
         off = np.median([m["rms_f_offtraj"] for m in runs[law]]) - first["oracle_rms_f_offtraj"]
         gaps.append(f"{law} {number(on, '.3g')} / {number(off, '.3g')}")
-    dist = ", ".join(
-        f"{law} {number(v['theta_distance'], '.3g')}" for law, v in orc["per_law"].items()
-    )
+    dist = _distances(orc["per_law"])
     return [
         f"Oracle θ* (the same network fitted offline to L(θ), σ = {o.sigma:g}, on "
         f"{o.omega_points} points of Ω and {o.trajectory_points} of the reference; "
@@ -241,11 +239,15 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
     ]
 
 
+def _distances(per_law: dict[str, dict[str, float]]) -> str:
+    """ "alg1 10.6, alg2 10.7, …": each law's ‖θ̂(T) − θ*‖."""
+    return ", ".join(f"{law} {number(v['theta_distance'], '.3g')}" for law, v in per_law.items())
+
+
 def _trajectory_line(traj: dict[str, Any]) -> str:
     """The trajectory-only θ*: what any learner can know from data along this curve."""
     first = next(iter(traj["per_law"].values()))
-    dist = ", ".join(f"{law} {number(v['theta_distance'], '.3g')}"
-                     for law, v in traj["per_law"].items())  # fmt: skip
+    dist = _distances(traj["per_law"])
     return (f"Trajectory-only θ* (fitted on the reference's states alone — what any learner can "
             f"know from data along this curve; training RMS {traj['rms_train']:.3g}): floor on "
             f"the trajectory {first['oracle_rms_f']:.4g}, off it "

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj import shipped
-from lbcl_mj.identify.oracle import floors
+from lbcl_mj.identify.oracle import REGIONS, floors, training_set
 from lbcl_mj.identify.oracle_cache import scenario_oracle
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.report.cells import number
@@ -47,20 +47,33 @@ def plan(scenarios: list[Path], seeds: list[int]) -> list[Job]:
             for law in LAWS]  # fmt: skip
 
 
-def oracles(path: Path) -> dict[str, np.ndarray]:
-    """θ* on Ω + the curve and θ*_traj on the curve alone, of the scenario as it ships."""
+CURVE_POINTS = 2000  # states of the reference the floors are scored on
+ORACLES = ("omega", "trajectory")  # the table's names of oracle.REGIONS
+
+
+def scenario_oracles(path: Path) -> tuple[dict[str, np.ndarray], dict[str, tuple[float, float]]]:
+    """The scenario's (as it ships) θ* on Ω + the curve and θ*_traj on the curve alone, and
+    each one's floors: (RMS ‖f − Φ(·, θ*)‖ along the reference, e_OT off it), scored as a law
+    is (oracle.floors)."""
     sc = load_scenario(path)
     setup = build(sc)
     try:
-        return {
-            "omega": scenario_oracle(sc, setup)[0].theta,
-            "trajectory": scenario_oracle(sc, setup, None, "trajectory")[0].theta,
-        }
+        thetas = {name: scenario_oracle(sc, setup, None, region)[0].theta
+                  for name, region in zip(ORACLES, REGIONS, strict=True)}  # fmt: skip
+        X, F = training_set(setup, 0, CURVE_POINTS, np.random.default_rng(0))  # the curve only
+        n = setup.net.n_out
+        curve = {"q": X[:, :n], "qd": X[:, n:], "f": F}
+        out = {}
+        for name, theta in thetas.items():
+            fl = floors(setup.net, theta, curve, setup.X_ot, setup.f_ot)
+            out[name] = (fl["oracle_rms_f"], fl["oracle_rms_f_offtraj"])
+        return thetas, out
     finally:
         setup.plant.close()
 
 
-def per_run(job: Job, res: dict[str, Any], thetas: dict[str, np.ndarray]) -> dict[str, Any]:
+def per_run(res: dict[str, Any], thetas: dict[str, np.ndarray]) -> dict[str, Any]:
+    """What the table needs of one run, with ‖θ̂(T) − θ*‖ for each oracle."""
     m = res["metrics"]
     out = {k: m[k] for k in ("stack_lambda_min_max", "stack_rank_max", "fe_time", "rms_f",
                              "rms_f_offtraj", "rho")}  # fmt: skip
@@ -69,36 +82,17 @@ def per_run(job: Job, res: dict[str, Any], thetas: dict[str, np.ndarray]) -> dic
     return out
 
 
-def oracle_floors(path: Path, thetas: dict[str, np.ndarray]) -> dict[str, tuple[float, float]]:
-    """Each oracle's (RMS ‖f − Φ(·, θ*)‖ along 2 000 states of the reference, e_OT off it):
-    the floors of the table, scored as a law is (oracle.floors)."""
-    sc = load_scenario(path)
-    setup = build(sc)
-    try:
-        X = np.array([np.concatenate(setup.reference(t)[:2])
-                      for t in np.linspace(0.0, sc.sim.duration, 2000)])  # fmt: skip
-        n = setup.net.n_out
-        curve = {"q": X[:, :n], "qd": X[:, n:], "f": setup.truth(X)}
-        out = {}
-        for name, theta in thetas.items():
-            fl = floors(setup.net, theta, curve, setup.X_ot, setup.f_ot)
-            out[name] = (fl["oracle_rms_f"], fl["oracle_rms_f_offtraj"])
-        return out
-    finally:
-        setup.plant.close()
-
-
 def stack_study(out: str | Path, seeds: list[int], workers: int | None = None,
                 scenarios: list[Path] | None = None, progress=None) -> dict[str, Any]:  # fmt: skip
     scenarios = scenarios or study_scenarios()
-    thetas = {str(p): oracles(p) for p in scenarios}
+    fits = {str(p): scenario_oracles(p) for p in scenarios}
     jobs = plan(scenarios, seeds)
     results = run_jobs(jobs, workers, progress)
     rows: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
     for job, res in zip(jobs, results, strict=True):
         key = (job.scenario, dict(job.changes)["stack.policy"], job.law)
-        rows.setdefault(key, []).append(per_run(job, res, thetas[job.scenario]))
-    floors_ = {str(p): oracle_floors(p, thetas[str(p)]) for p in scenarios}
+        rows.setdefault(key, []).append(per_run(res, fits[job.scenario][0]))
+    floors_ = {name: fit[1] for name, fit in fits.items()}
     out = Path(out)
     write_json(out / "stack_study.json", [{"scenario": k[0], "policy": k[1], "law": k[2],
                                            "seeds": seeds, "runs": v}
