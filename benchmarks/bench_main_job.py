@@ -31,8 +31,14 @@ SCENARIO = ROOT / "scenarios" / "arm" / "circular.toml"
 def timed(args: list[str], env: dict[str, str]) -> float:
     """Seconds of one ``lbcl-mj`` process (its output discarded; a failure raises)."""
     t0 = time.perf_counter()
-    subprocess.run([str(LBCL), *args], cwd=ROOT, env=env, check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    subprocess.run(
+        [str(LBCL), *args],
+        cwd=ROOT,
+        env=env,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     return time.perf_counter() - t0
 
 
@@ -65,8 +71,10 @@ def main() -> None:
         with tempfile.TemporaryDirectory(prefix="bench_main_") as tmp:
             env = {**os.environ, "LBCL_MJ_CACHE": str(Path(tmp) / "oracle")}
             timed(["compile"], env)  # the control step compiled (or loaded) before timing
-            rows = {"oracle not cached": main_job(env, Path(tmp) / "a"),
-                    "warm (make run)": main_job(env, Path(tmp) / "b")}  # fmt: skip
+            rows = {
+                "oracle not cached": main_job(env, Path(tmp) / "a"),
+                "warm (make run)": main_job(env, Path(tmp) / "b"),
+            }
             compile_s = None if args.no_compile else first_compile(env)
     finally:
         for p in busy:

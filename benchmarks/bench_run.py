@@ -49,8 +49,13 @@ def time_law(path: Path, law: str, repeat: int, changes: dict | None = None) -> 
         write_recording(Path(tmp) / "r.rrd", {law: (load_model(sc.model_path()), result.series)})
     steps = result.metrics["steps"]
     loop = statistics.median(loops)
-    return {"loop": loop, "total": statistics.median(totals), "us": 1e6 * loop / steps,
-            "rt": sc.sim.duration / loop, "rrd": time.perf_counter() - t0}  # fmt: skip
+    return {
+        "loop": loop,
+        "total": statistics.median(totals),
+        "us": 1e6 * loop / steps,
+        "rt": sc.sim.duration / loop,
+        "rrd": time.perf_counter() - t0,
+    }
 
 
 def floor(path: Path, repeat: int) -> float:
@@ -84,8 +89,10 @@ def main() -> None:
     print(f"{head[0]:<18} {head[1]:<9} " + " ".join(f"{h:>11}" for h in head[2:]))
     for (path, law), r in rows.items():
         name = path.parent.name + "/" + path.stem
-        print(f"{name:<18} {law:<9} {r['loop']:11.3f} {r['total']:11.3f} {r['us']:11.1f} "
-              f"{r['rt']:11.1f} {r['rrd']:11.3f}")  # fmt: skip
+        print(
+            f"{name:<18} {law:<9} {r['loop']:11.3f} {r['total']:11.3f} {r['us']:11.1f} "
+            f"{r['rt']:11.1f} {r['rrd']:11.3f}"
+        )
     for law in laws:
         ratio = rows[ARM, law]["loop"] / rows[PAPER, law]["loop"]
         print(f"arm / paper loop time, {law}: {ratio:.2f}")

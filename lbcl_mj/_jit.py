@@ -55,8 +55,9 @@ def cache_dir(package_writable: bool, env: Mapping[str, str], sources: str) -> s
     return str(base / leaf)
 
 
-os.environ["NUMBA_CACHE_DIR"] = cache_dir(os.access(PACKAGE_DIR, os.W_OK), os.environ,
-                                          source_hash())  # fmt: skip
+os.environ["NUMBA_CACHE_DIR"] = cache_dir(
+    os.access(PACKAGE_DIR, os.W_OK), os.environ, source_hash()
+)
 
 import numba  # noqa: E402  (after the cache folder is chosen)
 
@@ -111,8 +112,12 @@ _depth = 0  # nesting of :func:`compiling` blocks: only the outermost announces
 
 
 def _announce() -> None:
-    print(f"lbcl-mj: compiling, once, ≈ {FIRST_COMPILE} s (numba; the result is cached and "
-          "later runs start at once) …", file=sys.stderr, flush=True)  # fmt: skip
+    print(
+        f"lbcl-mj: compiling, once, ≈ {FIRST_COMPILE} s (numba; the result is cached and "
+        "later runs start at once) …",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 @contextmanager

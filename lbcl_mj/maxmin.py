@@ -122,8 +122,9 @@ def offer(S: Array, J: Array, Jc: Array, rtol: float) -> tuple[int, int]:
 
 
 @entry
-def maxmin_refresh(stack: Stack, fresh: int, theta: Array, net, act: int, n: int,
-                   rtol: float) -> int:  # fmt: skip
+def maxmin_refresh(
+    stack: Stack, fresh: int, theta: Array, net, act: int, n: int, rtol: float
+) -> int:
     """The maxmin policy's refresh: the last ``fresh`` samples of the window fill the set
     while it has room; once it is full, they are offered (:func:`offer`, Φ′ at the current
     θ̂) — consecutive samples, 10 ms apart, are near duplicates, so one offer per refresh.

@@ -71,8 +71,11 @@ def _offtraj_extremes(t: Array, off: Array) -> dict[str, float]:
     if not ok.any():
         return dict.fromkeys(("f_offtraj_min", "f_offtraj_min_t", "f_offtraj_final"), math.nan)
     k = int(np.argmin(np.where(ok, off, np.inf)))
-    return {"f_offtraj_min": float(off[k]), "f_offtraj_min_t": float(t[k]),
-            "f_offtraj_final": float(off[ok][-1])}  # fmt: skip
+    return {
+        "f_offtraj_min": float(off[k]),
+        "f_offtraj_min_t": float(t[k]),
+        "f_offtraj_final": float(off[ok][-1]),
+    }
 
 
 def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[str, float]:

@@ -32,9 +32,11 @@ class JobError(LbclError):
         self.jobs, self.cause = tuple(jobs), cause
         what = ", ".join(map(describe, jobs))
         if cause is None:
-            text = (f"a worker process died (killed by the system or crashed in native code) "
-                    f"while running one of: {what}; rerun with --workers 1 to see the "
-                    "error")  # fmt: skip
+            text = (
+                f"a worker process died (killed by the system or crashed in native code) "
+                f"while running one of: {what}; rerun with --workers 1 to see the "
+                "error"
+            )
         else:
             text = f"{what}: {type(cause).__name__}: {cause}"
         super().__init__(text)

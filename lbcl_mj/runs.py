@@ -31,11 +31,15 @@ def load_theta0(path: str | Path, rho: int) -> Array:
     with path.open("rb") as fh:
         head = fh.read(len(NPY_MAGIC))
     if head[:2] == b"PK":
-        raise ConfigError(f"--theta0 {path}: a .npz archive; expected a .npy holding one vector "
-                          "(numpy.save(path, theta))")  # fmt: skip
+        raise ConfigError(
+            f"--theta0 {path}: a .npz archive; expected a .npy holding one vector "
+            "(numpy.save(path, theta))"
+        )
     if head != NPY_MAGIC:
-        raise ConfigError(f"--theta0 {path}: not a .npy file (no .npy header); expected a .npy "
-                          "holding one vector of length ρ (numpy.save(path, theta))")  # fmt: skip
+        raise ConfigError(
+            f"--theta0 {path}: not a .npy file (no .npy header); expected a .npy "
+            "holding one vector of length ρ (numpy.save(path, theta))"
+        )
     try:
         theta = np.load(path, allow_pickle=False)
     except (ValueError, OSError) as exc:

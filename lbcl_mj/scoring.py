@@ -37,8 +37,13 @@ def offtraj_errors(X_ot, f_ot, thetas, net, act) -> Array:
 
 def _offtraj_args(setup, thetas: Array) -> tuple:
     net = setup.net
-    return (np.ascontiguousarray(setup.X_ot), np.ascontiguousarray(setup.f_ot),
-            np.ascontiguousarray(thetas), net.kernel_args(), net._act_id)  # fmt: skip
+    return (
+        np.ascontiguousarray(setup.X_ot),
+        np.ascontiguousarray(setup.f_ot),
+        np.ascontiguousarray(thetas),
+        net.kernel_args(),
+        net._act_id,
+    )
 
 
 def prepare_scoring(setup, thetas: Array) -> None:

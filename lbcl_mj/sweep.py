@@ -44,8 +44,16 @@ from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
 from lbcl_mj.study import Job, default_workers, run_job
 
-REQUIRED = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj", "diverged",
-            "steps")  # fmt: skip
+REQUIRED = (
+    "rms_e",
+    "rms_u",
+    "rms_f",
+    "rms_f_offtraj",
+    "rel_f",
+    "rel_f_offtraj",
+    "diverged",
+    "steps",
+)
 PAPER_DIR = shipped.scenarios() / "paper"
 DASK_TIMEOUT = 5  # seconds to reach a scheduler
 
@@ -106,8 +114,10 @@ def read_result(job: SweepJob, out: Path) -> dict[str, Any] | None:
     metrics = data.get("metrics") if isinstance(data, dict) else None
     if not (isinstance(metrics, dict) and data.get("fingerprint") == job.fingerprint):
         return None
-    ok = all(k in metrics and (metrics[k] is None or isinstance(metrics[k], int | float))
-             for k in REQUIRED)  # fmt: skip
+    ok = all(
+        k in metrics and (metrics[k] is None or isinstance(metrics[k], int | float))
+        for k in REQUIRED
+    )
     return metrics if ok else None
 
 
@@ -119,8 +129,12 @@ def execute(job: SweepJob) -> dict[str, Any]:
         raise
     except Exception as exc:  # recorded, and the sweep goes on
         lines = traceback.format_exception(exc)
-        return {**asdict(job), "status": "failed", "error": f"{type(exc).__name__}: {exc}",
-                "traceback": "".join(lines[-6:])}  # fmt: skip
+        return {
+            **asdict(job),
+            "status": "failed",
+            "error": f"{type(exc).__name__}: {exc}",
+            "traceback": "".join(lines[-6:]),
+        }
     if res["metrics"]["interrupted"]:  # Ctrl-C inside the loop: not a finished run
         raise KeyboardInterrupt
     return {**asdict(job), "status": "done", "metrics": res["metrics"]}
@@ -139,8 +153,9 @@ def check_dask_address(address: str | None) -> None:
         if ":" not in host_port:
             raise ValueError(f"missing port number in address {address!r}")
     except (ValueError, TypeError) as exc:
-        raise ConfigError(f"--dask {address}: {exc}; expected 'local' or an address such as "
-                          "tcp://HOST:8786") from None  # fmt: skip
+        raise ConfigError(
+            f"--dask {address}: {exc}; expected 'local' or an address such as tcp://HOST:8786"
+        ) from None
 
 
 def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str, Any]]:
@@ -149,15 +164,18 @@ def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str
 
     cluster = None
     if address == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)  # fmt: skip
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
     try:
         client = Client(cluster or address, timeout=DASK_TIMEOUT)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         if cluster is not None:
             cluster.close()
-        raise ConfigError(f"--dask {address}: cannot reach the scheduler ({exc}); expected "
-                          "'local' or an address such as tcp://HOST:8786") from None  # fmt: skip
+        raise ConfigError(
+            f"--dask {address}: cannot reach the scheduler ({exc}); expected "
+            "'local' or an address such as tcp://HOST:8786"
+        ) from None
     futures = client.map(execute, jobs, pure=False)
     try:
         for fut in dask_completed(futures):
@@ -213,9 +231,13 @@ def _warm_up(job: SweepJob) -> None:
         warm_up(load_scenario(job.scenario))
 
 
-def sweep(jobs: list[SweepJob], out: str | Path, workers: int | None = None,
-          dask: str | None = None, progress: Callable[[int, int], Progress] | None = Progress,
-          ) -> Counts:  # fmt: skip
+def sweep(
+    jobs: list[SweepJob],
+    out: str | Path,
+    workers: int | None = None,
+    dask: str | None = None,
+    progress: Callable[[int, int], Progress] | None = Progress,
+) -> Counts:
     """Run the jobs not yet finished, writing each result as it arrives (see the module)."""
     out = Path(out)
     todo = [j for j in jobs if read_result(j, out) is None]
@@ -224,8 +246,11 @@ def sweep(jobs: list[SweepJob], out: str | Path, workers: int | None = None,
     if not dask and workers > 1 and len(todo) > 1:
         _warm_up(todo[0])
     bar = progress(len(todo), counts.skipped) if progress and todo else None
-    results = _dask(todo, workers, dask) if dask else (
-        res for _, res in imap_unordered(execute, todo, workers))  # fmt: skip
+    results = (
+        _dask(todo, workers, dask)
+        if dask
+        else (res for _, res in imap_unordered(execute, todo, workers))
+    )
     try:
         for res in results:
             job = _record(res, out)

@@ -8,8 +8,9 @@ import numpy as np
 from lbcl_mj.identify.rls import predict_f, regressor, rls_init, rls_update
 
 
-def rls_comparator_pointwise(truth, series, t_delta, X_ot, f_ot, forget=1.0, off_every=10,
-                             exact=False) -> dict:  # fmt: skip
+def rls_comparator_pointwise(
+    truth, series, t_delta, X_ot, f_ot, forget=1.0, off_every=10, exact=False
+) -> dict:
     q, v, tau, t = (series[k] for k in ("q", "qd", "tau", "t"))
     acc = series["f"] + series["u"] if exact else series["delta_hat"]
     st, n = rls_init(regressor(truth, q[0], v[0], acc[0]).shape[1]), q.shape[1]
@@ -25,5 +26,10 @@ def rls_comparator_pointwise(truth, series, t_delta, X_ot, f_ot, forget=1.0, off
             st = rls_update(st, regressor(truth, q[k], v[k], acc[k]), tau[k], forget)
     late = t >= 0.5 * t[-1]
     rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
-    return {"rms_f": rms(on), "rms_f_offtraj": rms(off), "rms_f_late": rms(on[late]),
-            "rms_f_offtraj_late": rms(off[late]), "params": st.p}  # fmt: skip
+    return {
+        "rms_f": rms(on),
+        "rms_f_offtraj": rms(off),
+        "rms_f_late": rms(on[late]),
+        "rms_f_offtraj_late": rms(off[late]),
+        "params": st.p,
+    }

@@ -16,10 +16,19 @@ from conftest import REPO, arm_scenario, paper_scenario
 
 from lbcl_mj.metrics import deterministic
 
-NAMES = ("paper_alg1_tanh", "paper_alg2_sigmoid", "paper_baseline_swish",
-         "paper_frozen_stack_options", "paper_gain_at_bound", "paper_diverging",
-         "paper_diverging_to_a_mujoco_warning", "arm_alg1", "arm_saturating",
-         "arm_maxmin_group_dither_xavier", "paper_stack_at_current_state")  # fmt: skip
+NAMES = (
+    "paper_alg1_tanh",
+    "paper_alg2_sigmoid",
+    "paper_baseline_swish",
+    "paper_frozen_stack_options",
+    "paper_gain_at_bound",
+    "paper_diverging",
+    "paper_diverging_to_a_mujoco_warning",
+    "arm_alg1",
+    "arm_saturating",
+    "arm_maxmin_group_dither_xavier",
+    "paper_stack_at_current_state",
+)
 STACK = {"t_delta": 0.5}  # the stack fills from 0.5 s on: the CL terms act in a short run
 
 
@@ -38,44 +47,66 @@ def cases(folder: Path):
         "paper_alg1_tanh": (paper_scenario("f1_circular", 2.0, stack=STACK), "alg1", 3),
         "paper_alg2_sigmoid": (
             paper_scenario("f2_sinusoid", 2.0, stack=STACK, network={"activation": "sigmoid"}),
-            "alg2", 1,
+            "alg2",
+            1,
         ),
         "paper_baseline_swish": (
-            paper_scenario("f1_sinusoid", 2.0, network={"activation": "swish"}), "baseline", 2,
+            paper_scenario("f1_sinusoid", 2.0, network={"activation": "swish"}),
+            "baseline",
+            2,
         ),
         "paper_frozen_stack_options": (
-            paper_scenario("f1_circular", 2.0, stack={**STACK, "reevaluate": False},
-                           dither={"placement": "gamma"},
-                           observer={"input_sign": "printed", "r_hat0": "zero"}),
-            "alg1", 4,
+            paper_scenario(
+                "f1_circular",
+                2.0,
+                stack={**STACK, "reevaluate": False},
+                dither={"placement": "gamma"},
+                observer={"input_sign": "printed", "r_hat0": "zero"},
+            ),
+            "alg1",
+            4,
         ),
         "paper_gain_at_bound": (
-            paper_scenario("f1_circular", 2.0, stack=STACK, gain={"lambda_min": 0.05}), "alg1", 0,
+            paper_scenario("f1_circular", 2.0, stack=STACK, gain={"lambda_min": 0.05}),
+            "alg1",
+            0,
         ),
         "paper_diverging": (
-            paper_scenario("f1_circular", 2.0, gains={"k1": 300.0}, plant=free), "alg1", 0,
+            paper_scenario("f1_circular", 2.0, gains={"k1": 300.0}, plant=free),
+            "alg1",
+            0,
         ),
         "paper_diverging_to_a_mujoco_warning": (
-            paper_scenario("f1_circular", 2.0, gains={"k1": 300.0}, plant=free,
-                           sim={"max_state": 1e300}),
-            "baseline", 0,
+            paper_scenario(
+                "f1_circular", 2.0, gains={"k1": 300.0}, plant=free, sim={"max_state": 1e300}
+            ),
+            "baseline",
+            0,
         ),
         "arm_alg1": (arm_scenario("circular", 2.0, stack=STACK), "alg1", 0),
         "arm_saturating": (
             arm_scenario("vertical_circular", 2.0, stack=STACK, initial={"q": [2.2, -1.6]}),
-            "alg2", 5,
+            "alg2",
+            5,
         ),
         "arm_maxmin_group_dither_xavier": (  # a small stack, full after 0.2 s: swaps happen
-            arm_scenario("circular", 3.0, stack={**STACK, "policy": "maxmin", "window": 20},
-                         dither={"shape": "group", "placement": "gamma"},
-                         initial={"theta_init": "xavier"}, gains={"gamma3": 0.02}),
-            "alg1", 0,
+            arm_scenario(
+                "circular",
+                3.0,
+                stack={**STACK, "policy": "maxmin", "window": 20},
+                dither={"shape": "group", "placement": "gamma"},
+                initial={"theta_init": "xavier"},
+                gains={"gamma3": 0.02},
+            ),
+            "alg1",
+            0,
         ),
         "paper_stack_at_current_state": (
             paper_scenario("f2_circular", 2.0, stack={**STACK, "evaluate_at": "current_state"}),
-            "alg2", 6,
+            "alg2",
+            6,
         ),
-    }  # fmt: skip
+    }
 
 
 def run_all(folder: Path) -> dict:

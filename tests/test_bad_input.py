@@ -23,8 +23,11 @@ ARM_MODEL = (REPO / "models" / "scene_arm2dof.xml").as_posix()
 
 def scenario(folder: Path, body: str = "", name: str = "s", model: str = MODEL) -> Path:
     path = folder / f"{name}.toml"
-    path.write_text(f'name = "{name}"\n{body}\n[plant]\nmodel = "{model}"\n'
-                    if "[plant]" not in body else f'name = "{name}"\n{body}\n')  # fmt: skip
+    path.write_text(
+        f'name = "{name}"\n{body}\n[plant]\nmodel = "{model}"\n'
+        if "[plant]" not in body
+        else f'name = "{name}"\n{body}\n'
+    )
     return path
 
 
@@ -63,10 +66,25 @@ def test_a_name_is_a_name(tmp_path, capsys, name):
 
 def test_the_oracle_fit_of_compare_is_budgeted_and_a_bad_dask_address_is_named(tmp_path, capsys):
     sc = scenario(tmp_path, "[oracle]\nomega_points = 100000000")
-    refused(tmp_path, capsys, ["compare", str(sc), "--out", str(tmp_path / "out")],
-            "'oracle.omega_points': the oracle fit would need")  # fmt: skip
-    refused(tmp_path, capsys, ["sweep", str(scenario(tmp_path, name="d")), "--dask", "nonsense",
-                               "--out", str(tmp_path / "out")], "--dask nonsense")  # fmt: skip
+    refused(
+        tmp_path,
+        capsys,
+        ["compare", str(sc), "--out", str(tmp_path / "out")],
+        "'oracle.omega_points': the oracle fit would need",
+    )
+    refused(
+        tmp_path,
+        capsys,
+        [
+            "sweep",
+            str(scenario(tmp_path, name="d")),
+            "--dask",
+            "nonsense",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        "--dask nonsense",
+    )
 
 
 def test_output_locations_are_checked_before_running(tmp_path, capsys):
@@ -113,25 +131,36 @@ def test_theta0_files_are_checked(tmp_path, capsys, make, words):
     make(path)
     if not path.exists():  # np.savez appends .npz
         path = next(tmp_path.glob("theta.npy*"))
-    refused(tmp_path, capsys, ["run", str(scenario(tmp_path)), "--theta0", str(path), "--out",
-                               str(tmp_path / "out")], words)  # fmt: skip
+    refused(
+        tmp_path,
+        capsys,
+        ["run", str(scenario(tmp_path)), "--theta0", str(path), "--out", str(tmp_path / "out")],
+        words,
+    )
 
 
 def test_paper_kind_needs_a_double_integrator(tmp_path, capsys):
-    path = scenario(tmp_path, f'[plant]\nkind = "paper"\nmodel = "{ARM_MODEL}"\n'
-                              "[initial]\nq = [0.8, -0.2]")  # fmt: skip
-    refused(tmp_path, capsys, ["run", str(path), "--out", str(tmp_path / "out")],
-            "needs a model that is ẍ = u by itself")  # fmt: skip
+    path = scenario(
+        tmp_path, f'[plant]\nkind = "paper"\nmodel = "{ARM_MODEL}"\n[initial]\nq = [0.8, -0.2]'
+    )
+    refused(
+        tmp_path,
+        capsys,
+        ["run", str(path), "--out", str(tmp_path / "out")],
+        "needs a model that is ẍ = u by itself",
+    )
     one = REPO / "models" / "scene_linear_axis.xml"
     path = scenario(tmp_path, f'[plant]\nmodel = "{one.as_posix()}"\n', name="small")
-    refused(tmp_path, capsys, ["run", str(path), "--out", str(tmp_path / "out")],
-            "defined for 2 joints")  # fmt: skip
+    refused(
+        tmp_path, capsys, ["run", str(path), "--out", str(tmp_path / "out")], "defined for 2 joints"
+    )
 
 
 def test_zero_drift_and_a_first_step_divergence_write_valid_outputs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo must not leave MUJOCO_LOG.TXT here
-    zero = scenario(tmp_path, '[sim]\nduration = 1.0\n[plant]\ndrift = "zero"\n'
-                              f'model = "{MODEL}"', name="zero")  # fmt: skip
+    zero = scenario(
+        tmp_path, f'[sim]\nduration = 1.0\n[plant]\ndrift = "zero"\nmodel = "{MODEL}"', name="zero"
+    )
     assert main(["run", str(zero), "--out", "z"]) == 0
     res = json.loads(Path("z/results.json").read_text())
     assert res["rel_f"] is None and res["rms_f_reference"] == 0.0 and res["rms_f"] > 0
@@ -139,8 +168,11 @@ def test_zero_drift_and_a_first_step_divergence_write_valid_outputs(tmp_path, mo
     free.write_text(
         Path(MODEL).read_text().replace('ctrlrange="-1000 1000"', 'ctrllimited="false"')
     )
-    fast = scenario(tmp_path, f'[sim]\nduration = 1.0\n[gains]\nk1 = 1e6\n[plant]\n'
-                              f'model = "{free.as_posix()}"', name="boom")  # fmt: skip
+    fast = scenario(
+        tmp_path,
+        f'[sim]\nduration = 1.0\n[gains]\nk1 = 1e6\n[plant]\nmodel = "{free.as_posix()}"',
+        name="boom",
+    )
     assert main(["run", str(fast), "--out", "b"]) == 3
     res = json.loads(Path("b/results.json").read_text())
     assert res["diverged"] and res["steps"] <= 2 and res["rms_e"] is not None
@@ -186,8 +218,21 @@ def test_a_failing_run_shows_in_the_summary_and_the_exit_status(tmp_path, capsys
     original = sw.run_job
     sw.run_job = boom
     try:
-        assert main(["sweep", str(bad), "--laws", "baseline", "--workers", "1", "--out",
-                     str(tmp_path / "o")]) == 5  # fmt: skip
+        assert (
+            main(
+                [
+                    "sweep",
+                    str(bad),
+                    "--laws",
+                    "baseline",
+                    "--workers",
+                    "1",
+                    "--out",
+                    str(tmp_path / "o"),
+                ]
+            )
+            == 5
+        )
     finally:
         sw.run_job = original
     assert "Failed runs (1" in (tmp_path / "o" / "summary.md").read_text()
@@ -198,24 +243,56 @@ def test_paper_values_only_beside_unmodified_paper_scenarios(tmp_path):
     shipped = REPO / "scenarios" / "paper" / "f1_circular.toml"
     assert unmodified_paper(plan([shipped], ["alg1"], [0])) == {"paper_f1_circular"}
     copy = tmp_path / "f1.toml"
-    copy.write_text(shipped.read_text().replace("k1 = 40.0", "k1 = 41.0")
-                    .replace("../../models/", (REPO / "models").as_posix() + "/"))  # fmt: skip
+    copy.write_text(
+        shipped.read_text()
+        .replace("k1 = 40.0", "k1 = 41.0")
+        .replace("../../models/", (REPO / "models").as_posix() + "/")
+    )
     assert unmodified_paper(plan([copy], ["alg1"], [0])) == set()
 
 
 def _sweep_cmd(sc: Path, out: Path) -> list[str]:
-    return [sys.executable, "-m", "lbcl_mj.cli", "sweep", str(sc), "--laws", "alg1,baseline",
-            "--seeds", "0:3", "--workers", "2", "--out", str(out)]  # fmt: skip
+    return [
+        sys.executable,
+        "-m",
+        "lbcl_mj.cli",
+        "sweep",
+        str(sc),
+        "--laws",
+        "alg1,baseline",
+        "--seeds",
+        "0:3",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
 
 
 def test_ctrl_c_stops_a_pooled_sweep_at_once_and_resumes_to_the_same_summary(tmp_path):
     sc = scenario(tmp_path, "[sim]\nduration = 100.0", name="long")  # ≈ 1 s per run
-    assert main(["sweep", str(sc), "--laws", "alg1,baseline", "--seeds", "0:3", "--workers", "2",
-                 "--out", str(tmp_path / "clean")]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "sweep",
+                str(sc),
+                "--laws",
+                "alg1,baseline",
+                "--seeds",
+                "0:3",
+                "--workers",
+                "2",
+                "--out",
+                str(tmp_path / "clean"),
+            ]
+        )
+        == 0
+    )
     out, interrupted = tmp_path / "cut", 0
     for cut in range(2):  # interrupted twice
-        proc = subprocess.Popen(_sweep_cmd(sc, out), stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, text=True)  # fmt: skip
+        proc = subprocess.Popen(
+            _sweep_cmd(sc, out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        )
         deadline = time.time() + 120
         while time.time() < deadline and proc.poll() is None:
             n = len(list(out.glob("runs/*/*/*/seed*.json")))
@@ -229,7 +306,22 @@ def test_ctrl_c_stops_a_pooled_sweep_at_once_and_resumes_to_the_same_summary(tmp
         assert code == 130 and "left; rerun the same command to resume" in err, (code, err)
         interrupted += 1
     assert interrupted == 2 and len(list(out.glob("runs/*/*/*/seed*.json"))) < 6
-    assert main(["sweep", str(sc), "--laws", "alg1,baseline", "--seeds", "0:3", "--workers", "2",
-                 "--out", str(out)]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "sweep",
+                str(sc),
+                "--laws",
+                "alg1,baseline",
+                "--seeds",
+                "0:3",
+                "--workers",
+                "2",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert (out / "summary.csv").read_text() == (tmp_path / "clean" / "summary.csv").read_text()
     assert not [p for p in out.rglob(".*") if p.is_file()]  # no temporary file left behind

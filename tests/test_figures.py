@@ -21,13 +21,20 @@ def series(rng: np.random.Generator, law: str) -> dict[str, np.ndarray]:
     t = np.arange(K) * 0.01
     shared = np.sin(t)[:, None] * np.ones(N)  # u and τ: the same for every law
     return {
-        "t": t, "q": rng.normal(size=(K, N)), "e": rng.normal(size=(K, N)),
-        "u": shared, "tau": 2 * shared, "f": rng.normal(size=(K, N)),
-        "f_hat": rng.normal(size=(K, N)), "f_off_err": rng.random(K),
-        "theta_norm": rng.random(K), "theta_layer_norm": rng.random((K, 3)),
+        "t": t,
+        "q": rng.normal(size=(K, N)),
+        "e": rng.normal(size=(K, N)),
+        "u": shared,
+        "tau": 2 * shared,
+        "f": rng.normal(size=(K, N)),
+        "f_hat": rng.normal(size=(K, N)),
+        "f_off_err": rng.random(K),
+        "theta_norm": rng.random(K),
+        "theta_layer_norm": rng.random((K, 3)),
         "stack_lambda_min": np.full(K, np.nan) if law == "baseline" else rng.random(K) + 1e-3,
-        "gamma_eig_min": rng.random(K) + 0.5, "gamma_eig_max": rng.random(K) + 2,
-    }  # fmt: skip
+        "gamma_eig_min": rng.random(K) + 0.5,
+        "gamma_eig_max": rng.random(K) + 2,
+    }
 
 
 @pytest.fixture(scope="module")
@@ -68,8 +75,12 @@ def test_excitation_draws_lambda_e_and_gamma_bounds_and_says_why_no_baseline(fig
     fig = figures["excitation"]
     words = " ".join(texts(fig))
     assert "lambda_e" in words and "0.05" in words and "baseline has no stack term" in words
-    levels = {round(line.get_ydata()[0], 9) for ax in fig.axes for line in ax.get_lines()
-              if len(set(line.get_ydata())) == 1}  # fmt: skip
+    levels = {
+        round(line.get_ydata()[0], 9)
+        for ax in fig.axes
+        for line in ax.get_lines()
+        if len(set(line.get_ydata())) == 1
+    }
     assert {0.05, 0.1, 10.0} <= levels
 
 

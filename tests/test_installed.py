@@ -21,8 +21,17 @@ from pathlib import Path
 import pytest
 from conftest import REPO
 
-IGNORE = shutil.ignore_patterns(".venv", ".git", "out", "build", "__pycache__", "*.egg-info",
-                                ".pytest_cache", ".ruff_cache", "*.rrd")  # fmt: skip
+IGNORE = shutil.ignore_patterns(
+    ".venv",
+    ".git",
+    "out",
+    "build",
+    "__pycache__",
+    "*.egg-info",
+    ".pytest_cache",
+    ".ruff_cache",
+    "*.rrd",
+)
 DURATION = "60"  # [s] of simulation: ≈ 0.5 s of loop, long enough to time within 10 %
 
 
@@ -37,9 +46,22 @@ def installed(tmp_path_factory) -> tuple[Path, dict[str, str]]:
     src = tmp / "src"
     shutil.copytree(REPO, src, ignore=IGNORE)
     wheels = tmp / "wheels"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
-                    "--no-build-isolation", "-w", str(wheels), str(src)],
-                   check=True, cwd=tmp)  # fmt: skip
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "-q",
+            "--no-deps",
+            "--no-build-isolation",
+            "-w",
+            str(wheels),
+            str(src),
+        ],
+        check=True,
+        cwd=tmp,
+    )
     env_dir = tmp / "env"
     venv.create(env_dir, with_pip=False)
     site = _purelib(env_dir)
@@ -59,22 +81,42 @@ def installed(tmp_path_factory) -> tuple[Path, dict[str, str]]:
 
 def lbcl(installed, folder: Path, *args: str) -> subprocess.CompletedProcess:
     bin_dir, env = installed
-    return subprocess.run([str(bin_dir / "lbcl-mj"), *args], cwd=folder, env=env,
-                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    return subprocess.run(
+        [str(bin_dir / "lbcl-mj"), *args],
+        cwd=folder,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
 
 
 def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed, tmp_path):
     bin_dir, env = installed
     code = "import lbcl_mj, lbcl_mj.shipped as s; print(lbcl_mj.__file__); print(s.root())"
-    where = subprocess.run([str(bin_dir / "python"), "-c", code], cwd=tmp_path, env=env,
-                           capture_output=True, text=True, check=True)  # fmt: skip
+    where = subprocess.run(
+        [str(bin_dir / "python"), "-c", code],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     package, root = where.stdout.split()
     assert str(REPO) not in package and root.endswith("lbcl_mj/_shipped")
     assert len(list(Path(root, "scenarios", "paper").glob("*.toml"))) == 4
     runs = []
     for name in ("cold", "warm1", "warm2", "warm3"):
-        proc = lbcl(installed, tmp_path, "run", "scenarios/arm/circular.toml",
-                    "--duration", DURATION, "--out", name)  # fmt: skip
+        proc = lbcl(
+            installed,
+            tmp_path,
+            "run",
+            "scenarios/arm/circular.toml",
+            "--duration",
+            DURATION,
+            "--out",
+            name,
+        )
         assert proc.returncode == 0, proc.stderr
         runs.append((proc, json.loads((tmp_path / name / "results.json").read_text())))
     (first, cold), (second, warm) = runs[:2]

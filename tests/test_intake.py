@@ -20,8 +20,13 @@ SCENE = (REPO / "models" / "scene_arm2dof.xml").read_text()
 CIRCULAR = (REPO / "scenarios" / "arm" / "circular.toml").read_text()
 
 
-def arm_files(tmp_path: Path, arm: str = ARM, scene: str = SCENE, scenario: str = CIRCULAR,
-              duration: float = 1.0) -> Path:  # fmt: skip
+def arm_files(
+    tmp_path: Path,
+    arm: str = ARM,
+    scene: str = SCENE,
+    scenario: str = CIRCULAR,
+    duration: float = 1.0,
+) -> Path:
     """An edited copy of the arm, its scene and the circular scenario; the scenario's path."""
     (tmp_path / "arm2dof.xml").write_text(arm)
     (tmp_path / "scene.xml").write_text(scene)
@@ -42,35 +47,69 @@ POST = (
     '<geom name="post" type="box" pos="0.45 0.1 0" size="0.02 0.02 0.1" contype="1" '
     'conaffinity="1"/>'
 )  # a world geom in the forearm's plane of motion
-TOUCHING = edit("<worldbody>", "<worldbody>" + POST,
-                edit('<geom name="forearm" class="link"',
-                     '<geom name="forearm" class="link" contype="1" conaffinity="1"'))  # fmt: skip
+TOUCHING = edit(
+    "<worldbody>",
+    "<worldbody>" + POST,
+    edit(
+        '<geom name="forearm" class="link"',
+        '<geom name="forearm" class="link" contype="1" conaffinity="1"',
+    ),
+)
 REFUSED = {
     "unactuated joint": (edit(MOTOR, ""), "joint 'elbow' has no actuator"),
-    "two motors": (edit(MOTOR, MOTOR + '<motor name="extra" joint="elbow"/>'),
-                   "joint 'elbow' has two motors"),
-    "ball joint": (edit(ELBOW, '<joint name="elbow" type="ball"/>'),
-                   "joint 'elbow' is a ball joint"),
-    "non-motor actuator": (edit(MOTOR, '<position name="elbow" joint="elbow" kp="10"/>'),
-                           "actuator 'elbow' is not a <motor>"),
-    "frictionloss": (edit(ELBOW, '<joint name="elbow" damping="0.015" frictionloss="0.1"/>'),
-                     "joint 'elbow' has frictionloss"),
+    "two motors": (
+        edit(MOTOR, MOTOR + '<motor name="extra" joint="elbow"/>'),
+        "joint 'elbow' has two motors",
+    ),
+    "ball joint": (
+        edit(ELBOW, '<joint name="elbow" type="ball"/>'),
+        "joint 'elbow' is a ball joint",
+    ),
+    "non-motor actuator": (
+        edit(MOTOR, '<position name="elbow" joint="elbow" kp="10"/>'),
+        "actuator 'elbow' is not a <motor>",
+    ),
+    "frictionloss": (
+        edit(ELBOW, '<joint name="elbow" damping="0.015" frictionloss="0.1"/>'),
+        "joint 'elbow' has frictionloss",
+    ),
     "contacts": (TOUCHING, "geoms 'post' and 'forearm' can collide"),
-    "tendon": (edit("</actuator>", '</actuator><tendon><fixed name="coupling">'
-                    '<joint joint="shoulder" coef="1"/></fixed></tendon>'), "tendon 'coupling'"),
-    "equality": (edit("</actuator>", '</actuator><equality><joint name="tie" joint1="shoulder" '
-                      'joint2="elbow"/></equality>'), "equality constraint 'tie'"),
-    "gravity compensation": (edit('<body name="forearm" pos="0.30 0 0">',
-                                  '<body name="forearm" pos="0.30 0 0" gravcomp="1">'),
-                             "body 'forearm' has gravcomp"),
-    "two chains": (edit("</worldbody>", '<body name="loose" pos="1 0 0"><joint name="slider" '
-                        'type="slide"/><geom size="0.01" contype="0" conaffinity="0" mass="1"/>'
-                        "</body></worldbody>").replace(
-                            "</actuator>", '<motor joint="slider"/></actuator>'),
-                   "bodies 'upper_arm' and 'loose' start two separate chains"),
-    "friction numeric alone": (edit('<numeric name="coulomb_velocity" data="0.05"/>', ""),
-                               'numeric name="coulomb_velocity"'),
-}  # fmt: skip
+    "tendon": (
+        edit(
+            "</actuator>",
+            '</actuator><tendon><fixed name="coupling">'
+            '<joint joint="shoulder" coef="1"/></fixed></tendon>',
+        ),
+        "tendon 'coupling'",
+    ),
+    "equality": (
+        edit(
+            "</actuator>",
+            '</actuator><equality><joint name="tie" joint1="shoulder" joint2="elbow"/></equality>',
+        ),
+        "equality constraint 'tie'",
+    ),
+    "gravity compensation": (
+        edit(
+            '<body name="forearm" pos="0.30 0 0">',
+            '<body name="forearm" pos="0.30 0 0" gravcomp="1">',
+        ),
+        "body 'forearm' has gravcomp",
+    ),
+    "two chains": (
+        edit(
+            "</worldbody>",
+            '<body name="loose" pos="1 0 0"><joint name="slider" '
+            'type="slide"/><geom size="0.01" contype="0" conaffinity="0" mass="1"/>'
+            "</body></worldbody>",
+        ).replace("</actuator>", '<motor joint="slider"/></actuator>'),
+        "bodies 'upper_arm' and 'loose' start two separate chains",
+    ),
+    "friction numeric alone": (
+        edit('<numeric name="coulomb_velocity" data="0.05"/>', ""),
+        'numeric name="coulomb_velocity"',
+    ),
+}
 
 
 @pytest.mark.parametrize("what", list(REFUSED))
@@ -91,8 +130,10 @@ def test_the_contact_check_finds_the_pair_mujoco_would_test(tmp_path):
     from lbcl_mj.plant.intake import contact_pairs
 
     m = mujoco.MjModel.from_xml_path(str(tmp_path / "a.xml"))
-    pairs = {tuple(sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in p))
-             for p in contact_pairs(m)}  # fmt: skip
+    pairs = {
+        tuple(sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in p))
+        for p in contact_pairs(m)
+    }
     assert pairs == {("forearm", "post")}
     d = mujoco.MjData(m)
     hits = []
@@ -110,10 +151,14 @@ def test_parent_and_child_geoms_are_not_a_contact_pair(tmp_path):
 
     from lbcl_mj.plant.intake import contact_pairs
 
-    arm = edit('<geom name="shoulder_housing" class="joint_housing"/>',
-               '<geom name="shoulder_housing" class="joint_housing" contype="1" conaffinity="1"/>',
-               edit('<geom name="forearm" class="link"',
-                    '<geom name="forearm" class="link" contype="1" conaffinity="1"'))  # fmt: skip
+    arm = edit(
+        '<geom name="shoulder_housing" class="joint_housing"/>',
+        '<geom name="shoulder_housing" class="joint_housing" contype="1" conaffinity="1"/>',
+        edit(
+            '<geom name="forearm" class="link"',
+            '<geom name="forearm" class="link" contype="1" conaffinity="1"',
+        ),
+    )
     (tmp_path / "a.xml").write_text(arm)
     m = mujoco.MjModel.from_xml_path(str(tmp_path / "a.xml"))
     assert contact_pairs(m) == []
@@ -127,15 +172,24 @@ def test_parent_and_child_geoms_are_not_a_contact_pair(tmp_path):
 @pytest.mark.parametrize(
     ("change", "key", "words"),
     [
-        (("[initial]\nq = [0.8, -0.2]", "[initial]\nq = [0.8, -0.2, 0.1]"), "initial.q",
-         "expected 2 values, one per joint of scene.xml ('shoulder', 'elbow')"),
-        (("amplitude = [0.7, 0.7] ", "amplitude = [0.7, 0.7, 0.1] "), "reference.amplitude",
-         "expected 2 values"),
-        (("offtraj_low = -1.0", "offtraj_low = [-1.0, -1.0]"), "metrics.offtraj_low",
-         "expected one number or 4"),
+        (
+            ("[initial]\nq = [0.8, -0.2]", "[initial]\nq = [0.8, -0.2, 0.1]"),
+            "initial.q",
+            "expected 2 values, one per joint of scene.xml ('shoulder', 'elbow')",
+        ),
+        (
+            ("amplitude = [0.7, 0.7] ", "amplitude = [0.7, 0.7, 0.1] "),
+            "reference.amplitude",
+            "expected 2 values",
+        ),
+        (
+            ("offtraj_low = -1.0", "offtraj_low = [-1.0, -1.0]"),
+            "metrics.offtraj_low",
+            "expected one number or 4",
+        ),
         (("physics_dt = 0.001", "physics_dt = 0.003"), "sim.physics_dt", "must divide"),
     ],
-)  # fmt: skip
+)
 def test_per_joint_lists_and_the_physics_step_are_checked_against_the_model(
     tmp_path, change, key, words
 ):
@@ -154,16 +208,22 @@ def test_a_reference_leaving_the_joint_range_is_refused(tmp_path):
     with pytest.raises(ScenarioError, match=words + r"\d* at t = 1.02 s"):
         load_scenario(arm_files(tmp_path, limited, scenario=text, duration=100.0))
     with pytest.raises(ScenarioError, match=r"'metrics.offtraj_low': -1 leaves joint 'elbow'"):
-        load_scenario(arm_files(tmp_path, limited, scenario=CIRCULAR.replace(
-            "q = [0.8, -0.2]", "q = [0.8, 0.0]")))  # fmt: skip
+        load_scenario(
+            arm_files(
+                tmp_path, limited, scenario=CIRCULAR.replace("q = [0.8, -0.2]", "q = [0.8, 0.0]")
+            )
+        )
 
 
 def test_the_models_physics_step_and_integrator_are_kept_and_said(tmp_path, capsys):
     scene = edit(
         'timestep="0.001" integrator="Euler"', 'timestep="0.002" integrator="implicitfast"', SCENE
     )
-    text = CIRCULAR.replace('physics_dt = 0.001   # MuJoCo step [s], set here so the model file '
-                            'cannot change it\nintegrator = "Euler"\n', "")  # fmt: skip
+    text = CIRCULAR.replace(
+        "physics_dt = 0.001   # MuJoCo step [s], set here so the model file "
+        'cannot change it\nintegrator = "Euler"\n',
+        "",
+    )
     path = arm_files(tmp_path, scene=scene, scenario=text)
     sc = load_scenario(path)
     assert (sc.sim.physics_dt, sc.sim.integrator) == (0.002, "implicitfast")
@@ -177,15 +237,19 @@ def test_the_models_physics_step_and_integrator_are_kept_and_said(tmp_path, caps
 def test_gear_and_actuator_order_do_not_change_f_or_the_run(tmp_path):
     """The same arm with the motors listed elbow first, gears 3 and −2.5 and ctrlrange divided
     by them: the same joint-torque limits, so the same run (to round-off of τ/g·g)."""
-    geared = edit('<motor name="shoulder" joint="shoulder" gear="1" ctrlrange="-25 25"/>  '
-                  '<!-- N m -->\n    ' + MOTOR,
-                  '<motor name="elbow" joint="elbow" gear="-2.5" ctrlrange="-4.8 4.8"/>\n    '
-                  '<motor name="shoulder" joint="shoulder" gear="3" ctrlrange="-8.333333333333334'
-                  ' 8.333333333333334"/>')  # fmt: skip
-    base = load_scenario(arm_files(tmp_path / "a" if (tmp_path / "a").mkdir() is None else 0,
-                                   duration=2.0))  # fmt: skip
-    other = load_scenario(arm_files(tmp_path / "b" if (tmp_path / "b").mkdir() is None else 0,
-                                    geared, duration=2.0))  # fmt: skip
+    geared = edit(
+        '<motor name="shoulder" joint="shoulder" gear="1" ctrlrange="-25 25"/>  '
+        "<!-- N m -->\n    " + MOTOR,
+        '<motor name="elbow" joint="elbow" gear="-2.5" ctrlrange="-4.8 4.8"/>\n    '
+        '<motor name="shoulder" joint="shoulder" gear="3" ctrlrange="-8.333333333333334'
+        ' 8.333333333333334"/>',
+    )
+    base = load_scenario(
+        arm_files(tmp_path / "a" if (tmp_path / "a").mkdir() is None else 0, duration=2.0)
+    )
+    other = load_scenario(
+        arm_files(tmp_path / "b" if (tmp_path / "b").mkdir() is None else 0, geared, duration=2.0)
+    )
     a, _ = run(base, "alg1", 0)
     b, _ = run(other, "alg1", 0)
     for key in ("q", "qd", "tau", "u", "f", "f_hat", "theta"):
@@ -194,8 +258,11 @@ def test_gear_and_actuator_order_do_not_change_f_or_the_run(tmp_path):
 
 
 def test_without_friction_numerics_there_is_no_coulomb_term(tmp_path):
-    bare = edit('<numeric name="coulomb_friction" data="0.03 0.02"/>', "",
-                edit('<numeric name="coulomb_velocity" data="0.05"/>', ""))  # fmt: skip
+    bare = edit(
+        '<numeric name="coulomb_friction" data="0.03 0.02"/>',
+        "",
+        edit('<numeric name="coulomb_velocity" data="0.05"/>', ""),
+    )
     sc = load_scenario(arm_files(tmp_path, bare))
     result, _ = run(sc, "alg1", 0)
     assert result.metrics["truth_valid"] and not result.diverged

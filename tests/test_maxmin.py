@@ -103,8 +103,10 @@ def test_window_policy_is_the_ring_copy_oldest_first():
 
 def test_maxmin_on_the_arm_circle_raises_the_stacks_excitation():
     """A short run (20 s): the maxmin stack's largest λmin is far above the window's."""
-    runs = {p: run(arm_scenario("circular", 20.0, stack={"policy": p}), "alg1", 0)[0]
-            for p in ("window", "maxmin")}  # fmt: skip
+    runs = {
+        p: run(arm_scenario("circular", 20.0, stack={"policy": p}), "alg1", 0)[0]
+        for p in ("window", "maxmin")
+    }
     lam = {p: r.metrics["stack_lambda_min_max"] for p, r in runs.items()}
     rank = {p: r.metrics["stack_rank_max"] for p, r in runs.items()}
     assert lam["maxmin"] >= 10 * lam["window"] and rank["maxmin"] >= rank["window"]
@@ -126,9 +128,18 @@ def test_stack_study_plans_both_policies_and_reports_na_for_the_baseline():
     assert {p.parent.name for p in scenarios} == {"paper", "arm"} and len(scenarios) == 8
     jobs = plan(scenarios[:1], [0, 1])
     assert len(jobs) == 2 * 2 * 3 and {dict(j.changes)["stack.policy"] for j in jobs} == {
-        "window", "maxmin"}  # fmt: skip
-    m = {"stack_lambda_min_max": None, "stack_rank_max": None, "fe_time": None, "rms_f": 0.5,
-         "rms_f_offtraj": 0.6, "rho": 28, "theta_distance_omega": 7.0,
-         "theta_distance_trajectory": 8.0}  # fmt: skip
+        "window",
+        "maxmin",
+    }
+    m = {
+        "stack_lambda_min_max": None,
+        "stack_rank_max": None,
+        "fe_time": None,
+        "rms_f": 0.5,
+        "rms_f_offtraj": 0.6,
+        "rho": 28,
+        "theta_distance_omega": 7.0,
+        "theta_distance_trajectory": 8.0,
+    }
     cells = _line("maxmin", "baseline", [m], {"omega": (0.1, 0.2), "trajectory": (0.05, 0.3)})
     assert cells.count("n/a") == 3 and "| 7 | 8 | 0.5 | 0.6 | 0.1 / 0.2 | 0.05 / 0.3 |" in cells

@@ -114,8 +114,11 @@ def test_scaled_network_kernel_equals_numpy_and_its_jacobian_is_the_derivative()
     """Fixed input/output scaling: Φ = s_out ⊙ Φ̃((X − c) ⊙ s_in): the compiled kernel equals the
     numpy path to 1e-12, Φ′ is ∂Φ/∂θ by finite differences, and Φ(X, 0) = 0 still."""
     rng = np.random.default_rng(7)
-    scaling = {"input_center": rng.uniform(-1, 1, 6), "input_halfwidth": rng.uniform(0.5, 3, 6),
-               "output_scale": rng.uniform(2, 30, 3)}  # fmt: skip
+    scaling = {
+        "input_center": rng.uniform(-1, 1, 6),
+        "input_halfwidth": rng.uniform(0.5, 3, 6),
+        "output_scale": rng.uniform(2, 30, 3),
+    }
     fast = DNN(6, [3, 4], 3, "tanh", "numba", **scaling)
     ref = DNN(6, [3, 4], 3, "tanh", "numpy", **scaling)
     X, theta = rng.uniform(-2, 2, (9, 6)), rng.uniform(-1, 1, fast.rho)
@@ -132,5 +135,6 @@ def test_scaled_network_kernel_equals_numpy_and_its_jacobian_is_the_derivative()
     assert np.array_equal(fast.forward(X, np.zeros(fast.rho)), np.zeros((9, 3)))
     unscaled = DNN(6, [3, 4], 3, "tanh", "numba")
     Xs = (X - scaling["input_center"]) / scaling["input_halfwidth"]
-    np.testing.assert_allclose(phi, scaling["output_scale"] * unscaled.forward(Xs, theta),
-                               rtol=1e-12, atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        phi, scaling["output_scale"] * unscaled.forward(Xs, theta), rtol=1e-12, atol=1e-12
+    )

@@ -47,12 +47,23 @@ def observer_error(sign: float, dt: float, T: float) -> tuple[np.ndarray, np.nda
         r = xd + ALPHA1 * x
         if obs is None:
             obs = observer_start(r, u, False, 0.0)
-        r_tilde, delta_hat = output_form(r, u, obs[R_HAT], obs[INTEGRAL], obs[R_TILDE0], obs[U0],
-                                         obs[DELTA0], K_DELTA, ALPHA2, sign)  # fmt: skip
+        r_tilde, delta_hat = output_form(
+            r,
+            u,
+            obs[R_HAT],
+            obs[INTEGRAL],
+            obs[R_TILDE0],
+            obs[U0],
+            obs[DELTA0],
+            K_DELTA,
+            ALPHA2,
+            sign,
+        )
         ts.append(t)
         zs.append(math.hypot(r_tilde[0], xdd[0] - delta_hat[0]))
-        obs[R_HAT], obs[INTEGRAL] = advance_form(obs[R_HAT], obs[INTEGRAL], r_tilde, delta_hat,
-                                                 np.zeros(1), xd, ALPHA1, ALPHA2, dt)  # fmt: skip
+        obs[R_HAT], obs[INTEGRAL] = advance_form(
+            obs[R_HAT], obs[INTEGRAL], r_tilde, delta_hat, np.zeros(1), xd, ALPHA1, ALPHA2, dt
+        )
     return np.array(ts), np.array(zs)
 
 
@@ -128,8 +139,10 @@ def test_closed_loop_observer_error_stays_inside_the_accuracy_after_lemma_t_delt
 def test_scenario_can_take_t_delta_from_the_lemma(tmp_path):
     def scenario(observer: str) -> Path:
         path = tmp_path / "lemma.toml"
-        path.write_text(f'[plant]\nmodel = "{MODEL.as_posix()}"\n[stack]\nt_delta_from = "lemma"\n'
-                        f"[observer]\n{observer}\n")  # fmt: skip
+        path.write_text(
+            f'[plant]\nmodel = "{MODEL.as_posix()}"\n[stack]\nt_delta_from = "lemma"\n'
+            f"[observer]\n{observer}\n"
+        )
         return path
 
     sc = load_scenario(scenario("delta_f = 3.0\naccuracy = 0.2\nz0_norm = 40.0"))

@@ -17,8 +17,9 @@ def test_oracle_recovers_a_tanh_network_target():
     X, X_test = rng.uniform(-1, 1, (400, 4)), rng.uniform(-1, 1, (200, 4))
     fit = fit_oracle(net, X, net.forward(X, theta_star), 0.0, rng, restarts=4)
     assert fit.rms_train < 1e-8 and len(fit.costs) == 4
-    np.testing.assert_allclose(net.forward(X_test, fit.theta), net.forward(X_test, theta_star),
-                               rtol=0, atol=1e-7)  # fmt: skip
+    np.testing.assert_allclose(
+        net.forward(X_test, fit.theta), net.forward(X_test, theta_star), rtol=0, atol=1e-7
+    )
 
 
 def test_oracle_on_a_linear_network_is_the_ridge_solution():

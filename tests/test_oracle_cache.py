@@ -15,8 +15,12 @@ from lbcl_mj.sim import build
 
 def small(**sections):
     """A 4 s paper scenario with a small oracle sample (the fit takes a fraction of a second)."""
-    oracle = {"omega_points": 150, "trajectory_points": 100, "restarts": 2,
-              **sections.pop("oracle", {})}  # fmt: skip
+    oracle = {
+        "omega_points": 150,
+        "trajectory_points": 100,
+        "restarts": 2,
+        **sections.pop("oracle", {}),
+    }
     return paper_scenario("f1_circular", 4.0, oracle=oracle, **sections)
 
 
@@ -40,8 +44,12 @@ def test_what_theta_star_depends_on_changes_the_key_and_nothing_else_does():
     key = oracle_key(sc)
     renamed = dataclasses.replace(sc, name="other_name", description="other words", law="alg2")
     assert oracle_key(renamed) == key  # not the name, the description or the law
-    for other in (small(oracle={"sigma": 1e-5}), small(gains={"k1": 3.0}),
-                  changed(sc, 5.0), dataclasses.replace(sc, seed=sc.seed + 1)):  # fmt: skip
+    for other in (
+        small(oracle={"sigma": 1e-5}),
+        small(gains={"k1": 3.0}),
+        changed(sc, 5.0),
+        dataclasses.replace(sc, seed=sc.seed + 1),
+    ):
         assert oracle_key(other) != key
 
 

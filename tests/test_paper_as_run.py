@@ -68,8 +68,12 @@ def test_the_groups_dither_is_positive_and_the_printed_one_is_as_printed():
         printed.min() < 1.0 < group.min() + 1.0 and dither(0.0) == 1.0 and dither(0.0, GROUP) == 2.0
     )
     x = 0.7
-    expected = (np.cos(0.2 * x) ** 2 + np.sin(2 * x) ** 2 * np.cos(0.1 * x)
-                + np.sin(-1.2 * x) ** 2 * np.cos(0.5 * x) + np.sin(x) ** 2)  # fmt: skip
+    expected = (
+        np.cos(0.2 * x) ** 2
+        + np.sin(2 * x) ** 2 * np.cos(0.1 * x)
+        + np.sin(-1.2 * x) ** 2 * np.cos(0.5 * x)
+        + np.sin(x) ** 2
+    )
     assert dither(x) == pytest.approx(expected, rel=1e-14)
 
 

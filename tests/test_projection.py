@@ -35,8 +35,16 @@ def test_discrete_update_never_leaves_the_set(seed, radius_frac, step, dt, place
     theta *= radius_frac * RADIUS / np.linalg.norm(theta)
     tau = rng.normal(size=rho) * step  # any direction, any size
     Gamma = random_spd(rng, rho)
-    new = theta_step(theta, tau, Gamma, float(rng.normal()) * step, PLACEMENTS.index(placement),
-                     THETA_BAR, EPS, dt)  # fmt: skip
+    new = theta_step(
+        theta,
+        tau,
+        Gamma,
+        float(rng.normal()) * step,
+        PLACEMENTS.index(placement),
+        THETA_BAR,
+        EPS,
+        dt,
+    )
     assert np.linalg.norm(new) <= RADIUS * (1 + 1e-12)
 
 

@@ -48,16 +48,27 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
     rows, static = rows_by_entity(rrd)
     K = 200
     expected = [
-        "/alg1/tracking/q/joint1", "/alg1/tracking/q_d/joint2", "/alg1/tracking/e/joint1",
-        "/alg1/input/u/joint2", "/alg1/input/tau/joint1", "/alg1/function/f/joint1",
-        "/alg1/function/f_hat/joint2", "/alg1/function/error/on_trajectory",
-        "/alg1/function/error/off_trajectory", "/alg1/learning/theta/norm",
-        "/alg1/learning/theta/layer0", "/alg1/learning/theta/layer3",
-        "/alg1/learning/stack_lambda_min", "/alg1/learning/stack_rank",
+        "/alg1/tracking/q/joint1",
+        "/alg1/tracking/q_d/joint2",
+        "/alg1/tracking/e/joint1",
+        "/alg1/input/u/joint2",
+        "/alg1/input/tau/joint1",
+        "/alg1/function/f/joint1",
+        "/alg1/function/f_hat/joint2",
+        "/alg1/function/error/on_trajectory",
+        "/alg1/function/error/off_trajectory",
+        "/alg1/learning/theta/norm",
+        "/alg1/learning/theta/layer0",
+        "/alg1/learning/theta/layer3",
+        "/alg1/learning/stack_lambda_min",
+        "/alg1/learning/stack_rank",
         "/alg1/learning/gamma/eig_min",
-        "/alg1/learning/gamma/eig_max", "/alg1/observer/delta_tilde/joint1",
-        "/alg1/observer/r_tilde/joint2", "/alg1/world/upper_arm", "/alg1/world/forearm",
-    ]  # fmt: skip
+        "/alg1/learning/gamma/eig_max",
+        "/alg1/observer/delta_tilde/joint1",
+        "/alg1/observer/r_tilde/joint2",
+        "/alg1/world/upper_arm",
+        "/alg1/world/forearm",
+    ]
     for entity in expected:
         assert rows[entity] == K, entity
     assert any(e.startswith("/alg1/world/forearm/geom") for e in static)  # link capsules
@@ -70,8 +81,11 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     res = compare(short(tmp_path, 3.0), out, [0], workers=1, phases=phases)
     md = (out / "report.md").read_text()
     assert "| RMS ‖f − f̂‖ along the run [rad/s²] |" in md and "relative ‖f − f̂‖ / ‖f‖" in md
-    row = {line.split(" | ")[0].strip("| "): line.split(" | ")[1:] for line in md.splitlines()
-           if line.startswith("| ")}  # fmt: skip
+    row = {
+        line.split(" | ")[0].strip("| "): line.split(" | ")[1:]
+        for line in md.splitlines()
+        if line.startswith("| ")
+    }
     rank = [c.strip(" |") for c in row["max rank of the stack (Lemma 1 (iii): = ρ)"]]
     assert rank[2] == "n/a" and "n/a" not in rank[:2]  # the baseline has no stack
     assert row["max over the run of λmin(Σ Φ′ᵢᵀΦ′ᵢ) (FE: ≥ λ_e)"][2].strip(" |") == "n/a"
@@ -79,8 +93,14 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert "One seed is noisy" in md and "--seeds 10" in md
     assert "-0.0 %" not in md and not re.search(r"\bnan\b", md, re.IGNORECASE)
     assert "% improvement over baseline" not in md.split("wall time")[1].split("\n")[1]
-    assert list(phases.durations) == ["start", "runs", "oracle", "comparator", "figures",
-                                      "recording"]  # fmt: skip
+    assert list(phases.durations) == [
+        "start",
+        "runs",
+        "oracle",
+        "comparator",
+        "figures",
+        "recording",
+    ]
     assert "Truth residual" in md and "within the tolerance" in md
     assert "Oracle θ*" in md and "Finite excitation" in md
     data = json.loads((out / "results.json").read_text())

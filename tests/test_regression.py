@@ -34,10 +34,12 @@ def test_update_brackets_are_the_printed_sums_with_corrected_signs():
     y, phi, jac, theta = (rng.normal(size=s) for s in ((N, n), (N, n), (N, n, rho), (rho,)))
     one = sum(jac[i].T @ (y[i] - phi[i]) for i in range(N))
     two = sum(jac[i].T @ (y[i] - jac[i] @ theta) for i in range(N))
-    np.testing.assert_allclose(nlr_rate("nlr1", y, phi, jac, theta, 0.3, 0.1),
-                               0.3 * one - 0.1 * theta, atol=1e-12)  # fmt: skip
-    np.testing.assert_allclose(nlr_rate("nlr2", y, phi, jac, theta, 0.3, 0.1),
-                               0.3 * two - 0.1 * theta, atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        nlr_rate("nlr1", y, phi, jac, theta, 0.3, 0.1), 0.3 * one - 0.1 * theta, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        nlr_rate("nlr2", y, phi, jac, theta, 0.3, 0.1), 0.3 * two - 0.1 * theta, atol=1e-12
+    )
     g = gradient_rate(y[0], phi[0], jac[0], theta, 2.0, 0.01)
     np.testing.assert_allclose(g, 2.0 * (jac[0].T @ (y[0] - phi[0]) - 0.01 * theta), atol=1e-12)
     assert all(np.linalg.norm(disturbance(t, 0.05)) <= 0.05 + 1e-15 for t in np.linspace(0, 9, 50))

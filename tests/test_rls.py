@@ -29,8 +29,9 @@ def test_regressor_with_the_model_parameters_is_the_motor_torque():
         np.testing.assert_allclose(regressor(truth, q, v, a) @ p, tau, rtol=0, atol=1e-12)
     X = rng.uniform(-1, 1, (5, 4))
     for x in X:
-        np.testing.assert_allclose(predict_f(truth, p, x[:2], x[2:]), truth(x[None])[0],
-                                   rtol=0, atol=1e-10)  # fmt: skip
+        np.testing.assert_allclose(
+            predict_f(truth, p, x[:2], x[2:]), truth(x[None])[0], rtol=0, atol=1e-10
+        )
 
 
 @pytest.mark.parametrize("scene", SCENES, ids=lambda p: p.stem)

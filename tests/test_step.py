@@ -28,8 +28,14 @@ def interpreted(tmp_path_factory):
     folder = tmp_path_factory.mktemp("interpreted")
     base = str(folder / "cases")
     env = dict(os.environ, LBCL_MJ_NO_JIT="1")
-    subprocess.run([sys.executable, str(TESTS / "step_cases.py"), base], cwd=folder, env=env,
-                   check=True, capture_output=True, text=True)  # fmt: skip
+    subprocess.run(
+        [sys.executable, str(TESTS / "step_cases.py"), base],
+        cwd=folder,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     return np.load(base + ".npz"), json.loads(Path(base + ".json").read_text())
 
 
@@ -44,8 +50,9 @@ def test_compiled_step_equals_the_interpreted_step(name, interpreted, compiled):
     fast = compiled[name]
     assert fast.metrics["steps"] == metrics[name]["steps"] > 0
     for key in fast.series.keys() - SKIP:
-        np.testing.assert_allclose(fast.series[key], arrays[f"{name}/{key}"], rtol=0, atol=1e-12,
-                                   err_msg=key)  # fmt: skip
+        np.testing.assert_allclose(
+            fast.series[key], arrays[f"{name}/{key}"], rtol=0, atol=1e-12, err_msg=key
+        )
     np.testing.assert_allclose(fast.theta_final, arrays[f"{name}/theta_final"], rtol=0, atol=1e-12)
     for key in ("saturated_steps", "diverged", "divergence_reason", "stack_rank_max"):
         assert fast.metrics[key] == metrics[name][key], key

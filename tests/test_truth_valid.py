@@ -26,8 +26,9 @@ FAST = "qd = [8.0, 0.0]"  # from q = 0.8 rad at 8 rad/s: the shoulder reaches it
 
 
 def test_a_run_that_reaches_a_joint_limit_is_not_a_valid_score(tmp_path, capsys):
-    text = (REPO / "scenarios" / "arm" / "circular.toml").read_text().replace(
-        "qd = [0.0, 0.0]", FAST)  # fmt: skip
+    text = (
+        (REPO / "scenarios" / "arm" / "circular.toml").read_text().replace("qd = [0.0, 0.0]", FAST)
+    )
     out = tmp_path / "o"
     assert main(["run", str(arm_files(tmp_path, LIMITED, scenario=text)), "--out", str(out)]) == 4
     res = json.loads((out / "results.json").read_text())
@@ -66,9 +67,12 @@ def test_check_truth_prints_the_worst_state_and_why_when_it_fails(capsys):
     assert "because every term agrees at this state" in out  # round-off, not a missing force
 
 
-@pytest.mark.parametrize("path", sorted((REPO / "scenarios" / "n_dof").glob("*.toml"))
-                         + sorted((REPO / "scenarios" / "scaled").glob("*.toml")),
-                         ids=lambda p: f"{p.parent.name}/{p.stem}")  # fmt: skip
+@pytest.mark.parametrize(
+    "path",
+    sorted((REPO / "scenarios" / "n_dof").glob("*.toml"))
+    + sorted((REPO / "scenarios" / "scaled").glob("*.toml")),
+    ids=lambda p: f"{p.parent.name}/{p.stem}",
+)
 def test_the_new_arms_run_and_score_validly(path):
     sc = changed(load_scenario(path), duration=1.0)
     result, _ = run(sc, "alg1", 0)
@@ -81,8 +85,9 @@ def test_the_new_arms_run_and_score_validly(path):
 def test_unit_output_scale_is_the_unscaled_run_bit_for_bit():
     sc = load_scenario(REPO / "scenarios" / "arm" / "vertical_circular.toml")
     plain, _ = run(changed(sc, 2.0), "alg1", 1)
-    ones, _ = run(changed(sc, 2.0, network={"output_scaling": "value", "f_scale": [1.0, 1.0]}),
-                  "alg1", 1)  # fmt: skip
+    ones, _ = run(
+        changed(sc, 2.0, network={"output_scaling": "value", "f_scale": [1.0, 1.0]}), "alg1", 1
+    )
     for key in plain.series.keys() - {"step_wall"}:
         assert np.array_equal(plain.series[key], ones.series[key], equal_nan=True), key
 
@@ -106,7 +111,8 @@ def test_worse_than_zero_is_said_in_words(tmp_path, capsys):
         "not learned f there"
     ]
     text = (REPO / "scenarios" / "arm" / "circular.toml").read_text() + (
-        "\n[network]\nwidths = [2, 2, 2]\n")  # fmt: skip
+        "\n[network]\nwidths = [2, 2, 2]\n"
+    )
     text = text.replace("[initial]\n", "[initial]\ntheta_low = -4.0\ntheta_high = 4.0\n")
     assert main(["run", str(arm_files(tmp_path, scenario=text)), "--out", str(tmp_path / "o")]) == 0
     assert "worse than f̂ ≡ 0 on the trajectory" in capsys.readouterr().err

@@ -77,8 +77,9 @@ def law_list(text: str) -> list[str]:
     laws = [x for x in text.split(",") if x]
     unknown = sorted(set(laws) - set(LAWS))
     if unknown or not laws:
-        raise argparse.ArgumentTypeError(f"unknown law(s) {unknown or [text]}; expected some of "
-                                         f"{sorted(LAWS)}, comma-separated")  # fmt: skip
+        raise argparse.ArgumentTypeError(
+            f"unknown law(s) {unknown or [text]}; expected some of {sorted(LAWS)}, comma-separated"
+        )
     return laws
 
 
@@ -97,8 +98,12 @@ def experiment_folder(text: str) -> Path:
     """A folder of the paper's four experiments ({f1,f2}_{circular,sinusoid}.toml): a shipped
     set's name (``paper``, ``paper_as_run``) or a path."""
     folder = Path(text) if Path(text).is_dir() else shipped.scenarios() / text
-    missing = [f"{d}_{t}.toml" for d in ("f1", "f2") for t in ("circular", "sinusoid")
-               if not (folder / f"{d}_{t}.toml").is_file()]  # fmt: skip
+    missing = [
+        f"{d}_{t}.toml"
+        for d in ("f1", "f2")
+        for t in ("circular", "sinusoid")
+        if not (folder / f"{d}_{t}.toml").is_file()
+    ]
     if missing:
         raise argparse.ArgumentTypeError(
             f"{text!r} is not a folder of the four experiments (expected 'paper', "
@@ -117,20 +122,26 @@ def _studies(sub) -> None:
             p.add_argument("scenario", type=shipped.locate)
             p.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
         else:
-            p.add_argument("--scenarios", type=experiment_folder, default="paper",
-                           help="'paper' (as printed, default), 'paper_as_run' (as the "
-                                "authors' code runs it) or a folder")  # fmt: skip
+            p.add_argument(
+                "--scenarios",
+                type=experiment_folder,
+                default="paper",
+                help="'paper' (as printed, default), 'paper_as_run' (as the "
+                "authors' code runs it) or a folder",
+            )
         p.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
         default = f" (default: {out})" if out else " (default: out/compare/NAME)"
         p.add_argument("--out", type=Path, default=out, help="output folder" + default)
-        p.add_argument("--workers", type=positive_int, default=None,
-                       help="processes (default: CPU count)")  # fmt: skip
+        p.add_argument(
+            "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+        )
     w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
     w.add_argument("scenarios", type=shipped.locate, nargs="+")
     w.add_argument("--laws", type=law_list, default=sorted(LAWS), help="comma-separated laws")
     w.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
-    w.add_argument("--workers", type=positive_int, default=None,
-                   help="processes (default: CPU count)")  # fmt: skip
+    w.add_argument(
+        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    )
     w.add_argument(
         "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
     )
@@ -144,14 +155,20 @@ def _studies(sub) -> None:
 def _check_truth(sub) -> None:
     t = sub.add_parser("check-truth", help="Pinocchio's f + u against MuJoCo's q̈ on a model")
     t.add_argument("model", type=shipped.locate, nargs="?", default=DEFAULT_ARM)
-    t.add_argument("--tol", type=positive_float, default=1e-9,
-                   help="largest accepted residual [rad/s²]")  # fmt: skip
+    t.add_argument(
+        "--tol", type=positive_float, default=1e-9, help="largest accepted residual [rad/s²]"
+    )
     t.add_argument("--states", type=positive_int, default=200, help="random states to check")
-    t.add_argument("--qd-max", type=positive_float, default=3.0,
-                   help="velocity box |q̇| ≤ QD_MAX of the random states [rad/s, m/s]")  # fmt: skip
+    t.add_argument(
+        "--qd-max",
+        type=positive_float,
+        default=3.0,
+        help="velocity box |q̇| ≤ QD_MAX of the random states [rad/s, m/s]",
+    )
     t.add_argument("--u-max", type=positive_float, default=20.0, help="random |u| ≤ U_MAX [rad/s²]")
-    t.add_argument("--duration", type=positive_float, default=10.0,
-                   help="length of the run checked [s]")  # fmt: skip
+    t.add_argument(
+        "--duration", type=positive_float, default=10.0, help="length of the run checked [s]"
+    )
 
 
 def _ablation(sub) -> None:
@@ -159,16 +176,18 @@ def _ablation(sub) -> None:
     a.add_argument("--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B")
     a.add_argument("--no-scan", action="store_true", help="the ablation only, no γ3 scan")
     a.add_argument("--out", type=Path, default=Path("out/ablation"))
-    a.add_argument("--workers", type=positive_int, default=None,
-                   help="processes (default: CPU count)")  # fmt: skip
+    a.add_argument(
+        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    )
 
 
 def _stack_study(sub) -> None:
     a = sub.add_parser("stack-study", help="stack policies × laws on every paper and arm scenario")
     a.add_argument("--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B")
     a.add_argument("--out", type=Path, default=Path("out/stack_study"))
-    a.add_argument("--workers", type=positive_int, default=None,
-                   help="processes (default: CPU count)")  # fmt: skip
+    a.add_argument(
+        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    )
 
 
 def _compile(sub) -> None:
@@ -176,10 +195,13 @@ def _compile(sub) -> None:
 
 
 def parser() -> Parser:
-    p = Parser(prog="lbcl-mj", description="Lyapunov-based concurrent-learning DNN control in "
-                                           "MuJoCo: run, compare, reproduce, sweep, regress, "
-                                           "check-truth, ablation, stack-study, "
-                                           "compile")  # fmt: skip
+    p = Parser(
+        prog="lbcl-mj",
+        description="Lyapunov-based concurrent-learning DNN control in "
+        "MuJoCo: run, compare, reproduce, sweep, regress, "
+        "check-truth, ablation, stack-study, "
+        "compile",
+    )
     sub = p.add_subparsers(dest="command", required=True)
     _run(sub)
     _studies(sub)

@@ -98,9 +98,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"diverged {done}: {result.reason}", file=sys.stderr)
         return 3
     if not m["truth_valid"]:
-        print(f"lbcl-mj: the {_truth_line(m)}: MuJoCo's plant is not ẍ = f + u with this truth, "
-              "so the f-errors are not a valid score (truth_valid: false); `lbcl-mj check-truth "
-              f"{sc.model_path()}` says why", file=sys.stderr)  # fmt: skip
+        print(
+            f"lbcl-mj: the {_truth_line(m)}: MuJoCo's plant is not ẍ = f + u with this truth, "
+            "so the f-errors are not a valid score (truth_valid: false); `lbcl-mj check-truth "
+            f"{sc.model_path()}` says why",
+            file=sys.stderr,
+        )
         return TRUTH_INVALID
     return 0
 
@@ -130,8 +133,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     phases = Phases(sys.stderr)
     res = compare(args.scenario, out, args.seeds, args.workers, not args.no_rrd, _progress, phases)
     print((out / "report.md").read_text(encoding="utf-8"))
-    print(f"wrote {out}/report.md, results.json, results.csv, {len(res['figures'])} figures"
-          + ("" if args.no_rrd else ", recording.rrd"))  # fmt: skip
+    print(
+        f"wrote {out}/report.md, results.json, results.csv, {len(res['figures'])} figures"
+        + ("" if args.no_rrd else ", recording.rrd")
+    )
     print(phases.summary())
     return _invalid_exit([m for ms in res["runs"].values() for m in ms])
 
@@ -165,18 +170,26 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     make_output_dir(args.out, "--out")
     counts = sweep(jobs, args.out, args.workers, args.dask)
     if counts.interrupted:
-        print(f"\nlbcl-mj: interrupted: {counts.ran} runs finished now and kept "
-              f"({counts.skipped} before), {counts.left} left; rerun the same command to "
-              "resume", file=sys.stderr)  # fmt: skip
+        print(
+            f"\nlbcl-mj: interrupted: {counts.ran} runs finished now and kept "
+            f"({counts.skipped} before), {counts.left} left; rerun the same command to "
+            "resume",
+            file=sys.stderr,
+        )
         return 130
     results, failures = load_results(jobs, args.out), load_failures(jobs, args.out)
     text = write_summary(results, args.out, frozenset(unmodified_paper(jobs)), failures)
     print(text)
-    print(f"{counts.ran} runs done now, {counts.skipped} found finished, {len(failures)} failed; "
-          f"{len(results)}/{counts.total} results in {args.out}/runs")  # fmt: skip
+    print(
+        f"{counts.ran} runs done now, {counts.skipped} found finished, {len(failures)} failed; "
+        f"{len(results)}/{counts.total} results in {args.out}/runs"
+    )
     if failures:
-        print(f"lbcl-mj: {len(failures)} runs failed (listed in the summary); rerun the same "
-              "command to retry them", file=sys.stderr)  # fmt: skip
+        print(
+            f"lbcl-mj: {len(failures)} runs failed (listed in the summary); rerun the same "
+            "command to retry them",
+            file=sys.stderr,
+        )
         return SOME_FAILED
     return _invalid_exit(list(results.values()))
 
@@ -188,8 +201,10 @@ def cmd_regress(args: argparse.Namespace) -> int:
     load_scenario(args.scenario)  # refused before the folder is made
     make_output_dir(args.out, "--out")
     res = write_regression(args.scenario, args.out, args.seeds)
-    print(f"wrote {args.out}/report.md, results.json, regression_errors.png "
-          f"({len(args.seeds)} seeds × {len(res['runs'])} laws)")  # fmt: skip
+    print(
+        f"wrote {args.out}/report.md, results.json, regression_errors.png "
+        f"({len(args.seeds)} seeds × {len(res['runs'])} laws)"
+    )
     return 0
 
 
@@ -199,10 +214,12 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
     rand = check_random_states(args.model, args.states, qd_max=args.qd_max, u_max=args.u_max)
     along = check_along_run(args.model, args.duration)
     worst = max(rand.residual, along.residual)
-    print(f"{args.model}: max |q̈_MuJoCo − (f_Pinocchio + u)| = {rand.residual:.3g} rad/s² on "
-          f"{args.states} random states inside the joint ranges (|q̇| ≤ {args.qd_max:g}, "
-          f"|u| ≤ {args.u_max:g}), {along.residual:.3g} rad/s² along a {args.duration:g} s run; "
-          f"tolerance {args.tol:g}: {'OK' if worst <= args.tol else 'FAILED'}")  # fmt: skip
+    print(
+        f"{args.model}: max |q̈_MuJoCo − (f_Pinocchio + u)| = {rand.residual:.3g} rad/s² on "
+        f"{args.states} random states inside the joint ranges (|q̇| ≤ {args.qd_max:g}, "
+        f"|u| ≤ {args.u_max:g}), {along.residual:.3g} rad/s² along a {args.duration:g} s run; "
+        f"tolerance {args.tol:g}: {'OK' if worst <= args.tol else 'FAILED'}"
+    )
     for label, check in (("random states", rand), ("the run", along)):
         if check.residual > args.tol:
             print(
@@ -247,7 +264,14 @@ def cmd_compile(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"run": cmd_run, "reproduce": cmd_reproduce, "compare": cmd_compare,
-            "check-truth": cmd_check_truth, "regress": cmd_regress, "sweep": cmd_sweep,
-            "ablation": cmd_ablation, "stack-study": cmd_stack_study,
-            "compile": cmd_compile}  # fmt: skip
+COMMANDS = {
+    "run": cmd_run,
+    "reproduce": cmd_reproduce,
+    "compare": cmd_compare,
+    "check-truth": cmd_check_truth,
+    "regress": cmd_regress,
+    "sweep": cmd_sweep,
+    "ablation": cmd_ablation,
+    "stack-study": cmd_stack_study,
+    "compile": cmd_compile,
+}

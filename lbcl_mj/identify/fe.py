@@ -35,13 +35,20 @@ def fe_monitor(S: Array, rtol: float):
     return w[0], numerical_rank(w, rtol)
 
 
-def fe_metrics(t: Array, lam: Array, rank: Array, lambda_e: float, rho: int,
-               has_stack: bool = True) -> dict:  # fmt: skip
+def fe_metrics(
+    t: Array, lam: Array, rank: Array, lambda_e: float, rho: int, has_stack: bool = True
+) -> dict:
     """First times λmin ≥ λ_e and rank = ρ, and how the stack's excitation ends up; every
     stack figure None (not applicable) for a law without a stack term (the baseline)."""
     if not has_stack:
-        keys = ("fe_time", "fe_hold_fraction", "stack_lambda_min_max", "stack_lambda_min_final",
-                "stack_rank_max", "full_rank_time")  # fmt: skip
+        keys = (
+            "fe_time",
+            "fe_hold_fraction",
+            "stack_lambda_min_max",
+            "stack_lambda_min_final",
+            "stack_rank_max",
+            "full_rank_time",
+        )
         return {"fe_lambda_e": float(lambda_e), **dict.fromkeys(keys), "rho": int(rho)}
     known = np.isfinite(lam)
     ok = known & (lam >= lambda_e)

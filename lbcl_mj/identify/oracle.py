@@ -67,8 +67,10 @@ def fit_oracle(
     fun, jac = _residual(net, np.asarray(X, float), np.asarray(F, float), sigma)
     starts = [draw_theta(net, rng, init, low, high) for _ in range(restarts)]
     starts += list(warm_starts or [])
-    fits = [least_squares(fun, s, jac=jac, method="trf", max_nfev=max_nfev, x_scale="jac")
-            for s in starts]  # fmt: skip
+    fits = [
+        least_squares(fun, s, jac=jac, method="trf", max_nfev=max_nfev, x_scale="jac")
+        for s in starts
+    ]
     best = min(fits, key=lambda r: r.cost)
     err = F - net.forward(X, best.x)
     return OracleFit(
@@ -94,8 +96,9 @@ def training_set(setup, n_omega: int, n_traj: int, rng: np.random.Generator) -> 
 REGIONS = ("omega+trajectory", "trajectory")  # what θ* is fitted on
 
 
-def oracle_for(setup, warm_starts: list[Array] | None = None,
-               region: str = "omega+trajectory") -> OracleFit:  # fmt: skip
+def oracle_for(
+    setup, warm_starts: list[Array] | None = None, region: str = "omega+trajectory"
+) -> OracleFit:
     """θ* for a run's setup, with the scenario's ``[oracle]`` settings, fitted on Ω and the
     reference (the default) or on the reference's states alone (``region = "trajectory"``:
     what any learner can know from data along the curve)."""
@@ -105,8 +108,18 @@ def oracle_for(setup, warm_starts: list[Array] | None = None,
     rng = np.random.default_rng(o.seed)
     n_omega = o.omega_points if region == REGIONS[0] else 0
     X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
-    return fit_oracle(setup.net, X, F, o.sigma, rng, o.restarts, init.theta_low,
-                      init.theta_high, warm_starts, init=init.theta_init)  # fmt: skip
+    return fit_oracle(
+        setup.net,
+        X,
+        F,
+        o.sigma,
+        rng,
+        o.restarts,
+        init.theta_low,
+        init.theta_high,
+        warm_starts,
+        init=init.theta_init,
+    )
 
 
 def floors(net, theta: Array, series: dict[str, Array], X_ot: Array, f_ot: Array) -> dict:

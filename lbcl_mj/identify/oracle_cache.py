@@ -32,8 +32,9 @@ LAWS = ("alg1", "alg2", "baseline")
 
 def cache_root() -> Path:
     env = os.environ
-    base = env.get("LBCL_MJ_CACHE") or (Path(env.get("XDG_CACHE_HOME") or
-                                             Path.home() / ".cache") / "lbcl_mj")  # fmt: skip
+    base = env.get("LBCL_MJ_CACHE") or (
+        Path(env.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "lbcl_mj"
+    )
     return Path(base)
 
 
@@ -47,16 +48,27 @@ def oracle_key(sc, region: str = REGIONS[0]) -> str:
 def _load(path: Path) -> OracleFit | None:
     try:
         with np.load(path) as z:
-            return OracleFit(z["theta"], float(z["cost"]), float(z["rms_train"]),
-                             tuple(z["costs"].tolist()), float(z["sigma"]))  # fmt: skip
+            return OracleFit(
+                z["theta"],
+                float(z["cost"]),
+                float(z["rms_train"]),
+                tuple(z["costs"].tolist()),
+                float(z["sigma"]),
+            )
     except (OSError, ValueError, KeyError):
         return None  # absent or unreadable: fit again
 
 
 def _save(path: Path, fit: OracleFit) -> None:
     with atomic_path(path, suffix=".npz") as tmp:
-        np.savez(tmp, theta=fit.theta, cost=fit.cost, rms_train=fit.rms_train,
-                 costs=np.array(fit.costs), sigma=fit.sigma)  # fmt: skip
+        np.savez(
+            tmp,
+            theta=fit.theta,
+            cost=fit.cost,
+            rms_train=fit.rms_train,
+            costs=np.array(fit.costs),
+            sigma=fit.sigma,
+        )
 
 
 def warm_starts(sc) -> list[Array]:
@@ -66,8 +78,9 @@ def warm_starts(sc) -> list[Array]:
     return [run(sc, law, sc.seed)[0].theta_final for law in LAWS]
 
 
-def scenario_oracle(sc, setup, warm: dict[str, Array] | None = None,
-                    region: str = REGIONS[0]) -> tuple[OracleFit, bool]:  # fmt: skip
+def scenario_oracle(
+    sc, setup, warm: dict[str, Array] | None = None, region: str = REGIONS[0]
+) -> tuple[OracleFit, bool]:
     """(θ* of ``sc`` fitted on ``region`` (oracle.REGIONS), whether it came from the cache);
     ``warm``: the laws' θ̂(T) at ``sc.seed`` if the caller has them."""
     path = cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz"

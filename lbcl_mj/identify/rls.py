@@ -157,13 +157,19 @@ def rls_comparator(
     off = _offtraj_errors(offtraj, f_ot, history, off_every)
     late = t >= 0.5 * t[-1]
     rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
-    return {"rms_f": rms(on), "rms_f_offtraj": rms(off), "rms_f_late": rms(on[late]),
-            "rms_f_offtraj_late": rms(off[late]), "params": st.p}  # fmt: skip
+    return {
+        "rms_f": rms(on),
+        "rms_f_offtraj": rms(off),
+        "rms_f_late": rms(on[late]),
+        "rms_f_offtraj_late": rms(off[late]),
+        "params": st.p,
+    }
 
 
 def _offtraj_errors(R: Regressors, f_ot: Array, history: Array, every: int) -> Array:
     """mean_j ‖f(X_OT,j) − f̂(X_OT,j)‖ every ``every`` steps, held in between."""
     at = np.arange(0, len(history), every)
-    errs = np.array([np.mean(np.linalg.norm(f_ot - predict_many(R, history[k]), axis=1))
-                     for k in at])  # fmt: skip
+    errs = np.array(
+        [np.mean(np.linalg.norm(f_ot - predict_many(R, history[k]), axis=1)) for k in at]
+    )
     return np.repeat(errs, every)[: len(history)]

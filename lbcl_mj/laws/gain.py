@@ -139,6 +139,7 @@ def step_gain(
         S, J = np.zeros((rho, rho)), np.zeros((0, rho))
     elif J is None:
         raise ValueError("step_gain: the stacked Jacobian J (with JᵀJ = S) is required with S")
-    G, G_inv, bounds, accepted = gain_update(state.Gamma, state.Gamma_inv, state.bounds, S, J,
-                                             beta, gamma1, dt, lam_min, lam_max)  # fmt: skip
+    G, G_inv, bounds, accepted = gain_update(
+        state.Gamma, state.Gamma_inv, state.bounds, S, J, beta, gamma1, dt, lam_min, lam_max
+    )
     return GainState(G, G_inv, bounds) if accepted else state

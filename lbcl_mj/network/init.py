@@ -25,8 +25,9 @@ def xavier_std(rows: int, cols: int) -> float:
     return float(np.sqrt(2.0 / (rows + cols)))
 
 
-def draw_theta(net, rng: np.random.Generator, how: str = "uniform", low: float = -1.0,
-               high: float = 1.0) -> Array:  # fmt: skip
+def draw_theta(
+    net, rng: np.random.Generator, how: str = "uniform", low: float = -1.0, high: float = 1.0
+) -> Array:
     """θ̂(0) of ``net`` drawn as ``how`` says (module docstring)."""
     if how == "uniform":
         return rng.uniform(low, high, size=net.rho)

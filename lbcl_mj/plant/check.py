@@ -59,15 +59,27 @@ def diagnose(truth: ArmTruth, plant: MujocoPlant, tau: Array, tol: float = 1e-9)
     mujoco.mj_fullM(m, d, M)
     Mp = pin.crba(truth.model, truth.data, q)
     Mp = np.triu(Mp) + np.triu(Mp, 1).T
-    terms = (("inertia M(q)", M - Mp),
-             ("bias C(q, q̇)q̇ + g(q)", d.qfrc_bias - pin.rnea(truth.model, truth.data, q, qd,
-                                                            np.zeros(n))),
-             ("passive force (damping, springs, Coulomb)",
-              d.qfrc_passive + d.qfrc_applied + truth.passive_torque(q, qd)),
-             ("actuator force (gear · ctrl)", d.qfrc_actuator - tau))  # fmt: skip
-    found = [(float(np.abs(v).max()), f"{what} differs from the truth's by {np.abs(v).max():.3g} "
-              f"(joint '{truth.info.joints[int(np.argmax(np.abs(v)))]}')")
-             for what, v in terms if np.abs(v).max() > tol]  # fmt: skip
+    terms = (
+        ("inertia M(q)", M - Mp),
+        (
+            "bias C(q, q̇)q̇ + g(q)",
+            d.qfrc_bias - pin.rnea(truth.model, truth.data, q, qd, np.zeros(n)),
+        ),
+        (
+            "passive force (damping, springs, Coulomb)",
+            d.qfrc_passive + d.qfrc_applied + truth.passive_torque(q, qd),
+        ),
+        ("actuator force (gear · ctrl)", d.qfrc_actuator - tau),
+    )
+    found = [
+        (
+            float(np.abs(v).max()),
+            f"{what} differs from the truth's by {np.abs(v).max():.3g} "
+            f"(joint '{truth.info.joints[int(np.argmax(np.abs(v)))]}')",
+        )
+        for what, v in terms
+        if np.abs(v).max() > tol
+    ]
     found += _constraints(m, d)
     if not found:
         found = [(0.0, "every term agrees at this state (the residual comes from elsewhere)")]
@@ -97,8 +109,9 @@ def _constraints(m: mujoco.MjModel, d: mujoco.MjData) -> list[tuple[float, str]]
     return out
 
 
-def check_random_states(path: str | Path, n_states: int = 200, seed: int = 0,
-                        qd_max: float = 3.0, u_max: float = 20.0) -> TruthCheck:  # fmt: skip
+def check_random_states(
+    path: str | Path, n_states: int = 200, seed: int = 0, qd_max: float = 3.0, u_max: float = 20.0
+) -> TruthCheck:
     """The random-state check (module docstring)."""
     truth = ArmTruth(path)
     plant = _plant(truth, 1e-3)
@@ -108,8 +121,9 @@ def check_random_states(path: str | Path, n_states: int = 200, seed: int = 0,
         for q, qd in zip(*sample_states(truth.info, n_states, rng, qd_max), strict=True):
             plant.reset(q, qd)
             plant.prepare()
-            tau, u, _ = input_map(plant.M, rng.uniform(-u_max, u_max, truth.n), plant.tau_min,
-                                  plant.tau_max)  # fmt: skip
+            tau, u, _ = input_map(
+                plant.M, rng.uniform(-u_max, u_max, truth.n), plant.tau_min, plant.tau_max
+            )
             res = float(np.max(np.abs(plant.qacc(tau) - (truth.f_one(q, qd) + u))))
             if res > worst.residual:
                 worst = TruthCheck(res, q, qd, u, diagnose(truth, plant, tau))
@@ -134,16 +148,25 @@ def check_reference(truth: ArmTruth, duration: float):
     dt = truth.info.timestep
     control_dt = dt * max(1, math.ceil(0.01 / dt - 1e-9))  # ≥ 10 ms, whole physics steps
     return Scenario(
-        name="check-truth", law="baseline",
+        name="check-truth",
+        law="baseline",
         sim=SimConfig(duration=max(duration, 2 * control_dt), control_dt=control_dt),
         plant=PlantConfig(kind="arm", model=str(Path(truth.path).resolve())),
-        reference=ReferenceConfig(label="check", amplitude=amp.tolist(),
-                                  omega=[0.8] * info.n, phase=phase.tolist(), offset=mid.tolist()),
+        reference=ReferenceConfig(
+            label="check",
+            amplitude=amp.tolist(),
+            omega=[0.8] * info.n,
+            phase=phase.tolist(),
+            offset=mid.tolist(),
+        ),
         initial=InitialConfig(q=q0.tolist(), qd=[0.0] * info.n),
-        metrics=MetricsConfig(offtraj_low=[*qlo, *[-1.0] * info.n],
-                              offtraj_high=[*qhi, *[1.0] * info.n], offtraj_points=10),
+        metrics=MetricsConfig(
+            offtraj_low=[*qlo, *[-1.0] * info.n],
+            offtraj_high=[*qhi, *[1.0] * info.n],
+            offtraj_points=10,
+        ),
         source=str(truth.path),
-    )  # fmt: skip
+    )
 
 
 def check_along_run(path: str | Path, duration: float = 10.0) -> TruthCheck:

@@ -60,8 +60,10 @@ def read_friction(model: mujoco.MjModel, path: str | Path) -> CoulombFriction | 
         return None
     if len(present) == 1:
         missing = next(k for k in FRICTION_KEYS if k not in present)
-        raise ModelError(f'{path}: friction parameter missing: <custom><numeric name="{missing}" '
-                         f"…/> (the model gives {present[0]!r}; give both or neither)")  # fmt: skip
+        raise ModelError(
+            f'{path}: friction parameter missing: <custom><numeric name="{missing}" '
+            f"…/> (the model gives {present[0]!r}; give both or neither)"
+        )
     F_c = _numeric(model, FRICTION_KEYS[0], path)
     v_s = _numeric(model, FRICTION_KEYS[1], path)
     if F_c.shape != (model.nv,) or np.any(F_c < 0):

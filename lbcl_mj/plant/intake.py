@@ -70,25 +70,36 @@ def _refuse(path: Path, what: str) -> None:
 
 def _check_elements(m: mujoco.MjModel, path: Path) -> None:
     """Elements whose forces the truth cannot know."""
-    for count, obj, what in ((m.ntendon, _OBJ.mjOBJ_TENDON, "tendon"),
-                             (m.neq, _OBJ.mjOBJ_EQUALITY, "equality constraint"),
-                             (m.npair, _OBJ.mjOBJ_PAIR, "explicit contact <pair>"),
-                             (m.nflex, _OBJ.mjOBJ_FLEX, "flex")):  # fmt: skip
+    for count, obj, what in (
+        (m.ntendon, _OBJ.mjOBJ_TENDON, "tendon"),
+        (m.neq, _OBJ.mjOBJ_EQUALITY, "equality constraint"),
+        (m.npair, _OBJ.mjOBJ_PAIR, "explicit contact <pair>"),
+        (m.nflex, _OBJ.mjOBJ_FLEX, "flex"),
+    ):
         if count:
-            _refuse(path, f"{what} '{name_of(m, obj, 0)}' is not supported: its forces are not "
-                          "part of the rigid-body truth f(q, q̇)")  # fmt: skip
+            _refuse(
+                path,
+                f"{what} '{name_of(m, obj, 0)}' is not supported: its forces are not "
+                "part of the rigid-body truth f(q, q̇)",
+            )
     if m.nplugin:
         _refuse(path, "engine plugins are not supported (their forces are not in the truth)")
     for b in np.flatnonzero(m.body_gravcomp != 0):
-        _refuse(path, f"body '{name_of(m, _OBJ.mjOBJ_BODY, int(b))}' has gravcomp: gravity "
-                      "compensation is a force the truth does not know")  # fmt: skip
+        _refuse(
+            path,
+            f"body '{name_of(m, _OBJ.mjOBJ_BODY, int(b))}' has gravcomp: gravity "
+            "compensation is a force the truth does not know",
+        )
     if m.opt.density or m.opt.viscosity or np.any(m.opt.wind):
         _refuse(path, "<option density/viscosity/wind>: fluid forces are not in the truth")
     for flag in ("mjDSBL_SPRING", "mjDSBL_DAMPER", "mjDSBL_ACTUATION"):
         if m.opt.disableflags & int(getattr(mujoco.mjtDisableBit, flag)):
             what = flag[6:].lower()
-            _refuse(path, f"<option><flag {what}='disable'/>: lbcl-mj needs {what} forces on "
-                          "(the truth and the passive-force callback assume them)")  # fmt: skip
+            _refuse(
+                path,
+                f"<option><flag {what}='disable'/>: lbcl-mj needs {what} forces on "
+                "(the truth and the passive-force callback assume them)",
+            )
 
 
 def _check_joints(m: mujoco.MjModel, path: Path) -> None:
@@ -96,18 +107,27 @@ def _check_joints(m: mujoco.MjModel, path: Path) -> None:
         if int(m.jnt_type[j]) not in JOINT_KINDS:
             kind = mujoco.mjtJoint(int(m.jnt_type[j])).name[6:].lower()
             joint = name_of(m, _OBJ.mjOBJ_JOINT, j)
-            _refuse(path, f"joint '{joint}' is a {kind} joint (multi-DOF): only 1-DOF hinge "
-                          "and slide joints are supported")  # fmt: skip
+            _refuse(
+                path,
+                f"joint '{joint}' is a {kind} joint (multi-DOF): only 1-DOF hinge "
+                "and slide joints are supported",
+            )
         if m.dof_frictionloss[m.jnt_dofadr[j]] > 0:
-            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has frictionloss: MuJoCo's "
-                          "dry friction is a constraint whose force depends on the applied "
-                          "torque; use the smooth coulomb_friction numerics instead")  # fmt: skip
+            _refuse(
+                path,
+                f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has frictionloss: MuJoCo's "
+                "dry friction is a constraint whose force depends on the applied "
+                "torque; use the smooth coulomb_friction numerics instead",
+            )
     roots = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0 and _has_joint(m, b)]
     if len(roots) > 1:
         a, b = (name_of(m, _OBJ.mjOBJ_BODY, r) for r in roots[:2])
-        _refuse(path, f"bodies '{a}' and '{b}' start two separate chains from the world: "
-                      "Pinocchio's parser reads only one body tree; put every joint in one "
-                      "chain")  # fmt: skip
+        _refuse(
+            path,
+            f"bodies '{a}' and '{b}' start two separate chains from the world: "
+            "Pinocchio's parser reads only one body tree; put every joint in one "
+            "chain",
+        )
     if m.njnt == 0:
         _refuse(path, "the model has no joints")
 
@@ -123,26 +143,42 @@ def _actuation(m: mujoco.MjModel, path: Path) -> tuple[Array, Array]:
     for a in range(m.nu):
         name = name_of(m, _OBJ.mjOBJ_ACTUATOR, a)
         if m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
-            _refuse(path, f"actuator '{name}' does not drive a joint (its transmission is "
-                          f"{mujoco.mjtTrn(int(m.actuator_trntype[a])).name})")  # fmt: skip
-        motor = (m.actuator_dyntype[a] == 0 and m.actuator_gaintype[a] == 0
-                 and m.actuator_biastype[a] == 0 and m.actuator_gainprm[a, 0] == 1.0)  # fmt: skip
+            _refuse(
+                path,
+                f"actuator '{name}' does not drive a joint (its transmission is "
+                f"{mujoco.mjtTrn(int(m.actuator_trntype[a])).name})",
+            )
+        motor = (
+            m.actuator_dyntype[a] == 0
+            and m.actuator_gaintype[a] == 0
+            and m.actuator_biastype[a] == 0
+            and m.actuator_gainprm[a, 0] == 1.0
+        )
         if not motor:
-            _refuse(path, f"actuator '{name}' is not a <motor> (a position, velocity or general "
-                          "actuator adds its own dynamics to the plant)")  # fmt: skip
+            _refuse(
+                path,
+                f"actuator '{name}' is not a <motor> (a position, velocity or general "
+                "actuator adds its own dynamics to the plant)",
+            )
         if m.actuator_gear[a, 0] == 0:
             _refuse(path, f"actuator '{name}' has gear 0")
         j = int(m.actuator_trnid[a, 0])
         if j in owners:
             other = name_of(m, _OBJ.mjOBJ_ACTUATOR, owners[j])
-            _refuse(path, f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has two motors "
-                          f"('{other}', '{name}'): one per joint")  # fmt: skip
+            _refuse(
+                path,
+                f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has two motors "
+                f"('{other}', '{name}'): one per joint",
+            )
         owners[j] = a
     for j in range(m.njnt):
         if j not in owners:
             joint = name_of(m, _OBJ.mjOBJ_JOINT, j)
-            _refuse(path, f"joint '{joint}' has no actuator: every joint needs one <motor> "
-                          "(an unactuated joint is not ẍ = f + u)")  # fmt: skip
+            _refuse(
+                path,
+                f"joint '{joint}' has no actuator: every joint needs one <motor> "
+                "(an unactuated joint is not ẍ = f + u)",
+            )
     return m.actuator_trnid[:, 0].astype(np.int64), m.actuator_gear[:, 0].copy()
 
 
@@ -174,8 +210,10 @@ def contact_pairs(m: mujoco.MjModel) -> list[tuple[int, int]]:
     weld, pairs = m.body_weldid, []
     for g1 in range(m.ngeom):
         for g2 in range(g1 + 1, m.ngeom):
-            if not (m.geom_contype[g1] & m.geom_conaffinity[g2]
-                    or m.geom_contype[g2] & m.geom_conaffinity[g1]):  # fmt: skip
+            if not (
+                m.geom_contype[g1] & m.geom_conaffinity[g2]
+                or m.geom_contype[g2] & m.geom_conaffinity[g1]
+            ):
                 continue
             b1, b2 = int(m.geom_bodyid[g1]), int(m.geom_bodyid[g2])
             w1, w2 = int(weld[b1]), int(weld[b2])
@@ -196,9 +234,12 @@ def _check_contacts(m: mujoco.MjModel, path: Path) -> None:
         g1, g2 = pairs[0]
         a, b = name_of(m, _OBJ.mjOBJ_GEOM, g1), name_of(m, _OBJ.mjOBJ_GEOM, g2)
         more = f" (and {len(pairs) - 1} more pairs)" if len(pairs) > 1 else ""
-        _refuse(path, f"geoms '{a}' and '{b}' can collide{more}: contact forces are not in the "
-                      "truth. Set contype/conaffinity to 0, add an <exclude>, or "
-                      "<option><flag contact='disable'/></option>")  # fmt: skip
+        _refuse(
+            path,
+            f"geoms '{a}' and '{b}' can collide{more}: contact forces are not in the "
+            "truth. Set contype/conaffinity to 0, add an <exclude>, or "
+            "<option><flag contact='disable'/></option>",
+        )
 
 
 def inspect_arm(m: mujoco.MjModel, path: str | Path) -> ArmInfo:
@@ -216,8 +257,14 @@ def inspect_arm(m: mujoco.MjModel, path: str | Path) -> ArmInfo:
         n=m.nv,
         joints=tuple(name_of(m, _OBJ.mjOBJ_JOINT, j) for j in range(m.njnt)),
         kinds=tuple(JOINT_KINDS[int(t)] for t in m.jnt_type),
-        limited=limited, ranges=ranges, margins=m.jnt_margin.copy(), act_joint=act_joint,
-        gear=gear, tau_min=lo, tau_max=hi, stiffness=m.jnt_stiffness.copy(),
+        limited=limited,
+        ranges=ranges,
+        margins=m.jnt_margin.copy(),
+        act_joint=act_joint,
+        gear=gear,
+        tau_min=lo,
+        tau_max=hi,
+        stiffness=m.jnt_stiffness.copy(),
         timestep=float(m.opt.timestep),
         integrator=next(k for k, v in INTEGRATORS.items() if int(v) == int(m.opt.integrator)),
-    )  # fmt: skip
+    )

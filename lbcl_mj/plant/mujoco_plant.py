@@ -130,8 +130,9 @@ class MujocoPlant:
     def io(self) -> PlantIO:
         """The arrays the compiled control step reads and writes (views into MjData)."""
         d = self.data
-        return PlantIO(d.qpos, d.qvel, d.ctrl, self.M, self.tau_min, self.tau_max,
-                       self._act_joint, self._gear)  # fmt: skip
+        return PlantIO(
+            d.qpos, d.qvel, d.ctrl, self.M, self.tau_min, self.tau_max, self._act_joint, self._gear
+        )
 
     def warnings(self) -> Array:
         """MuJoCo's warning counters (a view), indexed by ``mjtWarning``."""

@@ -131,8 +131,10 @@ def _self_check() -> None:
     model = mujoco.MjModel.from_xml_string(_CHECK_XML)
     rng = np.random.default_rng(0)
     F_c, v_s = np.array([0.3, 0.2]), 0.05
-    cases = {"f1": lambda q, v: np.array(DRIFTS["f1"](*q, *v)),
-             "coulomb": lambda q, v: -F_c * np.tanh(v / v_s)}  # fmt: skip
+    cases = {
+        "f1": lambda q, v: np.array(DRIFTS["f1"](*q, *v)),
+        "coulomb": lambda q, v: -F_c * np.tanh(v / v_s),
+    }
     worst = 0.0
     for kind, force in cases.items():
         native, plain = mujoco.MjData(model), mujoco.MjData(model)
@@ -191,8 +193,13 @@ def _claim(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> in
             raise RuntimeError(f"native force: all {SLOTS} slots are in use")
         s = int(free[0])
         _PARAMS[s, : len(force.params)] = force.params
-        _TABLE[s, 1:] = (data.qpos.ctypes.data, data.qvel.ctypes.data,
-                         data.qfrc_passive.ctypes.data, kinds[force.kind], model.nv)  # fmt: skip
+        _TABLE[s, 1:] = (
+            data.qpos.ctypes.data,
+            data.qvel.ctypes.data,
+            data.qfrc_passive.ctypes.data,
+            kinds[force.kind],
+            model.nv,
+        )
         _TABLE[s, 0] = data._address  # last: the slot goes live only when complete
     return s
 

@@ -100,8 +100,9 @@ def _body_inertia(m: mujoco.MjModel, b: int) -> pin.Inertia:
     R = np.zeros(9)
     mujoco.mju_quat2Mat(R, m.body_iquat[b])
     R = R.reshape(3, 3)
-    return pin.Inertia(float(m.body_mass[b]), m.body_ipos[b].copy(),
-                       R @ np.diag(m.body_inertia[b]) @ R.T)  # fmt: skip
+    return pin.Inertia(
+        float(m.body_mass[b]), m.body_ipos[b].copy(), R @ np.diag(m.body_inertia[b]) @ R.T
+    )
 
 
 def _pose_in(m: mujoco.MjModel, k: int, b: int) -> pin.SE3:
@@ -179,8 +180,9 @@ class ArmTruth:
         """M(q) and C q̇ + g of Pinocchio equal MuJoCo's (armature included)."""
         m, d = self.mj_model, mujoco.MjData(self.mj_model)
         M = np.zeros((self.n, self.n))
-        for q, qd in zip(*sample_states(self.info, states, np.random.default_rng(0), 1.0),
-                         strict=True):  # fmt: skip
+        for q, qd in zip(
+            *sample_states(self.info, states, np.random.default_rng(0), 1.0), strict=True
+        ):
             d.qpos[:], d.qvel[:] = q, qd
             mujoco.mj_forward(m, d)
             mujoco.mj_fullM(m, d, M)

@@ -78,14 +78,16 @@ def plan(seeds: list[int], scan: bool) -> tuple[list[Job], list[tuple[str, str, 
         for drift, traj in EXPERIMENTS:
             for seed in seeds:
                 for law in LAWS:
-                    jobs.append(Job(str(scenario_file(folder, traj, drift)), law, seed,
-                                    changes=changes))  # fmt: skip
+                    jobs.append(
+                        Job(str(scenario_file(folder, traj, drift)), law, seed, changes=changes)
+                    )
                     keys.append((table, row, f"{drift}_{traj}", law))
     return jobs, keys
 
 
-def ablation(out: str | Path, seeds: list[int], workers: int | None = None, scan: bool = True,
-             progress=None) -> dict[str, Any]:  # fmt: skip
+def ablation(
+    out: str | Path, seeds: list[int], workers: int | None = None, scan: bool = True, progress=None
+) -> dict[str, Any]:
     """Run both tables and write them into ``out``."""
     jobs, keys = plan(seeds, scan)
     results = run_jobs(jobs, workers, progress)
@@ -93,9 +95,13 @@ def ablation(out: str | Path, seeds: list[int], workers: int | None = None, scan
     for key, res in zip(keys, results, strict=True):
         runs.setdefault(key, []).append(res["metrics"])
     out = Path(out)
-    write_json(out / "ablation.json", [{"table": k[0], "row": k[1], "experiment": k[2],
-                                        "law": k[3], "seeds": seeds, "runs": v}
-                                       for k, v in runs.items()])  # fmt: skip
+    write_json(
+        out / "ablation.json",
+        [
+            {"table": k[0], "row": k[1], "experiment": k[2], "law": k[3], "seeds": seeds, "runs": v}
+            for k, v in runs.items()
+        ],
+    )
     write_text(out / "ablation.csv", _csv(runs))
     text = document(runs, seeds, scan)
     write_text(out / "ablation.md", text)
@@ -122,9 +128,19 @@ def _span(values: list[float], pct: bool = False) -> str:
     return f(lo) if f(lo) == f(hi) else f"{f(lo)}–{f(hi)}"
 
 
-COLUMNS = ("RMS‖e‖ alg1 [rad]", "RMS‖u‖ alg1", "baseline on", "baseline / f̂≡0, on",
-           "baseline off", "alg1 on", "alg1 vs base, on", "alg1 off", "alg1 vs base, off",
-           "alg2 vs base, on", "alg2 vs base, off")  # fmt: skip
+COLUMNS = (
+    "RMS‖e‖ alg1 [rad]",
+    "RMS‖u‖ alg1",
+    "baseline on",
+    "baseline / f̂≡0, on",
+    "baseline off",
+    "alg1 on",
+    "alg1 vs base, on",
+    "alg1 off",
+    "alg1 vs base, off",
+    "alg2 vs base, on",
+    "alg2 vs base, off",
+)
 
 
 def _row(runs, table: str, row: str) -> list[str]:
@@ -157,12 +173,19 @@ def _paper_row(runs) -> list[str]:
 
     zero = _cell(runs, "ablation", STEPS[0][0], "baseline", "rms_f_reference")
     base_on = printed("baseline", "rms_f")
-    return [_span(printed("alg1", "rms_e")), _span(printed("alg1", "rms_u")), _span(base_on),
-            _span([b / z for b, z in zip(base_on, zero, strict=True)]),
-            _span(printed("baseline", "rms_f_offtraj")), _span(printed("alg1", "rms_f")),
-            _span(gain("alg1", "rms_f"), True), _span(printed("alg1", "rms_f_offtraj")),
-            _span(gain("alg1", "rms_f_offtraj"), True), _span(gain("alg2", "rms_f"), True),
-            _span(gain("alg2", "rms_f_offtraj"), True)]  # fmt: skip
+    return [
+        _span(printed("alg1", "rms_e")),
+        _span(printed("alg1", "rms_u")),
+        _span(base_on),
+        _span([b / z for b, z in zip(base_on, zero, strict=True)]),
+        _span(printed("baseline", "rms_f_offtraj")),
+        _span(printed("alg1", "rms_f")),
+        _span(gain("alg1", "rms_f"), True),
+        _span(printed("alg1", "rms_f_offtraj")),
+        _span(gain("alg1", "rms_f_offtraj"), True),
+        _span(gain("alg2", "rms_f"), True),
+        _span(gain("alg2", "rms_f_offtraj"), True),
+    ]
 
 
 def _table(runs, table: str, rows: list[tuple[str, str]]) -> list[str]:
@@ -199,6 +222,13 @@ def _csv(runs) -> str:
     w = csv.writer(buf)
     w.writerow(["table", "row", "experiment", "law", *(f"median_{m}" for m in METRICS)])
     for (table, row, exp, law), ms in runs.items():
-        w.writerow([table, row, exp, law,
-                    *(repr(float(np.nanmedian([m[k] for m in ms]))) for k in METRICS)])  # fmt: skip
+        w.writerow(
+            [
+                table,
+                row,
+                exp,
+                law,
+                *(repr(float(np.nanmedian([m[k] for m in ms]))) for k in METRICS),
+            ]
+        )
     return buf.getvalue()

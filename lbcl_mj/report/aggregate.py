@@ -62,8 +62,9 @@ def describe(values: list[float], rng: np.random.Generator) -> dict[str, float]:
     }
 
 
-def paper_reference(scenario: str, law: str, metric: str, paper: frozenset = frozenset()
-                    ) -> float | None:  # fmt: skip
+def paper_reference(
+    scenario: str, law: str, metric: str, paper: frozenset = frozenset()
+) -> float | None:
     """The paper's single-seed value for an unmodified paper scenario (name
     paper_<drift>_<traj>, listed in ``paper``), else None."""
     parts = scenario.split("_")
@@ -77,8 +78,9 @@ def paper_reference(scenario: str, law: str, metric: str, paper: frozenset = fro
     return paper_value(parts[2], parts[1], law, metric)
 
 
-def summarize(results: dict[tuple[str, str, int], dict], paper: frozenset = frozenset()
-              ) -> list[dict[str, Any]]:  # fmt: skip
+def summarize(
+    results: dict[tuple[str, str, int], dict], paper: frozenset = frozenset()
+) -> list[dict[str, Any]]:
     """Rows per (scenario, law, metric): stats of the metric and of the paired improvement."""
     rng, rng_extra = np.random.default_rng(0), np.random.default_rng(1)
     rows = []
@@ -108,8 +110,9 @@ def summarize(results: dict[tuple[str, str, int], dict], paper: frozenset = froz
                     ]
                     row["improvement"] = describe(imps, r)
                 row["diverged"] = sum(bool(results[name, law, s]["diverged"]) for s in seeds)
-                row["truth_invalid"] = sum(not results[name, law, s].get("truth_valid", True)
-                                           for s in seeds)  # fmt: skip
+                row["truth_invalid"] = sum(
+                    not results[name, law, s].get("truth_valid", True) for s in seeds
+                )
                 rows.append(row)
     return rows
 
@@ -161,8 +164,10 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         ]
         for lw in laws:
             rel = {r["metric"]: r.get("median") for r in sub if r["law"] == lw}
-            out += [f"**Warning**: {w}." for w in worse_than_zero(LAW_LABELS.get(lw, lw), rel,
-                                                                    "median ")]  # fmt: skip
+            out += [
+                f"**Warning**: {w}."
+                for w in worse_than_zero(LAW_LABELS.get(lw, lw), rel, "median ")
+            ]
         out.append("")
     return "\n".join(out)
 
@@ -172,8 +177,9 @@ def _cell(r: dict[str, Any]) -> str:
     return _fmt(r) + paper
 
 
-def box_figures(results: dict[tuple[str, str, int], dict], out: str | Path,
-                paper: frozenset = frozenset()) -> list[Path]:  # fmt: skip
+def box_figures(
+    results: dict[tuple[str, str, int], dict], out: str | Path, paper: frozenset = frozenset()
+) -> list[Path]:
     """Per scenario: a box plot per metric, one box per law, the paper's value marked."""
     paths = []
     for name in sorted({k[0] for k in results}):
@@ -210,8 +216,12 @@ def box_figures(results: dict[tuple[str, str, int], dict], out: str | Path,
     return paths
 
 
-def write_summary(results: dict[tuple[str, str, int], dict], out: str | Path,
-                  paper: frozenset = frozenset(), failures: list = ()) -> str:  # fmt: skip
+def write_summary(
+    results: dict[tuple[str, str, int], dict],
+    out: str | Path,
+    paper: frozenset = frozenset(),
+    failures: list = (),
+) -> str:
     """summary.md, summary.csv, summary.json and the box plots into ``out``; return the md.
     ``paper``: the unmodified paper scenarios (the only ones shown beside the paper's values);
     ``failures``: (job, error) of runs that raised, listed at the end."""

@@ -84,18 +84,44 @@ def table(runs: dict[str, list[dict[str, Any]]]) -> str:
 def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["law", "metric", "median", "q25", "q75", "n_seeds",
-                "improvement_median", "improvement_q25", "improvement_q75"])  # fmt: skip
+    w.writerow(
+        [
+            "law",
+            "metric",
+            "median",
+            "q25",
+            "q75",
+            "n_seeds",
+            "improvement_median",
+            "improvement_q25",
+            "improvement_q75",
+        ]
+    )
     for metric, _, _ in ROWS:
         for law, (o, i) in law_stats(runs, metric).items():
-            w.writerow([law, metric, o.median, o.q25, o.q75, o.n,
-                        *((i.median, i.q25, i.q75) if i else ("", "", ""))])  # fmt: skip
+            w.writerow(
+                [
+                    law,
+                    metric,
+                    o.median,
+                    o.q25,
+                    o.q75,
+                    o.n,
+                    *((i.median, i.q25, i.q75) if i else ("", "", "")),
+                ]
+            )
     return buf.getvalue()
 
 
-def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: int | None = None,
-            record: bool = True, progress=None,
-            phases: Phases | None = None) -> dict[str, Any]:  # fmt: skip
+def compare(
+    scenario: str | Path,
+    out: str | Path,
+    seeds: list[int],
+    workers: int | None = None,
+    record: bool = True,
+    progress=None,
+    phases: Phases | None = None,
+) -> dict[str, Any]:
     """Run the three laws × seeds on one scenario and write the report into ``out``; every
     phase (runs, oracle, comparator, figures, recording) announced and timed on ``phases``."""
     sc, ph = load_scenario(scenario), phases or Phases()
@@ -108,13 +134,19 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
             f"{len(jobs)} runs ({len(LAWS)} laws × {len(seeds)} seed{'s' * (len(seeds) > 1)})",
         ):
             results = run_jobs(jobs, workers, progress)
-        runs = {law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
-                for law in LAWS}  # fmt: skip
+        runs = {
+            law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
+            for law in LAWS
+        }
         series = {j.law: r["series"] for j, r in zip(jobs, results, strict=True) if "series" in r}
-        first = {j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True)
-                 if j.seed == seeds[0]}  # fmt: skip
-        at_seed = {j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True)
-                   if j.seed == sc.seed}  # fmt: skip
+        first = {
+            j.law: r["theta_final"]
+            for j, r in zip(jobs, results, strict=True)
+            if j.seed == seeds[0]
+        }
+        at_seed = {
+            j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True) if j.seed == sc.seed
+        }
         orc = oracle_summary(sc, series, first, at_seed, ph)
         out = Path(out)
         with ph("figures", "drawing the figures"):
@@ -123,18 +155,30 @@ def compare(scenario: str | Path, out: str | Path, seeds: list[int], workers: in
         if record:
             with ph("recording", "writing recording.rrd"):
                 model = load_model(sc.model_path())
-                write_recording(out / "recording.rrd",
-                                {law: (model, s) for law, s in series.items()})  # fmt: skip
+                write_recording(
+                    out / "recording.rrd", {law: (model, s) for law, s in series.items()}
+                )
     residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
-    info = {"scenario": sc.to_dict(), "seeds": seeds, "truth_residual_max": residual,
-            "truth_tolerance": sc.metrics.truth_tolerance, "environment": environment(),
-            "oracle": orc, "phases_s": ph.durations}  # fmt: skip
+    info = {
+        "scenario": sc.to_dict(),
+        "seeds": seeds,
+        "truth_residual_max": residual,
+        "truth_tolerance": sc.metrics.truth_tolerance,
+        "environment": environment(),
+        "oracle": orc,
+        "phases_s": ph.durations,
+    }
     aggregate = {m: _aggregate(runs, m) for m, _, _ in ROWS}
     write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": runs})
     write_text(out / "results.csv", to_csv(runs))
     write_text(out / "report.md", _report(sc, seeds, runs, residual, figures, record, orc))
-    return {"runs": runs, "series": series, "figures": figures, "truth_residual_max": residual,
-            "oracle": orc}  # fmt: skip
+    return {
+        "runs": runs,
+        "series": series,
+        "figures": figures,
+        "truth_residual_max": residual,
+        "oracle": orc,
+    }
 
 
 def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> dict[str, Any]:
@@ -156,11 +200,24 @@ def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> 
                 rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
     finally:
         setup.plant.close()
-    trajectory = {"theta": fit_t.theta, "cost": fit_t.cost, "rms_train": fit_t.rms_train,
-                  "per_law": per_traj, "cached": hit_t}  # fmt: skip
-    return {"rls": rls, "theta": fit.theta, "cost": fit.cost, "rms_train": fit.rms_train,
-            "costs": fit.costs, "sigma": fit.sigma, "per_law": per_law,
-            "cached": hit, "trajectory": trajectory}  # fmt: skip
+    trajectory = {
+        "theta": fit_t.theta,
+        "cost": fit_t.cost,
+        "rms_train": fit_t.rms_train,
+        "per_law": per_traj,
+        "cached": hit_t,
+    }
+    return {
+        "rls": rls,
+        "theta": fit.theta,
+        "cost": fit.cost,
+        "rms_train": fit.rms_train,
+        "costs": fit.costs,
+        "sigma": fit.sigma,
+        "per_law": per_law,
+        "cached": hit,
+        "trajectory": trajectory,
+    }
 
 
 def _floors(setup, theta, series: dict, theta_final) -> dict[str, float]:
@@ -175,9 +232,19 @@ def rls_variants(setup, s: dict, t_delta: float) -> dict[str, dict]:
     n = s["q"].shape[1]
     traj = regressors(setup.truth, s["q"], s["qd"])
     off = regressors(setup.truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
-    return {kind: rls_comparator(setup.truth, s, t_delta, setup.X_ot, setup.f_ot,
-                                 exact=kind == "exact", traj=traj, offtraj=off)
-            for kind in ("observer", "exact")}  # fmt: skip
+    return {
+        kind: rls_comparator(
+            setup.truth,
+            s,
+            t_delta,
+            setup.X_ot,
+            setup.f_ot,
+            exact=kind == "exact",
+            traj=traj,
+            offtraj=off,
+        )
+        for kind in ("observer", "exact")
+    }
 
 
 def _warnings(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
@@ -203,10 +270,14 @@ def _fe_line(sc, runs: dict[str, list[dict[str, Any]]]) -> str:
         fe = [m["fe_time"] for m in runs[law] if m["fe_time"] is not None]
         full = sum(m["full_rank_time"] is not None for m in runs[law])
         when = f", first at median t = {np.median(fe):.3g} s" if fe else ""
-        cells.append(f"{law}: FE in {len(fe)}/{len(runs[law])}{when}; rank ρ in "
-                     f"{full}/{len(runs[law])}")  # fmt: skip
-    return (f"Finite excitation (λmin(Σ Φ′ᵢᵀΦ′ᵢ) ≥ λ_e = {sc.metrics.lambda_e:g}, ρ = {rho}): "
-            + "; ".join(cells) + ".")  # fmt: skip
+        cells.append(
+            f"{law}: FE in {len(fe)}/{len(runs[law])}{when}; rank ρ in {full}/{len(runs[law])}"
+        )
+    return (
+        f"Finite excitation (λmin(Σ Φ′ᵢᵀΦ′ᵢ) ≥ λ_e = {sc.metrics.lambda_e:g}, ρ = {rho}): "
+        + "; ".join(cells)
+        + "."
+    )
 
 
 def _aggregate(runs: dict[str, list[dict[str, Any]]], metric: str) -> dict[str, Any]:
@@ -248,11 +319,13 @@ def _trajectory_line(traj: dict[str, Any]) -> str:
     """The trajectory-only θ*: what any learner can know from data along this curve."""
     first = next(iter(traj["per_law"].values()))
     dist = _distances(traj["per_law"])
-    return (f"Trajectory-only θ* (fitted on the reference's states alone — what any learner can "
-            f"know from data along this curve; training RMS {traj['rms_train']:.3g}): floor on "
-            f"the trajectory {first['oracle_rms_f']:.4g}, off it "
-            f"{first['oracle_rms_f_offtraj']:.4g} rad/s²; ‖θ̂(T) − θ*_traj‖ (first seed): "
-            f"{dist}.")  # fmt: skip
+    return (
+        f"Trajectory-only θ* (fitted on the reference's states alone — what any learner can "
+        f"know from data along this curve; training RMS {traj['rms_train']:.3g}): floor on "
+        f"the trajectory {first['oracle_rms_f']:.4g}, off it "
+        f"{first['oracle_rms_f_offtraj']:.4g} rad/s²; ‖θ̂(T) − θ*_traj‖ (first seed): "
+        f"{dist}."
+    )
 
 
 def _pair(m: dict[str, float], suffix: str = "") -> str:
@@ -280,14 +353,18 @@ def _one_seed(sc, seeds: list[int]) -> list[str]:
     """With one seed: say that one seed is noisy, and how to get medians over ten."""
     if len(seeds) > 1:
         return []
-    return [f"One seed is noisy: θ̂(0) is random, and the laws' errors and improvements vary "
-            "from seed to seed by more than the differences a single run shows. For medians "
-            f"and interquartile ranges over ten seeds: `lbcl-mj compare {sc.source} --seeds "
-            "10`.", ""]  # fmt: skip
+    return [
+        f"One seed is noisy: θ̂(0) is random, and the laws' errors and improvements vary "
+        "from seed to seed by more than the differences a single run shows. For medians "
+        f"and interquartile ranges over ten seeds: `lbcl-mj compare {sc.source} --seeds "
+        "10`.",
+        "",
+    ]
 
 
-def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
-            orc: dict[str, Any]) -> str:  # fmt: skip
+def _report(
+    sc, seeds, runs, residual: float, figures: list[Path], record: bool, orc: dict[str, Any]
+) -> str:
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
     tol = sc.metrics.truth_tolerance
     verdict = "within" if residual <= tol else "ABOVE (the f-errors are not a valid score)"
@@ -314,7 +391,7 @@ def _report(sc, seeds, runs, residual: float, figures: list[Path], record: bool,
         f"## Figures (seed {seeds[0]})",
         "",
         *[f"![{p.stem}]({p.name})" for p in figures],
-    ]  # fmt: skip
+    ]
     if record:
         lines += ["", "Recording: `recording.rrd` (open with `rerun recording.rrd`)."]
     return "\n".join(lines) + "\n"

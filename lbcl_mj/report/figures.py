@@ -35,7 +35,7 @@ PAPER_FIGURES = (
     ("fig2_sinusoid_on_trajectory", "sinusoid", "on", F_ERR + " along the run, sinusoidal one"),
     ("fig3_circular_off_trajectory", "circular", "off", E_OT_DEF + ", circular trajectory"),
     ("fig4_sinusoid_off_trajectory", "sinusoid", "off", E_OT_DEF + ", sinusoidal trajectory"),
-)  # fmt: skip
+)
 UNIT = "rad/s²"  # of f, f̂ and their errors (ẍ = f + u)
 
 
@@ -115,8 +115,13 @@ def _theta_fig(runs, title: str) -> plt.Figure:
     flat = axes.ravel()
     lines(flat[0], runs, lambda s: s["theta_norm"], "-", r"$\|\hat{\theta}\|$ (all)")
     for layer in range(layers):
-        lines(flat[layer + 1], runs, lambda s, i=layer: s["theta_layer_norm"][:, i], "-",
-              rf"$\|\mathrm{{vec}}(\hat{{V}}_{layer})\|$")  # fmt: skip
+        lines(
+            flat[layer + 1],
+            runs,
+            lambda s, i=layer: s["theta_layer_norm"][:, i],
+            "-",
+            rf"$\|\mathrm{{vec}}(\hat{{V}}_{layer})\|$",
+        )
     for i in range(layers + 1, len(flat)):  # hide spare panels, keep the time axis above them
         flat[i].set_visible(False)
         flat[i - cols].tick_params(labelbottom=True)
@@ -150,8 +155,9 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
     return fig
 
 
-def compare_figures(runs: dict[str, dict], title: str, lambda_e: float,
-                    gamma_bounds: tuple[float, float]) -> dict[str, plt.Figure]:  # fmt: skip
+def compare_figures(
+    runs: dict[str, dict], title: str, lambda_e: float, gamma_bounds: tuple[float, float]
+) -> dict[str, plt.Figure]:
     """The comparison figures of one scenario (``runs`` = {law: series}) by file stem;
     ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the excitation figure."""
     u = [("u", "$u$", UNIT), ("tau", r"$\tau$", "N m")]
@@ -167,8 +173,13 @@ def compare_figures(runs: dict[str, dict], title: str, lambda_e: float,
     }
 
 
-def write_compare_figures(runs: dict[str, dict], out: str | Path, title: str, lambda_e: float,
-                          gamma_bounds: tuple[float, float]) -> list[Path]:  # fmt: skip
+def write_compare_figures(
+    runs: dict[str, dict],
+    out: str | Path,
+    title: str,
+    lambda_e: float,
+    gamma_bounds: tuple[float, float],
+) -> list[Path]:
     """:func:`compare_figures` as PNG in ``out``; return their paths."""
     made = compare_figures(runs, title, lambda_e, gamma_bounds)
     return [_save(fig, Path(out) / f"{stem}.png") for stem, fig in made.items()]

@@ -44,7 +44,9 @@ class Phases:
 
     def summary(self) -> str:
         """Every phase's duration and the total since the start, on one line."""
-        parts = [f"{name} {dt:.1f} s" + (f" ({self.notes[name]})" if name in self.notes else "")
-                 for name, dt in self.durations.items()]  # fmt: skip
+        parts = [
+            f"{name} {dt:.1f} s" + (f" ({self.notes[name]})" if name in self.notes else "")
+            for name, dt in self.durations.items()
+        ]
         total = time.perf_counter() - self.started
         return "time: " + ", ".join(parts) + f"; total {total:.1f} s"

@@ -31,8 +31,9 @@ COINCIDE = 0.02  # curves closer than this fraction of a panel's height read as 
 def figure(rows: int, cols: int, title: str):
     """A grid of panels sharing the time axis."""
     size = (5 * cols + 3, 2.6 * rows + 1)  # [in]
-    fig, axes = plt.subplots(rows, cols, sharex=True, squeeze=False, figsize=size,
-                             layout="constrained")  # fmt: skip
+    fig, axes = plt.subplots(
+        rows, cols, sharex=True, squeeze=False, figsize=size, layout="constrained"
+    )
     fig.suptitle(title)
     for ax in axes[-1]:
         ax.set_xlabel("time t [s]")
@@ -45,8 +46,14 @@ def lines(ax, runs: dict, values, unit: str, label: str) -> None:
     ys = []
     for law, s in runs.items():
         y = values(s)
-        ax.plot(s["t"], y, color=LAW_COLORS.get(law, "k"), ls=LAW_DASHES.get(law, "-"), lw=0.9,
-                label=LAW_LABELS.get(law, law))  # fmt: skip
+        ax.plot(
+            s["t"],
+            y,
+            color=LAW_COLORS.get(law, "k"),
+            ls=LAW_DASHES.get(law, "-"),
+            lw=0.9,
+            label=LAW_LABELS.get(law, law),
+        )
         ys.append((law, s["t"], y))
     ax.set_ylabel(f"{label} [{unit}]")
     ax.grid(alpha=0.3)
@@ -72,8 +79,11 @@ def coincident(ys: list[tuple[str, np.ndarray, np.ndarray]], height: float) -> s
     return f"{which} coincide (within {100 * worst / height:.1g} % of the height)"
 
 
-def clip_transient(ax, ys: list[tuple[np.ndarray, np.ndarray]], after: float = CLIP_AFTER,
-                   ) -> str | None:  # fmt: skip
+def clip_transient(
+    ax,
+    ys: list[tuple[np.ndarray, np.ndarray]],
+    after: float = CLIP_AFTER,
+) -> str | None:
     """If the first ``after`` seconds dwarf the rest, zoom on the rest; the note, or None."""
     late = np.concatenate([y[t >= after] for t, y in ys])
     full = np.concatenate([y for _, y in ys])

@@ -45,10 +45,16 @@ def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[s
     """(entity path below the law root, values) for every recorded scalar signal."""
     n = series["q"].shape[1]
     per_joint = {
-        "tracking/q": "q", "tracking/q_d": "x_d", "tracking/e": "e", "input/u": "u",
-        "input/tau": "tau", "function/f": "f", "function/f_hat": "f_hat",
-        "observer/delta_tilde": "delta_tilde", "observer/r_tilde": "r_tilde",
-    }  # fmt: skip
+        "tracking/q": "q",
+        "tracking/q_d": "x_d",
+        "tracking/e": "e",
+        "input/u": "u",
+        "input/tau": "tau",
+        "function/f": "f",
+        "function/f_hat": "f_hat",
+        "observer/delta_tilde": "delta_tilde",
+        "observer/r_tilde": "r_tilde",
+    }
     for path, key in per_joint.items():
         for j in range(n):
             yield f"{path}/joint{j + 1}", series[key][:, j]
@@ -68,8 +74,11 @@ def _log_signals(rec: rr.RecordingStream, root: str, series: dict[str, Array], l
     count = 0
     for path, values in _scalar_signals(series, series["theta_layer_norm"].shape[1]):
         entity = f"{root}/{path}"
-        rec.log(entity, rr.SeriesLines(colors=[LAW_RGB.get(law, (0, 0, 0))], names=f"{law} {path}"),
-                static=True)  # fmt: skip
+        rec.log(
+            entity,
+            rr.SeriesLines(colors=[LAW_RGB.get(law, (0, 0, 0))], names=f"{law} {path}"),
+            static=True,
+        )
         rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))
         count += 1
     return count
@@ -93,8 +102,13 @@ def _log_arm(rec: rr.RecordingStream, root: str, model: mujoco.MjModel, series) 
     for b in range(1, model.nbody):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
         entity = f"{root}/world/{name}"
-        rec.send_columns(entity, indexes=time, columns=rr.Transform3D.columns(
-            translation=pos[:, b], quaternion=quat[:, b][:, [1, 2, 3, 0]]))  # fmt: skip
+        rec.send_columns(
+            entity,
+            indexes=time,
+            columns=rr.Transform3D.columns(
+                translation=pos[:, b], quaternion=quat[:, b][:, [1, 2, 3, 0]]
+            ),
+        )
         for g in np.flatnonzero(model.geom_bodyid == b):
             if int(model.geom_type[g]) in _ROUND_GEOMS:
                 rec.log(f"{entity}/geom{g}", _capsule(model, g), static=True)
@@ -108,8 +122,13 @@ def _capsule(model: mujoco.MjModel, g: int) -> rr.Capsules3D:
     start = model.geom_pos[g] - R.reshape(3, 3)[:, 2] * half
     w, x, y, z = model.geom_quat[g]
     rgba = (np.clip(model.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
-    return rr.Capsules3D(lengths=[2 * half], radii=[radius], translations=[start],
-                         quaternions=[[x, y, z, w]], colors=[rgba])  # fmt: skip
+    return rr.Capsules3D(
+        lengths=[2 * half],
+        radii=[radius],
+        translations=[start],
+        quaternions=[[x, y, z, w]],
+        colors=[rgba],
+    )
 
 
 def blueprint(laws: list[str]) -> rrb.Blueprint:

@@ -22,9 +22,13 @@ from lbcl_mj.regression import LAWS, regress, summary
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build, initial_theta
 
-COLS = (("theta_err_initial", "‖θ̂(0) − θ*‖"), ("theta_err_final", "‖θ̂(T) − θ*‖"),
-        ("rms_f", "RMS ‖f − f̂‖ on x(t)"), ("rms_f_offtraj", "RMS off-traj"),
-        ("f_off_err_final", "off-traj at T"))  # fmt: skip
+COLS = (
+    ("theta_err_initial", "‖θ̂(0) − θ*‖"),
+    ("theta_err_final", "‖θ̂(T) − θ*‖"),
+    ("rms_f", "RMS ‖f − f̂‖ on x(t)"),
+    ("rms_f_offtraj", "RMS off-traj"),
+    ("f_off_err_final", "off-traj at T"),
+)
 
 
 def write_regression(scenario: str | Path, out: str | Path, seeds: list[int]) -> dict[str, Any]:
@@ -40,8 +44,9 @@ def write_regression(scenario: str | Path, out: str | Path, seeds: list[int]) ->
             runs[law].append(summary(series))
             first.setdefault(law, series)
     out = Path(out)
-    floor = float(np.mean(np.linalg.norm(setup.f_ot - setup.net.forward(setup.X_ot, fit.theta),
-                                         axis=1)))  # fmt: skip
+    floor = float(
+        np.mean(np.linalg.norm(setup.f_ot - setup.net.forward(setup.X_ot, fit.theta), axis=1))
+    )
     write_json(
         out / "results.json",
         {
@@ -66,11 +71,21 @@ def _report(sc, seeds, runs, rms_train: float, floor: float) -> str:
         cells = [f"{np.median([r[k] for r in runs[law]]):.4g}" for k, _ in COLS]
         div = sum(r["diverged"] for r in runs[law])
         rows.append(f"| {law} | " + " | ".join(cells) + f" | {div}/{len(runs[law])} |")
-    return "\n".join([
-        f"# {sc.name}: the regression setting (Sec. II)", "", sc.description, "",
-        f"Median over seeds {seeds[0]}–{seeds[-1]}; θ* = oracle fit (training RMS "
-        f"{rms_train:.3g}; off-trajectory floor {floor:.4g} rad/s²).", "", *rows, "",
-        "![errors](regression_errors.png)", ""])  # fmt: skip
+    return "\n".join(
+        [
+            f"# {sc.name}: the regression setting (Sec. II)",
+            "",
+            sc.description,
+            "",
+            f"Median over seeds {seeds[0]}–{seeds[-1]}; θ* = oracle fit (training RMS "
+            f"{rms_train:.3g}; off-trajectory floor {floor:.4g} rad/s²).",
+            "",
+            *rows,
+            "",
+            "![errors](regression_errors.png)",
+            "",
+        ]
+    )
 
 
 def _figure(series: dict[str, dict]):
@@ -78,8 +93,9 @@ def _figure(series: dict[str, dict]):
     for law, s in series.items():
         for ax, key in zip(axes, ("theta_err", "f_err", "f_off_err"), strict=True):
             ax.plot(s["t"], s[key], label=law, lw=1)
-    for ax, title in zip(axes, ("‖θ̂ − θ*‖", "‖f − f̂‖ on x(t)", "mean ‖f − f̂‖ off-traj"),
-                         strict=True):  # fmt: skip
+    for ax, title in zip(
+        axes, ("‖θ̂ − θ*‖", "‖f − f̂‖ on x(t)", "mean ‖f − f̂‖ off-traj"), strict=True
+    ):
         ax.set_title(title)
         ax.set_xlabel("t [s]")
         ax.set_yscale("log")

@@ -64,9 +64,13 @@ def reproduce(
         for drift in DRIFTS:
             runs = {law: series[traj, drift, law] for law in LAWS}
             sc = load_scenario(scenario_file(Path(folder), traj, drift))
-            figures += write_compare_figures(runs, out / f"{drift}_{traj}", f"{drift} {traj}",
-                                             sc.metrics.lambda_e,
-                                             (sc.gain.lambda_min, sc.gain.lambda_max))  # fmt: skip
+            figures += write_compare_figures(
+                runs,
+                out / f"{drift}_{traj}",
+                f"{drift} {traj}",
+                sc.metrics.lambda_e,
+                (sc.gain.lambda_min, sc.gain.lambda_max),
+            )
     write_text(out / "tables.csv", to_csv(rows))
     write_json(out / "tables.json", {"summary": info, "rows": to_json(rows)})
     write_json(

@@ -31,8 +31,19 @@ from lbcl_mj.sim import build
 from lbcl_mj.study import Job, run_jobs
 
 POLICIES = ("window", "maxmin")
-COLUMNS = ("policy", "law", "max λmin", "max rank", "FE (seeds, first t [s])", "‖θ̂−θ*‖",
-           "‖θ̂−θ*_traj‖", "on", "off", "floor θ* on / off", "floor θ*_traj on / off")  # fmt: skip
+COLUMNS = (
+    "policy",
+    "law",
+    "max λmin",
+    "max rank",
+    "FE (seeds, first t [s])",
+    "‖θ̂−θ*‖",
+    "‖θ̂−θ*_traj‖",
+    "on",
+    "off",
+    "floor θ* on / off",
+    "floor θ*_traj on / off",
+)
 
 
 def study_scenarios() -> list[Path]:
@@ -42,9 +53,13 @@ def study_scenarios() -> list[Path]:
 
 
 def plan(scenarios: list[Path], seeds: list[int]) -> list[Job]:
-    return [Job(str(path), law, seed, changes=(("stack.policy", policy),))
-            for path in scenarios for policy in POLICIES for seed in seeds
-            for law in LAWS]  # fmt: skip
+    return [
+        Job(str(path), law, seed, changes=(("stack.policy", policy),))
+        for path in scenarios
+        for policy in POLICIES
+        for seed in seeds
+        for law in LAWS
+    ]
 
 
 CURVE_POINTS = 2000  # states of the reference the floors are scored on
@@ -58,8 +73,10 @@ def scenario_oracles(path: Path) -> tuple[dict[str, np.ndarray], dict[str, tuple
     sc = load_scenario(path)
     setup = build(sc)
     try:
-        thetas = {name: scenario_oracle(sc, setup, None, region)[0].theta
-                  for name, region in zip(ORACLES, REGIONS, strict=True)}  # fmt: skip
+        thetas = {
+            name: scenario_oracle(sc, setup, None, region)[0].theta
+            for name, region in zip(ORACLES, REGIONS, strict=True)
+        }
         X, F = training_set(setup, 0, CURVE_POINTS, np.random.default_rng(0))  # the curve only
         n = setup.net.n_out
         curve = {"q": X[:, :n], "qd": X[:, n:], "f": F}
@@ -75,15 +92,29 @@ def scenario_oracles(path: Path) -> tuple[dict[str, np.ndarray], dict[str, tuple
 def per_run(res: dict[str, Any], thetas: dict[str, np.ndarray]) -> dict[str, Any]:
     """What the table needs of one run, with ‖θ̂(T) − θ*‖ for each oracle."""
     m = res["metrics"]
-    out = {k: m[k] for k in ("stack_lambda_min_max", "stack_rank_max", "fe_time", "rms_f",
-                             "rms_f_offtraj", "rho")}  # fmt: skip
+    out = {
+        k: m[k]
+        for k in (
+            "stack_lambda_min_max",
+            "stack_rank_max",
+            "fe_time",
+            "rms_f",
+            "rms_f_offtraj",
+            "rho",
+        )
+    }
     for name, theta in thetas.items():
         out[f"theta_distance_{name}"] = float(np.linalg.norm(res["theta_final"] - theta))
     return out
 
 
-def stack_study(out: str | Path, seeds: list[int], workers: int | None = None,
-                scenarios: list[Path] | None = None, progress=None) -> dict[str, Any]:  # fmt: skip
+def stack_study(
+    out: str | Path,
+    seeds: list[int],
+    workers: int | None = None,
+    scenarios: list[Path] | None = None,
+    progress=None,
+) -> dict[str, Any]:
     scenarios = scenarios or study_scenarios()
     fits = {str(p): scenario_oracles(p) for p in scenarios}
     jobs = plan(scenarios, seeds)
@@ -94,9 +125,13 @@ def stack_study(out: str | Path, seeds: list[int], workers: int | None = None,
         rows.setdefault(key, []).append(per_run(res, fits[job.scenario][0]))
     floors_ = {name: fit[1] for name, fit in fits.items()}
     out = Path(out)
-    write_json(out / "stack_study.json", [{"scenario": k[0], "policy": k[1], "law": k[2],
-                                           "seeds": seeds, "runs": v}
-                                          for k, v in rows.items()])  # fmt: skip
+    write_json(
+        out / "stack_study.json",
+        [
+            {"scenario": k[0], "policy": k[1], "law": k[2], "seeds": seeds, "runs": v}
+            for k, v in rows.items()
+        ],
+    )
     write_text(out / "stack_study.csv", _csv(rows))
     text = document(rows, floors_, scenarios, seeds)
     write_text(out / "stack_study.md", text)
@@ -112,30 +147,41 @@ def _line(policy: str, law: str, ms: list[dict[str, Any]], fl: dict) -> str:
     fe = [m["fe_time"] for m in ms if m["fe_time"] is not None]
     fe_cell = f"{len(fe)}/{len(ms)}" + (f", {np.median(fe):.3g}" if fe else "")
     stack = law != "baseline"
-    cells = [policy, law,
-             number(_median(ms, "stack_lambda_min_max"), ".2e") if stack else "n/a",
-             f"{number(_median(ms, 'stack_rank_max'), '.0f')} / {ms[0]['rho']}" if stack
-             else "n/a",
-             fe_cell if stack else "n/a",
-             number(_median(ms, "theta_distance_omega"), ".3g"),
-             number(_median(ms, "theta_distance_trajectory"), ".3g"),
-             number(_median(ms, "rms_f"), ".3g"), number(_median(ms, "rms_f_offtraj"), ".3g"),
-             " / ".join(number(x, ".3g") for x in fl["omega"]),
-             " / ".join(number(x, ".3g") for x in fl["trajectory"])]  # fmt: skip
+    cells = [
+        policy,
+        law,
+        number(_median(ms, "stack_lambda_min_max"), ".2e") if stack else "n/a",
+        f"{number(_median(ms, 'stack_rank_max'), '.0f')} / {ms[0]['rho']}" if stack else "n/a",
+        fe_cell if stack else "n/a",
+        number(_median(ms, "theta_distance_omega"), ".3g"),
+        number(_median(ms, "theta_distance_trajectory"), ".3g"),
+        number(_median(ms, "rms_f"), ".3g"),
+        number(_median(ms, "rms_f_offtraj"), ".3g"),
+        " / ".join(number(x, ".3g") for x in fl["omega"]),
+        " / ".join(number(x, ".3g") for x in fl["trajectory"]),
+    ]
     return "| " + " | ".join(cells) + " |"
 
 
 def document(rows, floors_, scenarios: list[Path], seeds: list[int]) -> str:
     k = len(seeds)
-    lines = ["# History-stack policies: window (the paper's) and maxmin", "",
-             f"Medians over {k} seed{'s' * (k > 1)} ({seeds[0]}–{seeds[-1]}). \"on\" / \"off\": "
-             "RMS ‖f − f̂‖ along the run / RMS of e_OT(t) off it [rad/s²]; floors: Φ(·, θ*) "
-             "along the reference and off it. FE: seeds in which λmin ≥ λ_e held at some "
-             "time, and the median first time. The baseline has no stack (n/a).", ""]  # fmt: skip
+    lines = [
+        "# History-stack policies: window (the paper's) and maxmin",
+        "",
+        f'Medians over {k} seed{"s" * (k > 1)} ({seeds[0]}–{seeds[-1]}). "on" / "off": '
+        "RMS ‖f − f̂‖ along the run / RMS of e_OT(t) off it [rad/s²]; floors: Φ(·, θ*) "
+        "along the reference and off it. FE: seeds in which λmin ≥ λ_e held at some "
+        "time, and the median first time. The baseline has no stack (n/a).",
+        "",
+    ]
     for path in scenarios:
         p = Path(path)
-        lines += [f"## {p.parent.name}/{p.name}", "", "| " + " | ".join(COLUMNS) + " |",
-                  "|---" * len(COLUMNS) + "|"]  # fmt: skip
+        lines += [
+            f"## {p.parent.name}/{p.name}",
+            "",
+            "| " + " | ".join(COLUMNS) + " |",
+            "|---" * len(COLUMNS) + "|",
+        ]
         for policy in POLICIES:
             for law in LAWS:
                 ms = rows[str(path), policy, law]
@@ -147,8 +193,14 @@ def document(rows, floors_, scenarios: list[Path], seeds: list[int]) -> str:
 def _csv(rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
-    keys = ("stack_lambda_min_max", "stack_rank_max", "theta_distance_omega",
-            "theta_distance_trajectory", "rms_f", "rms_f_offtraj")  # fmt: skip
+    keys = (
+        "stack_lambda_min_max",
+        "stack_rank_max",
+        "theta_distance_omega",
+        "theta_distance_trajectory",
+        "rms_f",
+        "rms_f_offtraj",
+    )
     w.writerow(["scenario", "policy", "law", *(f"median_{k}" for k in keys)])
     for (sc, policy, law), ms in rows.items():
         w.writerow([sc, policy, law, *(repr(_median(ms, k)) for k in keys)])

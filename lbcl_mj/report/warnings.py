@@ -11,11 +11,15 @@ def worse_than_zero(label: str, rel: dict[str, float | None], how: str = "") -> 
     for key, where in WHERE:
         value = rel.get(key)
         if value is not None and value >= 1.0:
-            out.append(f"{label}'s f̂ is worse than f̂ ≡ 0 {where} ({how}relative error "
-                       f"{value:.3g} ≥ 1): it has not learned f there")  # fmt: skip
+            out.append(
+                f"{label}'s f̂ is worse than f̂ ≡ 0 {where} ({how}relative error "
+                f"{value:.3g} ≥ 1): it has not learned f there"
+            )
     return out
 
 
 def invalid_truth(count: int, total: int, worst: float) -> str:
-    return (f"{count} of {total} runs have a truth residual above their tolerance (worst "
-            f"{worst:.3g} rad/s²): their f-errors are not a valid score")  # fmt: skip
+    return (
+        f"{count} of {total} runs have a truth residual above their tolerance (worst "
+        f"{worst:.3g} rad/s²): their f-errors are not a valid score"
+    )

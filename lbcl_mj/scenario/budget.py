@@ -54,8 +54,11 @@ def check_oracle_budget(sc: Scenario, n: int, path: str) -> None:
     need = oracle_bytes(sc, n)
     if need > LIMIT_GB * GiB:
         limit = f"the limit is {LIMIT_GB:g} GiB (environment LBCL_MJ_MAX_RUN_GB)"
-        raise ScenarioError(path, "oracle.omega_points", f"the oracle fit would need ≈ "
-                            f"{need / GiB:.3g} GiB of memory; {limit}")  # fmt: skip
+        raise ScenarioError(
+            path,
+            "oracle.omega_points",
+            f"the oracle fit would need ≈ {need / GiB:.3g} GiB of memory; {limit}",
+        )
 
 
 def check_budget(sc: Scenario, n: int, path: str) -> None:
@@ -70,5 +73,9 @@ def check_budget(sc: Scenario, n: int, path: str) -> None:
     if total > LIMIT_GB * GiB:
         key = max(parts, key=parts.get)
         limit = f"the limit is {LIMIT_GB:g} GiB per run (environment LBCL_MJ_MAX_RUN_GB)"
-        raise ScenarioError(path, key, f"this run would need ≈ {total / GiB:.3g} GiB of memory "
-                            f"({key} alone {parts[key] / GiB:.3g} GiB); {limit}")  # fmt: skip
+        raise ScenarioError(
+            path,
+            key,
+            f"this run would need ≈ {total / GiB:.3g} GiB of memory "
+            f"({key} alone {parts[key] / GiB:.3g} GiB); {limit}",
+        )

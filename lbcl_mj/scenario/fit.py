@@ -69,10 +69,14 @@ def _check_double_integrator(model, info: ArmInfo, sc: Scenario, path: str) -> N
         mujoco.mj_fullM(model, d, M)
         off = max(float(np.abs(M - np.eye(2)).max()), float(np.abs(d.qacc).max()))
         if off > 1e-9:
-            raise ScenarioError(path, "plant.model", f"plant.kind = 'paper' needs a model that "
-                                f"is ẍ = u by itself (M(q) = I, no gravity, Coriolis or passive "
-                                f"force); {sc.model_path().name} is off by {off:.3g} at q = "
-                                f"{np.round(q, 3).tolist()}: use plant.kind = 'arm'")  # fmt: skip
+            raise ScenarioError(
+                path,
+                "plant.model",
+                f"plant.kind = 'paper' needs a model that "
+                f"is ẍ = u by itself (M(q) = I, no gravity, Coriolis or passive "
+                f"force); {sc.model_path().name} is off by {off:.3g} at q = "
+                f"{np.round(q, 3).tolist()}: use plant.kind = 'arm'",
+            )
 
 
 def _joints(sc: Scenario, info: ArmInfo) -> str:
@@ -87,16 +91,21 @@ def _check_lengths(sc: Scenario, info: ArmInfo, path: str) -> None:
         for f in dataclasses.fields(section):
             value = getattr(section, f.name)
             if f.metadata.get("per_joint") and value is not None and len(value) != n:
-                raise ScenarioError(path, f"{prefix}.{f.name}", f"expected {n} values, "
-                                    f"{_joints(sc, info)}, got {len(value)}")  # fmt: skip
+                raise ScenarioError(
+                    path,
+                    f"{prefix}.{f.name}",
+                    f"expected {n} values, {_joints(sc, info)}, got {len(value)}",
+                )
     lo, hi = box(sc, 2 * n, path)
     if not np.all(lo < hi):
-        raise ScenarioError(path, "metrics.offtraj_high", "must be > metrics.offtraj_low "
-                                                          "in every coordinate")  # fmt: skip
+        raise ScenarioError(
+            path, "metrics.offtraj_high", "must be > metrics.offtraj_low in every coordinate"
+        )
     net = sc.network
     if net.output_scaling == "value" and (len(net.f_scale) != n or min(net.f_scale) <= 0):
-        raise ScenarioError(path, "network.f_scale", f"expected {n} values > 0 [rad/s²], "
-                                                     f"{_joints(sc, info)}")  # fmt: skip
+        raise ScenarioError(
+            path, "network.f_scale", f"expected {n} values > 0 [rad/s²], {_joints(sc, info)}"
+        )
     if net.output_scaling != "value" and net.f_scale:
         raise ScenarioError(path, "network.f_scale", "is used only with output_scaling = 'value'")
 
@@ -106,8 +115,11 @@ def box(sc: Scenario, size: int, path: str = "<scenario>") -> tuple[Array, Array
     out = []
     for key in ("offtraj_low", "offtraj_high"):
         value = getattr(sc.metrics, key)
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (size,)) if np.ndim(value) == 0 \
-            else np.asarray(value, dtype=float)  # fmt: skip
+        arr = (
+            np.broadcast_to(np.asarray(value, dtype=float), (size,))
+            if np.ndim(value) == 0
+            else np.asarray(value, dtype=float)
+        )
         if arr.shape != (size,):
             what = f"expected one number or {size} (one per coordinate of X = [q; q̇])"
             raise ScenarioError(path, f"metrics.{key}", f"{what}, got {len(value)}")
@@ -123,9 +135,13 @@ def _physics(sc: Scenario, info: ArmInfo, path: str) -> Scenario:
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
         key = "sim.physics_dt" if sc.sim.physics_dt else "sim.control_dt"
         origin = "the scenario" if sc.sim.physics_dt else "the model"
-        raise ScenarioError(path, key, f"the physics step {dt:g} s (from {origin}) must divide "
-                            f"sim.control_dt = {sc.sim.control_dt} s exactly; set sim.physics_dt "
-                            "or sim.control_dt")  # fmt: skip
+        raise ScenarioError(
+            path,
+            key,
+            f"the physics step {dt:g} s (from {origin}) must divide "
+            f"sim.control_dt = {sc.sim.control_dt} s exactly; set sim.physics_dt "
+            "or sim.control_dt",
+        )
     own = (sc.sim.physics_dt is not None, sc.sim.integrator is not None)
     model = f"the model file {sc.model_path().name}"
     where = {
@@ -134,8 +150,9 @@ def _physics(sc: Scenario, info: ArmInfo, path: str) -> Scenario:
         (True, False): f"timestep set by the scenario, integrator from {model}",
         (False, True): f"integrator set by the scenario, timestep from {model}",
     }[own]
-    note = (f"physics: {integrator} at {1e3 * dt:g} ms, {round(ratio)} steps per control step "
-            f"({where})")  # fmt: skip
+    note = (
+        f"physics: {integrator} at {1e3 * dt:g} ms, {round(ratio)} steps per control step ({where})"
+    )
     sim = dataclasses.replace(sc.sim, physics_dt=dt, integrator=integrator)
     return dataclasses.replace(sc, sim=sim, notes=(*sc.notes, note))
 
@@ -148,21 +165,32 @@ def _inner(info: ArmInfo) -> tuple[Array, Array]:
 def _check_ranges(sc: Scenario, info: ArmInfo, path: str) -> None:
     lo, hi = _inner(info)
     q0, (o_lo, o_hi) = np.asarray(sc.initial.q), box(sc, 2 * info.n)
-    checks = (("initial.q", q0), ("metrics.offtraj_low", o_lo[: info.n]),
-              ("metrics.offtraj_high", o_hi[: info.n]))  # fmt: skip
+    checks = (
+        ("initial.q", q0),
+        ("metrics.offtraj_low", o_lo[: info.n]),
+        ("metrics.offtraj_high", o_hi[: info.n]),
+    )
     for key, values in checks:
         bad = np.flatnonzero((values < lo) | (values > hi))
         if len(bad):
             j = int(bad[0])
-            raise ScenarioError(path, key, f"{values[j]:g} leaves joint '{info.joints[j]}''s "
-                                f"range [{lo[j]:g}, {hi[j]:g}] (jnt_range less margin), where "
-                                "the truth describes the plant")  # fmt: skip
+            raise ScenarioError(
+                path,
+                key,
+                f"{values[j]:g} leaves joint '{info.joints[j]}''s "
+                f"range [{lo[j]:g}, {hi[j]:g}] (jnt_range less margin), where "
+                "the truth describes the plant",
+            )
     t, x = _reference_extremes(sc, lo, hi)
     if t is not None:
         j, value = x
-        raise ScenarioError(path, "reference.amplitude", f"the reference leaves joint "
-                            f"'{info.joints[j]}''s range [{lo[j]:g}, {hi[j]:g}]: it reaches "
-                            f"{value:.4g} at t = {t:.4g} s")  # fmt: skip
+        raise ScenarioError(
+            path,
+            "reference.amplitude",
+            f"the reference leaves joint "
+            f"'{info.joints[j]}''s range [{lo[j]:g}, {hi[j]:g}]: it reaches "
+            f"{value:.4g} at t = {t:.4g} s",
+        )
 
 
 def _reference_extremes(sc: Scenario, lo: Array, hi: Array):
@@ -176,8 +204,9 @@ def _reference_extremes(sc: Scenario, lo: Array, hi: Array):
         return None, None  # the bound Σ|A| already proves it
     K = round(sc.sim.duration / sc.sim.control_dt) + 1
     t = np.linspace(0.0, sc.sim.duration, min(K, MAX_SAMPLES))
-    x = r.offset + np.einsum("jm,tjm->tj", r.amplitude,
-                             np.sin(r.omega[None] * t[:, None, None] + r.phase[None]))  # fmt: skip
+    x = r.offset + np.einsum(
+        "jm,tjm->tj", r.amplitude, np.sin(r.omega[None] * t[:, None, None] + r.phase[None])
+    )
     out = (x < lo) | (x > hi)
     if not out.any():
         return None, None

@@ -29,8 +29,11 @@ def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) ->
     or add values before validation, as if the file said so (a study's variants of a file)."""
     path = Path(path)
     if not path.is_file():
-        raise ScenarioError(str(path), None, "scenario file not found (here, nor among the "
-                            f"shipped ones in {shipped.scenarios()})")  # fmt: skip
+        raise ScenarioError(
+            str(path),
+            None,
+            f"scenario file not found (here, nor among the shipped ones in {shipped.scenarios()})",
+        )
     try:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
@@ -47,9 +50,11 @@ def _label_diagnostics(sc: Scenario) -> Scenario:
     """Settings that are diagnostics, not the method, say so in the scenario's notes."""
     if sc.stack.evaluate_at != "current_state":
         return sc
-    note = ("DIAGNOSTIC: stack.evaluate_at = 'current_state' evaluates every stack point at "
-            "the current state (the bug of the authors' group's later code), not the paper's "
-            "law")  # fmt: skip
+    note = (
+        "DIAGNOSTIC: stack.evaluate_at = 'current_state' evaluates every stack point at "
+        "the current state (the bug of the authors' group's later code), not the paper's "
+        "law"
+    )
     return dataclasses.replace(sc, notes=(*sc.notes, note))
 
 
@@ -151,9 +156,13 @@ NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")  # a file-name-safe word, 
 def _check_consistency(sc: Scenario, path: str) -> None:
     """The name (it becomes part of output paths), and rules that tie two keys together."""
     if not NAME.fullmatch(sc.name) or ".." in sc.name:
-        raise ScenarioError(path, "name", f"{sc.name!r} is not a name: use letters, digits, "
-                                          "'_', '-' and '.', starting with a letter or digit, "
-                                          "no '..', at most 100 characters")  # fmt: skip
+        raise ScenarioError(
+            path,
+            "name",
+            f"{sc.name!r} is not a name: use letters, digits, "
+            "'_', '-' and '.', starting with a letter or digit, "
+            "no '..', at most 100 characters",
+        )
     if not sc.gain.lambda_min < sc.gain.gamma0 < sc.gain.lambda_max:
         raise ScenarioError(
             path, "gain.gamma0", "must lie strictly between lambda_min and lambda_max"

@@ -53,37 +53,66 @@ def divergence_reason(code: int, max_state: float) -> str | None:
     """The words for a step / divergence code of :mod:`lbcl_mj.sim.step`."""
     if code == step.OK:
         return None
-    words = {step.NONFINITE_U: "non-finite control input",
-             step.NONFINITE_X: "non-finite state or weights",
-             step.MAX_STATE: f"‖X‖ exceeded sim.max_state = {max_state}"}  # fmt: skip
+    words = {
+        step.NONFINITE_U: "non-finite control input",
+        step.NONFINITE_X: "non-finite state or weights",
+        step.MAX_STATE: f"‖X‖ exceeded sim.max_state = {max_state}",
+    }
     return words.get(code) or DIVERGENCE_WARNINGS[code - step.WARNING]
 
 
 def step_params(setup: Setup) -> step.StepParams:
     sc, g = setup.scenario, setup.scenario.gains
     return step.StepParams(
-        sc.sim.control_dt, g.alpha1, g.alpha2, g.k1, g.k_delta, g.beta, setup.gamma1,
-        setup.gamma2, g.gamma3, sc.gain.lambda_min, sc.gain.lambda_max,
-        sc.projection.theta_bar, setup.eps, setup.input_sign, sc.stack.t_delta,
-        sc.observer.delta0, sc.observer.r_hat0 != "r0", setup.law.prediction == "linearized",
-        sc.stack.reevaluate, PLACEMENTS.index(sc.dither.placement),
-        SHAPES.index(sc.dither.shape), sc.stack.refresh, POLICIES.index(sc.stack.policy),
+        sc.sim.control_dt,
+        g.alpha1,
+        g.alpha2,
+        g.k1,
+        g.k_delta,
+        g.beta,
+        setup.gamma1,
+        setup.gamma2,
+        g.gamma3,
+        sc.gain.lambda_min,
+        sc.gain.lambda_max,
+        sc.projection.theta_bar,
+        setup.eps,
+        setup.input_sign,
+        sc.stack.t_delta,
+        sc.observer.delta0,
+        sc.observer.r_hat0 != "r0",
+        setup.law.prediction == "linearized",
+        sc.stack.reevaluate,
+        PLACEMENTS.index(sc.dither.placement),
+        SHAPES.index(sc.dither.shape),
+        sc.stack.refresh,
+        POLICIES.index(sc.stack.policy),
         sc.stack.evaluate_at == "current_state",
-        sc.metrics.monitor_every, sc.metrics.rank_rtol, setup.net._act_id,
-    )  # fmt: skip
+        sc.metrics.monitor_every,
+        sc.metrics.rank_rtol,
+        setup.net._act_id,
+    )
 
 
 def _initial_state(setup: Setup, theta0: Array) -> step.LoopState:
     gain = initial_gain(setup.net.rho, setup.scenario.gain.gamma0)
-    return step.LoopState(np.array(theta0, dtype=float), gain.Gamma.copy(),
-                          gain.Gamma_inv.copy(), gain.bounds.copy(),
-                          np.zeros((5, setup.net.n_out)), np.zeros(2, np.int64))  # fmt: skip
+    return step.LoopState(
+        np.array(theta0, dtype=float),
+        gain.Gamma.copy(),
+        gain.Gamma_inv.copy(),
+        gain.bounds.copy(),
+        np.zeros((5, setup.net.n_out)),
+        np.zeros(2, np.int64),
+    )
 
 
 def _record(setup: Setup) -> step.Record:
     K, n, rho = setup.steps, setup.net.n_out, setup.net.rho
-    return step.Record(np.full((K, len(step.VEC), n), np.nan),
-                       np.full((K, len(step.SCA)), np.nan), np.full((K, rho), np.nan))  # fmt: skip
+    return step.Record(
+        np.full((K, len(step.VEC), n), np.nan),
+        np.full((K, len(step.SCA)), np.nan),
+        np.full((K, rho), np.nan),
+    )
 
 
 def _sample_width(setup: Setup) -> int:
@@ -102,17 +131,37 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
         st, rec = _initial_state(setup, theta0), _record(setup)
         stack = new_stack(sc.stack.window, sc.stack.refresh, _sample_width(setup))
         net = setup.net
-        args = (step_params(setup), net.kernel_args(raw=True), net.out_scale,
-                setup.reference.arrays(), plant.io(), st, stack, rec)  # fmt: skip
-        watch = (plant.data.qpos, plant.data.qvel, st.theta, sc.sim.max_state,
-                 plant.warnings(), plant.watched)  # fmt: skip
-        refresh = (stack, sc.stack.refresh, st.theta, args[1], net._act_id, net.n_out,
-                   sc.metrics.rank_rtol)  # fmt: skip
+        args = (
+            step_params(setup),
+            net.kernel_args(raw=True),
+            net.out_scale,
+            setup.reference.arrays(),
+            plant.io(),
+            st,
+            stack,
+            rec,
+        )
+        watch = (
+            plant.data.qpos,
+            plant.data.qvel,
+            st.theta,
+            sc.sim.max_state,
+            plant.warnings(),
+            plant.watched,
+        )
+        refresh = (
+            stack,
+            sc.stack.refresh,
+            st.theta,
+            args[1],
+            net._act_id,
+            net.n_out,
+            sc.metrics.rank_rtol,
+        )
         with compiling() as compile_time:  # before the clock: wall_s never includes it
             control = specialized(step.control_step, 0, *args)
             diverged = specialized(step.divergence_code, *watch)
-            policy = (specialized(maxmin_refresh, *refresh)
-                      if sc.stack.policy == "maxmin" else None)  # fmt: skip
+            policy = specialized(maxmin_refresh, *refresh) if sc.stack.policy == "maxmin" else None
             prepare_scoring(setup, rec.theta)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
         code, k_done, interrupted = step.OK, 0, False
@@ -145,14 +194,28 @@ def _series(rec: step.Record, qacc: Array, clock: Array, k_done: int) -> dict[st
     return s
 
 
-def _finish(setup: Setup, series, st: step.LoopState, code: int, interrupted: bool, wall: float,
-            compile_s: float):  # fmt: skip
+def _finish(
+    setup: Setup,
+    series,
+    st: step.LoopState,
+    code: int,
+    interrupted: bool,
+    wall: float,
+    compile_s: float,
+):
     series = score(setup, series)
     sc = setup.scenario
     metrics = run_metrics(series, sc.stack.t_delta, setup.f_ot)
-    metrics.update(fe_metrics(series["t"], series["stack_lambda_min"], series["stack_rank"],
-                              sc.metrics.lambda_e, setup.net.rho,
-                              setup.law.concurrent))  # fmt: skip
+    metrics.update(
+        fe_metrics(
+            series["t"],
+            series["stack_lambda_min"],
+            series["stack_rank"],
+            sc.metrics.lambda_e,
+            setup.net.rho,
+            setup.law.concurrent,
+        )
+    )
     reason = divergence_reason(code, sc.sim.max_state)
     tol = sc.metrics.truth_tolerance
     metrics.update(

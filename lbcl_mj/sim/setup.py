@@ -50,8 +50,9 @@ def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
     """θ̂(0) from ``default_rng(seed)`` as ``initial.theta_init`` says (network/init.py; shared
     across laws)."""
     init = sc.initial
-    return draw_theta(net, np.random.default_rng(seed), init.theta_init, init.theta_low,
-                      init.theta_high)  # fmt: skip
+    return draw_theta(
+        net, np.random.default_rng(seed), init.theta_init, init.theta_low, init.theta_high
+    )
 
 
 def network_scaling(sc: Scenario, n: int, truth=None) -> dict[str, Array | None]:
@@ -81,11 +82,18 @@ def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
     if sc.plant.kind == "arm":
         truth = ArmTruth(sc.model_path())
         force = truth.force if truth.friction is not None else None
-        return MujocoPlant(sc.model_path(), sc.sim.physics_dt, force, "mass_matrix",
-                           truth.native, sc.sim.integrator), truth  # fmt: skip
+        return MujocoPlant(
+            sc.model_path(),
+            sc.sim.physics_dt,
+            force,
+            "mass_matrix",
+            truth.native,
+            sc.sim.integrator,
+        ), truth
     truth = PaperDrift(sc.plant.drift)
-    return MujocoPlant(sc.model_path(), sc.sim.physics_dt, truth.force, "identity", truth.native,
-                       sc.sim.integrator), truth  # fmt: skip
+    return MujocoPlant(
+        sc.model_path(), sc.sim.physics_dt, truth.force, "identity", truth.native, sc.sim.integrator
+    ), truth
 
 
 def build(sc: Scenario, law_name: str | None = None) -> Setup:

@@ -118,8 +118,9 @@ def _hold(k: int, every: int) -> bool:
 
 
 @jit
-def stack_points(p: StepParams, net, theta: Array, stack: Stack, n: int, phi_x: Array,
-                 jac_x: Array):  # fmt: skip
+def stack_points(
+    p: StepParams, net, theta: Array, stack: Stack, n: int, phi_x: Array, jac_x: Array
+):
     """(u_i, Δ̂_i, Φ̃(X_i), Φ̃′(X_i)) of the snapshot, re-evaluated at θ̂ under D5 — or, with
     ``stack.evaluate_at = "current_state"`` (a diagnostic of the group's code's bug, never a
     default), every point's Φ̃, Φ̃′ taken at the current state: ``phi_x``, ``jac_x``."""
@@ -178,10 +179,10 @@ def _adapt(k, t, p: StepParams, r, jac0, phi_i, jac_i, u_i, d_i, st: LoopState, 
     J = jac_i.reshape(N * n, rho)
     direction = update_direction(jac0, r, jac_i, resid, st.theta, p.gamma1, p.gamma2)
     d = p.gamma3 * dither(t, p.dither_shape)
-    new_theta = theta_step(st.theta, direction, st.Gamma, d, p.placement, p.theta_bar, p.eps,
-                           p.dt)  # fmt: skip
-    G, G_inv, b, accepted = gain_update(st.Gamma, st.Gamma_inv, st.bounds, S, J, p.beta,
-                                        p.gamma1, p.dt, p.lam_min, p.lam_max)  # fmt: skip
+    new_theta = theta_step(st.theta, direction, st.Gamma, d, p.placement, p.theta_bar, p.eps, p.dt)
+    G, G_inv, b, accepted = gain_update(
+        st.Gamma, st.Gamma_inv, st.bounds, S, J, p.beta, p.gamma1, p.dt, p.lam_min, p.lam_max
+    )
     if accepted:
         st.Gamma[:, :], st.Gamma_inv[:, :], st.bounds[:] = G, G_inv, b
     st.theta[:] = new_theta
@@ -194,8 +195,18 @@ def _observe(p: StepParams, st: LoopState, r: Array, u: Array):
     if not st.flags[STARTED]:
         obs[:, :] = observer_start(r, u, p.r_hat0_zero, p.delta0)
         st.flags[STARTED] = 1
-    return output_form(r, u, obs[R_HAT], obs[INTEGRAL], obs[R_TILDE0], obs[U0], obs[DELTA0],
-                       p.k_delta, p.alpha2, p.input_sign)  # fmt: skip
+    return output_form(
+        r,
+        u,
+        obs[R_HAT],
+        obs[INTEGRAL],
+        obs[R_TILDE0],
+        obs[U0],
+        obs[DELTA0],
+        p.k_delta,
+        p.alpha2,
+        p.input_sign,
+    )
 
 
 @jit
@@ -211,8 +222,9 @@ def _record_sample(p: StepParams, stack: Stack, row: Array) -> None:
 
 
 @entry
-def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, stack: Stack,
-                 rec: Record) -> int:  # fmt: skip
+def control_step(
+    k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, stack: Stack, rec: Record
+) -> int:
     """One control step (module docstring); OK, or NONFINITE_U when τ is not finite.
     ``net``: the raw network's kernel arguments (Φ̃); ``scale``: s, per joint."""
     n, t = io.qpos.shape[0], k * p.dt
@@ -223,19 +235,29 @@ def control_step(k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, 
     phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net, p.act, True)
     f_hat = scale * phi_x[0]  # Φ = s ⊙ Φ̃ [rad/s²]
     u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n, phi_x, jac_x)
-    tau, u, saturated = input_map(io.M, control_law(xdd_d, f_hat, r, e, edot, p.k1, p.alpha1),
-                                  io.tau_min, io.tau_max)  # fmt: skip
+    tau, u, saturated = input_map(
+        io.M, control_law(xdd_d, f_hat, r, e, edot, p.k1, p.alpha1), io.tau_min, io.tau_max
+    )
     st.flags[SATURATED] += saturated
     r_tilde, delta_hat = _observe(p, st, r, u)
     v = rec.vec[k]
-    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (q, qd, x_d, e, u, tau, f_hat,
-                                                             delta_hat, r_tilde)  # fmt: skip
+    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (
+        q,
+        qd,
+        x_d,
+        e,
+        u,
+        tau,
+        f_hat,
+        delta_hat,
+        r_tilde,
+    )
     rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
     _monitor_gain(k, p, st, rec)
     _adapt(k, t, p, r / scale, jac_x[0], phi_i, jac_i, u_i / scale, d_i / scale, st, rec)
-    st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(st.obs[R_HAT], st.obs[INTEGRAL], r_tilde,
-                                                   delta_hat, xdd_d, edot, p.alpha1, p.alpha2,
-                                                   p.dt)  # fmt: skip
+    st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(
+        st.obs[R_HAT], st.obs[INTEGRAL], r_tilde, delta_hat, xdd_d, edot, p.alpha1, p.alpha2, p.dt
+    )
     if after_t_delta(t, p.t_delta):
         _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0], p.reevaluate))
     if not np.all(np.isfinite(tau)):
