@@ -77,11 +77,11 @@ def jit(fn=None, **options):
     Inlined at numba's IR level into the compiled caller by default: numba links every
     compiled callee into its caller and runs LLVM's full optimisation again on the linked
     module, so a helper five calls deep was optimised five times. Inlined, the control step is
-    typed and optimised once, as one function (measured on a 10 s arm run from an empty
-    cache: 47 → 37 s, the same speed after). A function called from Python still compiles and
-    caches on its own. Entry points — the functions the loop and the scoring call from
-    Python — are :func:`entry`; the network's two loops, called from three compiled sites,
-    are ``jit(inline="never")``: inlined they would be typed and optimised three times.
+    typed and optimised once, as one function (docs/speed.md). A function called from Python
+    still compiles and caches on its own. Entry points — the functions the loop and the
+    scoring call from Python — are :func:`entry`; the network's two loops, called from three
+    compiled sites, are ``jit(inline="never")``: inlined they would be typed and optimised
+    three times.
     """
 
     def wrap(f):
@@ -99,15 +99,16 @@ def specialized(fn, *args):
     """``fn`` compiled for the types of ``args`` (loaded from the cache when there), callable
     without numba's per-call type dispatch: ``Dispatcher.compile`` returns the compiled
     overload's entry point. The loop calls the control step 10 000 times per run with ≈ 50
-    argument objects, whose typing costs ≈ 5 µs a call. ``fn`` itself when not compiled."""
+    argument objects, whose typing would cost more than the driver itself (docs/speed.md).
+    ``fn`` itself when not compiled."""
     if not ENABLED:
         return fn
     entry = fn.compile(tuple(numba.typeof(a) for a in args))
     return entry if callable(entry) else fn
 
 
-ANNOUNCE_AFTER = 1.5  # [s] loading the compiled step from the cache takes ≈ 0.3 s
-FIRST_COMPILE = 35  # [s] the first compile on a 2-core machine (measured 31–37 s; README "Speed")
+ANNOUNCE_AFTER = 1.5  # [s] longer than a load from numba's cache: it is compiling
+FIRST_COMPILE = 35  # [s] what the announcement says of the first compile (docs/speed.md)
 _depth = 0  # nesting of :func:`compiling` blocks: only the outermost announces
 
 

@@ -1,7 +1,8 @@
 """History stack of the CL laws (Sec. IV.A, Sec. VI): the one ring buffer of the project.
 
-A sample is one row of numbers (the control loop stores [X_i, u_i, Δ̂_i, Φ(X_i, θ̂)] and, with
-``stack.reevaluate = false``, vec Φ′(X_i, θ̂); the regression setting stores [x_i, y_i]).
+A sample is one row of numbers (the control loop's layout is ``layout.py``'s: [X_i, u_i, Δ̂_i,
+Φ̃(X_i, θ̂)] and, with ``stack.reevaluate = false``, vec Φ̃′(X_i, θ̂); the regression setting
+stores [x_i, y_i]).
 Samples go into a sliding window of the last ``window`` rows; the stack the laws read is a
 snapshot of that window, oldest first, refreshed every ``refresh`` new samples (paper: window
 200 = 2 s, refresh 5 = 0.05 s) — the ``"window"`` policy. The ``"maxmin"`` policy (maxmin.py)

@@ -28,7 +28,8 @@ import numpy as np
 
 from lbcl_mj._jit import entry, jit
 from lbcl_mj.history import COUNT, DUE, N_SNAP, NEXT, Stack
-from lbcl_mj.laws.update import stack_information
+from lbcl_mj.laws.excitation import stack_information
+from lbcl_mj.layout import sample_x
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 
 Array = np.ndarray
@@ -143,8 +144,8 @@ def maxmin_refresh(
     if j == fresh:
         return -1
     rows = ring[(first + np.arange(j, fresh)) % W]
-    J = forward_jacobian_kernel(np.ascontiguousarray(snap[:, : 2 * n]), theta, net, act, True)[1]
-    Jc = forward_jacobian_kernel(np.ascontiguousarray(rows[:, : 2 * n]), theta, net, act, True)[1]
+    J = forward_jacobian_kernel(sample_x(snap, n), theta, net, act, True)[1]
+    Jc = forward_jacobian_kernel(sample_x(rows, n), theta, net, act, True)[1]
     out, which = offer(stack_information(J), J, Jc, rtol)
     if out >= 0:
         snap[out] = rows[which]

@@ -1,23 +1,40 @@
-"""One run end to end: scenario + law + seed (or a given θ̂(0)) → metrics and files."""
+"""One run end to end: scenario + law + seed (or a given θ̂(0)) → the loop, the truth's score
+after it, the metrics (D6) — and its files."""
 
 from __future__ import annotations
 
 import dataclasses
 import platform
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from lbcl_mj import __version__
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
+from lbcl_mj.metrics import run_metrics
 from lbcl_mj.scenario import Scenario
-from lbcl_mj.sim import RunResult, build, initial_theta, simulate
+from lbcl_mj.scoring import prepare_scoring, score
+from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
+from lbcl_mj.version import __version__
 
 Array = np.ndarray
+
+
+@dataclass
+class RunResult:
+    """What one run produced: metrics, the recorded and scored series, θ̂(T), how it ended."""
+
+    metrics: dict[str, float | int | bool | str | None]
+    series: dict[str, Array]
+    theta_final: Array
+    diverged: bool = False
+    reason: str | None = None
+    interrupted: bool = False
 
 
 NPY_MAGIC = b"\x93NUMPY"  # the first bytes of every .npy file
@@ -59,17 +76,49 @@ def load_theta0(path: str | Path, rho: int) -> Array:
 def run(
     sc: Scenario, law: str | None = None, seed: int | None = None, theta0: Array | None = None
 ) -> tuple[RunResult, Array]:
-    """Simulate; θ̂(0) is ``theta0`` if given, else drawn from ``seed`` (default: the scenario's)."""
-    setup = build(sc, law)
-    try:
+    """Simulate and score; θ̂(0) is ``theta0`` if given, else drawn from ``seed`` (default: the
+    scenario's). Returns the result and the θ̂(0) used."""
+    with build(sc, law) as setup:
         if theta0 is None:
             theta0 = initial_theta(sc, setup.net, sc.seed if seed is None else seed)
         elif np.shape(theta0) != (setup.net.rho,):
             raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
         theta0 = np.asarray(theta0, dtype=float)
-        return simulate(setup, theta0), theta0
-    finally:
-        setup.plant.close()  # frees the native callback's slot now, not at garbage collection
+        return finish(setup, simulate(setup, theta0, compile_also=prepare_scoring)), theta0
+
+
+def finish(setup: Setup, sim: Simulated) -> RunResult:
+    """The truth's score of the loop's record (scoring.py) and the run's metrics (D6)."""
+    sc = setup.scenario
+    series = score(setup, sim.series)
+    metrics = run_metrics(series, sc.stack.t_delta, setup.f_ot)
+    metrics.update(
+        fe_metrics(
+            series["t"],
+            series["stack_lambda_min"],
+            series["stack_rank"],
+            sc.metrics.lambda_e,
+            setup.net.rho,
+            setup.law.has_stack,
+        )
+    )
+    reason = divergence_reason(sim.code, sc.sim.max_state)
+    tol = sc.metrics.truth_tolerance
+    metrics.update(
+        truth_tolerance=tol,
+        truth_valid=bool(metrics["truth_residual_max"] <= tol),  # NaN (no q̈ measured): False
+        final_theta_norm=float(np.linalg.norm(sim.theta_final)),
+        diverged=reason is not None,
+        divergence_reason=reason,
+        interrupted=sim.interrupted,
+        steps=len(series["t"]),
+        steps_planned=setup.steps,
+        saturated_steps=sim.saturated_steps,
+        mujoco_warnings=sim.mujoco_warnings,
+        wall_s=sim.wall_s,  # the loop alone [s]
+        compile_s=sim.compile_s,  # compiling (or loading) the step and the scoring [s]
+    )
+    return RunResult(metrics, series, sim.theta_final, reason is not None, reason, sim.interrupted)
 
 
 _warm = False  # whether this process has compiled (or loaded) the step already

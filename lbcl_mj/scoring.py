@@ -1,8 +1,8 @@
 """The truth scores after the loop: what the plant did, against what f really is.
 
-The loop records what it measured and did at every control step — q, q̇, u, τ, Φ(X, θ̂), Δ̂,
-θ̂ and MuJoCo's q̈ under the held τ — and nothing else. Here, in batch, with the same
-definitions as decision D6:
+The loop records what it measured and did at every control step — the true and the measured
+q, q̇, u, τ, Φ(X̂, θ̂), Δ̂, θ̂ and MuJoCo's q̈ under the held τ — and nothing else. Here, in
+batch, with the same definitions as decision D6, on the *true* state:
 
 - f(X_k) on the recorded states (the paper's drift, or Pinocchio for an arm) — Pinocchio never
   runs inside the control step;
@@ -42,13 +42,13 @@ def _offtraj_args(setup, thetas: Array) -> tuple:
         np.ascontiguousarray(setup.f_ot),
         np.ascontiguousarray(thetas),
         net.kernel_args(),
-        net._act_id,
+        net.act_id,
     )
 
 
-def prepare_scoring(setup, thetas: Array) -> None:
-    """Compile (or load) the batch scoring before the loop, with the compiled step."""
-    specialized(offtraj_errors, *_offtraj_args(setup, thetas))
+def prepare_scoring(setup) -> None:
+    """Compile (or load) the batch scoring before the loop, so that no clock includes it."""
+    specialized(offtraj_errors, *_offtraj_args(setup, np.zeros((1, setup.net.rho))))
 
 
 def truth_residual(qacc: Array, f: Array, u: Array) -> Array:

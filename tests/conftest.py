@@ -19,7 +19,7 @@ ARM = REPO / "scenarios" / "arm"
 @pytest.fixture(scope="session", autouse=True)
 def _private_caches():
     """The oracle's θ* cache of the test session in a fresh folder: never the user's, and
-    never a θ* left by an earlier session (identify/oracle_cache.py)."""
+    never a θ* left by an earlier session (studies/oracle.py)."""
     with tempfile.TemporaryDirectory(prefix="lbcl_mj_cache_") as folder:
         old = os.environ.get("LBCL_MJ_CACHE")
         os.environ["LBCL_MJ_CACHE"] = folder

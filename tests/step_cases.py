@@ -67,7 +67,7 @@ def cases(folder: Path):
             4,
         ),
         "paper_gain_at_bound": (
-            paper_scenario("f1_circular", 2.0, stack=STACK, gain={"lambda_min": 0.05}),
+            paper_scenario("f1_circular", 2.0, stack=STACK, gains={"Gamma_lambda_min": 0.05}),
             "alg1",
             0,
         ),

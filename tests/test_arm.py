@@ -14,10 +14,11 @@ from conftest import REPO
 from lbcl_mj import ModelError
 from lbcl_mj.cli import main
 from lbcl_mj.plant import ArmTruth, MujocoPlant, load_model, pinocchio_model, read_friction
-from lbcl_mj.plant.check import check_along_run, check_random_states
+from lbcl_mj.plant.check import check_random_states
 from lbcl_mj.plant.input_map import input_map
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.studies.check_truth import check_along_run
 
 MODELS = sorted((REPO / "models").glob("*.xml"))
 ARM = REPO / "models" / "arm2dof.xml"

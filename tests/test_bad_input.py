@@ -15,7 +15,7 @@ import pytest
 from conftest import REPO
 
 from lbcl_mj.cli import main
-from lbcl_mj.sweep import load_results, plan, sweep, unmodified_paper
+from lbcl_mj.studies.sweep import load_results, plan, sweep, unmodified_paper
 
 MODEL = (REPO / "models" / "paper_plant.xml").as_posix()
 ARM_MODEL = (REPO / "models" / "scene_arm2dof.xml").as_posix()
@@ -180,7 +180,7 @@ def test_zero_drift_and_a_first_step_divergence_write_valid_outputs(tmp_path, mo
 
 
 def test_a_failing_run_is_recorded_and_retried_and_bad_files_are_rerun(tmp_path, monkeypatch):
-    import lbcl_mj.sweep as sw
+    import lbcl_mj.studies.sweep as sw
 
     sc = scenario(tmp_path, "[sim]\nduration = 0.5")
     jobs = plan([sc], ["baseline"], [0, 1])
@@ -210,7 +210,7 @@ def test_a_failing_run_shows_in_the_summary_and_the_exit_status(tmp_path, capsys
     bad = tmp_path / "bad.toml"  # loads, then dies inside the run: an unreadable model at run
     bad.write_text(f'name = "bad"\n[sim]\nduration = 0.3\n[plant]\nmodel = "{MODEL}"\n')
     jobs = plan([bad], ["baseline"], [0])
-    import lbcl_mj.sweep as sw
+    import lbcl_mj.studies.sweep as sw
 
     def boom(job):
         raise ValueError("exploded")

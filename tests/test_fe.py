@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import paper_scenario
 
-from lbcl_mj.identify import fe_metrics, fe_monitor, numerical_rank
-from lbcl_mj.laws import stack_information
+from lbcl_mj.identify import fe_metrics
+from lbcl_mj.laws import fe_monitor, numerical_rank, stack_information
 from lbcl_mj.runs import run
 
 

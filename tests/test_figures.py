@@ -74,7 +74,7 @@ def test_coincident_curves_are_said_and_different_ones_are_not(figures):
 def test_excitation_draws_lambda_e_and_gamma_bounds_and_says_why_no_baseline(figures):
     fig = figures["excitation"]
     words = " ".join(texts(fig))
-    assert "lambda_e" in words and "0.05" in words and "baseline has no stack term" in words
+    assert "lambda_e" in words and "0.05" in words and "Baseline: no stack term" in words
     levels = {
         round(line.get_ydata()[0], 9)
         for ax in fig.axes

@@ -275,7 +275,8 @@ def test_without_friction_numerics_there_is_no_coulomb_term(tmp_path):
 
 
 def test_joint_springs_are_in_the_truth_and_check_truth_proves_it(tmp_path):
-    from lbcl_mj.plant.check import check_along_run, check_random_states
+    from lbcl_mj.plant.check import check_random_states
+    from lbcl_mj.studies.check_truth import check_along_run
 
     sprung = edit(ELBOW, '<joint name="elbow" damping="0.015" stiffness="3.0" springref="0.4"/>')
     arm_files(tmp_path, sprung)

@@ -10,7 +10,7 @@ import pytest
 from conftest import arm_scenario, paper_scenario
 
 from lbcl_mj.history import N_SNAP, new_stack, stack_append, stack_record, window_snapshot
-from lbcl_mj.laws.update import stack_information
+from lbcl_mj.laws.excitation import stack_information
 from lbcl_mj.maxmin import leximin_better, leximin_spectrum, maxmin_refresh, offer
 from lbcl_mj.network import DNN
 from lbcl_mj.runs import run
@@ -80,7 +80,7 @@ def test_refresh_on_a_network_fills_then_keeps_a_full_set_with_rising_excitation
         row[:4] = 0.7 * np.array([np.cos(k / 9), np.sin(k / 9), -np.sin(k / 9), np.cos(k / 9)])
         row[:4] += 0.05 * rng.normal(size=4)
         if stack_append(stack, row, 5):
-            maxmin_refresh(stack, 5, theta, args, net._act_id, 2, RTOL)
+            maxmin_refresh(stack, 5, theta, args, net.act_id, 2, RTOL)
             X = stack.snap[: stack.counters[N_SNAP], :4]
             lam.append(leximin_spectrum(stack_information(net.jacobian(X, theta)), RTOL))
     assert stack.counters[N_SNAP] == W
@@ -122,7 +122,8 @@ def test_baseline_runs_with_either_policy_unchanged():
 
 
 def test_stack_study_plans_both_policies_and_reports_na_for_the_baseline():
-    from lbcl_mj.report.stack_study import _line, plan, study_scenarios
+    from lbcl_mj.report.stack_study import _line
+    from lbcl_mj.studies.stack_study import plan, study_scenarios
 
     scenarios = study_scenarios()
     assert {p.parent.name for p in scenarios} == {"paper", "arm"} and len(scenarios) == 8

@@ -8,9 +8,9 @@ import numpy as np
 from conftest import changed, paper_scenario
 
 from lbcl_mj.identify.oracle import oracle_for
-from lbcl_mj.identify.oracle_cache import LAWS, cache_root, oracle_key, scenario_oracle
 from lbcl_mj.runs import run
 from lbcl_mj.sim import build
+from lbcl_mj.studies.oracle import LAWS, cache_root, oracle_key, scenario_oracle
 
 
 def small(**sections):

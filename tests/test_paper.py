@@ -7,23 +7,23 @@ import json
 
 import pytest
 
-from lbcl_mj.report.paper import DRIFTS, LAWS, TRAJECTORIES, paper_value
-from lbcl_mj.report.reproduce import reproduce
+from lbcl_mj.report.tables import write_reproduction
+from lbcl_mj.studies.paper import DRIFTS, LAWS, TRAJECTORIES, paper_value
+from lbcl_mj.studies.reproduce import reproduce
 
 
 @pytest.fixture(scope="module")
 def seed0(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    return out, reproduce(out, [0], workers=2)
+    rep = reproduce([0], workers=2)
+    return out, rep, write_reproduction(rep, out)
 
 
 def test_reproduce_writes_tables_and_figures(seed0):
-    out, res = seed0
+    out, _, figures = seed0
     for name in ("tables.md", "tables.csv", "tables.json", "runs.json"):
         assert (out / name).stat().st_size > 0
-    assert len(res["figures"]) == 4 + 4 * 6 and all(
-        p.stat().st_size > 10_000 for p in res["figures"]
-    )
+    assert len(figures) == 4 + 4 * 6 and all(p.stat().st_size > 10_000 for p in figures)
     rows = list(csv.DictReader((out / "tables.csv").open()))
     assert len(rows) == 2 * 2 * 3 * 4
     md = (out / "tables.md").read_text()
@@ -34,8 +34,8 @@ def test_reproduce_writes_tables_and_figures(seed0):
 @pytest.mark.parametrize("metric", ["rms_e", "rms_u"])
 def test_tracking_and_effort_within_5_percent_of_the_paper(seed0, metric):
     """RMS‖e‖ and RMS‖τ‖ are set by the gains and the transient: all 12 runs within 5 %."""
-    _, res = seed0
-    idx = {(r["trajectory"], r["drift"], r["law"], r["metric"]): r for r in res["rows"]}
+    _, rep, _ = seed0
+    idx = {(r["trajectory"], r["drift"], r["law"], r["metric"]): r for r in rep.rows}
     for traj in TRAJECTORIES:
         for drift in DRIFTS:
             for law in LAWS:
@@ -45,7 +45,7 @@ def test_tracking_and_effort_within_5_percent_of_the_paper(seed0, metric):
 
 
 def test_no_paper_run_diverges_or_saturates(seed0):
-    out, _ = seed0
+    out, _, _ = seed0
     runs = json.loads((out / "runs.json").read_text())
     assert not any(r["diverged"] for r in runs)
     assert all(r["saturated_steps"] == 0 for r in runs)
@@ -54,6 +54,6 @@ def test_no_paper_run_diverges_or_saturates(seed0):
 @pytest.mark.slow
 def test_alg1_beats_the_baseline_in_8_of_10_seeds(tmp_path):
     """Over seeds 0–9, Algorithm 1's RMS‖f − f̂‖ < the baseline's in every experiment ≥ 8 times."""
-    res = reproduce(tmp_path, list(range(10)))
-    for exp, (n, m) in res["summary"]["alg1_beats_baseline_rms_f"].items():
+    rep = reproduce(list(range(10)))
+    for exp, (n, m) in rep.summary["alg1_beats_baseline_rms_f"].items():
         assert m == 10 and n >= 8, (exp, n)

@@ -14,9 +14,9 @@ from lbcl_mj.laws.dither import DITHER_GAMMA, DITHER_NONE, GROUP, PRINTED, dithe
 from lbcl_mj.laws.update import theta_step
 from lbcl_mj.network import DNN
 from lbcl_mj.network.init import draw_theta, xavier_std
-from lbcl_mj.report.ablation import STEPS, cumulative, plan
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build
+from lbcl_mj.studies.ablation import STEPS, cumulative, plan
 
 PAPER, AS_RUN = REPO / "scenarios" / "paper", REPO / "scenarios" / "paper_as_run"
 EXPERIMENTS = ("f1_circular", "f1_sinusoid", "f2_circular", "f2_sinusoid")

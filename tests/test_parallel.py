@@ -14,7 +14,7 @@ from conftest import REPO
 
 from lbcl_mj.cli import main
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.parallel import JobError, map_ordered
+from lbcl_mj.studies.pool import JobError, map_ordered
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ def test_a_worker_that_dies_is_reported_naming_the_jobs_it_may_have_run():
 
 def test_cli_reports_a_failing_run_as_that_run_in_one_line(tmp_path, capsys, monkeypatch):
     """A run that fails inside a pool worker: one line naming law, seed and scenario, exit 2."""
-    import lbcl_mj.study as study
+    import lbcl_mj.studies.jobs as study
 
     monkeypatch.setattr(study, "run_job", failing_run_job)
     monkeypatch.setattr(study, "warm_up", lambda sc: 0.0)

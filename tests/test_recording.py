@@ -13,10 +13,11 @@ from conftest import REPO
 from rerun.chunk import RrdReader
 
 from lbcl_mj.cli import main
+from lbcl_mj.phases import Phases
 from lbcl_mj.plant import MujocoPlant
-from lbcl_mj.report.compare import ROWS, compare
-from lbcl_mj.report.phases import Phases
+from lbcl_mj.report.compare import ROWS, write_comparison
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.studies.compare import compare
 
 ARM_CIRCULAR = REPO / "scenarios" / "arm" / "circular.toml"
 
@@ -78,7 +79,9 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
 def test_compare_writes_report_results_figures_and_recording(tmp_path):
     out = tmp_path / "cmp"
     phases = Phases()
-    res = compare(short(tmp_path, 3.0), out, [0], workers=1, phases=phases)
+    figures = write_comparison(
+        compare(short(tmp_path, 3.0), [0], workers=1, phases=phases), out, phases=phases
+    )
     md = (out / "report.md").read_text()
     assert "| RMS ‖f − f̂‖ along the run [rad/s²] |" in md and "relative ‖f − f̂‖ / ‖f‖" in md
     row = {
@@ -113,7 +116,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
     assert (out / "results.csv").read_text().count("\n") == 1 + 3 * len(ROWS)
-    assert len(res["figures"]) == 6 and all(p.stat().st_size > 10_000 for p in res["figures"])
+    assert len(figures) == 6 and all(p.stat().st_size > 10_000 for p in figures)
     rows, _ = rows_by_entity(out / "recording.rrd")
     for law in ("alg1", "alg2", "baseline"):
         assert rows[f"/{law}/function/f/joint1"] == 300

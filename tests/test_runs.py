@@ -14,7 +14,7 @@ from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
 from lbcl_mj.metrics import deterministic
 from lbcl_mj.runs import load_theta0, run
-from lbcl_mj.study import Job, run_jobs
+from lbcl_mj.studies.jobs import Job, run_jobs
 
 MODEL = REPO / "models" / "paper_plant.xml"
 REQUIRED = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "final_theta_norm", "diverged", "wall_s")

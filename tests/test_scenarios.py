@@ -65,7 +65,9 @@ def test_paper_scenarios_carry_every_value_of_sec_vi():
         ('[network]\nactivation = "relu"\n', "network.activation", "expected one of"),
         ("[initial]\nq = [1.0]\n", "initial.q", "expected 2 values"),
         ("[sim]\nphysics_dt = 0.003\n", "sim.physics_dt", "must divide"),
-        ("[gain]\ngamma0 = 1e5\n", "gain.gamma0", "strictly between"),
+        ("[gains]\nGamma0 = 1e5\n", "gains.Gamma0", "strictly between"),
+        ("[gain]\ngamma0 = 1.0\n", "gain.gamma0", "renamed: write it as gains.Gamma0"),
+        ("[gain]\n", "gain", "merged into its successor: write gains.Gamma0"),
         ("gains = 3\n", "gains", "expected a table"),
     ],
 )

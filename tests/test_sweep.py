@@ -16,8 +16,8 @@ from conftest import REPO
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
 from lbcl_mj.metrics import deterministic
-from lbcl_mj.report.aggregate import bootstrap_ci, summarize
-from lbcl_mj.sweep import load_results, plan, sweep
+from lbcl_mj.studies.stats import bootstrap_ci
+from lbcl_mj.studies.sweep import load_results, plan, summarize, sweep
 
 MODEL = (REPO / "models" / "paper_plant.xml").as_posix()
 

@@ -12,8 +12,8 @@ from conftest import REPO, changed
 from test_intake import arm_files, edit
 
 from lbcl_mj.cli import main
-from lbcl_mj.plant import ArmTruth
-from lbcl_mj.plant.check import _plant, diagnose
+from lbcl_mj.plant import open_plant
+from lbcl_mj.plant.check import diagnose
 from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
@@ -46,13 +46,11 @@ def test_the_run_line_prints_the_residual_of_a_valid_run(tmp_path, capsys):
 def test_diagnose_names_the_limit_that_acts(tmp_path):
     model = tmp_path / "arm.xml"
     model.write_text(LIMITED)
-    truth = ArmTruth(model)
-    plant = _plant(truth, 1e-3)
-    plant.reset(np.array([1.05, 0.0]), np.array([2.0, 0.0]))  # past the stop, moving on
-    tau = np.array([1.0, 0.0])
-    plant.apply(tau)
-    reasons = diagnose(truth, plant, tau)
-    plant.close()
+    with open_plant("arm", model, physics_dt=1e-3) as arm:
+        arm.sim.reset(np.array([1.05, 0.0]), np.array([2.0, 0.0]))  # past the stop, moving on
+        tau = np.array([1.0, 0.0])
+        arm.sim.apply(tau)
+        reasons = diagnose(arm.truth, arm.sim, tau)
     assert "joint 'shoulder' is at its limit" in reasons[0]
 
 

@@ -12,7 +12,7 @@ import traceback
 from lbcl_mj.cli.args import parser
 from lbcl_mj.cli.commands import COMMANDS
 from lbcl_mj.errors import LbclError
-from lbcl_mj.parallel import JobError
+from lbcl_mj.studies.pool import JobError
 
 INTERNAL = 1  # a bug, or a worker process that died: not something the input caused
 

@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 
 from lbcl_mj import shipped
-from lbcl_mj.laws import LAWS
+from lbcl_mj.laws import law_names
 
 MAX_SEEDS = 100_000  # seeds in one command
 DEFAULT_ARM = shipped.models() / "scene_arm2dof.xml"
@@ -75,10 +75,11 @@ def positive_float(text: str) -> float:
 
 def law_list(text: str) -> list[str]:
     laws = [x for x in text.split(",") if x]
-    unknown = sorted(set(laws) - set(LAWS))
+    unknown = sorted(set(laws) - set(law_names()))
     if unknown or not laws:
         raise argparse.ArgumentTypeError(
-            f"unknown law(s) {unknown or [text]}; expected some of {sorted(LAWS)}, comma-separated"
+            f"unknown law(s) {unknown or [text]}; expected some of {sorted(law_names())}, "
+            "comma-separated"
         )
     return laws
 
@@ -86,7 +87,7 @@ def law_list(text: str) -> list[str]:
 def _run(sub) -> None:
     r = sub.add_parser("run", help="run one scenario with one law")
     r.add_argument("scenario", type=shipped.locate)
-    r.add_argument("--law", choices=sorted(LAWS), help="override the scenario's law")
+    r.add_argument("--law", choices=sorted(law_names()), help="override the scenario's law")
     r.add_argument("--seed", type=seed, help="seed of θ̂(0) ~ U (default: the scenario's)")
     r.add_argument("--theta0", type=Path, help="θ̂(0) from a .npy of length ρ (overrides --seed)")
     r.add_argument("--out", type=Path, help="output folder (default: out/runs/NAME_LAW_sSEED)")
@@ -137,7 +138,9 @@ def _studies(sub) -> None:
         )
     w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
     w.add_argument("scenarios", type=shipped.locate, nargs="+")
-    w.add_argument("--laws", type=law_list, default=sorted(LAWS), help="comma-separated laws")
+    w.add_argument(
+        "--laws", type=law_list, default=sorted(law_names()), help="comma-separated laws"
+    )
     w.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
     w.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"

@@ -109,36 +109,39 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.reproduce import reproduce
+    from lbcl_mj.report.tables import write_reproduction
+    from lbcl_mj.studies.reproduce import reproduce
 
     make_output_dir(args.out, "--out")
-    res = reproduce(args.out, args.seeds, args.workers, args.scenarios, progress=_progress)
+    rep = reproduce(args.seeds, args.workers, args.scenarios, progress=_progress)
+    figures = write_reproduction(rep, args.out)
     print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))
     print(
-        f"wrote {args.out}/tables.md, tables.csv, tables.json, runs.json and "
-        f"{len(res['figures'])} figures"
+        f"wrote {args.out}/tables.md, tables.csv, tables.json, runs.json and {len(figures)} figures"
     )
     return 0
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.compare import compare
-    from lbcl_mj.report.phases import Phases
+    from lbcl_mj.phases import Phases
+    from lbcl_mj.report.compare import write_comparison
     from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.studies.compare import compare
 
     sc = load_scenario(args.scenario)
     check_oracle_budget(sc, len(sc.initial.q), sc.source)
     out = make_output_dir(args.out or Path("out/compare") / sc.name, "--out")
     _notes(sc)
     phases = Phases(sys.stderr)
-    res = compare(args.scenario, out, args.seeds, args.workers, not args.no_rrd, _progress, phases)
+    cmp = compare(args.scenario, args.seeds, args.workers, _progress, phases)
+    figures = write_comparison(cmp, out, not args.no_rrd, phases)
     print((out / "report.md").read_text(encoding="utf-8"))
     print(
-        f"wrote {out}/report.md, results.json, results.csv, {len(res['figures'])} figures"
+        f"wrote {out}/report.md, results.json, results.csv, {len(figures)} figures"
         + ("" if args.no_rrd else ", recording.rrd")
     )
     print(phases.summary())
-    return _invalid_exit([m for ms in res["runs"].values() for m in ms])
+    return _invalid_exit([m for ms in cmp.runs.values() for m in ms])
 
 
 def _invalid_exit(metrics: list[dict]) -> int:
@@ -155,8 +158,8 @@ SOME_FAILED = 5
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.aggregate import write_summary
-    from lbcl_mj.sweep import (
+    from lbcl_mj.report.summary import write_summary
+    from lbcl_mj.studies.sweep import (
         check_dask_address,
         load_failures,
         load_results,
@@ -197,22 +200,29 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_regress(args: argparse.Namespace) -> int:
     from lbcl_mj.report.regression import write_regression
     from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.studies.regression import regression_study
 
     load_scenario(args.scenario)  # refused before the folder is made
     make_output_dir(args.out, "--out")
-    res = write_regression(args.scenario, args.out, args.seeds)
+    reg = regression_study(args.scenario, args.seeds)
+    write_regression(reg, args.out)
     print(
         f"wrote {args.out}/report.md, results.json, regression_errors.png "
-        f"({len(args.seeds)} seeds × {len(res['runs'])} laws)"
+        f"({len(args.seeds)} seeds × {len(reg.runs)} laws)"
     )
     return 0
 
 
 def cmd_check_truth(args: argparse.Namespace) -> int:
-    from lbcl_mj.plant.check import check_along_run, check_random_states
+    from lbcl_mj.studies.check_truth import check_truth
 
-    rand = check_random_states(args.model, args.states, qd_max=args.qd_max, u_max=args.u_max)
-    along = check_along_run(args.model, args.duration)
+    rand, along = check_truth(
+        args.model,
+        states=args.states,
+        qd_max=args.qd_max,
+        u_max=args.u_max,
+        duration=args.duration,
+    )
     worst = max(rand.residual, along.residual)
     print(
         f"{args.model}: max |q̈_MuJoCo − (f_Pinocchio + u)| = {rand.residual:.3g} rad/s² on "
@@ -232,21 +242,23 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
 
 
 def cmd_ablation(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.ablation import ablation
+    from lbcl_mj.report.ablation import write_ablation
+    from lbcl_mj.studies.ablation import ablation
 
     make_output_dir(args.out, "--out")
-    res = ablation(args.out, args.seeds, args.workers, not args.no_scan, _progress)
-    print(res["markdown"])
+    abl = ablation(args.seeds, args.workers, not args.no_scan, _progress)
+    print(write_ablation(abl, args.out))
     print(f"wrote {args.out}/ablation.md, ablation.json, ablation.csv")
     return 0
 
 
 def cmd_stack_study(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.stack_study import stack_study
+    from lbcl_mj.report.stack_study import write_stack_study
+    from lbcl_mj.studies.stack_study import stack_study
 
     make_output_dir(args.out, "--out")
-    res = stack_study(args.out, args.seeds, args.workers, progress=_progress)
-    print(res["markdown"])
+    study = stack_study(args.seeds, args.workers, progress=_progress)
+    print(write_stack_study(study, args.out))
     print(f"wrote {args.out}/stack_study.md, stack_study.json, stack_study.csv")
     return 0
 

@@ -5,34 +5,17 @@ gives two numbers:
 - λmin(S), compared with λ_e (``metrics.lambda_e``): the FE assumption asks λmin(S) ≥ λ_e for
   all t after some T > t_Δ; the run reports the first time it holds (``fe_time``) and the
   fraction of monitor samples after it that keep it (``fe_hold_fraction``).
-- the rank test of Lemma 1 (iii): rank [Φ′ᵀ(X_1, θ̂), …, Φ′ᵀ(X_N, θ̂)] = ρ. That matrix's rank
-  is the rank of S; it is counted from S's eigenvalues w as #{w_j > rtol · max(w_max, 0)}
-  (``metrics.rank_rtol``, default 1e-10, i.e. singular values above 1e-5 σ_max — S squares
-  the singular values, so a tolerance much below √eps ≈ 1e-8 would count round-off).
+- the rank test of Lemma 1 (iii): rank [Φ′ᵀ(X_1, θ̂), …, Φ′ᵀ(X_N, θ̂)] = ρ, the rank of S.
+
+Both are monitored inside the control step (``laws/excitation.py``, their one home); here the
+recorded series become the run's FE metrics.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from lbcl_mj._jit import jit
-
 Array = np.ndarray
-
-
-@jit
-def numerical_rank(w: Array, rtol: float) -> int:
-    """Number of eigenvalues of a PSD matrix above rtol·λmax (w sorted ascending)."""
-    if len(w) == 0 or not w[-1] > 0.0:
-        return 0
-    return int(np.sum(w > rtol * w[-1]))
-
-
-@jit
-def fe_monitor(S: Array, rtol: float):
-    """(λmin(S), rank of the stack by Lemma 1 (iii)) for S = Σ_i Φ′ᵢᵀΦ′ᵢ."""
-    w = np.linalg.eigvalsh(S)
-    return w[0], numerical_rank(w, rtol)
 
 
 def fe_metrics(

@@ -2,7 +2,8 @@
 
 Shapes (``dither.shape``): "printed" (default, Sec. VI)
     d(t) = cos²(0.2t) + sin²(2t)cos(0.1t) + sin²(−1.2t)cos(0.5t) + sin²(t);
-"group" (the authors' group's later code, READING.md "Evidence"; always positive, mean ≈ 3)
+"group" (the authors' group's later code, docs/paper_as_run.md, "Evidence"; always
+positive, mean ≈ 3)
     d(t) = cos²(0.2t) + sin²(2t)(1 + cos 0.1t) + sin²(1.2t)(1 + cos 0.5t) + (sin t + 1)².
 The R^ρ-valued dither is γ3·d(t)·1_ρ. Placement ("proj" default): added to θ̂̇ inside
 proj(·) but outside Γ; "gamma": inside Γ(·), i.e. added to the bracket Γ multiplies (the

@@ -1,7 +1,7 @@
 """Smooth parameter projection (Krstić, Kanellakopoulos, Kokotović 1995, App. E).
 
 Convex function 𝒫(θ) = θᵀθ − θ̄². The projection keeps θ̂ in
-Π_ε = {𝒫(θ) ≤ ε} = {‖θ‖ ≤ √(θ̄² + ε)}: the ball Θ of radius θ̄ (READING.md, D3) plus a
+Π_ε = {𝒫(θ) ≤ ε} = {‖θ‖ ≤ √(θ̄² + ε)}: the ball Θ of radius θ̄ (docs/decisions.md, D3) plus a
 boundary layer of width ε (default ε = 0.1·θ̄²). For an update direction v (the argument of
 proj(·) in eqs. Implementable_Update and Implementable_Update2, already multiplied by Γ):
 

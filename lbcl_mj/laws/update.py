@@ -1,72 +1,37 @@
-"""The three weight update laws behind one interface (Sec. IV; Sec. VI baseline).
-
-All three share
+"""The update laws' shared step (Sec. IV; Sec. VI baseline): the stack residuals, the bracket
+inside Γ(·), and the projected Euler step of θ̂.
 
     θ̂̇ = proj( Γ( Φ′ᵀ(X, θ̂) r − γ1 Σ_i Φ′ᵀ(X_i, θ̂) ε_i − γ2 θ̂ ) )
 
-and differ only in the stack residual ε_i:
-
-- ``alg1`` (eq. Implementable_Update): ε_i = u_i − û_i with û_i = Δ̂_i − Φ(X_i, θ̂)
-  (eq. est_control_input), i.e. ε_i = u_i − Δ̂_i + Φ(X_i, θ̂).
-- ``alg2`` (eq. Implementable_Update2): ε_i = u_i − Δ̂_i + Φ′(X_i, θ̂) θ̂.
-- ``baseline`` (Lb-DNN, Patil et al. 2022): ``alg1`` with γ1 = γ2 = 0, through this very code
-  (:func:`effective_gains` zeroes the gains; nothing else is different).
+The laws differ only in ε_i (:func:`residuals`, by the ids of ``laws/family.RESIDUALS``) and
+in the gains they set themselves (``Law.overrides``: the baseline is this very code with
+γ1 = γ2 = 0). The family of laws is ``laws/family.py``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from lbcl_mj._jit import jit
-from lbcl_mj.errors import ConfigError
 from lbcl_mj.laws.dither import DITHER_GAMMA, DITHER_PROJ
+from lbcl_mj.laws.family import LINEARIZED, Law
 from lbcl_mj.laws.projection import clip_to_set, smooth_projection
 
 Array = np.ndarray
 
 
-@dataclass(frozen=True)
-class Law:
-    """An update law: which stack prediction it uses, and whether it zeroes γ1, γ2."""
-
-    name: str
-    prediction: str  # "output": Φ(X_i, θ̂); "linearized": Φ′(X_i, θ̂) θ̂
-    concurrent: bool  # False → γ1 = γ2 = 0 (the baseline)
-
-
-LAWS: dict[str, Law] = {
-    "alg1": Law("alg1", "output", True),
-    "alg2": Law("alg2", "linearized", True),
-    "baseline": Law("baseline", "output", False),
-}
-
-
-def get_law(name: str) -> Law:
-    """Look a law up by name; raise :class:`ConfigError` naming the choices."""
-    try:
-        return LAWS[name]
-    except KeyError:
-        raise ConfigError(f"unknown law {name!r}; expected one of {sorted(LAWS)}") from None
-
-
-def effective_gains(law: Law, gamma1: float, gamma2: float) -> tuple[float, float]:
-    """(γ1, γ2) as the law uses them: the baseline runs with γ1 = γ2 = 0 (Sec. VI)."""
-    return (gamma1, gamma2) if law.concurrent else (0.0, 0.0)
-
-
 def stack_residuals(
     law: Law, u_i: Array, delta_i: Array, phi_i: Array, jac_i: Array, theta: Array
 ) -> Array:
-    """ε_i for every stack point, shape (N, n)."""
-    return residuals(u_i, delta_i, phi_i, jac_i, theta, law.prediction == "linearized")
+    """ε_i of ``law`` for every stack point, shape (N, n)."""
+    return residuals(u_i, delta_i, phi_i, jac_i, theta, law.residual)
 
 
 @jit
-def residuals(u_i, delta_i, phi_i, jac_i, theta, linearized: bool):
-    """ε_i = u_i − Δ̂_i + (Φ′(X_i, θ̂) θ̂ if ``linearized`` else Φ(X_i, θ̂))."""
-    if linearized:
+def residuals(u_i, delta_i, phi_i, jac_i, theta, residual: int):
+    """ε_i = u_i − Δ̂_i + Φ(X_i, θ̂) (``OUTPUT``, Algorithm 1), or u_i − Δ̂_i + Φ′(X_i, θ̂) θ̂
+    (``LINEARIZED``, Algorithm 2); shapes (N, n)."""
+    if residual == LINEARIZED:
         N, n, rho = jac_i.shape
         return u_i - delta_i + (jac_i.reshape(N * n, rho) @ theta).reshape(N, n)
     return u_i - delta_i + phi_i
@@ -82,14 +47,6 @@ def update_direction(
         N, n, rho = jac_i.shape
         tau -= gamma1 * (jac_i.reshape(N * n, rho).T @ resid_i.reshape(N * n))
     return tau
-
-
-@jit
-def stack_information(jac_i: Array) -> Array:
-    """S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) as one matrix product (ρ × ρ)."""
-    N, n, rho = jac_i.shape
-    flat = jac_i.reshape(N * n, rho)
-    return flat.T @ flat
 
 
 @jit

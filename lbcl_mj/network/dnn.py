@@ -1,7 +1,8 @@
 """The feedforward DNN Φ(X, θ) of eq. (GeneralDNN) and its Jacobian Φ′ = ∂Φ/∂θ.
 
-Layout (READING.md, "Symbols"): v_j ∈ R^{L_j × L_{j+1}} with L_0 = n_in + 1 and L_j = w_j + 1
-for the hidden layers (the +1 is the bias augmentation X_a = [X; 1], φ_j(y) = [σ(y); 1]);
+Layout (docs/decisions.md, "Symbols and layout"): v_j ∈ R^{L_j × L_{j+1}} with
+L_0 = n_in + 1 and L_j = w_j + 1 for the hidden layers (the +1 is the bias augmentation
+X_a = [X; 1], φ_j(y) = [σ(y); 1]);
 L_{k+1} = n_out. θ = [vec(v_0); …; vec(v_k)] with the paper's column-major vec, so the
 entry v_j[r, c] sits at offset_j + r + c·L_j.
 
@@ -80,7 +81,7 @@ class DNN:
         self._rows = np.array([r for r, _ in self.shapes], dtype=np.int64)
         self._cols = np.array([c for _, c in self.shapes], dtype=np.int64)
         self._offs = np.array(self.offsets, dtype=np.int64)
-        self._act_id = kernel.ACT_IDS[self.activation.name]
+        self.act_id = kernel.ACT_IDS[self.activation.name]
         self.in_center = self._vector(input_center, self.n_in, 0.0, "input_center")
         halfwidth = self._vector(input_halfwidth, self.n_in, 1.0, "input_halfwidth")
         self.out_scale = self._vector(output_scale, self.n_out, 1.0, "output_scale")
@@ -172,7 +173,7 @@ class DNN:
     def _kernel(self, X: Array, theta: Array, want_jac: bool) -> tuple[Array, Array]:
         X = np.ascontiguousarray(X)
         theta = np.ascontiguousarray(theta)
-        return kernel.forward_jacobian_kernel(X, theta, self.kernel_args(), self._act_id, want_jac)
+        return kernel.forward_jacobian_kernel(X, theta, self.kernel_args(), self.act_id, want_jac)
 
     def _check_theta(self, theta: Array) -> Array:
         theta = np.asarray(theta, dtype=float)

@@ -2,9 +2,9 @@
 
 - ``"uniform"`` (default, Sec. VI as printed): θ̂(0) ~ U(theta_low, theta_high)^ρ, one draw
   of ρ numbers — exactly the draw every earlier result used.
-- ``"xavier"`` (the group's later code, READING.md "Evidence"): per layer v_j, every entry
-  ~ N(0, 2/(L_j + L_{j+1})) with L_j = fan-in + 1 (the bias row) and L_{j+1} = fan-out, drawn
-  layer by layer in θ's column-major order.
+- ``"xavier"`` (the group's later code, docs/paper_as_run.md, "Evidence"): per layer v_j,
+  every entry ~ N(0, 2/(L_j + L_{j+1})) with L_j = fan-in + 1 (the bias row) and
+  L_{j+1} = fan-out, drawn layer by layer in θ's column-major order.
 - ``"patil"`` (the baseline author's MATLAB): 0.5·U(−1, 1)^ρ.
 
 Randomness comes only from the ``numpy.random.Generator`` passed in.

@@ -21,7 +21,7 @@ ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
 
 @jit
 def _tanh(y: float) -> float:
-    """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd: one exp instead of libm's tanh (≈ 3× faster here).
+    """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd: one exp instead of libm's tanh (docs/speed.md).
 
     Absolute error ≤ 3e-16 (relative accuracy is lost only where |tanh y| < 1e-16 matters
     nowhere downstream); NaN stays NaN.

@@ -5,9 +5,7 @@ Two checks on an arm MJCF, each returning the largest residual max_j |q̈_MuJoCo
 
 - random states inside the joint ranges (±π rad or ±1 m where a joint is unlimited) and the
   velocity box |q̇| ≤ ``qd_max``, random u with |u| ≤ ``u_max``, τ = M(q)u clipped to the motors;
-- the states along a short closed-loop run (baseline law) on a sum of sines around the middle
-  of each joint's range, inside it, at the model's own physics step and a control period of
-  the whole number of those steps nearest above 10 ms.
+- the states along a short closed-loop run (the check-truth study, ``studies/check_truth.py``).
 
 The diagnosis splits MuJoCo's q̈ into its terms — M(q), the bias C q̇ + g, the passive force,
 the actuator force, the constraint forces — and names every one that differs from the truth's,
@@ -16,7 +14,6 @@ and every constraint that acts (a joint limit, a contact, dry friction), largest
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +23,7 @@ import pinocchio as pin
 
 from lbcl_mj.plant.input_map import input_map
 from lbcl_mj.plant.intake import name_of
+from lbcl_mj.plant.kinds import open_plant
 from lbcl_mj.plant.mujoco_plant import MujocoPlant
 from lbcl_mj.plant.truth import ArmTruth, sample_states
 
@@ -42,11 +40,6 @@ class TruthCheck:
     qd: Array
     u: Array
     reasons: tuple[str, ...]
-
-
-def _plant(truth: ArmTruth, physics_dt: float | None = None) -> MujocoPlant:
-    force = truth.force if truth.friction is not None else None
-    return MujocoPlant(truth.path, physics_dt, force, "mass_matrix", truth.native)
 
 
 def diagnose(truth: ArmTruth, plant: MujocoPlant, tau: Array, tol: float = 1e-9) -> tuple[str, ...]:
@@ -113,11 +106,10 @@ def check_random_states(
     path: str | Path, n_states: int = 200, seed: int = 0, qd_max: float = 3.0, u_max: float = 20.0
 ) -> TruthCheck:
     """The random-state check (module docstring)."""
-    truth = ArmTruth(path)
-    plant = _plant(truth, 1e-3)
     rng = np.random.default_rng(seed)
     worst = TruthCheck(-1.0, np.zeros(0), np.zeros(0), np.zeros(0), ())
-    try:
+    with open_plant("arm", path, physics_dt=1e-3) as arm:
+        truth, plant = arm.truth, arm.sim
         for q, qd in zip(*sample_states(truth.info, n_states, rng, qd_max), strict=True):
             plant.reset(q, qd)
             plant.prepare()
@@ -127,63 +119,4 @@ def check_random_states(
             res = float(np.max(np.abs(plant.qacc(tau) - (truth.f_one(q, qd) + u))))
             if res > worst.residual:
                 worst = TruthCheck(res, q, qd, u, diagnose(truth, plant, tau))
-    finally:
-        plant.close()
     return worst
-
-
-def check_reference(truth: ArmTruth, duration: float):
-    """A sum of sines inside every joint's range, the scenario that runs it, and its start."""
-    from lbcl_mj.scenario import InitialConfig, PlantConfig, ReferenceConfig, Scenario, SimConfig
-    from lbcl_mj.scenario.schema import MetricsConfig
-
-    info = truth.info
-    lo = np.where(info.limited, info.ranges[:, 0] + info.margins, -1.0)
-    hi = np.where(info.limited, info.ranges[:, 1] - info.margins, 1.0)
-    mid = np.where(info.limited, 0.5 * (lo + hi), 0.0)
-    amp = np.where(info.limited, np.minimum(0.3, 0.2 * (hi - lo)), 0.3)
-    phase = 0.5 * np.pi * np.arange(info.n)
-    q0 = mid + amp * np.sin(phase)
-    qlo, qhi = lo, hi
-    dt = truth.info.timestep
-    control_dt = dt * max(1, math.ceil(0.01 / dt - 1e-9))  # ≥ 10 ms, whole physics steps
-    return Scenario(
-        name="check-truth",
-        law="baseline",
-        sim=SimConfig(duration=max(duration, 2 * control_dt), control_dt=control_dt),
-        plant=PlantConfig(kind="arm", model=str(Path(truth.path).resolve())),
-        reference=ReferenceConfig(
-            label="check",
-            amplitude=amp.tolist(),
-            omega=[0.8] * info.n,
-            phase=phase.tolist(),
-            offset=mid.tolist(),
-        ),
-        initial=InitialConfig(q=q0.tolist(), qd=[0.0] * info.n),
-        metrics=MetricsConfig(
-            offtraj_low=[*qlo, *[-1.0] * info.n],
-            offtraj_high=[*qhi, *[1.0] * info.n],
-            offtraj_points=10,
-        ),
-        source=str(truth.path),
-    )
-
-
-def check_along_run(path: str | Path, duration: float = 10.0) -> TruthCheck:
-    """The closed-loop check (module docstring)."""
-    from lbcl_mj.runs import run  # late: runs imports the simulation, which imports plant
-    from lbcl_mj.scenario.fit import fit_to_model
-
-    truth = ArmTruth(path)
-    sc = check_reference(truth, duration)
-    result, _ = run(fit_to_model(sc, str(path)))
-    s = result.series
-    k = int(np.nanargmax(s["truth_residual"]))
-    plant = _plant(truth, sc.sim.physics_dt)
-    try:
-        plant.reset(s["q"][k], s["qd"][k])
-        plant.apply(s["tau"][k])
-        reasons = diagnose(truth, plant, s["tau"][k])
-    finally:
-        plant.close()
-    return TruthCheck(float(s["truth_residual"][k]), s["q"][k], s["qd"][k], s["u"][k], reasons)

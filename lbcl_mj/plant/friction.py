@@ -1,7 +1,7 @@
 """Smooth Coulomb friction τ_c(q̇) = F_c ⊙ tanh(q̇ / v_s), read from the MJCF.
 
 MuJoCo's ``frictionloss`` is a soft constraint whose force depends on the applied torque, so
-the dynamics would no longer be a function of (q, q̇) alone (READING.md, "The robot arm").
+the dynamics would no longer be a function of (q, q̇) alone (docs/decisions.md, "The robot arm").
 This smooth law keeps f a true C¹ function. Its parameters live in the model file as
 ``<custom><numeric name="coulomb_friction" data="F_c,1 … F_c,n"/>`` [N m] and
 ``<numeric name="coulomb_velocity" data="v_s"/>`` [rad/s], so one file feeds both MuJoCo and

@@ -17,7 +17,10 @@ implicit integrators; RK4 overwrites it, so there one ``mj_forward`` runs first)
 
 from __future__ import annotations
 
+import copy
+import hashlib
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -25,8 +28,10 @@ import numpy as np
 
 from lbcl_mj.errors import ConfigError, ModelError
 from lbcl_mj.plant import native_force
+from lbcl_mj.plant.friction import CoulombFriction, read_friction
 from lbcl_mj.plant.input_map import PlantIO, write_ctrl
-from lbcl_mj.plant.intake import INTEGRATORS, inspect_arm
+from lbcl_mj.plant.intake import INTEGRATORS, ArmInfo, inspect_arm
+from lbcl_mj.plant.mjcf import flatten
 
 Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
@@ -65,12 +70,46 @@ def load_model(path: str | Path) -> mujoco.MjModel:
         raise ModelError(f"{path}: MuJoCo cannot compile it: {exc}") from None
 
 
+@dataclass(frozen=True)
+class Compiled:
+    """An MJCF file compiled and taken in: the model, what the intake found, its friction."""
+
+    path: Path
+    model: mujoco.MjModel  # shared: copy it before changing it (MujocoPlant does)
+    info: ArmInfo
+    friction: CoulombFriction | None
+
+
+_COMPILED: dict[tuple[str, str], Compiled] = {}  # (resolved path, hash of its inlined text)
+MEMO = 8  # models kept
+
+
+def compile_model(path: str | Path) -> Compiled:
+    """Compile ``path`` and run the model intake — once per process for the same file text
+    (includes inlined: an edit of any of them compiles again), so loading a scenario and
+    building its run compile the model once."""
+    path = Path(path)
+    try:
+        key = (str(path.resolve()), hashlib.sha256(flatten(path).encode()).hexdigest())
+    except ModelError:
+        key = None  # not readable as XML: MuJoCo's compiler says why, below
+    if key in _COMPILED:
+        return _COMPILED[key]
+    model = load_model(path)
+    compiled = Compiled(path, model, inspect_arm(model, path), read_friction(model, path))
+    if key is not None:
+        if len(_COMPILED) >= MEMO:
+            _COMPILED.pop(next(iter(_COMPILED)))
+        _COMPILED[key] = compiled
+    return compiled
+
+
 class MujocoPlant:
     """Stateful wrapper around ``MjModel``/``MjData`` for the simulation loop."""
 
     def __init__(
         self,
-        path: str | Path,
+        source: str | Path | Compiled,
         physics_dt: float | None = None,
         force: Force | None = None,
         input_map: str = "identity",
@@ -85,10 +124,11 @@ class MujocoPlant:
             raise ConfigError(
                 f"integrator must be one of {sorted(INTEGRATORS)}, got {integrator!r}"
             )
+        compiled = source if isinstance(source, Compiled) else compile_model(source)
         self.input_map = input_map
-        self.path = Path(path)
-        self.model = load_model(self.path)
-        self.info = inspect_arm(self.model, self.path)
+        self.path = compiled.path
+        self.model = copy.copy(compiled.model)  # the physics step and integrator change below
+        self.info = compiled.info
         if physics_dt is not None:  # else the file's own timestep
             self.model.opt.timestep = physics_dt
         if integrator is not None:
@@ -115,6 +155,12 @@ class MujocoPlant:
         if self._native is not None:
             self._native.release()
             self._native = None
+
+    def __enter__(self) -> MujocoPlant:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def reset(self, q: Array, qd: Array) -> None:
         """Set the state (q [rad], q̇ [rad/s]) and clear warnings."""

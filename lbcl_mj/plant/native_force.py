@@ -2,7 +2,7 @@
 
 The paper's drift f(q, q̇) and the arm's smooth Coulomb friction −τ_c(q̇) must be evaluated at
 every physics step (10 per control step). Written from Python that is one interpreter round
-trip per physics step (≈ 3 µs each); here one numba ``cfunc`` is MuJoCo's passive-force
+trip per physics step; here one numba ``cfunc`` is MuJoCo's passive-force
 callback, so ``mj_step(m, d, nstep)`` runs a whole control period in C. MuJoCo calls it at the
 end of ``mj_passive`` (in every ``mj_step`` and ``mj_forward``); it adds the force to
 ``qfrc_passive``. The formulas are the very functions of ``paper_dynamics`` and ``friction``,
@@ -13,7 +13,7 @@ compiled — their one home stays there.
 ``mjData`` struct, of its ``qpos``, ``qvel`` and ``qfrc_passive``, the force kind and its
 parameters. An ``MjData`` without a slot gets nothing from the callback. :func:`register`
 returns a handle whose ``release()`` (or garbage collection of the plant) frees the slot.
-The cfunc is compiled once per process, on first use (≈ 1 s; not cached, because the table
+The cfunc is compiled once per process, on first use (not cached, because the table
 address is part of it).
 
 Hardening: installing refuses to replace a passive callback that someone else set (a clear
@@ -36,10 +36,13 @@ import numpy as np
 from numba import types
 
 from lbcl_mj._jit import ENABLED
-from lbcl_mj.errors import NativeCallbackError
+from lbcl_mj.errors import ConfigError, NativeCallbackError
+from lbcl_mj.plant.friction import coulomb_torque
+from lbcl_mj.plant.paper_dynamics import DRIFT_IDS, DRIFTS, drift_by_id
 from lbcl_mj.plant.pointers import address, f64_at, i64_at
 
-COULOMB = 3  # kind id of the friction; 0–2 are paper_dynamics.DRIFT_IDS
+KINDS = {**DRIFT_IDS, "coulomb": len(DRIFT_IDS)}  # force kind → id in the callback's table
+COULOMB = KINDS["coulomb"]
 SLOTS = 64  # registered MjData at once
 NPARAM = 16  # parameters per slot
 _COLS = 6  # d, qpos, qvel, qfrc_passive, kind, nv
@@ -75,9 +78,6 @@ def available() -> bool:
 
 
 def _build_callback():
-    from lbcl_mj.plant.friction import coulomb_torque
-    from lbcl_mj.plant.paper_dynamics import drift_by_id
-
     _coulomb = numba.njit(inline="always")(coulomb_torque)
     table_at, params_at = _TABLE.ctypes.data, _PARAMS.ctypes.data
 
@@ -126,8 +126,6 @@ def _install() -> None:
 
 def _self_check() -> None:
     """q̈ with the callback = q̈ with the force in qfrc_applied, or a loud error."""
-    from lbcl_mj.plant.paper_dynamics import DRIFTS
-
     model = mujoco.MjModel.from_xml_string(_CHECK_XML)
     rng = np.random.default_rng(0)
     F_c, v_s = np.array([0.3, 0.2]), 0.05
@@ -178,26 +176,26 @@ def _free(slot: int) -> None:
 
 def _claim(model: mujoco.MjModel, data: mujoco.MjData, force: NativeForce) -> int:
     """Fill a free slot of the table for ``data``; return its index."""
-    from lbcl_mj.plant.paper_dynamics import DRIFT_IDS
-
-    kinds = {**DRIFT_IDS, "coulomb": COULOMB}
-    if force.kind not in kinds:
-        raise ValueError(f"native force kind must be one of {sorted(kinds)}, got {force.kind!r}")
+    if force.kind not in KINDS:
+        raise ConfigError(f"native force kind must be one of {sorted(KINDS)}, got {force.kind!r}")
     if force.kind in ("f1", "f2") and model.nv != 2:
-        raise ValueError(f"native force {force.kind!r} needs nv = 2, got {model.nv}")
+        raise ConfigError(f"native force {force.kind!r} needs nv = 2, got {model.nv}")
     if len(force.params) > NPARAM:
-        raise ValueError(f"native force: at most {NPARAM} parameters, got {len(force.params)}")
+        raise ConfigError(f"native force: at most {NPARAM} parameters, got {len(force.params)}")
     with _LOCK:
         free = np.flatnonzero(_TABLE[:, 0] == 0)
         if not len(free):
-            raise RuntimeError(f"native force: all {SLOTS} slots are in use")
+            raise NativeCallbackError(
+                f"native force: all {SLOTS} slots are in use (more than {SLOTS} plants open in "
+                "one process; close the ones you are done with)"
+            )
         s = int(free[0])
         _PARAMS[s, : len(force.params)] = force.params
         _TABLE[s, 1:] = (
             data.qpos.ctypes.data,
             data.qvel.ctypes.data,
             data.qfrc_passive.ctypes.data,
-            kinds[force.kind],
+            KINDS[force.kind],
             model.nv,
         )
         _TABLE[s, 0] = data._address  # last: the slot goes live only when complete

@@ -3,7 +3,7 @@
 Each drift is written once, with numpy's functions, so the same expression serves
 (i) the physics step, compiled by numba into MuJoCo's passive-force callback
 (:mod:`lbcl_mj.plant.native_force`; on floats from Python where that is off), and
-(ii) the ground truth for scoring, on arrays (batched).
+(ii) the ground truth for scoring, on arrays (batched: ``truth.PaperDrift``).
 sech²(y) is written 1 − tanh²(y), which is finite for every y.
 """
 
@@ -14,8 +14,6 @@ from collections.abc import Callable
 import numpy as np
 
 from lbcl_mj._jit import jit
-from lbcl_mj.errors import ConfigError
-from lbcl_mj.plant.native_force import NativeForce
 
 Array = np.ndarray
 
@@ -51,24 +49,3 @@ def drift_by_id(drift: int, x1: float, x2: float, v1: float, v2: float):
     if drift == 2:
         return _f2(x1, x2, v1, v2)
     return 0.0, 0.0
-
-
-class PaperDrift:
-    """A named paper drift, as a batched truth f(X) and as a per-step generalized force."""
-
-    def __init__(self, name: str) -> None:
-        if name not in DRIFTS:
-            raise ConfigError(f"unknown drift {name!r}; expected one of {sorted(DRIFTS)}")
-        self.name = name
-        self._f = DRIFTS[name]
-        self.native = NativeForce(name)  # the same f, inside MuJoCo's step
-
-    def __call__(self, X: Array) -> Array:
-        """f(X) for X = [x; ẋ] of shape (N, 4); returns (N, 2)."""
-        X = np.asarray(X, dtype=float)
-        a, b = self._f(X[:, 0], X[:, 1], X[:, 2], X[:, 3])
-        return np.stack([np.broadcast_to(a, X.shape[:1]), np.broadcast_to(b, X.shape[:1])], 1)
-
-    def force(self, q: Array, v: Array) -> tuple[float, float]:
-        """f(q, q̇) at one state, on floats (used inside the physics step)."""
-        return self._f(float(q[0]), float(q[1]), float(v[0]), float(v[1]))

@@ -1,7 +1,14 @@
-"""Ground truth for an arm from Pinocchio, built from the same MJCF as the MuJoCo plant.
+"""Ground truth f(X) of a plant: the paper's drifts (:class:`PaperDrift`), and an arm's from
+Pinocchio (:class:`ArmTruth`), built from the same MJCF as the MuJoCo plant.
+
+Each truth evaluates f on a batch of states (``truth(X)``), gives the generalized force
+lbcl-mj adds to MuJoCo's step (``force``, from Python; ``native``, the same inside MuJoCo's
+step, or None when there is none to add), and its joint count ``n``.
+
+For an arm:
 
 f(q, q̇) = −M(q)⁻¹ (C(q, q̇) q̇ + g(q) + D q̇ + K (q − q_s) + τ_c(q̇)) — the drift the theory needs
-once the input map τ = M(q)·u makes ẍ = f + u (READING.md, "The robot arm"). It is exactly
+once the input map τ = M(q)·u makes ẍ = f + u (docs/decisions.md, "The robot arm"). It is exactly
 Pinocchio's ABA with the joint torque −(D q̇ + K (q − q_s) + τ_c(q̇)): ABA ignores the model's
 damping and knows no springs, so the passive torque is passed in (D, K and the spring origin
 q_s = ``qpos_spring`` from MuJoCo, which has applied the file's angle units; τ_c the optional
@@ -22,55 +29,22 @@ from __future__ import annotations
 
 import os
 import tempfile
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 
-from lbcl_mj.errors import ModelError
-from lbcl_mj.plant.friction import CoulombFriction, read_friction
-from lbcl_mj.plant.intake import ArmInfo, inspect_arm
-from lbcl_mj.plant.mujoco_plant import load_model
+from lbcl_mj.errors import ConfigError, ModelError
+from lbcl_mj.plant.friction import CoulombFriction
+from lbcl_mj.plant.intake import ArmInfo
+from lbcl_mj.plant.mjcf import flatten
+from lbcl_mj.plant.mujoco_plant import Compiled, compile_model, load_model
 from lbcl_mj.plant.native_force import NativeForce
+from lbcl_mj.plant.paper_dynamics import DRIFTS
 
 Array = np.ndarray
 AGREE_TOL = 1e-9  # Pinocchio vs MuJoCo, M(q) and bias, relative to their size [-]
-MERGED = ("worldbody", "asset", "actuator", "custom", "contact", "tendon", "equality", "sensor")
-
-
-def flatten(path: Path) -> str:
-    """The MJCF text for Pinocchio: every ``<include>`` replaced by the included file's
-    elements; repeated top-level sections (a scene's second ``<worldbody>``) merged into the
-    first, as MuJoCo merges them (Pinocchio would read the chain twice); keyframes dropped
-    (irrelevant to f, and Pinocchio checks their size against the joints parsed so far)."""
-    try:
-        root = ET.parse(path).getroot()
-        _inline(root, path.parent)
-    except (ET.ParseError, OSError) as exc:
-        raise ModelError(f"{path}: cannot read it for Pinocchio: {exc}") from None
-    for key in root.findall("keyframe"):
-        root.remove(key)
-    for tag in MERGED:
-        first, *more = root.findall(tag) or [None]
-        for section in more:
-            first.extend(list(section))
-            root.remove(section)
-    return ET.tostring(root, encoding="unicode")
-
-
-def _inline(elem: ET.Element, folder: Path) -> None:
-    for child in list(elem):
-        if child.tag != "include":
-            _inline(child, folder)
-            continue
-        included = ET.parse(folder / child.get("file", "")).getroot()
-        _inline(included, folder)  # MuJoCo resolves nested includes from the main file's folder
-        at = list(elem).index(child)
-        elem.remove(child)
-        for k, element in enumerate(included):
-            elem.insert(at + k, element)
 
 
 def pinocchio_model(path: str | Path, mj_model: mujoco.MjModel | None = None) -> pin.Model:
@@ -139,14 +113,37 @@ def sample_states(info: ArmInfo, count: int, rng: np.random.Generator, qd_max: f
     return rng.uniform(lo, hi, (count, info.n)), rng.uniform(-qd_max, qd_max, (count, info.n))
 
 
+class PaperDrift:
+    """A named paper drift, as a batched truth f(X) and as a per-step generalized force."""
+
+    def __init__(self, name: str) -> None:
+        if name not in DRIFTS:
+            raise ConfigError(f"unknown drift {name!r}; expected one of {sorted(DRIFTS)}")
+        self.name = name
+        self.n = 2
+        self._f = DRIFTS[name]
+        self.native = NativeForce(name)  # the same f, inside MuJoCo's step
+
+    def __call__(self, X: Array) -> Array:
+        """f(X) for X = [x; ẋ] of shape (N, 4); returns (N, 2)."""
+        X = np.asarray(X, dtype=float)
+        a, b = self._f(X[:, 0], X[:, 1], X[:, 2], X[:, 3])
+        return np.stack([np.broadcast_to(a, X.shape[:1]), np.broadcast_to(b, X.shape[:1])], 1)
+
+    def force(self, q: Array, v: Array) -> tuple[float, float]:
+        """f(q, q̇) at one state, on floats (used inside the physics step)."""
+        return self._f(float(q[0]), float(q[1]), float(v[0]), float(v[1]))
+
+
 class ArmTruth:
     """f(X) of an MJCF arm, evaluated by Pinocchio, for one state or a batch."""
 
-    def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
-        self.mj_model = load_model(self.path)
-        self.info = inspect_arm(self.mj_model, self.path)
-        self.friction: CoulombFriction | None = read_friction(self.mj_model, self.path)
+    def __init__(self, source: str | Path | Compiled) -> None:
+        compiled = source if isinstance(source, Compiled) else compile_model(source)
+        self.path = compiled.path
+        self.mj_model = compiled.model
+        self.info: ArmInfo = compiled.info
+        self.friction: CoulombFriction | None = compiled.friction
         self.model = pinocchio_model(self.path, self.mj_model)
         self.data = self.model.createData()
         self.n = self.model.nv

@@ -1,1 +1,2 @@
-"""Reports: the paper's tables and figures."""
+"""Renderers only: tables, figures, recordings and the cells they are written in — each a
+function of a study's result (``studies/``) that writes files."""

@@ -1,4 +1,4 @@
-"""How a number is written in a report, a table or the console — one home for every cell.
+"""How a number is written in a report, a table, a CSV or the console — one home for every cell.
 
 Undefined quantities (None, NaN: a law without a stack has no stack λmin, an empty series no
 RMS) are written "n/a", never "nan" or 0; a value that rounds to zero is written without a
@@ -7,6 +7,8 @@ sign ("0.0 %", not "−0.0 %").
 
 from __future__ import annotations
 
+import csv
+import io
 import math
 
 NA = "n/a"
@@ -27,3 +29,32 @@ def number(x: float | None, spec: str = ".4g") -> str:
 def percent(x: float | None, digits: int = 1) -> str:
     """A fraction as a percentage ("59.5 %"); "n/a" when undefined; no sign on a zero."""
     return NA if not defined(x) else f"{number(100 * x, f'.{digits}f')} %"
+
+
+def spread(
+    median: float | None,
+    q25: float | None = None,
+    q75: float | None = None,
+    n: int = 1,
+    spec: str = ".4g",
+    pct: bool = False,
+    ci: tuple[float, float] | None = None,
+    digits: int = 1,
+) -> str:
+    """A value over seeds, the one way every report writes it: "m [q25, q75]" over several
+    seeds (with " CI lo–hi" when a bootstrap interval is given), "m" for one; percentages with
+    ``pct``; "n/a" when undefined."""
+    f = (lambda x: percent(x, digits)) if pct else (lambda x: number(x, spec))
+    if n <= 1 or not defined(median):
+        return f(median)
+    text = f"{f(median)} [{f(q25)}, {f(q75)}]"
+    return text if ci is None else f"{text} CI {f(ci[0])}–{f(ci[1])}"
+
+
+def csv_text(header: list[str], rows: list[list]) -> str:
+    """A CSV table (``\\n`` line ends), the one writer of every report's .csv."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()

@@ -1,39 +1,31 @@
-"""`lbcl-mj compare`: the three laws on one scenario from the same θ̂(0), as a report.
+"""The comparison's report (``lbcl-mj compare``): a :class:`~lbcl_mj.studies.compare.Comparison`
+written into a folder.
 
-Writes into the output folder: ``report.md`` (the paper's table layout — metric rows, law
-columns, improvement rows — plus the relative errors ‖f − f̂‖/‖f‖, what f̂ ≡ 0 would score,
-saturation and the truth residual), ``results.json`` (every run's metrics and the aggregate),
-``results.csv``, the figures of :mod:`lbcl_mj.report.figures`, and ``recording.rrd`` (all
-three laws of the first seed). With K > 1 seeds cells are median [IQR] over seeds and
-improvements are medians of per-seed paired improvements.
+``report.md`` (the paper's table layout — metric rows, one column per law, improvement rows —
+plus the relative errors ‖f − f̂‖/‖f‖, what f̂ ≡ 0 would score, saturation and the truth
+residual), ``results.json`` (every run's metrics and the aggregate), ``results.csv``, the
+figures of :mod:`lbcl_mj.report.figures`, and ``recording.rrd`` (every law of the first seed).
+Columns, labels and line styles come from the laws' records (``laws/family.py``).
 """
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
-from lbcl_mj.identify.oracle import floors
-from lbcl_mj.identify.oracle_cache import scenario_oracle
-from lbcl_mj.identify.rls import regressors, rls_comparator
 from lbcl_mj.io import write_json, write_text
+from lbcl_mj.laws import get_law
+from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
-from lbcl_mj.report.cells import defined, number, percent
+from lbcl_mj.report.cells import csv_text, number, spread
 from lbcl_mj.report.figures import write_compare_figures
-from lbcl_mj.report.paper import LAW_LABELS, LAWS
-from lbcl_mj.report.phases import Phases
 from lbcl_mj.report.recording import write_recording
-from lbcl_mj.report.stats import Stat, law_stats
 from lbcl_mj.report.warnings import worse_than_zero
-from lbcl_mj.runs import environment, warm_up
-from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build
-from lbcl_mj.study import Job, run_jobs
+from lbcl_mj.runs import environment
+from lbcl_mj.studies.compare import Comparison
+from lbcl_mj.studies.stats import Stat, law_stats
 
 # (metric, label, improvement row?). e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, the
 # off-trajectory error of the figures; its rows are its RMS over time (D6), min and final.
@@ -62,199 +54,85 @@ ROWS = (
 
 
 def _fmt(stat: Stat, pct: bool = False) -> str:
-    f = percent if pct else number
-    if stat.n > 1 and defined(stat.median):
-        return f"{f(stat.median)} [{f(stat.q25)}, {f(stat.q75)}]"
-    return f(stat.median)
+    return spread(stat.median, stat.q25, stat.q75, stat.n, pct=pct)
+
+
+def _label(law: str) -> str:
+    return get_law(law).label
 
 
 def table(runs: dict[str, list[dict[str, Any]]]) -> str:
     """Markdown table in the paper's layout: metric rows, law columns; "n/a" where a law does
     not have the quantity (the baseline's stack), "–" for the baseline's own improvement."""
-    out = ["| | " + " | ".join(LAW_LABELS[law] for law in LAWS) + " |", "|---" * 4 + "|"]
+    laws = list(runs)
+    out = ["| | " + " | ".join(_label(law) for law in laws) + " |", "|---" * (len(laws) + 1) + "|"]
     for metric, label, with_imp in ROWS:
         stats = law_stats(runs, metric)
-        out.append(f"| {label} | " + " | ".join(_fmt(stats[law][0]) for law in LAWS) + " |")
+        out.append(f"| {label} | " + " | ".join(_fmt(stats[law][0]) for law in laws) + " |")
         if with_imp:
-            cells = ["–" if stats[law][1] is None else _fmt(stats[law][1], True) for law in LAWS]
+            cells = ["–" if stats[law][1] is None else _fmt(stats[law][1], True) for law in laws]
             out.append("| % improvement over baseline | " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
 
 
 def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(
-        [
-            "law",
-            "metric",
-            "median",
-            "q25",
-            "q75",
-            "n_seeds",
-            "improvement_median",
-            "improvement_q25",
-            "improvement_q75",
-        ]
-    )
+    header = [
+        "law",
+        "metric",
+        "median",
+        "q25",
+        "q75",
+        "n_seeds",
+        "improvement_median",
+        "improvement_q25",
+        "improvement_q75",
+    ]
+    rows = []
     for metric, _, _ in ROWS:
         for law, (o, i) in law_stats(runs, metric).items():
-            w.writerow(
-                [
-                    law,
-                    metric,
-                    o.median,
-                    o.q25,
-                    o.q75,
-                    o.n,
-                    *((i.median, i.q25, i.q75) if i else ("", "", "")),
-                ]
+            imp = (i.median, i.q25, i.q75) if i else ("", "", "")
+            rows.append([law, metric, o.median, o.q25, o.q75, o.n, *imp])
+    return csv_text(header, rows)
+
+
+def write_comparison(
+    cmp: Comparison, out: str | Path, record: bool = True, phases: Phases | None = None
+) -> list[Path]:
+    """Write the comparison into ``out`` (figures and recording announced and timed on
+    ``phases``); the figures' paths."""
+    sc, ph, out = cmp.scenario, phases or Phases(), Path(out)
+    with ph("figures", "drawing the figures"):
+        bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
+        figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds)
+    if record:
+        with ph("recording", "writing recording.rrd"):
+            model = load_model(sc.model_path())
+            write_recording(
+                out / "recording.rrd", {law: (model, s) for law, s in cmp.series.items()}
             )
-    return buf.getvalue()
-
-
-def compare(
-    scenario: str | Path,
-    out: str | Path,
-    seeds: list[int],
-    workers: int | None = None,
-    record: bool = True,
-    progress=None,
-    phases: Phases | None = None,
-) -> dict[str, Any]:
-    """Run the three laws × seeds on one scenario and write the report into ``out``; every
-    phase (runs, oracle, comparator, figures, recording) announced and timed on ``phases``."""
-    sc, ph = load_scenario(scenario), phases or Phases()
-    jobs = [Job(str(scenario), law, s, keep_series=(s == seeds[0])) for s in seeds for law in LAWS]
-    with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see oracle_cache.py
-        with ph("start", "loading the compiled control step (compiling it the first time)"):
-            warm_up(sc)
-        with ph(
-            "runs",
-            f"{len(jobs)} runs ({len(LAWS)} laws × {len(seeds)} seed{'s' * (len(seeds) > 1)})",
-        ):
-            results = run_jobs(jobs, workers, progress)
-        runs = {
-            law: [r["metrics"] for j, r in zip(jobs, results, strict=True) if j.law == law]
-            for law in LAWS
-        }
-        series = {j.law: r["series"] for j, r in zip(jobs, results, strict=True) if "series" in r}
-        first = {
-            j.law: r["theta_final"]
-            for j, r in zip(jobs, results, strict=True)
-            if j.seed == seeds[0]
-        }
-        at_seed = {
-            j.law: r["theta_final"] for j, r in zip(jobs, results, strict=True) if j.seed == sc.seed
-        }
-        orc = oracle_summary(sc, series, first, at_seed, ph)
-        out = Path(out)
-        with ph("figures", "drawing the figures"):
-            bounds = (sc.gain.lambda_min, sc.gain.lambda_max)
-            figures = write_compare_figures(series, out, sc.name, sc.metrics.lambda_e, bounds)
-        if record:
-            with ph("recording", "writing recording.rrd"):
-                model = load_model(sc.model_path())
-                write_recording(
-                    out / "recording.rrd", {law: (model, s) for law, s in series.items()}
-                )
-    residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
     info = {
         "scenario": sc.to_dict(),
-        "seeds": seeds,
-        "truth_residual_max": residual,
+        "seeds": cmp.seeds,
+        "truth_residual_max": cmp.truth_residual_max,
         "truth_tolerance": sc.metrics.truth_tolerance,
         "environment": environment(),
-        "oracle": orc,
+        "oracle": cmp.oracle,
         "phases_s": ph.durations,
     }
-    aggregate = {m: _aggregate(runs, m) for m, _, _ in ROWS}
-    write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": runs})
-    write_text(out / "results.csv", to_csv(runs))
-    write_text(out / "report.md", _report(sc, seeds, runs, residual, figures, record, orc))
-    return {
-        "runs": runs,
-        "series": series,
-        "figures": figures,
-        "truth_residual_max": residual,
-        "oracle": orc,
-    }
-
-
-def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> dict[str, Any]:
-    """θ* (identify/oracle_cache.py: cached per scenario; warm-started from the laws' θ̂(T) at
-    the scenario's seed, ``at_seed`` when this comparison ran it) fitted on Ω and the curve,
-    and the trajectory-only θ* fitted on the curve alone; their floors; ``first``: the laws'
-    θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
-    setup = build(sc)
-    try:
-        with ph("oracle", "θ*, the network fitted offline (on Ω and the curve; on the curve)"):
-            fit, hit = scenario_oracle(sc, setup, at_seed)
-            fit_t, hit_t = scenario_oracle(sc, setup, at_seed, "trajectory")
-            ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
-        per_law = {law: _floors(setup, fit.theta, s, first[law]) for law, s in series.items()}
-        per_traj = {law: _floors(setup, fit_t.theta, s, first[law]) for law, s in series.items()}
-        rls = None
-        if sc.plant.kind == "arm" and "alg1" in series:
-            with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
-                rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
-    finally:
-        setup.plant.close()
-    trajectory = {
-        "theta": fit_t.theta,
-        "cost": fit_t.cost,
-        "rms_train": fit_t.rms_train,
-        "per_law": per_traj,
-        "cached": hit_t,
-    }
-    return {
-        "rls": rls,
-        "theta": fit.theta,
-        "cost": fit.cost,
-        "rms_train": fit.rms_train,
-        "costs": fit.costs,
-        "sigma": fit.sigma,
-        "per_law": per_law,
-        "cached": hit,
-        "trajectory": trajectory,
-    }
-
-
-def _floors(setup, theta, series: dict, theta_final) -> dict[str, float]:
-    """Φ(·, θ*)'s errors on the run's states and off the trajectory, and ‖θ̂(T) − θ*‖."""
-    out = floors(setup.net, theta, series, setup.X_ot, setup.f_ot)
-    out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
-    return out
-
-
-def rls_variants(setup, s: dict, t_delta: float) -> dict[str, dict]:
-    """The comparator fed the observer's q̈ and the exact one, on regressors computed once."""
-    n = s["q"].shape[1]
-    traj = regressors(setup.truth, s["q"], s["qd"])
-    off = regressors(setup.truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
-    return {
-        kind: rls_comparator(
-            setup.truth,
-            s,
-            t_delta,
-            setup.X_ot,
-            setup.f_ot,
-            exact=kind == "exact",
-            traj=traj,
-            offtraj=off,
-        )
-        for kind in ("observer", "exact")
-    }
+    aggregate = {m: _aggregate(cmp.runs, m) for m, _, _ in ROWS}
+    write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": cmp.runs})
+    write_text(out / "results.csv", to_csv(cmp.runs))
+    write_text(out / "report.md", _report(cmp, figures, record))
+    return figures
 
 
 def _warnings(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
     """A paragraph per law whose (median) f̂ scores worse than f̂ ≡ 0."""
     out = []
-    for law in LAWS:
-        ms = runs[law]
+    for law, ms in runs.items():
         rel = {k: float(np.median([m[k] for m in ms])) for k in ("rel_f", "rel_f_offtraj")}
         how = "median " if len(ms) > 1 else ""
-        out += [f"**Warning**: {w}.\n" for w in worse_than_zero(LAW_LABELS[law], rel, how)]
+        out += [f"**Warning**: {w}.\n" for w in worse_than_zero(_label(law), rel, how)]
     return out
 
 
@@ -266,7 +144,7 @@ def _fe_line(sc, runs: dict[str, list[dict[str, Any]]]) -> str:
     """How many runs reached the FE condition and a full-rank stack (identify/fe.py)."""
     rho = next(m["rho"] for ms in runs.values() for m in ms)
     cells = []
-    for law in LAWS[:2]:  # the baseline has no stack term
+    for law in [law for law in runs if get_law(law).has_stack]:
         fe = [m["fe_time"] for m in runs[law] if m["fe_time"] is not None]
         full = sum(m["full_rank_time"] is not None for m in runs[law])
         when = f", first at median t = {np.median(fe):.3g} s" if fe else ""
@@ -290,7 +168,7 @@ def _aggregate(runs: dict[str, list[dict[str, Any]]], metric: str) -> dict[str, 
 def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
     o, first = sc.oracle, next(iter(orc["per_law"].values()))
     gaps = []
-    for law in LAWS:
+    for law in runs:
         on = np.median([m["rms_f"] for m in runs[law]]) - orc["per_law"][law]["oracle_rms_f"]
         off = np.median([m["rms_f_offtraj"] for m in runs[law]]) - first["oracle_rms_f_offtraj"]
         gaps.append(f"{law} {number(on, '.3g')} / {number(off, '.3g')}")
@@ -362,26 +240,30 @@ def _one_seed(sc, seeds: list[int]) -> list[str]:
     ]
 
 
-def _report(
-    sc, seeds, runs, residual: float, figures: list[Path], record: bool, orc: dict[str, Any]
-) -> str:
+def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
+    sc, seeds, runs, orc = cmp.scenario, cmp.seeds, cmp.runs, cmp.oracle
+    residual = cmp.truth_residual_max
+    labels = [_label(law) for law in runs]
+    names = ", ".join(labels[:-1]) + " and " + labels[-1] if len(labels) > 1 else labels[0]
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
     tol = sc.metrics.truth_tolerance
     verdict = "within" if residual <= tol else "ABOVE (the f-errors are not a valid score)"
     lines = [
-        f"# {sc.name}: Algorithm 1, Algorithm 2 and the baseline",
+        f"# {sc.name}: {names}",
         "",
-        f"{sc.description} — scenario `{sc.source}`, {sc.sim.duration:g} s, {which}; the three "
-        "laws start from the same θ̂(0) in each seed. e_OT(t) is the off-trajectory error at "
-        "time t, the mean over the fixed test points X_OT of ‖f − f̂‖ (the figures' lower "
-        "panel); n/a: the law does not have the quantity (the baseline has no stack).",
+        f"{sc.description} — scenario `{sc.source}`, {sc.sim.duration:g} s, {which}; the "
+        f"{len(runs)} laws start from the same θ̂(0) in each seed. e_OT(t) is the "
+        "off-trajectory error at time t, the mean over the fixed test points X_OT of ‖f − f̂‖ "
+        "(the figures' lower panel); n/a: the law does not have the quantity (the baseline "
+        "has no stack).",
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
         f"{number(residual, '.3g')} rad/s², {verdict} the tolerance {tol:g}.",
         "",
         table(runs),
         *_one_seed(sc, seeds),
-        "Diverged runs: " + ", ".join(f"{law} {_count(runs[law], 'diverged')}" for law in LAWS),
+        "Diverged runs: "
+        + ", ".join(f"{law} {_count(ms, 'diverged')}" for law, ms in runs.items()),
         "",
         *_warnings(runs),
         _fe_line(sc, runs),

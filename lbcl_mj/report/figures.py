@@ -17,17 +17,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from lbcl_mj.io import save_figure
-from lbcl_mj.report.paper import DRIFTS, LAWS
-from lbcl_mj.report.plotting import (
-    E_OT,
-    E_OT_DEF,
-    F_ERR,
-    F_HAT,
-    LAW_COLORS,
-    figure,
-    level,
-    lines,
-)
+from lbcl_mj.laws import get_law
+from lbcl_mj.report.plotting import E_OT, E_OT_DEF, F_ERR, F_HAT, figure, level, lines, style
+from lbcl_mj.studies.paper import DRIFTS, LAWS
 
 # (file stem, trajectory, series key, title)
 PAPER_FIGURES = (
@@ -133,7 +125,7 @@ def _theta_fig(runs, title: str) -> plt.Figure:
 def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, float]) -> plt.Figure:
     """λmin of the stack against λ_e, and Γ's extreme eigenvalues between its bounds (D3)."""
     fig, axes = figure(2, 1, title)
-    stacked = {law: s for law, s in runs.items() if law != "baseline"}
+    stacked = {law: s for law, s in runs.items() if get_law(law).has_stack}
     lines(
         axes[0, 0],
         stacked,
@@ -142,11 +134,13 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
         r"$\lambda_{min}(\Sigma_i\,\Phi_i'^T\Phi_i')$",
     )
     level(axes[0, 0], lambda_e, rf"$\lambda_e$ = {lambda_e:g} (FE)")
-    note = "the baseline has no stack term (γ1 = γ2 = 0): no curve"
-    axes[0, 0].set_title(note, loc="right", fontsize="x-small", color="0.3")
+    without = [style(law)["label"] for law in runs if law not in stacked]
+    if without:
+        note = f"{', '.join(without)}: no stack term (γ1 = 0), no curve"
+        axes[0, 0].set_title(note, loc="right", fontsize="x-small", color="0.3")
     lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min, and max (thin)")
     for law, s in runs.items():
-        axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=LAW_COLORS.get(law, "k"), lw=0.5)
+        axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=style(law)["color"], lw=0.5)
     level(axes[1, 0], bounds[0], f"Γ's bounds λ_Γ,min = {bounds[0]:g}, λ_Γ,max = {bounds[1]:g}")
     axes[1, 0].axhline(bounds[1], color="k", lw=0.9, ls="-.")
     for ax in axes[:, 0]:

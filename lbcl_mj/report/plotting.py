@@ -16,16 +16,23 @@ matplotlib.use("Agg")  # headless: never open a window
 import matplotlib.pyplot as plt
 import numpy as np
 
-from lbcl_mj.report.paper import LAW_LABELS
+from lbcl_mj.laws import LAWS
 
-LAW_COLORS = {"alg1": "tab:blue", "alg2": "tab:orange", "baseline": "tab:gray"}
-LAW_DASHES = {"alg1": "-", "alg2": "--", "baseline": ":"}
 F_HAT = r"$\hat{f}$"
 F_ERR = r"$\|f - \hat{f}\|$"
 E_OT = r"$e_{OT}(t)$"  # mean over the test points X_OT of ‖f − f̂‖ (metrics.offtraj_error)
 E_OT_DEF = E_OT + r" = mean over $X_{OT}$ of " + F_ERR
 CLIP_AFTER = 1.0  # [s] a start-up transient this long may be clipped off a panel's y range
 COINCIDE = 0.02  # curves closer than this fraction of a panel's height read as one line [-]
+
+
+def style(law: str) -> dict[str, str]:
+    """A law's colour, dash and legend label (its record, laws/family.py); black and solid,
+    under its own name, for anything else (the regression setting's laws)."""
+    rec = LAWS.get(law)
+    if rec is None:
+        return {"color": "k", "ls": "-", "label": law}
+    return {"color": rec.color, "ls": rec.dash, "label": rec.label}
 
 
 def figure(rows: int, cols: int, title: str):
@@ -46,14 +53,7 @@ def lines(ax, runs: dict, values, unit: str, label: str) -> None:
     ys = []
     for law, s in runs.items():
         y = values(s)
-        ax.plot(
-            s["t"],
-            y,
-            color=LAW_COLORS.get(law, "k"),
-            ls=LAW_DASHES.get(law, "-"),
-            lw=0.9,
-            label=LAW_LABELS.get(law, law),
-        )
+        ax.plot(s["t"], y, lw=0.9, **style(law))
         ys.append((law, s["t"], y))
     ax.set_ylabel(f"{label} [{unit}]")
     ax.grid(alpha=0.3)
@@ -75,7 +75,7 @@ def coincident(ys: list[tuple[str, np.ndarray, np.ndarray]], height: float) -> s
     worst = float(gaps.max()) if len(gaps) else math.inf
     if not (height > 0 and worst <= COINCIDE * height):
         return None
-    which = "the three laws" if len(ys) == 3 else ", ".join(LAW_LABELS.get(w, w) for w, _, _ in ys)
+    which = "the three laws" if len(ys) == 3 else ", ".join(style(w)["label"] for w, _, _ in ys)
     return f"{which} coincide (within {100 * worst / height:.1g} % of the height)"
 
 

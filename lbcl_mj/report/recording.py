@@ -28,9 +28,9 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from lbcl_mj.io import atomic_path
+from lbcl_mj.laws import LAWS
 
 Array = np.ndarray
-LAW_RGB = {"alg1": (31, 119, 180), "alg2": (255, 127, 14), "baseline": (127, 127, 127)}
 _ROUND_GEOMS = (int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER))
 GROUPS = (
     ("tracking", "tracking: q, q_d, e [rad]"),
@@ -76,7 +76,9 @@ def _log_signals(rec: rr.RecordingStream, root: str, series: dict[str, Array], l
         entity = f"{root}/{path}"
         rec.log(
             entity,
-            rr.SeriesLines(colors=[LAW_RGB.get(law, (0, 0, 0))], names=f"{law} {path}"),
+            rr.SeriesLines(
+                colors=[LAWS[law].rgb if law in LAWS else (0, 0, 0)], names=f"{law} {path}"
+            ),
             static=True,
         )
         rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))

@@ -1,14 +1,11 @@
-"""``lbcl-mj regress``: the regression setting of Sec. II as a report (lbcl_mj/regression.py).
-
-For each seed, θ̂(0) ~ U(theta_low, theta_high) shared by the three laws; θ* is the oracle fit
-of the same network (identify/oracle.py). Writes ``report.md`` (median over seeds), a figure of
-‖θ̂ − θ*‖ and the function errors over time (first seed), and ``results.json``.
+"""The regression study's report (``lbcl-mj regress``): a
+:class:`~lbcl_mj.studies.regression.Regression` as ``report.md`` (median over seeds), a figure
+of ‖θ̂ − θ*‖ and the function errors over time (first seed), and ``results.json``.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -16,11 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from lbcl_mj.identify.oracle import oracle_for
 from lbcl_mj.io import save_figure, write_json, write_text
-from lbcl_mj.regression import LAWS, regress, summary
-from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build, initial_theta
+from lbcl_mj.regression import LAWS
+from lbcl_mj.studies.regression import Regression
 
 COLS = (
     ("theta_err_initial", "‖θ̂(0) − θ*‖"),
@@ -31,37 +26,28 @@ COLS = (
 )
 
 
-def write_regression(scenario: str | Path, out: str | Path, seeds: list[int]) -> dict[str, Any]:
-    sc = load_scenario(scenario)
-    setup = build(sc)
-    fit = oracle_for(setup)
-    runs: dict[str, list[dict]] = {law: [] for law in LAWS}
-    first: dict[str, dict] = {}
-    for seed in seeds:
-        theta0 = initial_theta(sc, setup.net, seed)
-        for law in LAWS:
-            series = regress(setup, law, theta0, fit.theta)
-            runs[law].append(summary(series))
-            first.setdefault(law, series)
-    out = Path(out)
-    floor = float(
-        np.mean(np.linalg.norm(setup.f_ot - setup.net.forward(setup.X_ot, fit.theta), axis=1))
-    )
+def write_regression(reg: Regression, out: str | Path) -> None:
+    """results.json, regression_errors.png and report.md into ``out``."""
+    out, sc = Path(out), reg.scenario
     write_json(
         out / "results.json",
         {
             "scenario": sc.to_dict(),
-            "seeds": seeds,
-            "runs": runs,
-            "oracle": {"theta": fit.theta, "rms_train": fit.rms_train, "offtraj": floor},
+            "seeds": reg.seeds,
+            "runs": reg.runs,
+            "oracle": {
+                "theta": reg.theta_star,
+                "rms_train": reg.rms_train,
+                "offtraj": reg.offtraj_floor,
+            },
         },
     )
-    fig = _figure(first)
+    fig = _figure(reg.series)
     save_figure(fig, out / "regression_errors.png")
     plt.close(fig)
-    write_text(out / "report.md", _report(sc, seeds, runs, fit.rms_train, floor))
-    setup.plant.close()
-    return {"runs": runs, "series": first, "oracle_offtraj": floor}
+    write_text(
+        out / "report.md", _report(sc, reg.seeds, reg.runs, reg.rms_train, reg.offtraj_floor)
+    )
 
 
 def _report(sc, seeds, runs, rms_train: float, floor: float) -> str:

@@ -1,13 +1,26 @@
-"""Render the aggregated reproduction rows as markdown, CSV and JSON (Tables I and II)."""
+"""The paper reproduction's output: Tables I and II as markdown, CSV and JSON, Figs 1–4 and
+each experiment's comparison figures (a :class:`~lbcl_mj.studies.reproduce.Reproduction`)."""
 
 from __future__ import annotations
 
-import csv
-import io
+from pathlib import Path
 from typing import Any
 
-from lbcl_mj.report.paper import DRIFTS, LAW_LABELS, LAWS, METRIC_LABELS, METRICS, TRAJECTORIES
-from lbcl_mj.report.stats import Stat
+from lbcl_mj.io import write_json, write_text
+from lbcl_mj.laws import BASELINE, get_law
+from lbcl_mj.report.cells import csv_text, number, spread
+from lbcl_mj.report.figures import write_compare_figures, write_paper_figures
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.studies.paper import DRIFTS, LAWS, METRICS, TRAJECTORIES, scenario_file
+from lbcl_mj.studies.reproduce import Reproduction
+from lbcl_mj.studies.stats import Stat
+
+METRIC_LABELS = {
+    "rms_e": "RMS ‖e‖ [rad]",
+    "rms_u": "RMS ‖τ‖ [N m]",
+    "rms_f": "RMS ‖f − f̂‖ [N m]",
+    "rms_f_offtraj": "RMS ‖f(X_OT) − f̂(X_OT)‖ [N m]",
+}
 
 _TITLES = {
     "circular": "Table I — circular trajectory",
@@ -15,18 +28,64 @@ _TITLES = {
 }
 
 
+def write_reproduction(rep: Reproduction, out: str | Path) -> list[Path]:
+    """tables.md, .csv, .json, runs.json, Figs 1–4 and the per-experiment figures in ``out``;
+    the figures' paths."""
+    out = Path(out)
+    first = load_scenario(scenario_file(rep.folder, TRAJECTORIES[0], DRIFTS[0]))
+    figures = write_paper_figures(rep.series, out, rep.seeds[0], first.stack.t_delta)
+    for traj in TRAJECTORIES:  # the per-scenario figures of `lbcl-mj compare`, per experiment
+        for drift in DRIFTS:
+            runs = {law: rep.series[traj, drift, law] for law in LAWS}
+            sc = load_scenario(scenario_file(rep.folder, traj, drift))
+            bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
+            figures += write_compare_figures(
+                runs, out / f"{drift}_{traj}", f"{drift} {traj}", sc.metrics.lambda_e, bounds
+            )
+    write_text(out / "tables.csv", to_csv(rep.rows))
+    write_json(out / "tables.json", {"summary": rep.summary, "rows": to_json(rep.rows)})
+    write_json(
+        out / "runs.json",
+        [
+            {"trajectory": k[0], "drift": k[1], "law": k[2], "seed": k[3], **v}
+            for k, v in rep.metrics.items()
+        ],
+    )
+    write_text(out / "tables.md", document(rep.rows, rep.summary))
+    return figures
+
+
+def document(rows: list[dict[str, Any]], info: dict[str, Any]) -> str:
+    seeds = info["seeds"]
+    which = (
+        f"seed {seeds[0]}" if len(seeds) == 1 else f"median [IQR] over seeds {seeds[0]}–{seeds[-1]}"
+    )
+    return (
+        "# Paper reproduction: Tables I and II\n\n"
+        f"## Summary ({which}; the paper's printed value in parentheses)\n\n"
+        + summary_table(rows)
+        + "\n"
+        + markdown(rows)
+        + _wins_text(info)
+    )
+
+
+def _wins_text(info: dict[str, Any]) -> str:
+    lines = ["## Seeds where the CL law beats the baseline on RMS ‖f − f̂‖", ""]
+    for key in ("alg1_beats_baseline_rms_f", "alg2_beats_baseline_rms_f"):
+        law = key.split("_")[0]
+        parts = [f"{exp}: {n}/{m}" for exp, (n, m) in info[key].items()]
+        lines.append(f"- {law}: " + ", ".join(parts))
+    return "\n".join(lines) + "\n"
+
+
 def _num(x: float) -> str:
-    return f"{x:.4g}"
+    return number(x, ".4g")
 
 
-def _pct(x: float) -> str:
-    return f"{100 * x:.2f} %"
-
-
-def _cell(stat: Stat, paper: float, fmt) -> str:
-    if stat.n > 1:
-        return f"{fmt(stat.median)} [{fmt(stat.q25)}, {fmt(stat.q75)}] (paper {fmt(paper)})"
-    return f"{fmt(stat.median)} (paper {fmt(paper)})"
+def _cell(stat: Stat, paper: float, spec: str = ".4g", pct: bool = False, digits: int = 2) -> str:
+    ours = spread(stat.median, stat.q25, stat.q75, stat.n, spec, pct, digits=digits)
+    return f"{ours} (paper {spread(paper, spec=spec, pct=pct, digits=digits)})"
 
 
 def _index(rows: list[dict[str, Any]]) -> dict[tuple[str, str, str, str], dict[str, Any]]:
@@ -46,7 +105,7 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     out = []
     for traj in TRAJECTORIES:
         cols = [(law, drift) for law in LAWS for drift in DRIFTS]
-        head = " | ".join(f"{LAW_LABELS[law]} {drift}" for law, drift in cols)
+        head = " | ".join(f"{get_law(law).label} {drift}" for law, drift in cols)
         out += [
             f"## {_TITLES[traj]}",
             "",
@@ -57,7 +116,7 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         ]
         for metric in METRICS:
             cells = [
-                _cell(idx[traj, d, law, metric]["ours"], idx[traj, d, law, metric]["paper"], _num)
+                _cell(idx[traj, d, law, metric]["ours"], idx[traj, d, law, metric]["paper"])
                 for law, d in cols
             ]
             out.append(f"| {METRIC_LABELS[metric]} | " + " | ".join(cells) + " |")
@@ -66,8 +125,8 @@ def markdown(rows: list[dict[str, Any]]) -> str:
                 r = idx[traj, d, law, metric]
                 imps.append(
                     "–"
-                    if law == "baseline"
-                    else _cell(r["improvement"], r["paper_improvement"], _pct)
+                    if law == BASELINE
+                    else _cell(r["improvement"], r["paper_improvement"], pct=True)
                 )
             out.append("| % improvement over baseline | " + " | ".join(imps) + " |")
         out.append(_reference_row(idx, traj, cols))
@@ -90,14 +149,14 @@ def summary_table(rows: list[dict[str, Any]]) -> str:
                 r = {m: idx[traj, d, law, m] for m in METRICS}
                 imp = {
                     m: "–"
-                    if law == "baseline"
-                    else _cell(r[m]["improvement"], r[m]["paper_improvement"], _pct0)
+                    if law == BASELINE
+                    else _cell(r[m]["improvement"], r[m]["paper_improvement"], pct=True, digits=0)
                     for m in ("rms_f", "rms_f_offtraj")
                 }
                 out.append(
                     f"| {d} {traj} | {law} | {_med(r['rms_e'])} | {_med(r['rms_u'])} "
-                    f"| {_cell(r['rms_f']['ours'], r['rms_f']['paper'], _num3)} | {imp['rms_f']} "
-                    f"| {_cell(r['rms_f_offtraj']['ours'], r['rms_f_offtraj']['paper'], _num3)} "
+                    f"| {_cell(r['rms_f']['ours'], r['rms_f']['paper'], '.3g')} | {imp['rms_f']} "
+                    f"| {_cell(r['rms_f_offtraj']['ours'], r['rms_f_offtraj']['paper'], '.3g')} "
                     f"| {imp['rms_f_offtraj']} "
                     f"| {_num3(r['rms_f']['reference'])} "
                     f"/ {_num3(r['rms_f_offtraj']['reference'])} |"
@@ -106,11 +165,7 @@ def summary_table(rows: list[dict[str, Any]]) -> str:
 
 
 def _num3(x: float) -> str:
-    return f"{x:.3g}"
-
-
-def _pct0(x: float) -> str:
-    return f"{100 * x:.0f} %"
+    return number(x, ".3g")
 
 
 def _med(r: dict[str, Any]) -> str:
@@ -129,30 +184,27 @@ def _reference_row(idx, traj: str, cols) -> str:
 
 def to_csv(rows: list[dict[str, Any]]) -> str:
     """Long format: one line per (trajectory, drift, law, metric)."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(
-        [
-            "trajectory",
-            "drift",
-            "law",
-            "metric",
-            "median",
-            "q25",
-            "q75",
-            "n_seeds",
-            "paper",
-            "improvement_median",
-            "improvement_q25",
-            "improvement_q75",
-            "paper_improvement",
-            "diverged_runs",
-            "f_hat_zero_reference",
-        ]
-    )
+    header = [
+        "trajectory",
+        "drift",
+        "law",
+        "metric",
+        "median",
+        "q25",
+        "q75",
+        "n_seeds",
+        "paper",
+        "improvement_median",
+        "improvement_q25",
+        "improvement_q75",
+        "paper_improvement",
+        "diverged_runs",
+        "f_hat_zero_reference",
+    ]
+    lines = []
     for r in rows:
         o, i = r["ours"], r["improvement"]
-        w.writerow(
+        lines.append(
             [
                 r["trajectory"],
                 r["drift"],
@@ -169,7 +221,7 @@ def to_csv(rows: list[dict[str, Any]]) -> str:
                 "" if r["reference"] is None else r["reference"],
             ]
         )
-    return buf.getvalue()
+    return csv_text(header, lines)
 
 
 def to_json(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 
 from lbcl_mj.errors import ScenarioError
+from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.scenario.schema import Scenario
 
 GiB = 2**30
@@ -31,9 +32,9 @@ def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
     rho, layers, width = network_size(n, sc.network.widths)
     K = sc.sim.duration / sc.sim.control_dt  # control steps
     W, P = sc.stack.window, sc.metrics.offtraj_points
-    per_step = 9 * n + 6 + rho + n + 1  # the step's record, θ̂, q̈, clock (step.py, loop.py)
+    per_step = len(VEC) * n + len(SCA) + rho + n + 1  # the record (layout.py), θ̂, q̈, clock
     scored = 4 * n + 6 + layers  # f, Δ̃, residual, off-trajectory error, ‖θ̂‖ (scoring.py)
-    sample = 5 * n + (0 if sc.stack.reevaluate else n * rho)
+    sample = sample_width(n, rho, sc.stack.reevaluate)
     return {
         "sim.duration": K * (2 * per_step + scored) * F64,  # the record and its copy
         "stack.window": (2 * W * sample + W * n * rho + 4 * layers * width * W) * F64,

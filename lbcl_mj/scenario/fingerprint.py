@@ -1,8 +1,9 @@
 """A scenario's fingerprint: SHA-256 of its resolved values and of its model's text.
 
 Values, not formatting: two files that resolve to the same scenario have the same fingerprint;
-the model is MuJoCo's flattened XML (every ``<include>`` resolved), so editing an included file
-changes it too. Sweeps keep results per fingerprint; the oracle's cache is keyed by it.
+the model is its file's exact text with every ``<include>`` inlined (``plant/mjcf.py``), so
+editing an included file changes it too, and so does any change of a number, however
+small. Sweeps keep results per fingerprint; the oracle's cache is keyed by it.
 """
 
 from __future__ import annotations
@@ -12,8 +13,7 @@ import json
 from collections.abc import Iterable
 from pathlib import Path
 
-import mujoco
-
+from lbcl_mj.plant.mjcf import flatten
 from lbcl_mj.scenario.parse import load_scenario
 from lbcl_mj.scenario.schema import Scenario
 
@@ -26,5 +26,5 @@ def fingerprint(scenario: str | Path | Scenario, ignore: Iterable[str] = ()) -> 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     skip = set(IGNORED) | set(ignore)
     values = {k: v for k, v in sc.to_dict().items() if k not in skip}
-    model = mujoco.MjSpec.from_file(str(sc.model_path())).to_xml()
+    model = flatten(sc.model_path())
     return hashlib.sha256((json.dumps(values, sort_keys=True) + model).encode()).hexdigest()[:16]

@@ -1,7 +1,9 @@
 """A scenario against its plant's model: joint counts, joint ranges, the physics step.
 
-Loading a scenario compiles its MJCF and runs the model intake (``plant/intake.py``), so a
-model lbcl-mj cannot score is refused before anything runs. Then:
+Loading a scenario compiles its MJCF and runs the model intake (``plant/intake.py``; compiled
+once per process for the same file, ``plant/mujoco_plant.compile_model``), so a model lbcl-mj
+cannot score is refused before anything runs, and asks the plant kind whether the model can
+be one (``plant/kinds/``: the paper kind needs a double integrator). Then:
 
 - every per-joint list (reference, initial state) has one entry per joint; Ω (the
   off-trajectory box) one bound or one per coordinate of X = [q; q̇]; ``network.f_scale`` one
@@ -21,9 +23,10 @@ import dataclasses
 import numpy as np
 
 from lbcl_mj.errors import ModelError, ScenarioError
-from lbcl_mj.plant.friction import read_friction
-from lbcl_mj.plant.intake import ArmInfo, inspect_arm
-from lbcl_mj.plant.mujoco_plant import load_model
+from lbcl_mj.plant.intake import ArmInfo
+from lbcl_mj.plant.kinds import get_kind
+from lbcl_mj.plant.mujoco_plant import compile_model
+from lbcl_mj.reference import sum_of_sines
 from lbcl_mj.scenario.budget import check_budget
 from lbcl_mj.scenario.schema import Scenario
 
@@ -34,13 +37,13 @@ MAX_SAMPLES = 200_000  # reference samples checked against the joint ranges
 def fit_to_model(sc: Scenario, path: str) -> Scenario:
     """Check ``sc`` against its model; fill in what the model decides (see the module)."""
     try:
-        model = load_model(sc.model_path())
-        info = inspect_arm(model, sc.model_path())
-        read_friction(model, sc.model_path())
+        compiled = compile_model(sc.model_path())
     except ModelError as exc:
         raise ScenarioError(path, "plant.model", str(exc)) from None
-    if sc.plant.kind == "paper":
-        _check_double_integrator(model, info, sc, path)
+    info = compiled.info
+    why = get_kind(sc.plant.kind).check(compiled, dataclasses.asdict(sc.plant))
+    if why is not None:
+        raise ScenarioError(path, "plant.model", why)
     _check_lengths(sc, info, path)
     check_budget(sc, info.n, path)
     n = info.n
@@ -52,31 +55,6 @@ def fit_to_model(sc: Scenario, path: str) -> Scenario:
     sc = _physics(sc, info, path)
     _check_ranges(sc, info, path)
     return sc
-
-
-def _check_double_integrator(model, info: ArmInfo, sc: Scenario, path: str) -> None:
-    """plant.kind = "paper" adds the drift to a model that must be ẍ = u by itself: two joints,
-    M(q) = I, and no acceleration of its own (no gravity, Coriolis, passive force)."""
-    import mujoco
-
-    if info.n != 2:
-        what = f"the paper's drifts f1, f2 are defined for 2 joints; {sc.model_path().name} has"
-        raise ScenarioError(path, "plant.model", f"{what} {info.n}")
-    d, M = mujoco.MjData(model), np.zeros((2, 2))
-    for q, qd in np.random.default_rng(0).uniform(-1.0, 1.0, (5, 2, 2)):
-        d.qpos[:], d.qvel[:] = q, qd
-        mujoco.mj_forward(model, d)
-        mujoco.mj_fullM(model, d, M)
-        off = max(float(np.abs(M - np.eye(2)).max()), float(np.abs(d.qacc).max()))
-        if off > 1e-9:
-            raise ScenarioError(
-                path,
-                "plant.model",
-                f"plant.kind = 'paper' needs a model that "
-                f"is ẍ = u by itself (M(q) = I, no gravity, Coriolis or passive "
-                f"force); {sc.model_path().name} is off by {off:.3g} at q = "
-                f"{np.round(q, 3).tolist()}: use plant.kind = 'arm'",
-            )
 
 
 def _joints(sc: Scenario, info: ArmInfo) -> str:
@@ -195,8 +173,6 @@ def _check_ranges(sc: Scenario, info: ArmInfo, path: str) -> None:
 
 def _reference_extremes(sc: Scenario, lo: Array, hi: Array):
     """(None, None) if x_d(t) stays inside [lo, hi] on [0, T]; else (t, (joint, x_d,j(t)))."""
-    from lbcl_mj.reference import sum_of_sines
-
     ref = sc.reference
     r = sum_of_sines(ref.amplitude, ref.omega, ref.phase, ref.offset)
     reach = np.abs(r.amplitude).sum(axis=1)

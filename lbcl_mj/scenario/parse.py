@@ -21,7 +21,7 @@ from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError, ScenarioError
 from lbcl_mj.observer import settling_time
 from lbcl_mj.scenario.fit import fit_to_model
-from lbcl_mj.scenario.schema import NOT_FROM_TOML, Scenario
+from lbcl_mj.scenario.schema import NOT_FROM_TOML, RENAMED, Scenario
 
 
 def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) -> Scenario:
@@ -40,10 +40,25 @@ def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) ->
         raise ScenarioError(str(path), None, f"not valid TOML: {exc}") from None
     for key, value in (changes or {}).items():
         _set_dotted(raw, key, value)
+    _refuse_renamed(raw, str(path))
     sc = _build(Scenario, raw, str(path), "")
     sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
     _check_consistency(sc, str(path))
     return _label_diagnostics(_resolve_t_delta(fit_to_model(sc, str(path)), str(path)))
+
+
+def _refuse_renamed(raw: dict[str, Any], path: str) -> None:
+    """A key of an earlier version of the schema: one line with its new name."""
+    for old, new in RENAMED.items():
+        section, name = old.split(".")
+        if isinstance(raw.get(section), dict) and name in raw[section]:
+            raise ScenarioError(path, old, f"was renamed: write it as {new}")
+    for section in {old.split(".")[0] for old in RENAMED}:
+        if section in raw:
+            news = ", ".join(n for o, n in RENAMED.items() if o.startswith(section + "."))
+            raise ScenarioError(
+                path, section, f"section [{section}] was merged into its successor: write {news}"
+            )
 
 
 def _label_diagnostics(sc: Scenario) -> Scenario:
@@ -120,8 +135,10 @@ def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
         raise ScenarioError(path, key, f"must be > {rules['gt']}, got {value!r}")
     if "ge" in rules and not value >= rules["ge"]:
         raise ScenarioError(path, key, f"must be ≥ {rules['ge']}, got {value!r}")
-    if "choices" in rules and value not in rules["choices"]:
-        raise ScenarioError(path, key, f"expected one of {list(rules['choices'])}, got {value!r}")
+    if "choices" in rules:
+        choices = rules["choices"]() if callable(rules["choices"]) else rules["choices"]
+        if value not in choices:
+            raise ScenarioError(path, key, f"expected one of {list(choices)}, got {value!r}")
     return value
 
 
@@ -163,9 +180,10 @@ def _check_consistency(sc: Scenario, path: str) -> None:
             "'_', '-' and '.', starting with a letter or digit, "
             "no '..', at most 100 characters",
         )
-    if not sc.gain.lambda_min < sc.gain.gamma0 < sc.gain.lambda_max:
+    g = sc.gains
+    if not g.Gamma_lambda_min < g.Gamma0 < g.Gamma_lambda_max:
         raise ScenarioError(
-            path, "gain.gamma0", "must lie strictly between lambda_min and lambda_max"
+            path, "gains.Gamma0", "must lie strictly between Gamma_lambda_min and Gamma_lambda_max"
         )
     if not sc.initial.theta_low <= sc.initial.theta_high:
         raise ScenarioError(path, "initial.theta_high", "must be ≥ initial.theta_low")

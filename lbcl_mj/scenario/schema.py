@@ -1,11 +1,13 @@
 """Scenario schema: the sections of a scenario file and their defaults, with units.
 
 A scenario is a set of sections, each a frozen dataclass below; every field has the paper's
-value (Sec. VI, READING.md) as its default, so a scenario file only states what it changes.
-The decisions of READING.md are options here: E1 ``observer.input_sign``; D1
-``network.widths``; D2 ``dither.placement``; D3 ``gain.lambda_min/lambda_max``,
+value (Sec. VI) as its default, so a scenario file only states what it changes. The decisions
+of docs/decisions.md are options here: E1 ``observer.input_sign``; D1 ``network.widths``; D2
+``dither.placement``; D3 ``gains.Gamma_lambda_min/Gamma_lambda_max``,
 ``projection.theta_bar/epsilon_frac``, ``observer.delta0/r_hat0``; D4 ``sim.control_dt``,
-``sim.physics_dt``; D5 ``stack.reevaluate``; D6 ``metrics.*``.
+``sim.physics_dt``; D5 ``stack.reevaluate``; D6 ``metrics.*``. Choices that are families
+(``law``, ``plant.kind``, ``plant.drift``) are read from their registries when a file is
+validated, so a registered law or plant kind is a valid choice.
 
 Fields marked ``per_joint`` hold one entry per joint of the plant's model; ``None`` means "from
 the model" (the physics step and integrator) or "zero for every joint" (q̇(0)); both are
@@ -20,9 +22,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from lbcl_mj.laws.family import law_names
+from lbcl_mj.plant.kinds import kind_names
+from lbcl_mj.plant.paper_dynamics import DRIFTS
+
 
 def _opt(default: Any, **rules: Any) -> Any:
-    """A field with validation rules: gt, ge, choices, length, item_ge."""
+    """A field with validation rules: gt, ge, choices (a tuple, or a function returning one: a
+    registry read at validation time), length, item_ge."""
     if isinstance(default, list):
         return field(default_factory=lambda: list(default), metadata=rules)
     return field(default=default, metadata=rules)
@@ -42,9 +49,9 @@ class SimConfig:
 
 @dataclass(frozen=True)
 class PlantConfig:
-    kind: str = _opt("paper", choices=("paper", "arm"))  # paper: ẍ = f + u, f analytic; arm
+    kind: str = _opt("paper", choices=kind_names)  # plant/kinds/: paper (ẍ = f + u), arm
     model: str = "../../models/paper_plant.xml"  # MJCF, relative to the scenario file
-    drift: str = _opt("f1", choices=("f1", "f2", "zero"))  # the unknown f (kind = "paper")
+    drift: str = _opt("f1", choices=tuple(DRIFTS))  # the unknown f (kind = "paper")
 
 
 Sines = list[float | list[float]]  # per joint: one value, or one per sine component
@@ -91,13 +98,10 @@ class GainsConfig:
     gamma1: float = _opt(0.12, ge=0)  # history-stack gain
     gamma2: float = _opt(0.005, ge=0)  # σ-modification gain
     gamma3: float = _opt(0.001, ge=0)  # dither gain
-
-
-@dataclass(frozen=True)
-class GainConfig:
-    gamma0: float = _opt(1.0, gt=0)  # Γ(0) = γ0 I
-    lambda_min: float = _opt(1e-4, gt=0)  # λ_Γ,min (D3)
-    lambda_max: float = _opt(1e4, gt=0)  # λ_Γ,max (D3)
+    # the least-squares gain Γ (eq. AdaptiveGamma)
+    Gamma0: float = _opt(1.0, gt=0)  # Γ(0) = Gamma0·I
+    Gamma_lambda_min: float = _opt(1e-4, gt=0)  # λ_Γ,min (D3)
+    Gamma_lambda_max: float = _opt(1e4, gt=0)  # λ_Γ,max (D3)
 
 
 @dataclass(frozen=True)
@@ -124,7 +128,7 @@ class StackConfig:
     window: int = _opt(200, ge=1)  # stack size: the sliding window, or maxmin's set [samples]
     policy: str = _opt("window", choices=("window", "maxmin"))  # history.py, maxmin.py
     # "current_state": every stack point's Φ, Φ′ taken at the current X — the bug of the
-    # group's later code (READING.md "Evidence"), a labelled diagnostic, never a default
+    # group's later code (docs/paper_as_run.md, "Evidence"), a labelled diagnostic, never a default
     evaluate_at: str = _opt("samples", choices=("samples", "current_state"))
     refresh: int = _opt(5, ge=1)  # snapshot refresh period [samples]
     reevaluate: bool = True  # D5: Φ, Φ′ of the stack at the current θ̂
@@ -171,7 +175,7 @@ class RegressionConfig:  # the regression setting of Sec. II (lbcl_mj/regression
 class Scenario:
     name: str = "scenario"
     description: str = ""
-    law: str = _opt("alg1", choices=("alg1", "alg2", "baseline"))
+    law: str = _opt("alg1", choices=law_names)  # laws/family.py
     seed: int = _opt(0, ge=0)
     sim: SimConfig = field(default_factory=SimConfig)
     plant: PlantConfig = field(default_factory=PlantConfig)
@@ -179,7 +183,6 @@ class Scenario:
     initial: InitialConfig = field(default_factory=InitialConfig)
     network: NetworkConfig = field(default_factory=NetworkConfig)
     gains: GainsConfig = field(default_factory=GainsConfig)
-    gain: GainConfig = field(default_factory=GainConfig)
     projection: ProjectionConfig = field(default_factory=ProjectionConfig)
     observer: ObserverConfig = field(default_factory=ObserverConfig)
     stack: StackConfig = field(default_factory=StackConfig)
@@ -204,3 +207,9 @@ class Scenario:
 
 
 NOT_FROM_TOML = ("source", "base_dir", "notes")
+# keys of earlier versions, refused with their new name: old dotted key → new dotted key
+RENAMED = {
+    "gain.gamma0": "gains.Gamma0",
+    "gain.lambda_min": "gains.Gamma_lambda_min",
+    "gain.lambda_max": "gains.Gamma_lambda_max",
+}

@@ -1,13 +1,14 @@
-"""The simulation: setup from a scenario, and the 100 Hz loop."""
+"""The simulation: setup from a scenario, the measurement seam, the control step and the loop."""
 
-from lbcl_mj.sim.loop import RunResult, simulate
+from lbcl_mj.sim.loop import Simulated, divergence_reason, simulate
 from lbcl_mj.sim.setup import Setup, build, build_network, initial_theta, offtraj_points
 
 __all__ = [
-    "RunResult",
     "Setup",
+    "Simulated",
     "build",
     "build_network",
+    "divergence_reason",
     "initial_theta",
     "offtraj_points",
     "simulate",

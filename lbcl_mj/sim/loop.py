@@ -4,19 +4,19 @@ Per control step k: the plant prepares the input map (M(q) for an arm), the comp
 step (:func:`lbcl_mj.sim.step.control_step`) measures, controls, observes, records and adapts
 and writes τ to the motors; MuJoCo then integrates the plant with τ held for ``control_dt``
 (``mj_step`` with ``nstep``), handing back its q̈ at the step's state for the truth check; a
-divergence check closes the step. After the loop the truth scores the record
-(:mod:`lbcl_mj.scoring`) and :mod:`lbcl_mj.metrics` reduces it (D6).
+divergence check closes the step. The loop only records: the truth scores the record after it
+(``scoring.py``, called by ``runs.py``).
 
-Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step
-(measured: the driver's own cost is a few µs of the ≈ 100 µs step; ``make bench``).
+Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step.
 A run that produces a non-finite value, leaves ‖X‖ ≤ max_state, or trips a MuJoCo divergence
-warning stops there with ``diverged = True`` and the metrics of the steps it completed; Ctrl-C
-stops it cleanly after the current step (``interrupted = True``).
+warning stops there with ``code`` ≠ OK and the record of the steps it completed; Ctrl-C stops
+it cleanly after the current step (``interrupted = True``).
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,29 +24,30 @@ from threadpoolctl import threadpool_limits
 
 from lbcl_mj._jit import compiling, specialized
 from lbcl_mj.history import DUE, POLICIES, new_stack
-from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
+from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.maxmin import maxmin_refresh
-from lbcl_mj.metrics import run_metrics
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
-from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import step
+from lbcl_mj.sim.measure import identity
 from lbcl_mj.sim.setup import Setup
 
 Array = np.ndarray
 
 
-@dataclass
-class RunResult:
-    """What one run produced: metrics, the recorded series, θ̂(T), and how it ended."""
+@dataclass(frozen=True, kw_only=True)
+class Simulated:
+    """What the loop produced: the record as series (unscored), θ̂(T), and how it ended."""
 
-    metrics: dict[str, float | int | bool | str | None]
-    series: dict[str, Array]
+    series: dict[str, Array]  # the record's columns (layout.py), θ̂, MuJoCo's q̈, step_wall
     theta_final: Array
-    diverged: bool = False
-    reason: str | None = None
-    interrupted: bool = False
+    code: int  # step.OK, or why the run stopped (divergence_reason)
+    interrupted: bool
+    saturated_steps: int
+    mujoco_warnings: list[str]
+    wall_s: float  # the loop alone [s]
+    compile_s: float  # compiling the step, or loading it from numba's cache [s]
 
 
 def divergence_reason(code: int, max_state: float) -> str | None:
@@ -62,81 +63,84 @@ def divergence_reason(code: int, max_state: float) -> str | None:
 
 
 def step_params(setup: Setup) -> step.StepParams:
-    sc, g = setup.scenario, setup.scenario.gains
+    """The step's constants, by name, from the setup."""
+    sc, g, k = setup.scenario, setup.scenario.gains, setup.gains
     return step.StepParams(
-        sc.sim.control_dt,
-        g.alpha1,
-        g.alpha2,
-        g.k1,
-        g.k_delta,
-        g.beta,
-        setup.gamma1,
-        setup.gamma2,
-        g.gamma3,
-        sc.gain.lambda_min,
-        sc.gain.lambda_max,
-        sc.projection.theta_bar,
-        setup.eps,
-        setup.input_sign,
-        sc.stack.t_delta,
-        sc.observer.delta0,
-        sc.observer.r_hat0 != "r0",
-        setup.law.prediction == "linearized",
-        sc.stack.reevaluate,
-        PLACEMENTS.index(sc.dither.placement),
-        SHAPES.index(sc.dither.shape),
-        sc.stack.refresh,
-        POLICIES.index(sc.stack.policy),
-        sc.stack.evaluate_at == "current_state",
-        sc.metrics.monitor_every,
-        sc.metrics.rank_rtol,
-        setup.net._act_id,
+        dt=sc.sim.control_dt,
+        alpha1=g.alpha1,
+        alpha2=g.alpha2,
+        k1=g.k1,
+        k_delta=g.k_delta,
+        beta=k["beta"],
+        gamma1=k["gamma1"],
+        gamma2=k["gamma2"],
+        gamma3=k["gamma3"],
+        lam_min=g.Gamma_lambda_min,
+        lam_max=g.Gamma_lambda_max,
+        theta_bar=sc.projection.theta_bar,
+        eps=setup.eps,
+        input_sign=setup.input_sign,
+        t_delta=sc.stack.t_delta,
+        delta0=sc.observer.delta0,
+        r_hat0_zero=sc.observer.r_hat0 != "r0",
+        residual=setup.law.residual,
+        reevaluate=sc.stack.reevaluate,
+        placement=PLACEMENTS.index(sc.dither.placement),
+        dither_shape=SHAPES.index(sc.dither.shape),
+        refresh=sc.stack.refresh,
+        policy=POLICIES.index(sc.stack.policy),
+        at_current_state=sc.stack.evaluate_at == "current_state",
+        monitor_every=sc.metrics.monitor_every,
+        rank_rtol=sc.metrics.rank_rtol,
+        act=setup.net.act_id,
     )
 
 
 def _initial_state(setup: Setup, theta0: Array) -> step.LoopState:
-    gain = initial_gain(setup.net.rho, setup.scenario.gain.gamma0)
+    gain = initial_gain(setup.net.rho, setup.scenario.gains.Gamma0)
     return step.LoopState(
-        np.array(theta0, dtype=float),
-        gain.Gamma.copy(),
-        gain.Gamma_inv.copy(),
-        gain.bounds.copy(),
-        np.zeros((5, setup.net.n_out)),
-        np.zeros(2, np.int64),
+        theta=np.array(theta0, dtype=float),
+        Gamma=gain.Gamma.copy(),
+        Gamma_inv=gain.Gamma_inv.copy(),
+        bounds=gain.bounds.copy(),
+        obs=np.zeros((5, setup.net.n_out)),
+        flags=np.zeros(2, np.int64),
     )
 
 
 def _record(setup: Setup) -> step.Record:
     K, n, rho = setup.steps, setup.net.n_out, setup.net.rho
     return step.Record(
-        np.full((K, len(step.VEC), n), np.nan),
-        np.full((K, len(step.SCA)), np.nan),
-        np.full((K, rho), np.nan),
+        vec=np.full((K, len(VEC), n), np.nan),
+        sca=np.full((K, len(SCA)), np.nan),
+        theta=np.full((K, rho), np.nan),
     )
 
 
-def _sample_width(setup: Setup) -> int:
-    n, rho = setup.net.n_out, setup.net.rho
-    return 5 * n + (0 if setup.scenario.stack.reevaluate else n * rho)
-
-
-def simulate(setup: Setup, theta0: Array) -> RunResult:
-    """Run one scenario with one law from θ̂(0) = ``theta0``; score it; never raise on
-    divergence. BLAS runs single-threaded: the matrices are tiny and extra threads only spin
-    (measured: a 2-process pool ran 5× slower with the default threads on 2 cores)."""
+def simulate(
+    setup: Setup, theta0: Array, *, compile_also: Callable[[Setup], None] | None = None
+) -> Simulated:
+    """Run one scenario with one law from θ̂(0) = ``theta0``; never raise on divergence.
+    ``compile_also(setup)`` compiles what the caller runs after the loop (the scoring) within
+    the same announced and timed compile, before the clock. BLAS runs single-threaded: the
+    matrices are tiny and extra threads only spin, which oversubscribes the cores when runs go
+    to a pool."""
     with threadpool_limits(limits=1, user_api="blas"):
-        sc, plant, K = setup.scenario, setup.plant, setup.steps
+        sc, plant, K, net = setup.scenario, setup.plant, setup.steps, setup.net
         take_warnings()  # a fresh list for this run
         plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd or np.zeros(plant.n)))
         st, rec = _initial_state(setup, theta0), _record(setup)
-        stack = new_stack(sc.stack.window, sc.stack.refresh, _sample_width(setup))
-        net = setup.net
+        width = sample_width(net.n_out, net.rho, sc.stack.reevaluate)
+        stack = new_stack(sc.stack.window, sc.stack.refresh, width)
+        raw_net = net.kernel_args(raw=True)  # Φ̃: the laws work on f / s (step.py)
+        params = step_params(setup)
         args = (
-            step_params(setup),
-            net.kernel_args(raw=True),
+            params,
+            raw_net,
             net.out_scale,
             setup.reference.arrays(),
             plant.io(),
+            identity(),
             st,
             stack,
             rec,
@@ -153,16 +157,18 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
             stack,
             sc.stack.refresh,
             st.theta,
-            args[1],
-            net._act_id,
+            raw_net,
+            net.act_id,
             net.n_out,
             sc.metrics.rank_rtol,
         )
         with compiling() as compile_time:  # before the clock: wall_s never includes it
             control = specialized(step.control_step, 0, *args)
             diverged = specialized(step.divergence_code, *watch)
-            policy = specialized(maxmin_refresh, *refresh) if sc.stack.policy == "maxmin" else None
-            prepare_scoring(setup, rec.theta)
+            maxmin = sc.stack.policy == "maxmin"
+            policy = specialized(maxmin_refresh, *refresh) if maxmin else None
+            if compile_also is not None:
+                compile_also(setup)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
         code, k_done, interrupted = step.OK, 0, False
         clock[0] = time.perf_counter()
@@ -182,54 +188,21 @@ def simulate(setup: Setup, theta0: Array) -> RunResult:
         except KeyboardInterrupt:
             interrupted = True
         wall = time.perf_counter() - clock[0]
-        series = _series(rec, qacc, clock, k_done)
-        return _finish(setup, series, st, code, interrupted, wall, compile_time["s"])
+        return Simulated(
+            series=_series(rec, qacc, clock, k_done),
+            theta_final=st.theta.copy(),
+            code=code,
+            interrupted=interrupted,
+            saturated_steps=int(st.flags[step.SATURATED]),
+            mujoco_warnings=take_warnings(),  # MuJoCo's own messages (never a MUJOCO_LOG.TXT)
+            wall_s=wall,
+            compile_s=compile_time["s"],
+        )
 
 
 def _series(rec: step.Record, qacc: Array, clock: Array, k_done: int) -> dict[str, Array]:
-    s = {name: rec.vec[:k_done, i].copy() for i, name in enumerate(step.VEC)}
-    s.update({name: rec.sca[:k_done, i].copy() for i, name in enumerate(step.SCA)})
+    s = {name: rec.vec[:k_done, i].copy() for i, name in enumerate(VEC)}
+    s.update({name: rec.sca[:k_done, i].copy() for i, name in enumerate(SCA)})
     s["theta"], s["qacc"] = rec.theta[:k_done].copy(), qacc[:k_done].copy()
     s["step_wall"] = np.diff(clock)[:k_done]  # wall time per step [s] (profiling only)
     return s
-
-
-def _finish(
-    setup: Setup,
-    series,
-    st: step.LoopState,
-    code: int,
-    interrupted: bool,
-    wall: float,
-    compile_s: float,
-):
-    series = score(setup, series)
-    sc = setup.scenario
-    metrics = run_metrics(series, sc.stack.t_delta, setup.f_ot)
-    metrics.update(
-        fe_metrics(
-            series["t"],
-            series["stack_lambda_min"],
-            series["stack_rank"],
-            sc.metrics.lambda_e,
-            setup.net.rho,
-            setup.law.concurrent,
-        )
-    )
-    reason = divergence_reason(code, sc.sim.max_state)
-    tol = sc.metrics.truth_tolerance
-    metrics.update(
-        truth_tolerance=tol,
-        truth_valid=bool(metrics["truth_residual_max"] <= tol),  # NaN (no q̈ measured): False
-        final_theta_norm=float(np.linalg.norm(st.theta)),
-        diverged=reason is not None,
-        divergence_reason=reason,
-        interrupted=interrupted,
-        steps=len(series["t"]),
-        steps_planned=setup.steps,
-        saturated_steps=int(st.flags[step.SATURATED]),
-        mujoco_warnings=take_warnings(),  # MuJoCo's own messages (never a MUJOCO_LOG.TXT)
-        wall_s=wall,  # the loop alone [s]
-        compile_s=compile_s,  # compiling the step, or loading it from numba's cache [s]
-    )
-    return RunResult(metrics, series, st.theta.copy(), reason is not None, reason, interrupted)

@@ -1,16 +1,22 @@
-"""Everything a run needs, built once from a scenario (no state that changes during a run)."""
+"""Everything a run needs, built once from a scenario (no state that changes during a run).
+
+``with build(sc, law) as setup:`` — the setup owns the run's plant (``plant/kinds``: one
+compile of the MJCF for the plant and its truth) and closes it when the block ends.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from lbcl_mj.laws import Law, effective_gains, get_law
+from lbcl_mj.laws import Law, get_law
 from lbcl_mj.network import DNN
 from lbcl_mj.network.init import draw_theta
 from lbcl_mj.observer import INPUT_SIGNS
-from lbcl_mj.plant import ArmTruth, MujocoPlant, PaperDrift
+from lbcl_mj.plant import MujocoPlant, PlantKind, open_plant
+from lbcl_mj.plant.kinds import Truth
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scenario.fit import box
@@ -24,17 +30,27 @@ class Setup:
     scenario: Scenario
     law: Law
     net: DNN
+    kind: PlantKind
     plant: MujocoPlant
-    truth: PaperDrift | ArmTruth  # f(X), batched, for scoring
+    truth: Truth  # f(X), batched, for scoring
     reference: SumOfSines
     input_sign: float  # observer E1: +1 corrected, −1 printed
-    gamma1: float  # as the law uses it (0 for the baseline)
-    gamma2: float
+    gains: dict[str, float]  # β, γ1, γ2, γ3 as the law uses them (laws/family.py)
     eps: float  # projection boundary layer ε
     steps: int  # control steps K
     substeps: int  # physics steps per control step
     X_ot: Array  # off-trajectory test points (P, 2n)
     f_ot: Array  # f(X_ot), (P, n)
+
+    def close(self) -> None:
+        """Release the plant (its slot of the native force callback)."""
+        self.plant.close()
+
+    def __enter__(self) -> Setup:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def offtraj_points(sc: Scenario, n_in: int, count: int | None = None, stream: int = 0) -> Array:
@@ -77,47 +93,40 @@ def build_network(sc: Scenario, n: int = 2, truth=None) -> DNN:
     return DNN(2 * n, sc.network.widths, n, sc.network.activation, **scaling)
 
 
-def build_plant(sc: Scenario) -> tuple[MujocoPlant, PaperDrift | ArmTruth]:
-    """The MuJoCo plant and its ground truth: analytic f (paper) or Pinocchio (arm)."""
-    if sc.plant.kind == "arm":
-        truth = ArmTruth(sc.model_path())
-        force = truth.force if truth.friction is not None else None
-        return MujocoPlant(
-            sc.model_path(),
-            sc.sim.physics_dt,
-            force,
-            "mass_matrix",
-            truth.native,
-            sc.sim.integrator,
-        ), truth
-    truth = PaperDrift(sc.plant.drift)
-    return MujocoPlant(
-        sc.model_path(), sc.sim.physics_dt, truth.force, "identity", truth.native, sc.sim.integrator
-    ), truth
-
-
 def build(sc: Scenario, law_name: str | None = None) -> Setup:
-    """Assemble the run from a validated scenario."""
+    """Assemble the run from a validated scenario; use it as ``with build(sc) as setup:``."""
     law = get_law(law_name or sc.law)
-    plant, truth = build_plant(sc)
-    net = build_network(sc, plant.n, truth)
+    plant = open_plant(
+        sc.plant.kind,
+        sc.model_path(),
+        physics_dt=sc.sim.physics_dt,
+        integrator=sc.sim.integrator,
+        options=dataclasses.asdict(sc.plant),
+    )
+    try:
+        return _assemble(sc, law, plant)
+    except BaseException:
+        plant.close()
+        raise
+
+
+def _assemble(sc: Scenario, law: Law, plant) -> Setup:
+    net = build_network(sc, plant.sim.n, plant.truth)
     ref = sc.reference
-    g = sc.gains
-    gamma1, gamma2 = effective_gains(law, g.gamma1, g.gamma2)
     X_ot = offtraj_points(sc, net.n_in)
     return Setup(
         scenario=sc,
         law=law,
         net=net,
-        plant=plant,
-        truth=truth,
+        kind=plant.kind,
+        plant=plant.sim,
+        truth=plant.truth,
         reference=sum_of_sines(ref.amplitude, ref.omega, ref.phase, ref.offset),
         input_sign=INPUT_SIGNS[sc.observer.input_sign],
-        gamma1=gamma1,
-        gamma2=gamma2,
+        gains=law.gains(dataclasses.asdict(sc.gains)),
         eps=sc.projection.epsilon_frac * sc.projection.theta_bar**2,
         steps=round(sc.sim.duration / sc.sim.control_dt),
-        substeps=round(sc.sim.control_dt / plant.model.opt.timestep),
+        substeps=round(sc.sim.control_dt / plant.sim.model.opt.timestep),
         X_ot=X_ot,
-        f_ot=truth(X_ot),
+        f_ot=plant.truth(X_ot),
     )

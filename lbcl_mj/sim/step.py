@@ -1,12 +1,13 @@
 """The control step at t_k = k·dt — written once, compiled by numba (interpreted under
 ``LBCL_MJ_NO_JIT=1``), run for every plant by :mod:`lbcl_mj.sim.loop`.
 
-  1. read X = [q; q̇] from MuJoCo; reference x_d, ẋ_d, ẍ_d; errors e, ė, r (eqs. error, resError);
+  1. read the true X = [q; q̇] from MuJoCo and the controller's X̂ = measure(X) (sim/measure.py;
+     today X̂ = X); reference x_d, ẋ_d, ẍ_d; errors e, ė, r of X̂ (eqs. error, resError);
   2. Φ, Φ′ at X and, re-evaluated with the current θ̂ (D5), at every stack point;
   3. u (eq. u) and the input map τ = M(q)·u, clipped to the motors (plant/input_map.py);
-  4. observer output r̃, Δ̂ (E1); the step's record;
+  4. observer output r̃, Δ̂ (E1); the step's record (layout.py: true and measured state apart);
   5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
-     observer ← Euler step; the sample (X, u, Δ̂) enters the history stack once t ≥ t_Δ;
+     observer ← Euler step; the sample (X̂, u, Δ̂) enters the history stack once t ≥ t_Δ;
   6. τ to the motors (ctrl), held by the loop for control_dt (ZOH, D4).
 Every equation is a function of its home module; this module only threads the state through.
 
@@ -19,8 +20,9 @@ Nothing here scores: the truth (f, MuJoCo's q̈, the off-trajectory points) is e
 the loop on what the record holds (:mod:`lbcl_mj.scoring`).
 
 State is a few arrays changed in place (:class:`LoopState`, the history :class:`Stack`); the
-record is preallocated (:class:`Record`). Sample-and-hold monitors (λmin and rank of the stack,
-Γ's spectrum) run every ``monitor_every`` steps.
+record is preallocated (:class:`Record`, columns named in ``layout.py``), as is the stack's
+sample row (``layout.py``). Sample-and-hold monitors (λmin and rank of the stack, Γ's spectrum)
+run every ``monitor_every`` steps.
 """
 
 from __future__ import annotations
@@ -40,10 +42,35 @@ from lbcl_mj.history import (
     stack_append,
     window_snapshot,
 )
-from lbcl_mj.identify.fe import fe_monitor
 from lbcl_mj.laws.dither import dither
+from lbcl_mj.laws.excitation import fe_monitor, stack_information
 from lbcl_mj.laws.gain import gain_update, spectrum_range
-from lbcl_mj.laws.update import residuals, stack_information, theta_step, update_direction
+from lbcl_mj.laws.update import residuals, theta_step, update_direction
+from lbcl_mj.layout import (
+    DELTA_HAT,
+    F_HAT,
+    GAMMA_MAX,
+    GAMMA_MIN,
+    Q_MEAS,
+    QD,
+    QD_MEAS,
+    R_TILDE,
+    STACK_LAMBDA,
+    STACK_N,
+    STACK_RANK,
+    TAU,
+    X_D,
+    E,
+    Q,
+    T,
+    U,
+    sample_delta,
+    sample_jac,
+    sample_phi,
+    sample_row,
+    sample_u,
+    sample_x,
+)
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 from lbcl_mj.observer import (
     DELTA0,
@@ -57,11 +84,9 @@ from lbcl_mj.observer import (
 )
 from lbcl_mj.plant.input_map import PlantIO, input_map, write_ctrl
 from lbcl_mj.reference import sines
+from lbcl_mj.sim.measure import Sensing, measure
 
 Array = np.ndarray
-VEC = ("q", "qd", "x_d", "e", "u", "tau", "f_hat", "delta_hat", "r_tilde")  # (K, ·, n)
-SCA = ("t", "stack_n", "stack_lambda_min", "stack_rank", "gamma_eig_min", "gamma_eig_max")
-T, STACK_N, STACK_LAMBDA, STACK_RANK, GAMMA_MIN, GAMMA_MAX = range(len(SCA))  # Record.sca columns
 STARTED, SATURATED = range(2)  # LoopState.flags
 OK, NONFINITE_U, NONFINITE_X, MAX_STATE, WARNING = 0, 1, 2, 3, 10  # step / divergence codes
 
@@ -84,7 +109,7 @@ class StepParams(NamedTuple):
     t_delta: float  # [s]
     delta0: float  # Δ̂(t0) [rad/s²]
     r_hat0_zero: bool  # r̂(t0) = 0 instead of r(t0)
-    linearized: bool  # alg2's Φ′θ̂ prediction
+    residual: int  # the law's stack residual: index into laws.family.RESIDUALS
     reevaluate: bool  # D5
     placement: int  # dither: index into laws.dither.PLACEMENTS
     dither_shape: int  # d(t): index into laws.dither.SHAPES
@@ -106,8 +131,8 @@ class LoopState(NamedTuple):
 
 
 class Record(NamedTuple):
-    vec: Array  # (K, len(VEC), n)
-    sca: Array  # (K, len(SCA))
+    vec: Array  # (K, len(layout.VEC), n)
+    sca: Array  # (K, len(layout.SCA))
     theta: Array  # (K, ρ): θ̂ used at each step (before its update)
 
 
@@ -126,8 +151,7 @@ def stack_points(
     default), every point's Φ̃, Φ̃′ taken at the current state: ``phi_x``, ``jac_x``."""
     rows = stack.snap[: stack.counters[N_SNAP]]
     N, rho = rows.shape[0], theta.shape[0]
-    ui = np.ascontiguousarray(rows[:, 2 * n : 3 * n])
-    di = np.ascontiguousarray(rows[:, 3 * n : 4 * n])
+    ui, di = sample_u(rows, n), sample_delta(rows, n)
     if p.gamma1 == 0.0 or N == 0:  # the stack term is off: nothing to evaluate
         return ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
     if p.at_current_state:
@@ -136,18 +160,9 @@ def stack_points(
             phi_i[i], jac_i[i] = phi_x[0], jac_x[0]
         return ui, di, phi_i, jac_i
     if p.reevaluate:
-        Xi = np.ascontiguousarray(rows[:, : 2 * n])
-        phi_i, jac_i = forward_jacobian_kernel(Xi, theta, net, p.act, True)
+        phi_i, jac_i = forward_jacobian_kernel(sample_x(rows, n), theta, net, p.act, True)
         return ui, di, phi_i, jac_i
-    phi_i = np.ascontiguousarray(rows[:, 4 * n : 5 * n])
-    return ui, di, phi_i, np.ascontiguousarray(rows[:, 5 * n :]).reshape(N, n, rho)
-
-
-@jit
-def sample_row(X: Array, u: Array, delta_hat: Array, phi: Array, jac: Array, reevaluate: bool):
-    """The stack sample [X, u, Δ̂, Φ̃(X)] (+ vec Φ̃′(X) when D5 is off)."""
-    row = np.concatenate((X, u, delta_hat, phi))
-    return row if reevaluate else np.concatenate((row, jac.ravel()))
+    return ui, di, sample_phi(rows, n), sample_jac(rows, n, rho)
 
 
 @jit
@@ -171,7 +186,7 @@ def _adapt(k, t, p: StepParams, r, jac0, phi_i, jac_i, u_i, d_i, st: LoopState, 
     """θ̂ and Γ⁻¹ Euler steps (eqs. Implementable_Update(2), AdaptiveGamma), in place."""
     rho, n, N = st.theta.shape[0], r.shape[0], jac_i.shape[0]
     if N > 0:
-        resid = residuals(u_i, d_i, phi_i, jac_i, st.theta, p.linearized)
+        resid = residuals(u_i, d_i, phi_i, jac_i, st.theta, p.residual)
         S = stack_information(jac_i)
         _monitor_stack(k, p, S, rec)
     else:
@@ -223,12 +238,22 @@ def _record_sample(p: StepParams, stack: Stack, row: Array) -> None:
 
 @entry
 def control_step(
-    k, p: StepParams, net, scale, ref, io: PlantIO, st: LoopState, stack: Stack, rec: Record
+    k,
+    p: StepParams,
+    net,
+    scale,
+    ref,
+    io: PlantIO,
+    sensing: Sensing,
+    st: LoopState,
+    stack: Stack,
+    rec: Record,
 ) -> int:
     """One control step (module docstring); OK, or NONFINITE_U when τ is not finite.
     ``net``: the raw network's kernel arguments (Φ̃); ``scale``: s, per joint."""
     n, t = io.qpos.shape[0], k * p.dt
-    X = np.concatenate((io.qpos, io.qvel))
+    X_true = np.concatenate((io.qpos, io.qvel))
+    X = measure(k, X_true, sensing)  # what the controller knows
     q, qd = X[:n], X[n:]
     x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
@@ -241,17 +266,9 @@ def control_step(
     st.flags[SATURATED] += saturated
     r_tilde, delta_hat = _observe(p, st, r, u)
     v = rec.vec[k]
-    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8] = (
-        q,
-        qd,
-        x_d,
-        e,
-        u,
-        tau,
-        f_hat,
-        delta_hat,
-        r_tilde,
-    )
+    v[Q], v[QD], v[Q_MEAS], v[QD_MEAS] = X_true[:n], X_true[n:], q, qd
+    v[X_D], v[E], v[U], v[TAU], v[F_HAT] = x_d, e, u, tau, f_hat
+    v[DELTA_HAT], v[R_TILDE] = delta_hat, r_tilde
     rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
     _monitor_gain(k, p, st, rec)
     _adapt(k, t, p, r / scale, jac_x[0], phi_i, jac_i, u_i / scale, d_i / scale, st, rec)

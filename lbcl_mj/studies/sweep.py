@@ -1,4 +1,5 @@
-"""Seed sweeps: every (scenario, law, seed), one result file per run, resumable, losing nothing.
+"""Seed sweeps: every (scenario, law, seed), one result file per run, resumable, losing nothing;
+and their aggregate (:func:`summarize`; written by ``report/summary.py``).
 
 Layout of the output folder::
 
@@ -35,14 +36,20 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import write_json
-from lbcl_mj.parallel import imap_unordered
+from lbcl_mj.laws import BASELINE, LAWS
+from lbcl_mj.metrics import improvement
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
-from lbcl_mj.study import Job, default_workers, run_job
+from lbcl_mj.studies.jobs import Job, default_workers, run_job
+from lbcl_mj.studies.paper import paper_reference
+from lbcl_mj.studies.pool import imap_unordered
+from lbcl_mj.studies.stats import describe
 
 REQUIRED = (
     "rms_e",
@@ -56,6 +63,10 @@ REQUIRED = (
 )
 PAPER_DIR = shipped.scenarios() / "paper"
 DASK_TIMEOUT = 5  # seconds to reach a scheduler
+METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")  # box plots too
+# in the tables only (no box plot); their bootstrap uses its own generator, so adding them
+# leaves every CI of METRICS as it was
+EXTRA = ("rms_f_late", "rms_f_offtraj_late", "stack_rank_max", "stack_lambda_min_max")
 
 
 @dataclass(frozen=True)
@@ -288,3 +299,47 @@ def load_failures(jobs: list[SweepJob], out: str | Path) -> list[tuple[SweepJob,
                 error = "unreadable failure record"
             failures.append((job, error))
     return failures
+
+
+def summarize(
+    results: dict[tuple[str, str, int], dict], paper: frozenset = frozenset()
+) -> list[dict[str, Any]]:
+    """Rows per (scenario, law, metric): stats of the metric and of the paired improvement."""
+    rng, rng_extra = np.random.default_rng(0), np.random.default_rng(1)
+    rows = []
+    for name in sorted({k[0] for k in results}):
+        laws = sorted({k[1] for k in results if k[0] == name}, key=law_order)
+        for law in laws:
+            seeds = sorted(k[2] for k in results if k[:2] == (name, law))
+            for metric in METRICS + EXTRA:
+                r = rng if metric in METRICS else rng_extra
+                vals = [results[name, law, s].get(metric) for s in seeds]
+                vals = [np.nan if v is None else v for v in vals]
+                row = {
+                    "scenario": name,
+                    "law": law,
+                    "metric": metric,
+                    **describe(vals, r),
+                    "paper": paper_reference(name, law, metric, paper),
+                }
+                paired = [s for s in seeds if (name, BASELINE, s) in results]
+                if law != BASELINE and paired:
+                    imps = [
+                        improvement(
+                            results[name, law, s].get(metric),
+                            results[name, BASELINE, s].get(metric),
+                        )
+                        for s in paired
+                    ]
+                    row["improvement"] = describe(imps, r)
+                row["diverged"] = sum(bool(results[name, law, s]["diverged"]) for s in seeds)
+                row["truth_invalid"] = sum(
+                    not results[name, law, s].get("truth_valid", True) for s in seeds
+                )
+                rows.append(row)
+    return rows
+
+
+def law_order(law: str) -> int:
+    """Registration order of the laws (the paper's three first); unknown names last."""
+    return list(LAWS).index(law) if law in LAWS else len(LAWS)

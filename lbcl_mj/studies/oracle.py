@@ -1,10 +1,12 @@
-"""θ* of a scenario, fitted once and cached on disk (identify/oracle.py does the fitting).
+"""The oracle study: θ* of a scenario, fitted once and cached on disk (``identify/oracle.py``
+does the fitting).
 
 θ* depends on the scenario and its model only — not on the laws or seeds a comparison runs:
 the fit starts from ``oracle.restarts`` draws of the scenario's θ̂(0) distribution and from
-the three laws' θ̂(T) of the scenario's own seed (``seed``: reused when the comparison ran it,
-else run here). Measured on the 8 paper and arm scenarios, 3 random starts plus these warm
-starts reach the best cost that 5 plus the warm starts reached, within 1 %, on every one.
+the paper's three laws' θ̂(T) of the scenario's own seed (reused when the comparison ran it,
+else run here). On the 8 paper and arm scenarios, 3 random starts plus these warm starts
+reached the best cost that 5 plus the warm starts reached, within 1 %, on every one
+(docs/decisions.md, "Oracle").
 
 The cache key is the scenario's fingerprint (its resolved values and model text; the name,
 description and default law do not enter) and :data:`VERSION` of the procedure; the file is
@@ -23,11 +25,13 @@ from threadpoolctl import threadpool_limits
 
 from lbcl_mj.identify.oracle import REGIONS, OracleFit, oracle_for
 from lbcl_mj.io import atomic_path
+from lbcl_mj.laws import paper_laws
+from lbcl_mj.runs import run
 from lbcl_mj.scenario.fingerprint import fingerprint
 
 Array = np.ndarray
 VERSION = 2  # of the fitting procedure: changing it misses every cached θ*
-LAWS = ("alg1", "alg2", "baseline")
+LAWS = paper_laws()  # whose θ̂(T) at the scenario's seed warm-start the fit
 
 
 def cache_root() -> Path:
@@ -72,9 +76,7 @@ def _save(path: Path, fit: OracleFit) -> None:
 
 
 def warm_starts(sc) -> list[Array]:
-    """The three laws' θ̂(T) at the scenario's seed."""
-    from lbcl_mj.runs import run  # late: runs imports the simulation
-
+    """The paper's three laws' θ̂(T) at the scenario's seed."""
     return [run(sc, law, sc.seed)[0].theta_final for law in LAWS]
 
 

@@ -1,9 +1,10 @@
-"""The paper reproduction: 4 experiments × 3 laws × K seeds → Tables I and II.
+"""The paper's experiments and its printed Tables I and II — the data every study compares with.
 
-Tables I (circular) and II (sinusoidal) in the paper's layout, our value beside the printed
-one, and the improvement rows (1 − metric/baseline). With one seed the cells are that seed's
-values; with K > 1 they are the median and interquartile range over seeds, and improvements
-are the median of the per-seed (paired, same θ̂(0)) improvements.
+4 experiments (f1, f2 × circular, sinusoid) × the paper's three laws; :func:`aggregate` puts
+our values beside the printed ones with the improvement rows (1 − metric/baseline). With one
+seed the cells are that seed's values; with K > 1 they are the median and interquartile range
+over seeds, and improvements are the median of the per-seed (paired, same θ̂(0))
+improvements. Rendered by ``report/tables.py``.
 """
 
 from __future__ import annotations
@@ -14,23 +15,17 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj import shipped
-from lbcl_mj.report.stats import law_stats
+from lbcl_mj.laws import BASELINE, paper_laws
+from lbcl_mj.studies.stats import law_stats
 
 PAPER_SCENARIOS = shipped.scenarios() / "paper"
 
 TRAJECTORIES = ("circular", "sinusoid")
 DRIFTS = ("f1", "f2")
-LAWS = ("alg1", "alg2", "baseline")
-METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj")
-METRIC_LABELS = {
-    "rms_e": "RMS ‖e‖ [rad]",
-    "rms_u": "RMS ‖τ‖ [N m]",
-    "rms_f": "RMS ‖f − f̂‖ [N m]",
-    "rms_f_offtraj": "RMS ‖f(X_OT) − f̂(X_OT)‖ [N m]",
-}
+LAWS = paper_laws()  # Algorithm 1, Algorithm 2, the baseline: the columns of Tables I and II
+METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj")  # the rows of Tables I and II
 # The score of f̂ ≡ 0 for the f̃ metrics (run_metrics).
 REFERENCE = {"rms_f": "rms_f_reference", "rms_f_offtraj": "offtraj_f_reference"}
-LAW_LABELS = {"alg1": "Algorithm 1", "alg2": "Algorithm 2", "baseline": "Baseline"}
 
 # Tables I and II as printed: (trajectory, drift, law) -> metric -> value.
 _PRINTED = {
@@ -87,7 +82,7 @@ def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[
             for law in LAWS:
                 for metric in METRICS:
                     runs = {
-                        lw: [metrics[traj, drift, lw, s] for s in seeds] for lw in (law, "baseline")
+                        lw: [metrics[traj, drift, lw, s] for s in seeds] for lw in (law, BASELINE)
                     }
                     ours, imp = law_stats(runs, metric)[law]
                     div = sum(bool(metrics[traj, drift, law, s]["diverged"]) for s in seeds)
@@ -107,7 +102,7 @@ def aggregate(metrics: dict[tuple[str, str, str, int], dict[str, Any]]) -> list[
                             "improvement": imp,
                             "paper": paper_value(traj, drift, law, metric),
                             "paper_improvement": None
-                            if law == "baseline"
+                            if law == BASELINE
                             else paper_improvement(traj, drift, law, metric),
                             "diverged_runs": div,
                             "reference": ref,
@@ -124,8 +119,19 @@ def wins(metrics: dict[tuple[str, str, str, int], dict[str, Any]], law: str, met
     for traj in TRAJECTORIES:
         for drift in DRIFTS:
             n = sum(
-                metrics[traj, drift, law, s][metric] < metrics[traj, drift, "baseline", s][metric]
+                metrics[traj, drift, law, s][metric] < metrics[traj, drift, BASELINE, s][metric]
                 for s in seeds
             )
             out[f"{drift}_{traj}"] = (n, len(seeds))
     return out
+
+
+def paper_reference(
+    scenario: str, law: str, metric: str, paper: frozenset = frozenset()
+) -> float | None:
+    """The paper's single-seed value for an unmodified paper scenario (name
+    paper_<drift>_<traj>, listed in ``paper``), else None."""
+    parts = scenario.split("_")
+    if scenario not in paper or len(parts) != 3 or parts[0] != "paper" or metric not in METRICS:
+        return None
+    return paper_value(parts[2], parts[1], law, metric)

@@ -1,4 +1,5 @@
-"""Many runs at once: a grid of (scenario, law, seed), run in-process or on a process pool.
+"""Many runs at once: jobs of (scenario, law, seed), run in-process or on a process pool, and
+their results regrouped by any key of the job.
 
 θ̂(0) depends only on the seed (and the network), so every law and every scenario with the
 same network starts from the same draw within a seed. Results come back in job order, and
@@ -8,12 +9,13 @@ each run is deterministic, so the pool size never changes a number.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from lbcl_mj.parallel import map_ordered
 from lbcl_mj.runs import run, warm_up
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.studies.pool import map_ordered
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,7 @@ class Job:
 
 
 def run_job(job: Job) -> dict[str, Any]:
-    """Run one job; return its metrics (and series if asked)."""
+    """Run one job; its metrics, θ̂(T) (and series if asked)."""
     sc = load_scenario(job.scenario, dict(job.changes))
     result, _ = run(sc, job.law, job.seed)
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
@@ -45,8 +47,24 @@ def default_workers() -> int:
 
 def run_jobs(jobs: list[Job], workers: int | None = None, progress=None) -> list[dict[str, Any]]:
     """Run every job on ``workers`` processes (1 = in this process); results in job order.
-    Ctrl-C stops at once; a job's error is raised naming the job (lbcl_mj/parallel.py)."""
+    Ctrl-C stops at once; a job's error is raised naming the job (studies/pool.py)."""
     workers = default_workers() if workers is None else workers
     if workers > 1 and len(jobs) > 1:
         warm_up(load_scenario(jobs[0].scenario))  # compile once, here, not in every worker
     return map_ordered(run_job, jobs, workers, progress)
+
+
+def collect(
+    jobs: Sequence[Job],
+    results: Sequence[dict[str, Any]],
+    key: Callable[[Job], Hashable],
+    value: Callable[[dict[str, Any]], Any] = lambda r: r["metrics"],
+    where: Callable[[Job, dict[str, Any]], bool] = lambda j, r: True,
+) -> dict[Hashable, list[Any]]:
+    """Regroup results: ``key(job)`` → the ``value`` of every result ``where`` holds, in job
+    order (so per key, seeds in the order they were planned)."""
+    out: dict[Hashable, list[Any]] = {}
+    for job, res in zip(jobs, results, strict=True):
+        if where(job, res):
+            out.setdefault(key(job), []).append(value(res))
+    return out

@@ -1,0 +1,40 @@
+"""The stack's information matrix and its excitation (Assumption FE_Controls, Lemma 1 (iii)).
+
+S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂): the term the LS gain adds (eq. AdaptiveGamma), the matrix whose
+λmin the FE assumption bounds below by λ_e, and whose rank is the rank of
+[Φ′ᵀ(X_1, θ̂), …, Φ′ᵀ(X_N, θ̂)] of Lemma 1 (iii). The rank is counted from S's eigenvalues w as
+#{w_j > rtol · max(w_max, 0)} (``metrics.rank_rtol``, default 1e-10, i.e. singular values above
+1e-5 σ_max — S squares the singular values, so a tolerance much below √eps ≈ 1e-8 would count
+round-off). The control step monitors both; the maxmin stack policy ranks by them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lbcl_mj._jit import jit
+
+Array = np.ndarray
+
+
+@jit
+def stack_information(jac_i: Array) -> Array:
+    """S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) as one matrix product (ρ × ρ); ``jac_i`` (N, n, ρ)."""
+    N, n, rho = jac_i.shape
+    flat = jac_i.reshape(N * n, rho)
+    return flat.T @ flat
+
+
+@jit
+def numerical_rank(w: Array, rtol: float) -> int:
+    """Number of eigenvalues of a PSD matrix above rtol·λmax (w sorted ascending)."""
+    if len(w) == 0 or not w[-1] > 0.0:
+        return 0
+    return int(np.sum(w > rtol * w[-1]))
+
+
+@jit
+def fe_monitor(S: Array, rtol: float):
+    """(λmin(S), rank of the stack by Lemma 1 (iii)) for S = Σ_i Φ′ᵢᵀΦ′ᵢ."""
+    w = np.linalg.eigvalsh(S)
+    return w[0], numerical_rank(w, rtol)

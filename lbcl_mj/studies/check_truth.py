@@ -1,0 +1,91 @@
+"""``lbcl-mj check-truth``: does the ground truth describe the plant? Both checks on a model.
+
+- random states inside the joint ranges (``plant/check.check_random_states``);
+- the states along a short closed-loop run (baseline law) on a sum of sines around the middle
+  of each joint's range, inside it, at the model's own physics step and a control period of
+  the whole number of those steps nearest above 10 ms (:func:`check_along_run`).
+
+Each gives the largest residual max_j |q̈_MuJoCo − (f + u)|_j, where, and why
+(``plant/check.diagnose``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from lbcl_mj.plant import compile_model, open_plant
+from lbcl_mj.plant.check import TruthCheck, check_random_states, diagnose
+from lbcl_mj.plant.intake import ArmInfo
+from lbcl_mj.runs import run
+from lbcl_mj.scenario import (
+    InitialConfig,
+    MetricsConfig,
+    PlantConfig,
+    ReferenceConfig,
+    Scenario,
+    SimConfig,
+)
+from lbcl_mj.scenario.fit import fit_to_model
+
+CONTROL_DT = 0.01  # [s] the check's control period is the first whole number of steps ≥ this
+
+
+def check_reference(info: ArmInfo, path: str | Path, duration: float) -> Scenario:
+    """A sum of sines inside every joint's range, and the scenario that runs it."""
+    lo = np.where(info.limited, info.ranges[:, 0] + info.margins, -1.0)
+    hi = np.where(info.limited, info.ranges[:, 1] - info.margins, 1.0)
+    mid = np.where(info.limited, 0.5 * (lo + hi), 0.0)
+    amp = np.where(info.limited, np.minimum(0.3, 0.2 * (hi - lo)), 0.3)
+    phase = 0.5 * np.pi * np.arange(info.n)
+    q0 = mid + amp * np.sin(phase)
+    dt = info.timestep
+    control_dt = dt * max(1, math.ceil(CONTROL_DT / dt - 1e-9))  # whole physics steps
+    return Scenario(
+        name="check-truth",
+        law="baseline",
+        sim=SimConfig(duration=max(duration, 2 * control_dt), control_dt=control_dt),
+        plant=PlantConfig(kind="arm", model=str(Path(path).resolve())),
+        reference=ReferenceConfig(
+            label="check",
+            amplitude=amp.tolist(),
+            omega=[0.8] * info.n,
+            phase=phase.tolist(),
+            offset=mid.tolist(),
+        ),
+        initial=InitialConfig(q=q0.tolist(), qd=[0.0] * info.n),
+        metrics=MetricsConfig(
+            offtraj_low=[*lo, *[-1.0] * info.n],
+            offtraj_high=[*hi, *[1.0] * info.n],
+            offtraj_points=10,
+        ),
+        source=str(path),
+    )
+
+
+def check_along_run(path: str | Path, duration: float = 10.0) -> TruthCheck:
+    """The closed-loop check (module docstring)."""
+    sc = check_reference(compile_model(path).info, path, duration)
+    result, _ = run(fit_to_model(sc, str(path)))
+    s = result.series
+    k = int(np.nanargmax(s["truth_residual"]))
+    with open_plant("arm", path, physics_dt=sc.sim.physics_dt) as arm:
+        arm.sim.reset(s["q"][k], s["qd"][k])
+        arm.sim.apply(s["tau"][k])
+        reasons = diagnose(arm.truth, arm.sim, s["tau"][k])
+    return TruthCheck(float(s["truth_residual"][k]), s["q"][k], s["qd"][k], s["u"][k], reasons)
+
+
+def check_truth(
+    path: str | Path,
+    *,
+    states: int = 200,
+    qd_max: float = 3.0,
+    u_max: float = 20.0,
+    duration: float = 10.0,
+) -> tuple[TruthCheck, TruthCheck]:
+    """(the random-state check, the check along a run) of the model at ``path``."""
+    rand = check_random_states(path, states, qd_max=qd_max, u_max=u_max)
+    return rand, check_along_run(path, duration)

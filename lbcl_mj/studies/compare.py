@@ -1,0 +1,158 @@
+"""The comparison study (``lbcl-mj compare``): every law on one scenario from the same θ̂(0)
+per seed, the oracles θ* and θ*_traj beside them, and the rigid-body comparator on an arm.
+
+Returns a :class:`Comparison` — numbers only; ``report/compare.py`` writes it (report.md,
+results.json/csv, figures, recording). The laws are the registered ones
+(``laws/family.py``), or the ones asked for. With K > 1 seeds the report's cells are
+median [IQR] over seeds and improvements are medians of per-seed paired improvements.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from lbcl_mj.identify.oracle import floors
+from lbcl_mj.identify.rls import regressors, rls_comparator
+from lbcl_mj.laws import BASELINE, law_names
+from lbcl_mj.phases import Phases
+from lbcl_mj.runs import warm_up
+from lbcl_mj.scenario import Scenario, load_scenario
+from lbcl_mj.sim import Setup, build
+from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
+from lbcl_mj.studies.oracle import scenario_oracle
+
+Array = np.ndarray
+
+
+@dataclass(frozen=True, kw_only=True)
+class Comparison:
+    """What a comparison found."""
+
+    scenario: Scenario
+    seeds: list[int]
+    laws: tuple[str, ...]
+    runs: dict[str, list[dict[str, Any]]]  # law → metrics per seed, in seed order
+    series: dict[str, dict[str, Array]]  # law → the first seed's series
+    oracle: dict[str, Any]  # θ*, θ*_traj, their floors, the comparator (oracle_summary)
+    truth_residual_max: float  # over every step of every run [rad/s²]
+
+
+def compare(
+    scenario: str | Path,
+    seeds: list[int],
+    workers: int | None = None,
+    progress=None,
+    phases: Phases | None = None,
+    laws: tuple[str, ...] | None = None,
+) -> Comparison:
+    """Run the laws × seeds on one scenario; every phase (start, runs, oracle, comparator)
+    announced and timed on ``phases``."""
+    sc, ph = load_scenario(scenario), phases or Phases()
+    laws = tuple(laws or law_names())
+    if BASELINE not in laws:
+        laws = (*laws, BASELINE)  # every improvement is against it
+    jobs = [Job(str(scenario), law, s, keep_series=(s == seeds[0])) for s in seeds for law in laws]
+    with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see studies/oracle.py
+        with ph("start", "loading the compiled control step (compiling it the first time)"):
+            warm_up(sc)
+        plural = "s" * (len(seeds) > 1)
+        with ph("runs", f"{len(jobs)} runs ({len(laws)} laws × {len(seeds)} seed{plural})"):
+            results = run_jobs(jobs, workers, progress)
+        runs = collect(jobs, results, _law)
+        series = _one(jobs, results, lambda r: r["series"], lambda j, r: "series" in r)
+        first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
+        at_seed = _one(jobs, results, _theta, lambda j, r: j.seed == sc.seed)
+        orc = oracle_summary(sc, series, first, at_seed, ph)
+    residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
+    return Comparison(
+        scenario=sc,
+        seeds=list(seeds),
+        laws=laws,
+        runs={law: runs[law] for law in laws},
+        series={law: series[law] for law in laws},
+        oracle=orc,
+        truth_residual_max=residual,
+    )
+
+
+def _law(job: Job) -> str:
+    return job.law
+
+
+def _theta(result: dict[str, Any]) -> Array:
+    return result["theta_final"]
+
+
+def _one(jobs, results, value, where) -> dict[str, Any]:
+    """Per law, the ``value`` of the one result ``where`` selects."""
+    return {law: v[0] for law, v in collect(jobs, results, _law, value, where).items()}
+
+
+def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> dict[str, Any]:
+    """θ* (studies/oracle.py: cached per scenario; warm-started from the paper laws' θ̂(T) at
+    the scenario's seed, ``at_seed`` when this comparison ran it) fitted on Ω and the curve,
+    and the trajectory-only θ* fitted on the curve alone; their floors; ``first``: the laws'
+    θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
+    warm = at_seed if set(WARM_LAWS) <= set(at_seed) else None
+    with build(sc) as setup:
+        with ph("oracle", "θ*, the network fitted offline (on Ω and the curve; on the curve)"):
+            fit, hit = scenario_oracle(sc, setup, warm)
+            fit_t, hit_t = scenario_oracle(sc, setup, warm, "trajectory")
+            ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
+        per_law = {law: _floors(setup, fit.theta, s, first[law]) for law, s in series.items()}
+        per_traj = {law: _floors(setup, fit_t.theta, s, first[law]) for law, s in series.items()}
+        rls = None
+        if setup.kind.rigid_body and "alg1" in series:
+            with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
+                rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
+    trajectory = {
+        "theta": fit_t.theta,
+        "cost": fit_t.cost,
+        "rms_train": fit_t.rms_train,
+        "per_law": per_traj,
+        "cached": hit_t,
+    }
+    return {
+        "rls": rls,
+        "theta": fit.theta,
+        "cost": fit.cost,
+        "rms_train": fit.rms_train,
+        "costs": fit.costs,
+        "sigma": fit.sigma,
+        "per_law": per_law,
+        "cached": hit,
+        "trajectory": trajectory,
+    }
+
+
+def _floors(setup: Setup, theta, series: dict, theta_final) -> dict[str, float]:
+    """Φ(·, θ*)'s errors on the run's states and off the trajectory, and ‖θ̂(T) − θ*‖."""
+    out = floors(setup.net, theta, series, setup.X_ot, setup.f_ot)
+    out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
+    return out
+
+
+def rls_variants(setup: Setup, s: dict, t_delta: float) -> dict[str, dict]:
+    """The comparator fed the observer's q̈ and the exact one, on regressors computed once."""
+    n = s["q"].shape[1]
+    traj = regressors(setup.truth, s["q"], s["qd"])
+    off = regressors(setup.truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
+    return {
+        kind: rls_comparator(
+            setup.truth,
+            s,
+            t_delta,
+            setup.X_ot,
+            setup.f_ot,
+            exact=kind == "exact",
+            traj=traj,
+            offtraj=off,
+        )
+        for kind in ("observer", "exact")
+    }
