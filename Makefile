@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run paper test test-slow lint bench clean
+.PHONY: run paper test test-slow lint bench bench-ab clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -39,6 +39,10 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_run.py
 	$(BIN)/python benchmarks/bench_main_job.py
+
+## bench-ab: this checkout against another (OTHER=path of a checkout), interleaved in one call
+bench-ab: $(STAMP)
+	$(BIN)/python benchmarks/bench_ab.py --other $(OTHER)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache

@@ -61,16 +61,16 @@ def time_law(path: Path, law: str, repeat: int, changes: dict | None = None) -> 
 def floor(path: Path, repeat: int) -> float:
     """Wall time of the scenario's physics alone: K control periods of ``advance``, τ = 0."""
     sc = load_scenario(path)
-    setup = build(sc, "baseline")
-    plant, qacc, walls = setup.plant, np.empty(setup.plant.n), []
-    for _ in range(repeat):
-        plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
-        plant.apply(np.zeros(plant.n))
-        t0 = time.perf_counter()
-        for _ in range(setup.steps):
-            plant.advance(setup.substeps, qacc)
-        walls.append(time.perf_counter() - t0)
-    plant.close()
+    walls = []
+    with build(sc, "baseline") as setup:
+        plant, qacc = setup.plant, np.empty(setup.plant.n)
+        for _ in range(repeat):
+            plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
+            plant.apply(np.zeros(plant.n))
+            t0 = time.perf_counter()
+            for _ in range(setup.steps):
+                plant.advance(setup.substeps, qacc)
+            walls.append(time.perf_counter() - t0)
     return statistics.median(walls)
 
 

@@ -53,6 +53,9 @@ ROWS = (
 )
 
 
+WORDS = {2: "two", 3: "three", 4: "four", 5: "five"}
+
+
 def _fmt(stat: Stat, pct: bool = False) -> str:
     return spread(stat.median, stat.q25, stat.q75, stat.n, pct=pct)
 
@@ -252,9 +255,9 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         f"# {sc.name}: {names}",
         "",
         f"{sc.description} — scenario `{sc.source}`, {sc.sim.duration:g} s, {which}; the "
-        f"{len(runs)} laws start from the same θ̂(0) in each seed. e_OT(t) is the "
-        "off-trajectory error at time t, the mean over the fixed test points X_OT of ‖f − f̂‖ "
-        "(the figures' lower panel); n/a: the law does not have the quantity (the baseline "
+        f"{WORDS.get(len(runs), len(runs))} laws start from the same θ̂(0) in each seed. e_OT(t) "
+        "is the off-trajectory error at time t, the mean over the fixed test points X_OT of "
+        "‖f − f̂‖ (the figures' lower panel); n/a: the law does not have the quantity (the baseline "
         "has no stack).",
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
