@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.identify.bands import band_metrics, bands_of
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
 from lbcl_mj.metrics import run_metrics
@@ -102,6 +103,8 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
             setup.law.has_stack,
         )
     )
+    bands = bands_of(setup, series)  # f̂ = Φ(·, θ̂(T)) by distance from the data
+    metrics.update(band_metrics(bands, setup.net.forward(bands.X, sim.theta_final)))
     reason = divergence_reason(sim.code, sc.sim.max_state)
     tol = sc.metrics.truth_tolerance
     metrics.update(

@@ -106,17 +106,22 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     ]
     assert "Truth residual" in md and "within the tolerance" in md
     assert "Oracle θ*" in md and "Finite excitation" in md
+    assert "Where f is learned" in md and "Identification in function space" in md
+    assert "‖θ̂(T) − θ*‖" not in md  # weight distances are in results.json only
     data = json.loads((out / "results.json").read_text())
     floors = data["oracle"]["per_law"]["alg1"]
     assert floors["oracle_rms_f"] > 0 and floors["oracle_rms_f_offtraj"] > 0
+    assert 0 < floors["theta_distance_aligned"] <= floors["theta_distance"]
+    assert len(floors["function_distance"]) == 4 and floors["function_distance_omega"] > 0
+    assert data["runs"]["alg1"][0]["f_band0_count"] >= 50
     traj = data["oracle"]["trajectory"]  # θ* from the curve alone: no better off it than θ*
-    assert "Trajectory-only θ*" in md and traj["per_law"]["alg1"]["theta_distance"] > 0
+    assert "the best fit to the data along the curve" in md and traj["per_law"]["alg1"]["theta_distance"] > 0
     assert traj["rms_train"] <= data["oracle"]["rms_train"]
     rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
     assert (out / "results.csv").read_text().count("\n") == 1 + 3 * len(ROWS)
-    assert len(figures) == 6 and all(p.stat().st_size > 10_000 for p in figures)
+    assert len(figures) == 7 and all(p.stat().st_size > 10_000 for p in figures)
     rows, _ = rows_by_entity(out / "recording.rrd")
     for law in ("alg1", "alg2", "baseline"):
         assert rows[f"/{law}/function/f/joint1"] == 300

@@ -15,17 +15,18 @@ from typing import Any
 
 import numpy as np
 
+from lbcl_mj.identify.bands import labels as band_labels
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import csv_text, number, spread
-from lbcl_mj.report.figures import write_compare_figures
+from lbcl_mj.report.figures import write_band_figure, write_compare_figures
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.studies.compare import Comparison
-from lbcl_mj.studies.stats import Stat, law_stats
+from lbcl_mj.studies.stats import Stat, law_stats, median
 
 # (metric, label, improvement row?). e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, the
 # off-trajectory error of the figures; its rows are its RMS over time (D6), min and final.
@@ -107,6 +108,7 @@ def write_comparison(
     with ph("figures", "drawing the figures"):
         bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
         figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds)
+        figures.append(write_band_figure(cmp.runs, cmp.oracle, out, sc.name))
     if record:
         with ph("recording", "writing recording.rrd"):
             model = load_model(sc.model_path())
@@ -182,30 +184,90 @@ def _oracle_lines(sc, runs, orc: dict[str, Any]) -> list[str]:
         f"{o.restarts} random starts and the laws' θ̂(T); training RMS {orc['rms_train']:.3g}): "
         f"floor on the trajectory {first['oracle_rms_f']:.4g}, off the trajectory "
         f"{first['oracle_rms_f_offtraj']:.4g} rad/s². Gap to the floor (median − floor, on / "
-        f"off): " + "; ".join(gaps) + f". ‖θ̂(T) − θ*‖ (first seed): {dist} — a distance in "
-        "weight space, blind to the network's symmetries (permuted or sign-flipped hidden "
-        "units give the same Φ).",
+        f"off): " + "; ".join(gaps) + ". Identification in function space, mean over Ω of "
+        f"‖Φ(·, θ̂(T)) − Φ(·, θ*)‖ (first seed): {dist} rad/s² (weight distances, blind to "
+        "the network's symmetries, are in results.json only, raw and aligned).",
         "",
         _trajectory_line(orc["trajectory"]),
         *_rls_lines(orc),
     ]
 
 
-def _distances(per_law: dict[str, dict[str, float]]) -> str:
-    """ "alg1 10.6, alg2 10.7, …": each law's ‖θ̂(T) − θ*‖."""
-    return ", ".join(f"{law} {number(v['theta_distance'], '.3g')}" for law, v in per_law.items())
+def _distances(per_law: dict[str, dict[str, Any]]) -> str:
+    """ "alg1 0.12, alg2 0.31, …": each law's mean ‖Φ(·, θ̂(T)) − Φ(·, θ*)‖ over Ω."""
+    return ", ".join(
+        f"{law} {number(v['function_distance_omega'], '.3g')}" for law, v in per_law.items()
+    )
+
+
+def _band_lines(cmp: Comparison) -> list[str]:
+    """Errors by distance from the data (identify/bands.py): per band the laws' medians over
+    seeds, f̂ ≡ 0, θ* and the best fit to the visited data; and the function distance to θ*."""
+    runs, orc = cmp.runs, cmp.oracle
+    first = next(iter(orc["per_law"].values()))
+    edges = first["band_edges"]
+    names = band_labels(tuple(edges))
+    lead = next(iter(runs.values()))[0]
+    laws = list(runs)
+    head = [
+        "band (distance to the data)",
+        "points",
+        *(_label(law) for law in laws),
+        "f̂ ≡ 0",
+        "θ*",
+        "best fit to the curve θ*_traj",
+    ]
+    out = [
+        "## Where f is learned: errors by distance from the data",
+        "",
+        "Each test point (uniform in Ω, and near the visited states) is binned by its distance "
+        "to the states the run visited, in half-widths of Ω. Cells: mean ‖f − f̂‖ over the band "
+        "at the end of the run [rad/s²] (median over seeds); f̂ ≡ 0 and the oracles on the "
+        "first seed's test set; points: the first law's first seed. θ*_traj is the best fit "
+        "to the data along the curve — what the curve determines near it, not a floor off it.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|---" * len(head) + "|",
+    ]
+    traj = orc["trajectory"]["per_law"][laws[0]]
+    for i, name in enumerate(names):
+        cells = [name, str(lead[f"f_band{i}_count"])]
+        cells += [number(median([m[f"f_band{i}"] for m in runs[law]]), ".3g") for law in laws]
+        cells += [
+            number(lead[f"f_band{i}_zero"], ".3g"),
+            number(first[f"oracle_band{i}"], ".3g"),
+            number(traj[f"oracle_band{i}"], ".3g"),
+        ]
+        out.append("| " + " | ".join(cells) + " |")
+    out += [
+        "",
+        "Identification in function space, mean ‖Φ(·, θ̂(T)) − Φ(·, θ*)‖ per band [rad/s²], "
+        "first seed:",
+        "",
+        "| band | " + " | ".join(_label(law) for law in laws) + " |",
+        "|---" * (len(laws) + 1) + "|",
+    ]
+    per = orc["per_law"]
+    for i, name in enumerate([*names, "Ω (uniform points)"]):
+        key = (
+            (lambda v, i=i: v["function_distance"][i])
+            if i < len(names)
+            else (lambda v: v["function_distance_omega"])
+        )
+        out.append(f"| {name} | " + " | ".join(number(key(per[law]), ".3g") for law in laws) + " |")
+    return [*out, ""]
 
 
 def _trajectory_line(traj: dict[str, Any]) -> str:
-    """The trajectory-only θ*: what any learner can know from data along this curve."""
+    """θ*_traj: the best fit to the data along the curve."""
     first = next(iter(traj["per_law"].values()))
     dist = _distances(traj["per_law"])
     return (
-        f"Trajectory-only θ* (fitted on the reference's states alone — what any learner can "
-        f"know from data along this curve; training RMS {traj['rms_train']:.3g}): floor on "
-        f"the trajectory {first['oracle_rms_f']:.4g}, off it "
-        f"{first['oracle_rms_f_offtraj']:.4g} rad/s²; ‖θ̂(T) − θ*_traj‖ (first seed): "
-        f"{dist}."
+        f"θ*_traj, the best fit to the data along the curve (the reference's states alone; "
+        f"training RMS {traj['rms_train']:.3g}): on the trajectory {first['oracle_rms_f']:.4g}, "
+        f"off it {first['oracle_rms_f_offtraj']:.4g} rad/s² — off the curve the data do not "
+        f"determine it, so this is no floor there; mean over Ω of ‖Φ(·, θ̂(T)) − "
+        f"Φ(·, θ*_traj)‖ (first seed): {dist}."
     )
 
 
@@ -273,6 +335,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         "",
         *_oracle_lines(sc, runs, orc),
         "",
+        *_band_lines(cmp),
         f"## Figures (seed {seeds[0]})",
         "",
         *[f"![{p.stem}]({p.name})" for p in figures],

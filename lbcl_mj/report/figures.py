@@ -16,10 +16,12 @@ matplotlib.use("Agg")  # headless: never open a window
 import matplotlib.pyplot as plt
 import numpy as np
 
+from lbcl_mj.identify.bands import labels as band_labels
 from lbcl_mj.io import save_figure
 from lbcl_mj.laws import get_law
 from lbcl_mj.report.plotting import E_OT, E_OT_DEF, F_ERR, F_HAT, figure, level, lines, style
 from lbcl_mj.studies.paper import DRIFTS, LAWS
+from lbcl_mj.studies.stats import median
 
 # (file stem, trajectory, series key, title)
 PAPER_FIGURES = (
@@ -177,3 +179,48 @@ def write_compare_figures(
     """:func:`compare_figures` as PNG in ``out``; return their paths."""
     made = compare_figures(runs, title, lambda_e, gamma_bounds)
     return [_save(fig, Path(out) / f"{stem}.png") for stem, fig in made.items()]
+
+
+def band_figure(runs: dict[str, list[dict]], oracle: dict, title: str) -> plt.Figure:
+    """Error against distance from the data (identify/bands.py): one line per law (median over
+    seeds of the mean ‖f − f̂‖ per band at the end of the run), f̂ ≡ 0 dashed, θ* dotted."""
+    first = next(iter(oracle["per_law"].values()))
+    names = band_labels(tuple(first["band_edges"]))
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(8, 4.2), layout="constrained")
+    for law, ms in runs.items():
+        ax.plot(
+            x, [median([m[f"f_band{i}"] for m in ms]) for i in x], marker="o", lw=1.2, **style(law)
+        )
+    lead = next(iter(runs.values()))[0]
+    ax.plot(
+        x,
+        [lead[f"f_band{i}_zero"] for i in x],
+        color="k",
+        ls="--",
+        lw=1.0,
+        label=rf"{F_HAT} $\equiv 0$",
+    )
+    ax.plot(
+        x,
+        [first[f"oracle_band{i}"] for i in x],
+        color="0.35",
+        ls=":",
+        marker="s",
+        lw=1.0,
+        label=r"oracle $\theta^*$",
+    )
+    ax.set_xticks(x, names)
+    ax.set_xlabel("distance of the test point from the visited states [half-widths of Ω]")
+    ax.set_ylabel(F_ERR + f" at the end [{UNIT}]")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    ax.set_title(f"{title}: where f is learned")
+    return fig
+
+
+def write_band_figure(
+    runs: dict[str, list[dict]], oracle: dict, out: str | Path, title: str
+) -> Path:
+    return _save(band_figure(runs, oracle, title), Path(out) / "band_errors.png")

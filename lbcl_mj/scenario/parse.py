@@ -8,6 +8,7 @@ scenario is fitted to its model (``fit.py``: joint counts, ranges, the physics s
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import re
 import tomllib
@@ -184,6 +185,13 @@ def _check_consistency(sc: Scenario, path: str) -> None:
     if not g.Gamma_lambda_min < g.Gamma0 < g.Gamma_lambda_max:
         raise ScenarioError(
             path, "gains.Gamma0", "must lie strictly between Gamma_lambda_min and Gamma_lambda_max"
+        )
+    edges = sc.metrics.band_edges
+    if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
+        raise ScenarioError(
+            path,
+            "metrics.band_edges",
+            f"expected increasing numbers ≥ 0, at least one (half-widths of Ω), got {edges}",
         )
     if not sc.initial.theta_low <= sc.initial.theta_high:
         raise ScenarioError(path, "initial.theta_high", "must be ≥ initial.theta_low")

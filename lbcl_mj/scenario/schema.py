@@ -150,6 +150,10 @@ class MetricsConfig:
     lambda_e: float = _opt(1e-3, ge=0)  # λ_e of Assumption FE: λmin(ΣΦ′ᵀΦ′) ≥ λ_e [-]
     rank_rtol: float = _opt(1e-10, gt=0)  # rank test of Lemma 1 (iii), relative to λmax [-]
     truth_tolerance: float = _opt(1e-9, gt=0)  # largest valid max|q̈_MuJoCo − (f + u)| [rad/s²]
+    # errors by distance from the data (identify/bands.py): band edges in half-widths of Ω
+    band_edges: list[float] = _opt([0.1, 0.3, 0.6], item_ge=0)
+    band_points: int = _opt(2000, ge=1)  # uniform test points of Ω
+    band_near_points: int = _opt(500, ge=0)  # test points near the visited states
 
 
 @dataclass(frozen=True)

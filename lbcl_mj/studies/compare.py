@@ -16,9 +16,11 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from lbcl_mj.identify.bands import BandSet, band_means, band_metrics, bands_of
 from lbcl_mj.identify.oracle import floors
 from lbcl_mj.identify.rls import regressors, rls_comparator
 from lbcl_mj.laws import BASELINE, law_names
+from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.phases import Phases
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
@@ -105,8 +107,13 @@ def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> 
             fit, hit = scenario_oracle(sc, setup, warm)
             fit_t, hit_t = scenario_oracle(sc, setup, warm, "trajectory")
             ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
-        per_law = {law: _floors(setup, fit.theta, s, first[law]) for law, s in series.items()}
-        per_traj = {law: _floors(setup, fit_t.theta, s, first[law]) for law, s in series.items()}
+        bands = {law: bands_of(setup, s) for law, s in series.items()}
+        per_law = {
+            law: _floors(setup, fit.theta, s, first[law], bands[law]) for law, s in series.items()
+        }
+        per_traj = {
+            law: _floors(setup, fit_t.theta, s, first[law], bands[law]) for law, s in series.items()
+        }
         rls = None
         if setup.kind.rigid_body and "alg1" in series:
             with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
@@ -131,10 +138,21 @@ def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> 
     }
 
 
-def _floors(setup: Setup, theta, series: dict, theta_final) -> dict[str, float]:
-    """Φ(·, θ*)'s errors on the run's states and off the trajectory, and ‖θ̂(T) − θ*‖."""
-    out = floors(setup.net, theta, series, setup.X_ot, setup.f_ot)
+def _floors(setup: Setup, theta, series: dict, theta_final, bands: BandSet) -> dict[str, Any]:
+    """Φ(·, θ*)'s errors on the run's states, off the trajectory and by distance from the
+    run's data (identify/bands.py); the function distance ‖Φ(·, θ̂(T)) − Φ(·, θ*)‖ per band
+    and over Ω (the identification measure); the weight distances ‖θ̂(T) − θ*‖, raw and
+    aligned over the network's symmetries (network/symmetry.py)."""
+    net = setup.net
+    out: dict[str, Any] = floors(net, theta, series, setup.X_ot, setup.f_ot)
+    phi_star, phi_hat = net.forward(bands.X, theta), net.forward(bands.X, theta_final)
+    out.update(band_metrics(bands, phi_star, prefix="oracle_band"))
+    gap = np.linalg.norm(phi_hat - phi_star, axis=1)
+    out["function_distance"] = band_means(bands, gap)
+    out["function_distance_omega"] = float(gap[: bands.uniform].mean())
+    out["band_edges"] = list(bands.edges)
     out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
+    out["theta_distance_aligned"] = aligned_distance(net, theta_final, theta)
     return out
 
 
