@@ -139,8 +139,11 @@ def test_stack_study_plans_both_policies_and_reports_na_for_the_baseline():
         "rms_f": 0.5,
         "rms_f_offtraj": 0.6,
         "rho": 28,
-        "theta_distance_omega": 7.0,
-        "theta_distance_trajectory": 8.0,
+        "function_distance_omega": 0.7,
+        "function_distance_trajectory": 0.8,
     }
-    cells = _line("maxmin", "baseline", [m], {"omega": (0.1, 0.2), "trajectory": (0.05, 0.3)})
-    assert cells.count("n/a") == 3 and "| 7 | 8 | 0.5 | 0.6 | 0.1 / 0.2 | 0.05 / 0.3 |" in cells
+    window = [{**m, "rms_f": 1.0, "rms_f_offtraj": 0.6}]
+    floors = {"omega": (0.1, 0.2), "trajectory": (0.05, 0.3)}
+    cells = _line("maxmin", "baseline", [m], floors, window)
+    assert cells.count("n/a") == 3 and "| 0.7 | 0.8 | 0.5 | 0.6 | 0.1 / 0.2 | 0.05 / 0.3 |" in cells
+    assert "50.0 %" in cells and "0.0 %" in cells  # 1 − 0.5/1.0 on, 1 − 0.6/0.6 off

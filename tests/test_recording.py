@@ -115,7 +115,8 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert len(floors["function_distance"]) == 4 and floors["function_distance_omega"] > 0
     assert data["runs"]["alg1"][0]["f_band0_count"] >= 50
     traj = data["oracle"]["trajectory"]  # θ* from the curve alone: no better off it than θ*
-    assert "the best fit to the data along the curve" in md and traj["per_law"]["alg1"]["theta_distance"] > 0
+    assert "the best fit to the data along the curve" in md
+    assert traj["per_law"]["alg1"]["theta_distance"] > 0
     assert traj["rms_train"] <= data["oracle"]["rms_train"]
     rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md

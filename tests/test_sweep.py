@@ -109,3 +109,23 @@ def test_bad_sweep_arguments(tmp_path):
     with pytest.raises(ConfigError, match="used twice"):
         plan([sc, sc], ["alg1"], [0])
     assert not os.path.exists(tmp_path / "o")
+
+
+def test_wilson_interval_matches_the_textbook_values():
+    from lbcl_mj.studies.stats import wilson
+
+    lo, hi = wilson(4, 10)
+    assert (round(100 * lo), round(100 * hi)) == (17, 69)  # the 4/10: 17–69 %
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
+    assert all(np.isnan(wilson(0, 0)))
+
+
+def test_paired_improvement_interval_brackets_its_median_and_is_reproducible():
+    from lbcl_mj.studies.stats import paired_improvement
+
+    rng = np.random.default_rng(0)
+    base = list(rng.uniform(1.0, 2.0, 20))
+    vals = [0.6 * b + 0.05 * rng.normal() for b in base]
+    a = paired_improvement(vals, base, np.random.default_rng(1))
+    b = paired_improvement(vals, base, np.random.default_rng(1))
+    assert a == b and a["lo"] <= a["median"] <= a["hi"] and 0.3 < a["median"] < 0.5

@@ -10,7 +10,15 @@ import numpy as np
 
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.report.cells import csv_text, number, percent
-from lbcl_mj.studies.ablation import EXPERIMENTS, GAMMA3, METRICS, STEPS, Ablation, cell
+from lbcl_mj.studies.ablation import (
+    EXPERIMENTS,
+    GAMMA3,
+    METRICS,
+    STEPS,
+    Ablation,
+    cell,
+    paired_cell,
+)
 from lbcl_mj.studies.paper import paper_improvement, paper_value
 
 
@@ -58,6 +66,17 @@ COLUMNS = (
 )
 
 
+def _gain(runs, table: str, row: str, law: str, metric: str) -> str:
+    """The range over the experiments of the median paired improvement, and the envelope of
+    their bootstrap 95 % intervals (none with one seed)."""
+    text = _span(cell(runs, table, row, law, metric, True), True)
+    ci = paired_cell(runs, table, row, law, metric)
+    if min(c["n"] for c in ci) < 2:
+        return text
+    lo, hi = min(c["lo"] for c in ci), max(c["hi"] for c in ci)
+    return f"{text} (CI {percent(lo, 0)}–{percent(hi, 0)})"
+
+
 def _row(runs, table: str, row: str) -> list[str]:
     base_on = cell(runs, table, row, "baseline", "rms_f")
     zero_on = cell(runs, table, row, "baseline", "rms_f_reference")
@@ -68,11 +87,11 @@ def _row(runs, table: str, row: str) -> list[str]:
         _span([b / z for b, z in zip(base_on, zero_on, strict=True)]),
         _span(cell(runs, table, row, "baseline", "rms_f_offtraj")),
         _span(cell(runs, table, row, "alg1", "rms_f")),
-        _span(cell(runs, table, row, "alg1", "rms_f", True), True),
+        _gain(runs, table, row, "alg1", "rms_f"),
         _span(cell(runs, table, row, "alg1", "rms_f_offtraj")),
-        _span(cell(runs, table, row, "alg1", "rms_f_offtraj", True), True),
-        _span(cell(runs, table, row, "alg2", "rms_f", True), True),
-        _span(cell(runs, table, row, "alg2", "rms_f_offtraj", True), True),
+        _gain(runs, table, row, "alg1", "rms_f_offtraj"),
+        _gain(runs, table, row, "alg2", "rms_f"),
+        _gain(runs, table, row, "alg2", "rms_f_offtraj"),
     ]
 
 
@@ -119,7 +138,8 @@ def document(runs, seeds: list[int], scan: bool) -> str:
         f"Each cell: the median over {k} seed{'s' * (k > 1)} ({seeds[0]}–{seeds[-1]}), as the "
         'range over the four experiments (f1, f2 × circular, sinusoid). "on"/"off": RMS '
         '‖f − f̂‖ along the run / RMS of e_OT(t) off it [rad/s²]; "vs base": the paired '
-        'improvement over the baseline; "baseline / f̂≡0": above 1 the baseline is worse than '
+        "improvement over the baseline (in parentheses the envelope of the four experiments' "
+        'bootstrap 95 % intervals); "baseline / f̂≡0": above 1 the baseline is worse than '
         "not learning at all, as in the paper. Each ablation row adds its change to the row above.",
         "",
         "## Ablation",

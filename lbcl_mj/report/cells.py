@@ -11,6 +11,8 @@ import csv
 import io
 import math
 
+from lbcl_mj.studies.stats import wilson
+
 NA = "n/a"
 
 
@@ -58,3 +60,9 @@ def csv_text(header: list[str], rows: list[list]) -> str:
     w.writerow(header)
     w.writerows(rows)
     return buf.getvalue()
+
+
+def count(k: int, n: int) -> str:
+    """ "4/10 (Wilson 95 %: 17–69 %)": a count of runs with its interval (studies/stats.py)."""
+    lo, hi = wilson(k, n)
+    return f"{k}/{n}" if n == 0 else f"{k}/{n} (Wilson 95 %: {100 * lo:.0f}–{100 * hi:.0f} %)"

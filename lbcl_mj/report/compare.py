@@ -20,7 +20,7 @@ from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
-from lbcl_mj.report.cells import csv_text, number, spread
+from lbcl_mj.report.cells import count, csv_text, number, spread
 from lbcl_mj.report.figures import write_band_figure, write_compare_figures
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.report.warnings import worse_than_zero
@@ -153,9 +153,8 @@ def _fe_line(sc, runs: dict[str, list[dict[str, Any]]]) -> str:
         fe = [m["fe_time"] for m in runs[law] if m["fe_time"] is not None]
         full = sum(m["full_rank_time"] is not None for m in runs[law])
         when = f", first at median t = {np.median(fe):.3g} s" if fe else ""
-        cells.append(
-            f"{law}: FE in {len(fe)}/{len(runs[law])}{when}; rank ρ in {full}/{len(runs[law])}"
-        )
+        n = len(runs[law])
+        cells.append(f"{law}: FE in {count(len(fe), n)}{when}; rank ρ in {count(full, n)}")
     return (
         f"Finite excitation (λmin(Σ Φ′ᵢᵀΦ′ᵢ) ≥ λ_e = {sc.metrics.lambda_e:g}, ρ = {rho}): "
         + "; ".join(cells)

@@ -29,6 +29,7 @@ from lbcl_mj.laws import BASELINE
 from lbcl_mj.metrics import improvement
 from lbcl_mj.studies.jobs import Job, collect, run_jobs
 from lbcl_mj.studies.paper import DRIFTS, LAWS, TRAJECTORIES, scenario_file
+from lbcl_mj.studies.stats import paired_improvement
 
 EXPERIMENTS = tuple((d, t) for t in TRAJECTORIES for d in DRIFTS)
 GAMMA3_PRINTED = 0.001
@@ -106,4 +107,19 @@ def cell(runs, table: str, row: str, law: str, metric: str, paired: bool = False
         else:
             vals = [m[metric] for m in ms]
         out.append(float(np.nanmedian(vals)))
+    return out
+
+
+def paired_cell(runs, table: str, row: str, law: str, metric: str) -> list[dict[str, float]]:
+    """Per experiment: the paired improvement of ``law`` over the baseline — median over seeds
+    and its bootstrap 95 % interval (studies/stats.paired_improvement, a fixed generator)."""
+    out = []
+    for drift, traj in EXPERIMENTS:
+        ms = runs[table, row, f"{drift}_{traj}", law]
+        base = runs[table, row, f"{drift}_{traj}", BASELINE]
+        out.append(
+            paired_improvement(
+                [m[metric] for m in ms], [b[metric] for b in base], np.random.default_rng(0)
+            )
+        )
     return out

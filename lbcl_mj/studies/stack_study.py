@@ -3,10 +3,12 @@ identify f? The two stack policies × the three laws on every paper and arm scen
 
 Per scenario × policy × law, medians over seeds of: the largest λmin(ΣΦ′ᵢᵀΦ′ᵢ) of the stack
 over the run, its largest rank (of ρ), the first time the FE condition λmin ≥ λ_e held (and in
-how many seeds), ‖θ̂(T) − θ*‖ against both oracles — θ* fitted on Ω and the curve, and θ*_traj
-fitted on the curve alone (identify/oracle.py) — and the function errors on and off the
-trajectory with the two oracles' floors beside them. The oracles are the scenario's (fitted on
-the window policy's scenario, cached): what any learner could know, not what this law learned.
+how many seeds, with a Wilson interval), the function-space distance mean ‖Φ(·, θ̂(T)) −
+Φ(·, θ*)‖ over Ω to both oracles — θ* fitted on Ω and the curve, and θ*_traj, the best fit to
+the curve alone (identify/oracle.py) — the function errors on and off the trajectory with the
+two oracles' scores beside them, and maxmin's improvement over the window, paired by seed,
+with a bootstrap interval. The oracles are the scenario's (fitted on the window policy's
+scenario, cached): what the data could tell, not what this law learned.
 The baseline reads no stack (γ1 = 0): its rows are the reference point, the same under both
 policies. ``report/stack_study.py`` writes ``stack_study.md``, ``stack_study.json`` and
 ``stack_study.csv``.
@@ -22,8 +24,9 @@ import numpy as np
 
 from lbcl_mj import shipped
 from lbcl_mj.identify.oracle import REGIONS, floors, training_set
+from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build
+from lbcl_mj.sim import build, offtraj_points
 from lbcl_mj.studies.jobs import Job, collect, run_jobs
 from lbcl_mj.studies.oracle import scenario_oracle
 from lbcl_mj.studies.paper import LAWS
@@ -35,12 +38,13 @@ COLUMNS = (
     "max λmin",
     "max rank",
     "FE (seeds, first t [s])",
-    "‖θ̂−θ*‖",
-    "‖θ̂−θ*_traj‖",
+    "‖Φ(θ̂)−Φ(θ*)‖ on Ω",
+    "‖Φ(θ̂)−Φ(θ*_traj)‖ on Ω",
     "on",
     "off",
     "floor θ* on / off",
-    "floor θ*_traj on / off",
+    "θ*_traj (best fit to the curve) on / off",
+    "maxmin vs window, on / off (paired, 95 % CI)",
 )
 
 
@@ -64,9 +68,23 @@ CURVE_POINTS = 2000  # states of the reference the floors are scored on
 ORACLES = ("omega", "trajectory")  # the table's names of oracle.REGIONS
 
 
-def scenario_oracles(path: Path) -> tuple[dict[str, np.ndarray], dict[str, tuple[float, float]]]:
+@dataclass(frozen=True, kw_only=True)
+class Oracles:
+    """A scenario's two oracles, their scores, and Φ of each on probe points of Ω."""
+
+    thetas: dict[str, np.ndarray]  # ORACLES → θ*
+    floors: dict[str, tuple[float, float]]  # ORACLES → (on the curve, off it)
+    net: Any  # the scenario's network
+    probe: np.ndarray  # (P, 2n) uniform points of Ω
+    phi: dict[str, np.ndarray]  # ORACLES → Φ(probe, θ*)
+
+
+PROBE_STREAM = 3  # the probe points' seed: metrics.offtraj_seed + this (setup.offtraj_points)
+
+
+def scenario_oracles(path: Path) -> Oracles:
     """The scenario's (as it ships) θ* on Ω + the curve and θ*_traj on the curve alone, and
-    each one's floors: (RMS ‖f − Φ(·, θ*)‖ along the reference, e_OT off it), scored as a law
+    each one's scores: (RMS ‖f − Φ(·, θ*)‖ along the reference, e_OT off it), scored as a law
     is (oracle.floors)."""
     sc = load_scenario(path)
     with build(sc) as setup:
@@ -81,11 +99,14 @@ def scenario_oracles(path: Path) -> tuple[dict[str, np.ndarray], dict[str, tuple
         for name, theta in thetas.items():
             fl = floors(setup.net, theta, curve, setup.X_ot, setup.f_ot)
             out[name] = (fl["oracle_rms_f"], fl["oracle_rms_f_offtraj"])
-        return thetas, out
+        probe = offtraj_points(sc, setup.net.n_in, sc.metrics.band_points, PROBE_STREAM)
+        phi = {name: setup.net.forward(probe, theta) for name, theta in thetas.items()}
+        return Oracles(thetas=thetas, floors=out, net=setup.net, probe=probe, phi=phi)
 
 
-def per_run(res: dict[str, Any], thetas: dict[str, np.ndarray]) -> dict[str, Any]:
-    """What the table needs of one run, with ‖θ̂(T) − θ*‖ for each oracle."""
+def per_run(res: dict[str, Any], oracles: Oracles) -> dict[str, Any]:
+    """What the table needs of one run, with the function distance mean ‖Φ(·, θ̂(T)) −
+    Φ(·, θ*)‖ over Ω to each oracle (and, for results.json, the aligned weight distance)."""
     m = res["metrics"]
     out = {
         k: m[k]
@@ -98,8 +119,13 @@ def per_run(res: dict[str, Any], thetas: dict[str, np.ndarray]) -> dict[str, Any
             "rho",
         )
     }
-    for name, theta in thetas.items():
-        out[f"theta_distance_{name}"] = float(np.linalg.norm(res["theta_final"] - theta))
+    phi = oracles.net.forward(oracles.probe, res["theta_final"])
+    for name, theta in oracles.thetas.items():
+        gap = np.linalg.norm(phi - oracles.phi[name], axis=1)
+        out[f"function_distance_{name}"] = float(gap.mean())
+        out[f"theta_distance_aligned_{name}"] = aligned_distance(
+            oracles.net, res["theta_final"], theta
+        )
     return out
 
 
@@ -125,11 +151,11 @@ def stack_study(
         jobs,
         results,
         lambda j: (j.scenario, dict(j.changes)["stack.policy"], j.law),
-        lambda r: per_run(r, fits[r["job"].scenario][0]),
+        lambda r: per_run(r, fits[r["job"].scenario]),
     )
     return StackStudy(
         seeds=seeds,
         scenarios=scenarios,
         rows=rows,
-        floors={name: fit[1] for name, fit in fits.items()},
+        floors={name: fit.floors for name, fit in fits.items()},
     )

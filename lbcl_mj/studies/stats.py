@@ -92,3 +92,27 @@ def median(values: list[float | None]) -> float:
     """The median of the values a law has (None: not applicable, left out); NaN when none."""
     vals = [v for v in values if v is not None]
     return float(np.median(vals)) if vals else float("nan")
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score 95 % interval (z = 1.96) of a proportion k/n: (lo, hi); (nan, nan) for
+    n = 0. A count such as "4/10 seeds reached FE" is a proportion with this uncertainty."""
+    if n <= 0:
+        return float("nan"), float("nan")
+    p, zz = k / n, z * z
+    centre = (p + zz / (2 * n)) / (1 + zz / n)
+    half = z * np.sqrt(p * (1 - p) / n + zz / (4 * n * n)) / (1 + zz / n)
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+
+
+def paired_improvement(
+    values: list[float], base: list[float], rng: np.random.Generator
+) -> dict[str, float]:
+    """Median over seeds of the paired improvement 1 − value/base (same θ̂(0) per seed) and
+    its bootstrap 95 % interval (seeds resampled, ``rng`` passed in): {median, lo, hi, n}."""
+    imps = np.array([improvement(v, b) for v, b in zip(values, base, strict=True)], dtype=float)
+    imps = imps[np.isfinite(imps)]
+    if not len(imps):
+        return {"median": float("nan"), "lo": float("nan"), "hi": float("nan"), "n": 0}
+    lo, hi = bootstrap_ci(imps, rng)
+    return {"median": float(np.median(imps)), "lo": lo, "hi": hi, "n": len(imps)}
