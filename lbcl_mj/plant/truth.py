@@ -1,9 +1,10 @@
 """Ground truth f(X) of a plant: the paper's drifts (:class:`PaperDrift`), and an arm's from
 Pinocchio (:class:`ArmTruth`), built from the same MJCF as the MuJoCo plant.
 
-Each truth evaluates f on a batch of states (``truth(X)``), gives the generalized force
-lbcl-mj adds to MuJoCo's step (``force``, from Python; ``native``, the same inside MuJoCo's
-step, or None when there is none to add), and its joint count ``n``.
+Each truth evaluates f on a batch of states (``truth(X)``), says whether lbcl-mj must add a
+generalized force to MuJoCo's step (``adds_force``) and gives it (``force``, from Python;
+``native``, the same inside MuJoCo's step, or None when it comes from Python), and its joint
+count ``n``.
 
 For an arm:
 
@@ -121,6 +122,7 @@ class PaperDrift:
             raise ConfigError(f"unknown drift {name!r}; expected one of {sorted(DRIFTS)}")
         self.name = name
         self.n = 2
+        self.adds_force = True  # the drift itself
         self._f = DRIFTS[name]
         self.native = NativeForce(name)  # the same f, inside MuJoCo's step
 
@@ -151,6 +153,7 @@ class ArmTruth:
         self.stiffness = self.mj_model.jnt_stiffness.copy()  # K [N m/rad]
         self.spring_origin = self.mj_model.qpos_spring.copy()  # q_s [rad]
         fr = self.friction
+        self.adds_force = fr is not None  # −τ_c; MuJoCo applies D and K itself
         self.native = None if fr is None else NativeForce("coulomb", (fr.v_s, *fr.F_c))
         self._check_agreement()
 

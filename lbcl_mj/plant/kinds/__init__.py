@@ -35,7 +35,8 @@ class Truth(Protocol):
     """The ground truth of a plant (plant/truth.py)."""
 
     n: int
-    native: NativeForce | None  # the force MuJoCo's step adds, or None
+    adds_force: bool  # whether MuJoCo's step must add a generalized force (``force``)
+    native: NativeForce | None  # that force inside MuJoCo's step, or None: from Python
 
     def __call__(self, X: Array) -> Array: ...  # f(X): (N, 2n) → (N, n)
 
@@ -107,6 +108,6 @@ def open_plant(
     k = get_kind(kind)
     compiled = model if isinstance(model, Compiled) else compile_model(model)
     truth = k.truth(compiled, options or {})
-    force = truth.force if truth.native is not None else None
+    force = truth.force if truth.adds_force else None
     sim = MujocoPlant(compiled, physics_dt, force, k.input_map, truth.native, integrator)
     return Plant(k, sim, truth)
