@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.identify.bands import band_metrics, bands_of
+from lbcl_mj.identify.bands import band_metrics, bands_of, coverage
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
 from lbcl_mj.metrics import run_metrics
@@ -103,8 +103,12 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
             setup.law.has_stack,
         )
     )
+    for key in ("gamma_eig_min", "gamma_eig_max"):  # Γ's spectrum at the end (last monitor)
+        known = series[key][np.isfinite(series[key])]
+        metrics[f"{key}_final"] = float(known[-1]) if len(known) else float("nan")
     bands = bands_of(setup, series)  # f̂ = Φ(·, θ̂(T)) by distance from the data
     metrics.update(band_metrics(bands, setup.net.forward(bands.X, sim.theta_final)))
+    metrics.update(coverage(bands))
     reason = divergence_reason(sim.code, sc.sim.max_state)
     tol = sc.metrics.truth_tolerance
     metrics.update(

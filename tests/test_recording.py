@@ -101,6 +101,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
         "runs",
         "oracle",
         "comparator",
+        "fair",
         "figures",
         "recording",
     ]
@@ -108,6 +109,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert "Oracle θ*" in md and "Finite excitation" in md
     assert "Where f is learned" in md and "Identification in function space" in md
     assert "‖θ̂(T) − θ*‖" not in md  # weight distances are in results.json only
+    assert "## Fair comparisons" in md and "dither off (γ3 = 0)" in md and "aligned with" in md
     data = json.loads((out / "results.json").read_text())
     floors = data["oracle"]["per_law"]["alg1"]
     assert floors["oracle_rms_f"] > 0 and floors["oracle_rms_f_offtraj"] > 0
@@ -121,6 +123,8 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
+    held = data["fair"]["baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"]["baseline"]
+    assert len(held) == 1 and set(data["fair"]["dither off (γ3 = 0)"]) == {"alg1", "baseline"}
     assert (out / "results.csv").read_text().count("\n") == 1 + 3 * len(ROWS)
     assert len(figures) == 7 and all(p.stat().st_size > 10_000 for p in figures)
     rows, _ = rows_by_entity(out / "recording.rrd")

@@ -193,6 +193,28 @@ def _stack_study(sub) -> None:
     )
 
 
+def _excitation(sub) -> None:
+    a = sub.add_parser(
+        "excitation-study",
+        help="graded references × the laws: where f is learned, by coverage of Ω",
+        description="The graded-excitation references of scenarios/excitation/ on the paper's "
+        "plant and the arm: coverage of Ω, the stack's excitation, FE, errors by distance from "
+        "the data, improvements with intervals. Example: lbcl-mj excitation-study --seeds 20",
+    )
+    a.add_argument(
+        "--seeds", type=seed_list, default="20", help="K (seeds 0..K-1) or A:B (default: 20)"
+    )
+    a.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/excitation"),
+        help="output folder (default: out/excitation)",
+    )
+    a.add_argument(
+        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    )
+
+
 def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
@@ -202,7 +224,7 @@ def parser() -> Parser:
         prog="lbcl-mj",
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
-        "check-truth, ablation, stack-study, "
+        "check-truth, ablation, stack-study, excitation-study, "
         "compile",
     )
     sub = p.add_subparsers(dest="command", required=True)
@@ -211,5 +233,6 @@ def parser() -> Parser:
     _check_truth(sub)
     _ablation(sub)
     _stack_study(sub)
+    _excitation(sub)
     _compile(sub)
     return p

@@ -263,6 +263,17 @@ def cmd_stack_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_excitation_study(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.excitation import write_excitation
+    from lbcl_mj.studies.excitation import excitation_study
+
+    make_output_dir(args.out, "--out")
+    study = excitation_study(args.seeds, args.workers, progress=_progress)
+    print(write_excitation(study, args.out))
+    print(f"wrote {args.out}/excitation.md, excitation.json, excitation.csv")
+    return 0
+
+
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
@@ -285,5 +296,6 @@ COMMANDS = {
     "sweep": cmd_sweep,
     "ablation": cmd_ablation,
     "stack-study": cmd_stack_study,
+    "excitation-study": cmd_excitation_study,
     "compile": cmd_compile,
 }

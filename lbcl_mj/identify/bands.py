@@ -119,6 +119,13 @@ def band_metrics(bands: BandSet, phi: Array, prefix: str = "f_band") -> dict[str
     return out
 
 
+def coverage(bands: BandSet) -> dict[str, float]:
+    """``coverage{i}``: the fraction of Ω (of its uniform test points) within ``edges[i]`` of
+    the visited states — how much of the box the run's data came near."""
+    near = bands.distance[: bands.uniform]
+    return {f"coverage{i}": float(np.mean(near <= e)) for i, e in enumerate(bands.edges)}
+
+
 def function_distance(bands: BandSet, phi: Array, phi_ref: Array) -> list[float]:
     """Per band, mean ‖Φ(·, θ̂) − Φ(·, θ*)‖ — the distance between the two functions."""
     return band_means(bands, np.linalg.norm(phi - phi_ref, axis=1))

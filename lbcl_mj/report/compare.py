@@ -17,16 +17,16 @@ import numpy as np
 
 from lbcl_mj.identify.bands import labels as band_labels
 from lbcl_mj.io import write_json, write_text
-from lbcl_mj.laws import get_law
+from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
-from lbcl_mj.report.cells import count, csv_text, number, spread
+from lbcl_mj.report.cells import count, csv_text, number, percent, spread
 from lbcl_mj.report.figures import write_band_figure, write_compare_figures
 from lbcl_mj.report.recording import write_recording
 from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import environment
-from lbcl_mj.studies.compare import Comparison
-from lbcl_mj.studies.stats import Stat, law_stats, median
+from lbcl_mj.studies.compare import DITHER_OFF, MATCHED, Comparison
+from lbcl_mj.studies.stats import Stat, law_stats, median, paired_improvement
 
 # (metric, label, improvement row?). e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, the
 # off-trajectory error of the figures; its rows are its RMS over time (D6), min and final.
@@ -122,6 +122,8 @@ def write_comparison(
         "truth_tolerance": sc.metrics.truth_tolerance,
         "environment": environment(),
         "oracle": cmp.oracle,
+        "fair": cmp.fair,
+        "dither_alignment": cmp.dither_alignment,
         "phases_s": ph.durations,
     }
     aggregate = {m: _aggregate(cmp.runs, m) for m, _, _ in ROWS}
@@ -197,6 +199,57 @@ def _distances(per_law: dict[str, dict[str, Any]]) -> str:
     return ", ".join(
         f"{law} {number(v['function_distance_omega'], '.3g')}" for law, v in per_law.items()
     )
+
+
+def _fair_lines(cmp: Comparison) -> list[str]:
+    """The headline beside the variants that judge it: dither off, the baseline's gain held at
+    Algorithm 1's final scale; and how much of the baseline's weight change is the dither's."""
+    runs, fair = cmp.runs, cmp.fair
+    if "alg1" not in runs:
+        return []
+    rows = [(f"as run (γ3 = {cmp.scenario.gains.gamma3:g})", runs["alg1"], runs[BASELINE])]
+    off = fair.get(DITHER_OFF, {})
+    if off:
+        rows.append((DITHER_OFF, off["alg1"], off[BASELINE]))
+    if MATCHED in fair:
+        rows.append((MATCHED, runs["alg1"], fair[MATCHED][BASELINE]))
+    out = [
+        "## Fair comparisons",
+        "",
+        "Algorithm 1 against the baseline as run, with the dither off for both, and against a "
+        "baseline whose gain is held at the scale Algorithm 1's Γ ended with (Γ ≡ √(λmin λmax) "
+        "of Algorithm 1's Γ(T), same seed, β = 0). RMS ‖f − f̂‖ on / off the trajectory "
+        "[rad/s²] (median over seeds); improvement: paired by seed, median and bootstrap 95 % "
+        "interval.",
+        "",
+        "| variant | Algorithm 1 on / off | baseline on / off | improvement on | improvement off |",
+        "|---|---|---|---|---|",
+    ]
+    for label, alg1, base in rows:
+        cells = [label]
+        for ms in (alg1, base):
+            pair = (number(median([m[k] for m in ms]), ".3g") for k in ("rms_f", "rms_f_offtraj"))
+            cells.append(" / ".join(pair))
+        for key in ("rms_f", "rms_f_offtraj"):
+            g = paired_improvement(
+                [m[key] for m in alg1], [m[key] for m in base], np.random.default_rng(0)
+            )
+            ci = f" ({percent(g['lo'], 0)}–{percent(g['hi'], 0)})" if g["n"] > 1 else ""
+            cells.append(percent(g["median"]) + ci)
+        out.append("| " + " | ".join(cells) + " |")
+    align = median(cmp.dither_alignment)
+    if align > 0.5:
+        verdict = (
+            "most of it is a drift along the dither's direction, which Algorithm 1's shrinking "
+            "Γ does not follow: read the improvement with the dither-off row beside it"
+        )
+    else:
+        verdict = "the dither is not what moves it"
+    sentence = (
+        f"The baseline's weight change θ̂(T) − θ̂(0) is {percent(align, 0)} aligned with the "
+        f"dither's direction 1_ρ (|cos|, median over seeds): {verdict}."
+    )
+    return [*out, "", sentence, ""]
 
 
 def _band_lines(cmp: Comparison) -> list[str]:
@@ -335,6 +388,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         *_oracle_lines(sc, runs, orc),
         "",
         *_band_lines(cmp),
+        *_fair_lines(cmp),
         f"## Figures (seed {seeds[0]})",
         "",
         *[f"![{p.stem}]({p.name})" for p in figures],

@@ -24,7 +24,7 @@ from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.phases import Phases
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
-from lbcl_mj.sim import Setup, build
+from lbcl_mj.sim import Setup, build, initial_theta
 from lbcl_mj.studies.jobs import Job, collect, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import scenario_oracle
@@ -43,6 +43,8 @@ class Comparison:
     series: dict[str, dict[str, Array]]  # law → the first seed's series
     oracle: dict[str, Any]  # θ*, θ*_traj, their floors, the comparator (oracle_summary)
     truth_residual_max: float  # over every step of every run [rad/s²]
+    fair: dict[str, dict[str, list[dict[str, Any]]]]  # variant → law → metrics per seed
+    dither_alignment: list[float]  # per seed: the baseline's Δθ̂ against the dither's 1_ρ
 
 
 def compare(
@@ -71,7 +73,13 @@ def compare(
         first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
         at_seed = _one(jobs, results, _theta, lambda j, r: j.seed == sc.seed)
         orc = oracle_summary(sc, series, first, at_seed, ph)
-    residual = max(m["truth_residual_max"] for ms in runs.values() for m in ms)
+        with ph("fair", "the fair-comparison variants (dither off; the baseline at Γ's scale)"):
+            fair = fair_variants(scenario, seeds, runs, workers, progress)
+        thetas = collect(jobs, results, _law, _theta, lambda j, r: j.law == BASELINE)
+        alignment = dither_alignment(sc, seeds, thetas[BASELINE])
+    every = [m for ms in runs.values() for m in ms]
+    every += [m for variant in fair.values() for ms in variant.values() for m in ms]
+    residual = max(m["truth_residual_max"] for m in every)
     return Comparison(
         scenario=sc,
         seeds=list(seeds),
@@ -80,7 +88,50 @@ def compare(
         series={law: series[law] for law in laws},
         oracle=orc,
         truth_residual_max=residual,
+        fair=fair,
+        dither_alignment=alignment,
     )
+
+
+DITHER_OFF = "dither off (γ3 = 0)"
+MATCHED = "baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"
+
+
+def fair_variants(scenario, seeds: list[int], runs, workers, progress) -> dict[str, Any]:
+    """The variants a reader needs to judge the headline improvement: Algorithm 1 and the
+    baseline with the dither off (γ3 = 0); and the baseline with its gain held, Γ ≡ s·I
+    (Γ(0) = s·I, β = 0), s = √(λmin λmax) of Algorithm 1's Γ at the end of the same seed — the
+    gain scale Algorithm 1 ended with, so that the comparison is not one of step sizes."""
+    off = (("gains.gamma3", 0.0),)
+    jobs = [Job(str(scenario), law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)]
+    labels = [DITHER_OFF] * len(jobs)
+    if "alg1" in runs:
+        for s, m in zip(seeds, runs["alg1"], strict=True):
+            scale = float(np.sqrt(m["gamma_eig_min_final"] * m["gamma_eig_max_final"]))
+            held = (("gains.Gamma0", scale), ("gains.beta", 0.0))
+            jobs.append(Job(str(scenario), BASELINE, s, changes=held))
+            labels.append(MATCHED)
+    results = run_jobs(jobs, workers, progress)
+    label_of = dict(zip(jobs, labels, strict=True))
+    grouped = collect(jobs, results, lambda j: (label_of[j], j.law))
+    out: dict[str, dict[str, list]] = {}
+    for (label, law), ms in grouped.items():
+        out.setdefault(label, {})[law] = ms
+    return out
+
+
+def dither_alignment(sc, seeds: list[int], finals: list[Array]) -> list[float]:
+    """Per seed, |cos| of the angle between the baseline's weight change θ̂(T) − θ̂(0) and the
+    dither's direction 1_ρ (D2: γ3 d(t) is added to every weight alike): near 1, the baseline
+    mostly drifted along the dither."""
+    with build(sc, BASELINE) as setup:
+        net = setup.net
+        out = []
+        for seed, final in zip(seeds, finals, strict=True):
+            change = final - initial_theta(sc, net, seed)
+            norm = float(np.linalg.norm(change))
+            out.append(abs(float(change.sum())) / (norm * np.sqrt(net.rho)) if norm else 0.0)
+    return out
 
 
 def _law(job: Job) -> str:

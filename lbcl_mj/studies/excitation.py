@@ -1,0 +1,96 @@
+"""The excitation study (``lbcl-mj excitation-study``): where is f learned, as the reference
+excites more of Ω? A graded family of references (``scenarios/excitation/``: the circle, two
+Lissajous curves, multisines of 2, 4 and 8 sines per joint, two smooth random trajectories) on
+the paper's plant and the arm, all inside Ω = [−1, 1]⁴.
+
+Per scenario and seed: Algorithm 1, Algorithm 2 and the baseline with the paper's window
+stack, and Algorithm 1 with the maxmin stack. Each run reports its coverage of Ω (the fraction
+of Ω within 0.1 and 0.3 half-widths of the visited states), its stack's excitation (max
+λmin, the FE time) and its errors by distance from the data (``identify/bands.py``); the best
+fit to the reference's data (θ*_traj, ``studies/oracle.py``) is scored on the same bands
+around the reference's states. ``report/excitation.py`` writes the tables, with Wilson
+intervals on the FE counts and paired bootstrap intervals on the improvements.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lbcl_mj import shipped
+from lbcl_mj.identify.bands import band_metrics, bands_of, coverage
+from lbcl_mj.identify.oracle import training_set
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build
+from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.oracle import scenario_oracle
+from lbcl_mj.studies.paper import LAWS
+
+FAMILIES = (
+    "circle",
+    "lissajous_1_2",
+    "lissajous_2_3",
+    "multisine_2",
+    "multisine_4",
+    "multisine_8",
+    "random_0",
+    "random_1",
+)
+PLANTS = ("paper", "arm")
+MAXMIN = "alg1 maxmin"  # Algorithm 1 with the maxmin stack
+VARIANTS = (*LAWS, MAXMIN)
+CURVE_POINTS = 2000  # states of the reference the best fit is scored around
+
+
+def study_scenarios() -> list[Path]:
+    folder = shipped.scenarios() / "excitation"
+    return [folder / f"{plant}_{family}.toml" for plant in PLANTS for family in FAMILIES]
+
+
+def plan(scenarios: list[Path], seeds: list[int]) -> tuple[list[Job], list[tuple[str, str]]]:
+    """Jobs and, per job, (scenario, variant)."""
+    jobs, keys = [], []
+    for path in scenarios:
+        for seed in seeds:
+            for law in LAWS:
+                jobs.append(Job(str(path), law, seed))
+                keys.append((str(path), law))
+            jobs.append(Job(str(path), "alg1", seed, changes=(("stack.policy", "maxmin"),)))
+            keys.append((str(path), MAXMIN))
+    return jobs, keys
+
+
+@dataclass(frozen=True, kw_only=True)
+class Excitation:
+    seeds: list[int]
+    scenarios: list[Path]
+    rows: dict[tuple[str, str], list[dict[str, Any]]]  # (scenario, variant) → metrics per seed
+    best: dict[str, dict[str, float]]  # scenario → the best fit's band errors and coverage
+
+
+def best_fit(path: Path) -> dict[str, float]:
+    """θ*_traj of the scenario scored on the bands around the reference's own states."""
+    sc = load_scenario(path)
+    with build(sc) as setup:
+        fit, _ = scenario_oracle(sc, setup, None, "trajectory")
+        X, _ = training_set(setup, 0, CURVE_POINTS, np.random.default_rng(0))
+        n = setup.net.n_out
+        bands = bands_of(setup, {"q": X[:, :n], "qd": X[:, n:]})
+        out = band_metrics(bands, setup.net.forward(bands.X, fit.theta))
+        out.update(coverage(bands))
+    return out
+
+
+def excitation_study(
+    seeds: list[int], workers: int | None = None, scenarios: list[Path] | None = None, progress=None
+) -> Excitation:
+    scenarios = scenarios or study_scenarios()
+    jobs, keys = plan(scenarios, seeds)
+    results = run_jobs(jobs, workers, progress)
+    key_of = dict(zip(jobs, keys, strict=True))
+    rows = collect(jobs, results, key_of.__getitem__)
+    best = {str(p): best_fit(p) for p in scenarios}
+    return Excitation(seeds=seeds, scenarios=scenarios, rows=rows, best=best)
