@@ -117,7 +117,7 @@ def test_changes_are_validated_like_the_file_naming_the_key():
 def test_ablation_rows_are_cumulative_and_cover_every_experiment_law_and_seed():
     assert cumulative(0) == () and len(cumulative(len(STEPS) - 1)) == len(STEPS) - 1
     jobs, keys = plan([0, 1], scan=True)
-    assert len(jobs) == (len(STEPS) + 6) * 4 * 3 * 2 and len(set(keys)) == len(keys) // 2
+    assert len(jobs) == (len(STEPS) + 7) * 4 * 3 * 2 and len(set(keys)) == len(keys) // 2
     last = load_scenario(jobs[-1].scenario, dict(jobs[-1].changes))
     assert last.gains.gamma3 == 0.05 and last.dither.placement == "gamma"
 

@@ -7,7 +7,8 @@ the dither's placement — row 3, these three, is ``scenarios/paper_as_run/`` �
 group's code does against the printed text (θ̂(0) Xavier-normal, its constant-sign d(t)), and
 last the one change no evidence supports, the dither's scale γ3.
 
-**γ3 scan.** ``scenarios/paper_as_run/`` at each γ3 of :data:`GAMMA3`: where the paper's
+**γ3 scan.** ``scenarios/paper_as_run/`` at each γ3 of :data:`GAMMA3`, from the dither off
+(γ3 = 0: the fair comparison of the headline) up: where the paper's
 pattern (a baseline worse than f̂ ≡ 0; Algorithm 1 far better) appears, and what it costs in
 tracking (RMS‖e‖, RMS‖u‖ against the printed γ3).
 
@@ -43,7 +44,7 @@ STEPS: tuple[tuple[str, tuple[tuple[str, Any], ...], str], ...] = (
     ("+ group's d(t), mean ≈ 3", (("dither.shape", "group"),), "group's code, not printed"),
     ("+ γ3 = 0.02 (20× printed)", (("gains.gamma3", 0.02),), "a fitted scale, no evidence"),
 )
-GAMMA3 = (0.001, 0.003, 0.01, 0.02, 0.03, 0.05)  # the scan [-]
+GAMMA3 = (0.0, 0.001, 0.003, 0.01, 0.02, 0.03, 0.05)  # the scan, dither off first [-]
 METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rms_f_reference")
 
 
