@@ -14,8 +14,10 @@ stepped by explicit Euler at ``sim.control_dt`` and kept in Θ by the smooth pro
 - ``gradient`` (eq. Gradient Estimator): θ̂̇ = proj(Γ(Φ′ᵀ(x, θ̂) ỹ − σ θ̂)), Γ = g I, on the
   current sample only. Erratum E4: the paper prints −ΓΦ′ᵀỹ; the negative gradient of
   ‖y − Φ‖² is +2Φ′ᵀỹ, so the printed sign ascends the loss.
-Reported over time: ‖θ̂ − θ*‖ (θ* the oracle fit, identify/oracle.py) and the function error on
-the trajectory ‖f(x) − Φ(x, θ̂)‖ and off it (mean over the test points, D6).
+Reported over time: the function distance to the oracle fit, mean over the test points of
+‖Φ(·, θ̂) − Φ(·, θ*)‖ (θ* from identify/oracle.py; the identification measure), ‖θ̂ − θ*‖ (in
+weight space, kept for results.json), and the function error on the trajectory
+‖f(x) − Φ(x, θ̂)‖ and off it (mean over the test points, D6).
 """
 
 from __future__ import annotations
@@ -60,7 +62,8 @@ def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Arra
     sign = 1.0 if rg.nlr2_sign == "corrected" else -1.0
     stack = new_stack(sc.stack.window, sc.stack.refresh, net.n_in + net.n_out)
     theta, eye = np.array(theta0, dtype=float), np.eye(net.rho)
-    out = {k: np.full(K, np.nan) for k in ("t", "theta_err", "f_err", "f_off_err")}
+    out = {k: np.full(K, np.nan) for k in ("t", "theta_err", "f_err", "f_off_err", "f_dist")}
+    phi_star = net.forward(setup.X_ot, theta_star)  # Φ(X_OT, θ*): the function distance's anchor
     for k in range(K):
         t = k * dt
         x = np.concatenate(setup.reference(t)[:2])
@@ -69,7 +72,9 @@ def regress(setup, law: str, theta0: Array, theta_star: Array) -> dict[str, Arra
         phi, jac = net.forward_jacobian(x[None], theta)
         out["t"][k], out["theta_err"][k] = t, np.linalg.norm(theta - theta_star)
         out["f_err"][k] = np.linalg.norm(f - phi[0])
-        out["f_off_err"][k] = offtraj_error(setup.f_ot, net.forward(setup.X_ot, theta))
+        phi_ot = net.forward(setup.X_ot, theta)
+        out["f_off_err"][k] = offtraj_error(setup.f_ot, phi_ot)
+        out["f_dist"][k] = offtraj_error(phi_star, phi_ot)  # mean ‖Φ(·, θ̂) − Φ(·, θ*)‖
         stack_record(stack, np.concatenate((x, y)), sc.stack.refresh)
         rows = snapshot(stack)
         if law == "gradient":
@@ -95,6 +100,8 @@ def summary(series: dict[str, Array]) -> dict[str, float]:
         "rms_f_offtraj": float(np.sqrt(np.mean(series["f_off_err"][ok] ** 2))),
         "theta_err_initial": float(series["theta_err"][0]),
         "theta_err_final": float(series["theta_err"][ok][-1]),
+        "f_dist_initial": float(series["f_dist"][0]),
+        "f_dist_final": float(series["f_dist"][ok][-1]),
         "f_off_err_final": float(series["f_off_err"][ok][-1]),
         "diverged": bool(not ok.all()),
     }

@@ -55,6 +55,7 @@ def test_every_law_learns_f_and_the_printed_nlr2_sign_does_not():
         s = regress(setup, law, theta0, theta_star)
         assert s["f_off_err"][-1] < 0.6 * s["f_off_err"][0], law
         assert np.mean(s["f_err"][-500:]) < 0.6 * np.mean(s["f_err"][:100]), law
+        assert s["f_dist"][-1] < s["f_dist"][0], law  # nearer Φ(·, θ*) in function space
     printed = dataclasses.replace(setup, scenario=_scenario(15.0, nlr2_sign="printed"))
     s = regress(printed, "nlr2", theta0, theta_star)
     assert s["f_off_err"][-1] > 10 * s["f_off_err"][0]
@@ -68,6 +69,7 @@ def test_regress_command_writes_its_report(tmp_path):
     assert main(["regress", str(path), "--out", str(tmp_path / "o")]) == 0
     md = (tmp_path / "o" / "report.md").read_text()
     assert all(f"| {law} |" in md for law in ("nlr1", "nlr2", "gradient"))
+    assert "‖Φ(θ̂(T)) − Φ(θ*)‖" in md and "‖θ̂(T) − θ*‖" not in md
     assert (tmp_path / "o" / "regression_errors.png").stat().st_size > 0
     with pytest.raises(ConfigError, match="unknown regression law"):
         regress(build(load_scenario(path)), "nlr3", np.zeros(28), np.zeros(28))

@@ -1,6 +1,7 @@
 """The regression study's report (``lbcl-mj regress``): a
 :class:`~lbcl_mj.studies.regression.Regression` as ``report.md`` (median over seeds), a figure
-of ‖θ̂ − θ*‖ and the function errors over time (first seed), and ``results.json``.
+of the function distance to θ* and the function errors over time (first seed), and
+``results.json``.
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ from lbcl_mj.regression import LAWS
 from lbcl_mj.studies.regression import Regression
 
 COLS = (
-    ("theta_err_initial", "‖θ̂(0) − θ*‖"),
-    ("theta_err_final", "‖θ̂(T) − θ*‖"),
+    ("f_dist_initial", "‖Φ(θ̂(0)) − Φ(θ*)‖"),
+    ("f_dist_final", "‖Φ(θ̂(T)) − Φ(θ*)‖"),
     ("rms_f", "RMS ‖f − f̂‖ on x(t)"),
     ("rms_f_offtraj", "RMS off-traj"),
     ("f_off_err_final", "off-traj at T"),
@@ -77,10 +78,16 @@ def _report(sc, seeds, runs, rms_train: float, floor: float) -> str:
 def _figure(series: dict[str, dict]):
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), constrained_layout=True)
     for law, s in series.items():
-        for ax, key in zip(axes, ("theta_err", "f_err", "f_off_err"), strict=True):
+        for ax, key in zip(axes, ("f_dist", "f_err", "f_off_err"), strict=True):
             ax.plot(s["t"], s[key], label=law, lw=1)
     for ax, title in zip(
-        axes, ("‖θ̂ − θ*‖", "‖f − f̂‖ on x(t)", "mean ‖f − f̂‖ off-traj"), strict=True
+        axes,
+        (
+            "mean ‖Φ(θ̂) − Φ(θ*)‖ off-traj [rad/s²]",
+            "‖f − f̂‖ on x(t) [rad/s²]",
+            "mean ‖f − f̂‖ off-traj [rad/s²]",
+        ),
+        strict=True,
     ):
         ax.set_title(title)
         ax.set_xlabel("t [s]")

@@ -66,7 +66,15 @@ DASK_TIMEOUT = 5  # seconds to reach a scheduler
 METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")  # box plots too
 # in the tables only (no box plot); their bootstrap uses its own generator, so adding them
 # leaves every CI of METRICS as it was
-EXTRA = ("rms_f_late", "rms_f_offtraj_late", "stack_rank_max", "stack_lambda_min_max")
+EXTRA = (
+    "rms_f_late",
+    "rms_f_offtraj_late",
+    "stack_rank_max",
+    "stack_lambda_min_max",
+    "f_band0",
+    "f_band3",
+    "coverage1",
+)
 
 
 @dataclass(frozen=True)
