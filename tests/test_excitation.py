@@ -28,7 +28,7 @@ def test_the_study_writes_its_tables_and_coverage_grows_with_excitation(tmp_path
     paths = [p for p in study_scenarios() if p.stem in ("paper_circle", "paper_multisine_2")]
     study = excitation_study([0, 1], workers=1, scenarios=paths)
     text = write_excitation(study, tmp_path)
-    assert (tmp_path / "excitation.csv").read_text().count("\n") == 1 + 2 * 4
+    assert (tmp_path / "excitation.csv").read_text().count("\n") == 1 + 2 * 6
     assert "Wilson 95 %" in text and "best fit θ*_traj" in text and "circle" in text
     circle, multi = (study.rows[str(p), "alg1"] for p in paths)
     assert all(m["coverage1"] < n["coverage1"] for m, n in zip(circle, multi, strict=True))

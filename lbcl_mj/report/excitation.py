@@ -15,7 +15,7 @@ from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import BASELINE
 from lbcl_mj.report.cells import count, csv_text, number, percent
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.studies.excitation import MAXMIN, VARIANTS, Excitation
+from lbcl_mj.studies.excitation import MAXMIN, OFF, VARIANTS, Excitation
 from lbcl_mj.studies.stats import median, paired_improvement
 
 KEYS = (
@@ -82,7 +82,8 @@ def document(study: Excitation) -> str:
         "largest λmin(Σ Φ′ᵢᵀΦ′ᵢ) of Algorithm 1's stack over the run, with the paper's window "
         "and with maxmin; FE: seeds in which λmin ≥ λ_e held at some time (Wilson 95 % "
         "interval). Improvements: Algorithm 1 over the baseline, paired by seed, median and "
-        "bootstrap 95 % interval, near the data (≤ 0.1) and over Ω. Band errors: mean "
+        "bootstrap 95 % interval, near the data (≤ 0.1) and over Ω, and over Ω with the dither "
+        "off for both (γ3 = 0). Band errors: mean "
         "‖f − f̂‖ at the end of the run per distance band [rad/s²] "
         f"({' / '.join(names)}); the best fit θ*_traj is scored around the reference's states.",
         "",
@@ -93,8 +94,8 @@ def document(study: Excitation) -> str:
             f"## {load_scenario(paths[0]).description.split('; ')[-1]}",
             "",
             "| family | coverage ≤ 0.1 / 0.3 | max λmin window / maxmin | FE window | "
-            "FE maxmin | Algorithm 1 vs baseline, near | … over Ω |",
-            "|---|---|---|---|---|---|---|",
+            "FE maxmin | Algorithm 1 vs baseline, near | … over Ω | … over Ω, dither off |",
+            "|---|---|---|---|---|---|---|---|",
         ]
         for p in paths:
             a1, mm, base = (rows[str(p), v] for v in ("alg1", MAXMIN, BASELINE))
@@ -108,6 +109,7 @@ def document(study: Excitation) -> str:
                 _fe(mm),
                 _gain(a1, base, "f_band0"),
                 _gain(a1, base, "f_band_omega"),
+                _gain(rows[str(p), "alg1" + OFF], rows[str(p), BASELINE + OFF], "f_band_omega"),
             ]
             out.append("| " + " | ".join(cells) + " |")
         out += [

@@ -4,11 +4,12 @@ Lissajous curves, multisines of 2, 4 and 8 sines per joint, two smooth random tr
 the paper's plant and the arm, all inside Ω = [−1, 1]⁴.
 
 Per scenario and seed: Algorithm 1, Algorithm 2 and the baseline with the paper's window
-stack, and Algorithm 1 with the maxmin stack. Each run reports its coverage of Ω (the fraction
-of Ω within 0.1 and 0.3 half-widths of the visited states), its stack's excitation (max
-λmin, the FE time) and its errors by distance from the data (``identify/bands.py``); the best
-fit to the reference's data (θ*_traj, ``studies/oracle.py``) is scored on the same bands
-around the reference's states. ``report/excitation.py`` writes the tables, with Wilson
+stack, Algorithm 1 with the maxmin stack, and Algorithm 1 and the baseline with the dither
+off (γ3 = 0, so that an improvement is not the baseline's drift along the dither). Each run
+reports its coverage of Ω (the fraction of Ω within 0.1 and 0.3 half-widths of the visited
+states), its stack's excitation (max λmin, the FE time) and its errors by distance from the
+data (``identify/bands.py``); the best fit to the reference's data (θ*_traj,
+``studies/oracle.py``) is scored on the same bands around the reference's states. ``report/excitation.py`` writes the tables, with Wilson
 intervals on the FE counts and paired bootstrap intervals on the improvements.
 """
 
@@ -41,7 +42,8 @@ FAMILIES = (
 )
 PLANTS = ("paper", "arm")
 MAXMIN = "alg1 maxmin"  # Algorithm 1 with the maxmin stack
-VARIANTS = (*LAWS, MAXMIN)
+OFF = " γ3 = 0"  # the dither off: the fair comparison of the headline (studies/compare.py)
+VARIANTS = (*LAWS, MAXMIN, "alg1" + OFF, "baseline" + OFF)
 CURVE_POINTS = 2000  # states of the reference the best fit is scored around
 
 
@@ -60,6 +62,9 @@ def plan(scenarios: list[Path], seeds: list[int]) -> tuple[list[Job], list[tuple
                 keys.append((str(path), law))
             jobs.append(Job(str(path), "alg1", seed, changes=(("stack.policy", "maxmin"),)))
             keys.append((str(path), MAXMIN))
+            for law in ("alg1", "baseline"):
+                jobs.append(Job(str(path), law, seed, changes=(("gains.gamma3", 0.0),)))
+                keys.append((str(path), law + OFF))
     return jobs, keys
 
 
