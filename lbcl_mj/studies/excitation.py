@@ -9,8 +9,9 @@ off (γ3 = 0, so that an improvement is not the baseline's drift along the dithe
 reports its coverage of Ω (the fraction of Ω within 0.1 and 0.3 half-widths of the visited
 states), its stack's excitation (max λmin, the FE time) and its errors by distance from the
 data (``identify/bands.py``); the best fit to the reference's data (θ*_traj,
-``studies/oracle.py``) is scored on the same bands around the reference's states. ``report/excitation.py`` writes the tables, with Wilson
-intervals on the FE counts and paired bootstrap intervals on the improvements.
+``studies/oracle.py``) is scored on the same bands around the reference's states.
+``report/excitation.py`` writes the tables, with Wilson intervals on the FE counts and paired
+bootstrap intervals on the improvements.
 """
 
 from __future__ import annotations
