@@ -241,37 +241,42 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
     return 0 if worst <= args.tol else TRUTH_INVALID
 
 
+def _study(args: argparse.Namespace, compute, write, stem: str) -> int:
+    """A study's command: the output folder made, the study run, its markdown printed."""
+    make_output_dir(args.out, "--out")
+    print(write(compute(), args.out))
+    print(f"wrote {args.out}/{stem}.md, {stem}.json, {stem}.csv")
+    return 0
+
+
 def cmd_ablation(args: argparse.Namespace) -> int:
     from lbcl_mj.report.ablation import write_ablation
     from lbcl_mj.studies.ablation import ablation
 
-    make_output_dir(args.out, "--out")
-    abl = ablation(args.seeds, args.workers, not args.no_scan, _progress)
-    print(write_ablation(abl, args.out))
-    print(f"wrote {args.out}/ablation.md, ablation.json, ablation.csv")
-    return 0
+    def compute():
+        return ablation(args.seeds, args.workers, not args.no_scan, _progress)
+
+    return _study(args, compute, write_ablation, "ablation")
 
 
 def cmd_stack_study(args: argparse.Namespace) -> int:
     from lbcl_mj.report.stack_study import write_stack_study
     from lbcl_mj.studies.stack_study import stack_study
 
-    make_output_dir(args.out, "--out")
-    study = stack_study(args.seeds, args.workers, progress=_progress)
-    print(write_stack_study(study, args.out))
-    print(f"wrote {args.out}/stack_study.md, stack_study.json, stack_study.csv")
-    return 0
+    def compute():
+        return stack_study(args.seeds, args.workers, progress=_progress)
+
+    return _study(args, compute, write_stack_study, "stack_study")
 
 
 def cmd_excitation_study(args: argparse.Namespace) -> int:
     from lbcl_mj.report.excitation import write_excitation
     from lbcl_mj.studies.excitation import excitation_study
 
-    make_output_dir(args.out, "--out")
-    study = excitation_study(args.seeds, args.workers, progress=_progress)
-    print(write_excitation(study, args.out))
-    print(f"wrote {args.out}/excitation.md, excitation.json, excitation.csv")
-    return 0
+    def compute():
+        return excitation_study(args.seeds, args.workers, progress=_progress)
+
+    return _study(args, compute, write_excitation, "excitation")
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
