@@ -21,6 +21,7 @@ from lbcl_mj.metrics import run_metrics
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
+from lbcl_mj.sim.measure import sensing_for
 from lbcl_mj.version import __version__
 
 Array = np.ndarray
@@ -79,13 +80,16 @@ def run(
 ) -> tuple[RunResult, Array]:
     """Simulate and score; θ̂(0) is ``theta0`` if given, else drawn from ``seed`` (default: the
     scenario's). Returns the result and the θ̂(0) used."""
+    seed = sc.seed if seed is None else seed  # θ̂(0)'s draw, and the sensing noise's stream
     with build(sc, law) as setup:
         if theta0 is None:
-            theta0 = initial_theta(sc, setup.net, sc.seed if seed is None else seed)
+            theta0 = initial_theta(sc, setup.net, seed)
         elif np.shape(theta0) != (setup.net.rho,):
             raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
         theta0 = np.asarray(theta0, dtype=float)
-        return finish(setup, simulate(setup, theta0, compile_also=prepare_scoring)), theta0
+        sensing = sensing_for(sc, setup.plant.info.kinds, setup.steps, seed)
+        sim = simulate(setup, theta0, sensing=sensing, compile_also=prepare_scoring)
+        return finish(setup, sim), theta0
 
 
 def finish(setup: Setup, sim: Simulated) -> RunResult:

@@ -347,6 +347,33 @@ def _rls_lines(orc: dict[str, Any]) -> list[str]:
     ]
 
 
+def sensing_words(sc) -> str:
+    """The measurement model of ``sc`` in one paragraph (sim/measure.py)."""
+    c = sc.sensing
+    if c == type(c)():
+        return (
+            "Sensing: exact — the controller reads MuJoCo's q and q̇ at the control instant "
+            "(no noise, no quantization, no delay)."
+        )
+    parts = []
+    if c.position_noise:
+        parts.append(f"position noise σ = {c.position_noise:g} rad (or m) per joint")
+    if c.counts:
+        parts.append(f"an encoder of {c.counts} counts per revolution (or metre)")
+    if c.velocity == "difference":
+        parts.append("the velocity by backward differences of the measured position")
+    elif c.velocity_noise:
+        parts.append(f"velocity noise σ = {c.velocity_noise:g} rad/s")
+    if c.filter_order:
+        parts.append(f"a low-pass of order {c.filter_order} at {c.cutoff_hz:g} Hz on the velocity")
+    if c.delay:
+        parts.append(f"a delay of {c.delay} control step{'s' * (c.delay > 1)}")
+    return (
+        "Sensing: " + "; ".join(parts) + " (the noise from the run's seed, its own stream; "
+        "every score uses the true state)."
+    )
+
+
 def _one_seed(sc, seeds: list[int]) -> list[str]:
     """With one seed: say that one seed is noisy, and how to get medians over ten."""
     if len(seeds) > 1:
@@ -376,6 +403,8 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         "is the off-trajectory error at time t, the mean over the fixed test points X_OT of "
         "‖f − f̂‖ (the figures' lower panel); n/a: the law does not have the quantity (the baseline "
         "has no stack).",
+        "",
+        sensing_words(sc),
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
         f"{number(residual, '.3g')} rad/s², {verdict} the tolerance {tol:g}.",

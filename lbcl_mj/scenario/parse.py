@@ -186,6 +186,21 @@ def _check_consistency(sc: Scenario, path: str) -> None:
         raise ScenarioError(
             path, "gains.Gamma0", "must lie strictly between Gamma_lambda_min and Gamma_lambda_max"
         )
+    sense = sc.sensing
+    if sense.filter_order and not 0 < sense.cutoff_hz < 0.5 / sc.sim.control_dt:
+        raise ScenarioError(
+            path,
+            "sensing.cutoff_hz",
+            f"must lie in (0, {0.5 / sc.sim.control_dt:g}) Hz "
+            "(above 0, below the control rate's Nyquist frequency) with "
+            "sensing.filter_order > 0",
+        )
+    if sense.delay * sc.sim.control_dt >= sc.sim.duration:
+        raise ScenarioError(
+            path,
+            "sensing.delay",
+            f"{sense.delay} control steps is not shorter than the run ({sc.sim.duration:g} s)",
+        )
     edges = sc.metrics.band_edges
     if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
         raise ScenarioError(

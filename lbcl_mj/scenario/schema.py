@@ -141,6 +141,19 @@ class DitherConfig:
 
 
 @dataclass(frozen=True)
+class SensingConfig:
+    """What the controller measures (sim/measure.py); every option off by default: exact."""
+
+    position_noise: float = _opt(0.0, ge=0)  # std of Gaussian noise on q [rad or m]
+    counts: int | None = _opt(None, ge=1)  # encoder counts per rev (hinge) or metre (slide)
+    velocity: str = _opt("exact", choices=("exact", "difference"))  # q̇, or Δq_meas / dt
+    velocity_noise: float = _opt(0.0, ge=0)  # std of noise on a measured q̇ ("exact") [rad/s]
+    filter_order: int = _opt(0, choices=(0, 1, 2))  # low-pass on the velocity: none, 1st, 2nd
+    cutoff_hz: float = _opt(0.0, ge=0)  # its cut-off [Hz] (> 0 with filter_order > 0)
+    delay: int = _opt(0, ge=0)  # the controller sees the measurement of `delay` steps ago
+
+
+@dataclass(frozen=True)
 class MetricsConfig:
     offtraj_points: int = _opt(100, ge=1)  # D6
     offtraj_seed: int = _opt(20240101, ge=0)  # fixed, independent of the run seed
@@ -191,6 +204,7 @@ class Scenario:
     observer: ObserverConfig = field(default_factory=ObserverConfig)
     stack: StackConfig = field(default_factory=StackConfig)
     dither: DitherConfig = field(default_factory=DitherConfig)
+    sensing: SensingConfig = field(default_factory=SensingConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     oracle: OracleConfig = field(default_factory=OracleConfig)
     regression: RegressionConfig = field(default_factory=RegressionConfig)

@@ -30,7 +30,7 @@ from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.maxmin import maxmin_refresh
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.sim import step
-from lbcl_mj.sim.measure import identity
+from lbcl_mj.sim.measure import Sensing, identity
 from lbcl_mj.sim.setup import Setup
 
 Array = np.ndarray
@@ -118,9 +118,14 @@ def _record(setup: Setup) -> step.Record:
 
 
 def simulate(
-    setup: Setup, theta0: Array, *, compile_also: Callable[[Setup], None] | None = None
+    setup: Setup,
+    theta0: Array,
+    *,
+    sensing: Sensing | None = None,
+    compile_also: Callable[[Setup], None] | None = None,
 ) -> Simulated:
     """Run one scenario with one law from θ̂(0) = ``theta0``; never raise on divergence.
+    ``sensing``: what the controller measures (sim/measure.py; None: exact).
     ``compile_also(setup)`` compiles what the caller runs after the loop (the scoring) within
     the same announced and timed compile, before the clock. BLAS runs single-threaded: the
     matrices are tiny and extra threads only spin, which oversubscribes the cores when runs go
@@ -140,7 +145,7 @@ def simulate(
             net.out_scale,
             setup.reference.arrays(),
             plant.io(),
-            identity(),
+            sensing or identity(net.n_out),
             st,
             stack,
             rec,
