@@ -10,7 +10,8 @@ Then the cost per control step for n = 1, 2, 3, 7 joints (Algorithm 1 on the lin
 2-DOF arm, the PUMA's three joints and the 7-DOF Panda, each with the paper's network
 [2, 2, 2], so ρ grows only with n). Everything is measured in this one process, back to back,
 so the ratios compare like with like. Last, what the maxmin history-stack policy costs per
-step against the window. Run with ``make bench``; no test asserts a time.
+step against the window, and what the sensing model costs with every option on. Run with
+``make bench``; no test asserts a time.
 """
 
 from __future__ import annotations
@@ -105,6 +106,7 @@ def main() -> None:
         )
     by_n(args.repeat)
     by_policy(args.repeat)
+    by_sensing(args.repeat)
 
 
 def by_policy(repeat: int) -> None:
@@ -119,6 +121,27 @@ def by_policy(repeat: int) -> None:
         for policy, r in rows.items():
             extra = r["us"] - rows["window"]["us"]
             print(f"{name:<22} {policy:<8} {r['loop']:>9.3f} {r['us']:>9.1f} {extra:>10.1f}")
+
+
+SENSING_ON = {  # every [sensing] option on (sim/measure.py)
+    "sensing.position_noise": 1e-4,
+    "sensing.counts": 65536,
+    "sensing.velocity": "difference",
+    "sensing.filter_order": 2,
+    "sensing.cutoff_hz": 30.0,
+    "sensing.delay": 2,
+}
+
+
+def by_sensing(repeat: int) -> None:
+    """What the measurement model costs per run: every option on against the exact default."""
+    print("\nsensing, alg1, arm circular, 100 s")
+    exact = time_law(ARM, "alg1", repeat)
+    noisy = time_law(ARM, "alg1", repeat, SENSING_ON)
+    print(f"{'exact':<18} loop {exact['loop']:.3f} s")
+    print(
+        f"{'every option on':<18} loop {noisy['loop']:.3f} s, {noisy['loop'] / exact['loop']:.3f}×"
+    )
 
 
 def by_n(repeat: int) -> None:
