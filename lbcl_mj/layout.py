@@ -4,7 +4,9 @@
 (K, len(VEC), n) and ``SCA`` scalars (K, len(SCA)); the index constants name the columns. The
 true state (q, q̇, from MuJoCo) and the measured one (q_meas, q̇_meas: what the controller
 read, ``sim/measure.py``) are kept apart: scoring uses the true state, the controller, the
-observer and the stack only ever see the measured one.
+observer and the stack only ever see the measured one. Likewise the commanded torque and u
+(``tau``, ``u``) and what the motors applied (``tau_applied``, ``u_applied`` = M⁻¹ τ_applied,
+``sim/actuate.py``): the truth check uses what was applied.
 
 **The stack sample** (one row of the history stack, ``history.py``): [X | u | Δ̂ | Φ̃(X)] and,
 when the stack is frozen (``stack.reevaluate = false``, D5 off), vec Φ̃′(X) after them. X is
@@ -21,8 +23,24 @@ from lbcl_mj._jit import jit
 Array = np.ndarray
 
 # -- the record ---------------------------------------------------------------------------
-VEC = ("q", "qd", "q_meas", "qd_meas", "x_d", "e", "u", "tau", "f_hat", "delta_hat", "r_tilde")
-Q, QD, Q_MEAS, QD_MEAS, X_D, E, U, TAU, F_HAT, DELTA_HAT, R_TILDE = range(len(VEC))
+VEC = (
+    "q",
+    "qd",
+    "q_meas",
+    "qd_meas",
+    "x_d",
+    "e",
+    "u",
+    "tau",
+    "f_hat",
+    "delta_hat",
+    "r_tilde",
+    "tau_applied",
+    "u_applied",
+)
+Q, QD, Q_MEAS, QD_MEAS, X_D, E, U, TAU, F_HAT, DELTA_HAT, R_TILDE, TAU_APPLIED, U_APPLIED = range(
+    len(VEC)
+)
 SCA = ("t", "stack_n", "stack_lambda_min", "stack_rank", "gamma_eig_min", "gamma_eig_max")
 T, STACK_N, STACK_LAMBDA, STACK_RANK, GAMMA_MIN, GAMMA_MAX = range(len(SCA))
 

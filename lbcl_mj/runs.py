@@ -21,6 +21,7 @@ from lbcl_mj.metrics import run_metrics
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
+from lbcl_mj.sim.actuate import actuation_for
 from lbcl_mj.sim.measure import sensing_for
 from lbcl_mj.version import __version__
 
@@ -88,7 +89,10 @@ def run(
             raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
         theta0 = np.asarray(theta0, dtype=float)
         sensing = sensing_for(sc, setup.plant.info.kinds, setup.steps, seed)
-        sim = simulate(setup, theta0, sensing=sensing, compile_also=prepare_scoring)
+        actuation = actuation_for(sc, setup.net.n_out, setup.steps, seed)
+        sim = simulate(
+            setup, theta0, sensing=sensing, actuation=actuation, compile_also=prepare_scoring
+        )
         return finish(setup, sim), theta0
 
 

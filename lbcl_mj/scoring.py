@@ -68,8 +68,8 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
     return {
         **series,
         "f": f,
-        "delta_tilde": f + series["u"] - series["delta_hat"],
-        "truth_residual": truth_residual(series["qacc"], f, series["u"]),
+        "delta_tilde": f + series["u_applied"] - series["delta_hat"],  # ẍ = f + u as applied
+        "truth_residual": truth_residual(series["qacc"], f, series["u_applied"]),
         "f_off_err": off,
         "theta_norm": np.linalg.norm(thetas, axis=1),
         "theta_layer_norm": np.stack(layers, axis=1).reshape(len(thetas), len(layers)),

@@ -106,7 +106,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
         "recording",
     ]
     assert "Truth residual" in md and "within the tolerance" in md
-    assert "Sensing: exact" in md
+    assert "Sensing: exact" in md and "Actuation: ideal" in md
     assert "Oracle θ*" in md and "Finite excitation" in md
     assert "Where f is learned" in md and "Identification in function space" in md
     assert "‖θ̂(T) − θ*‖" not in md  # weight distances are in results.json only

@@ -404,7 +404,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         "‖f − f̂‖ (the figures' lower panel); n/a: the law does not have the quantity (the baseline "
         "has no stack).",
         "",
-        sensing_words(sc),
+        sensing_words(sc) + " " + actuation_words(sc),
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
         f"{number(residual, '.3g')} rad/s², {verdict} the tolerance {tol:g}.",

@@ -32,7 +32,7 @@ def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
     rho, layers, width = network_size(n, sc.network.widths)
     K = sc.sim.duration / sc.sim.control_dt  # control steps
     W, P = sc.stack.window, sc.metrics.offtraj_points
-    per_step = len(VEC) * n + len(SCA) + rho + 3 * n + 1  # record, θ̂, q̈, sensing noise, clock
+    per_step = len(VEC) * n + len(SCA) + rho + 4 * n + 1  # record, θ̂, q̈, noises, clock
     scored = 4 * n + 6 + layers  # f, Δ̃, residual, off-trajectory error, ‖θ̂‖ (scoring.py)
     sample = sample_width(n, rho, sc.stack.reevaluate)
     return {

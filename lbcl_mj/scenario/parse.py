@@ -201,6 +201,13 @@ def _check_consistency(sc: Scenario, path: str) -> None:
             "sensing.delay",
             f"{sense.delay} control steps is not shorter than the run ({sc.sim.duration:g} s)",
         )
+    if sc.actuation.delay * sc.sim.control_dt >= sc.sim.duration:
+        raise ScenarioError(
+            path,
+            "actuation.delay",
+            f"{sc.actuation.delay} control steps is not "
+            f"shorter than the run ({sc.sim.duration:g} s)",
+        )
     edges = sc.metrics.band_edges
     if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
         raise ScenarioError(

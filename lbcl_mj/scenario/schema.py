@@ -154,6 +154,14 @@ class SensingConfig:
 
 
 @dataclass(frozen=True)
+class ActuationConfig:
+    """What the motors apply (sim/actuate.py); every option off by default: the command."""
+
+    torque_noise: float = _opt(0.0, ge=0)  # std of τ's multiplicative noise [fraction]
+    delay: int = _opt(0, ge=0)  # the motors apply the command of `delay` steps ago
+
+
+@dataclass(frozen=True)
 class MetricsConfig:
     offtraj_points: int = _opt(100, ge=1)  # D6
     offtraj_seed: int = _opt(20240101, ge=0)  # fixed, independent of the run seed
@@ -205,6 +213,7 @@ class Scenario:
     stack: StackConfig = field(default_factory=StackConfig)
     dither: DitherConfig = field(default_factory=DitherConfig)
     sensing: SensingConfig = field(default_factory=SensingConfig)
+    actuation: ActuationConfig = field(default_factory=ActuationConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     oracle: OracleConfig = field(default_factory=OracleConfig)
     regression: RegressionConfig = field(default_factory=RegressionConfig)

@@ -30,6 +30,7 @@ from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.maxmin import maxmin_refresh
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.sim import step
+from lbcl_mj.sim.actuate import Actuation, exact
 from lbcl_mj.sim.measure import Sensing, identity
 from lbcl_mj.sim.setup import Setup
 
@@ -122,10 +123,12 @@ def simulate(
     theta0: Array,
     *,
     sensing: Sensing | None = None,
+    actuation: Actuation | None = None,
     compile_also: Callable[[Setup], None] | None = None,
 ) -> Simulated:
     """Run one scenario with one law from θ̂(0) = ``theta0``; never raise on divergence.
-    ``sensing``: what the controller measures (sim/measure.py; None: exact).
+    ``sensing``: what the controller measures (sim/measure.py; None: exact); ``actuation``:
+    what the motors apply (sim/actuate.py; None: the command).
     ``compile_also(setup)`` compiles what the caller runs after the loop (the scoring) within
     the same announced and timed compile, before the clock. BLAS runs single-threaded: the
     matrices are tiny and extra threads only spin, which oversubscribes the cores when runs go
@@ -146,6 +149,7 @@ def simulate(
             setup.reference.arrays(),
             plant.io(),
             sensing or identity(net.n_out),
+            actuation or exact(net.n_out),
             st,
             stack,
             rec,

@@ -8,7 +8,8 @@
   4. observer output r̃, Δ̂ (E1); the step's record (layout.py: true and measured state apart);
   5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
      observer ← Euler step; the sample (X̂, u, Δ̂) enters the history stack once t ≥ t_Δ;
-  6. τ to the motors (ctrl), held by the loop for control_dt (ZOH, D4).
+  6. τ to the motors (ctrl) as the drive applies it (sim/actuate.py; by default the command),
+     held by the loop for control_dt (ZOH, D4).
 Every equation is a function of its home module; this module only threads the state through.
 
 Scaling (``network.output_scaling``, Φ = s ⊙ Φ̃): the controller uses Φ in physical units, the
@@ -59,6 +60,8 @@ from lbcl_mj.layout import (
     STACK_N,
     STACK_RANK,
     TAU,
+    TAU_APPLIED,
+    U_APPLIED,
     X_D,
     E,
     Q,
@@ -84,6 +87,7 @@ from lbcl_mj.observer import (
 )
 from lbcl_mj.plant.input_map import PlantIO, input_map, write_ctrl
 from lbcl_mj.reference import sines
+from lbcl_mj.sim.actuate import Actuation, actuate
 from lbcl_mj.sim.measure import Sensing, measure
 
 Array = np.ndarray
@@ -245,6 +249,7 @@ def control_step(
     ref,
     io: PlantIO,
     sensing: Sensing,
+    actuation: Actuation,
     st: LoopState,
     stack: Stack,
     rec: Record,
@@ -279,7 +284,10 @@ def control_step(
         _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0], p.reevaluate))
     if not np.all(np.isfinite(tau)):
         return NONFINITE_U
-    write_ctrl(io.ctrl, tau, io.act_joint, io.gear)
+    applied = actuate(k, tau, actuation, io.tau_min, io.tau_max)  # what the motors apply
+    v[TAU_APPLIED] = applied
+    v[U_APPLIED] = np.linalg.solve(io.M, applied) if actuation.active else u
+    write_ctrl(io.ctrl, applied, io.act_joint, io.gear)
     return OK
 
 
