@@ -374,6 +374,22 @@ def sensing_words(sc) -> str:
     )
 
 
+def actuation_words(sc) -> str:
+    """The drive model of ``sc`` in one sentence (sim/actuate.py)."""
+    c = sc.actuation
+    if c == type(c)():
+        return "Actuation: ideal — the motors apply the commanded torque at once."
+    parts = []
+    if c.torque_noise:
+        parts.append(f"torque noise σ = {100 * c.torque_noise:g} % of the command")
+    if c.delay:
+        parts.append(f"a delay of {c.delay} control step{'s' * (c.delay > 1)}")
+    return (
+        "Actuation: " + "; ".join(parts) + " (the controller knows only the command; the "
+        "truth check uses what was applied)."
+    )
+
+
 def _one_seed(sc, seeds: list[int]) -> list[str]:
     """With one seed: say that one seed is noisy, and how to get medians over ten."""
     if len(seeds) > 1:
