@@ -47,9 +47,6 @@ class BandSet:
     edges: tuple[float, ...]
     uniform: int  # the first ``uniform`` points are uniform in Ω, the rest near the data
 
-    def labels(self) -> list[str]:
-        return labels(self.edges)
-
 
 def labels(edges: tuple[float, ...]) -> list[str]:
     """ "≤ 0.1", "0.1–0.3", …, "> 0.6" for edges (0.1, 0.3, 0.6)."""
@@ -106,6 +103,11 @@ def band_means(bands: BandSet, values: Array) -> list[float]:
     return out
 
 
+def omega_mean(bands: BandSet, values: Array) -> float:
+    """The mean of per-point ``values`` over the uniform points of Ω (NaN when there are none)."""
+    return float(values[: bands.uniform].mean()) if bands.uniform else float("nan")
+
+
 def band_metrics(bands: BandSet, phi: Array, prefix: str = "f_band") -> dict[str, float]:
     """Per band i: ``{prefix}{i}`` mean ‖f − Φ‖, ``{prefix}{i}_zero`` f̂ ≡ 0's (mean ‖f‖) and
     ``{prefix}{i}_count``; ``{prefix}_omega`` the mean over the uniform points of Ω."""
@@ -115,7 +117,7 @@ def band_metrics(bands: BandSet, phi: Array, prefix: str = "f_band") -> dict[str
     for i, (e, z) in enumerate(zip(band_means(bands, err), band_means(bands, zero), strict=True)):
         out[f"{prefix}{i}"], out[f"{prefix}{i}_zero"] = e, z
         out[f"{prefix}{i}_count"] = int(np.sum(bands.band == i))
-    out[f"{prefix}_omega"] = float(err[: bands.uniform].mean()) if bands.uniform else float("nan")
+    out[f"{prefix}_omega"] = omega_mean(bands, err)
     return out
 
 
@@ -126,9 +128,11 @@ def coverage(bands: BandSet) -> dict[str, float]:
     return {f"coverage{i}": float(np.mean(near <= e)) for i, e in enumerate(bands.edges)}
 
 
-def function_distance(bands: BandSet, phi: Array, phi_ref: Array) -> list[float]:
-    """Per band, mean ‖Φ(·, θ̂) − Φ(·, θ*)‖ — the distance between the two functions."""
-    return band_means(bands, np.linalg.norm(phi - phi_ref, axis=1))
+def function_distance(bands: BandSet, phi: Array, phi_ref: Array) -> tuple[list[float], float]:
+    """Mean ‖Φ(·, θ̂) − Φ(·, θ*)‖ — the distance between the two functions — per band, and over
+    the uniform points of Ω."""
+    gap = np.linalg.norm(phi - phi_ref, axis=1)
+    return band_means(bands, gap), omega_mean(bands, gap)
 
 
 def bands_of(setup, series: dict[str, Array]) -> BandSet:

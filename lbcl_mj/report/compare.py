@@ -347,47 +347,46 @@ def _rls_lines(orc: dict[str, Any]) -> list[str]:
     ]
 
 
+def _model_words(title: str, cfg, default: str, parts: list[str], tail: str) -> str:
+    """ "Title: default." for a section left at its defaults, else "Title: the options that are
+    on; … (tail)." — the one sentence a report gives a measurement or drive model."""
+    if cfg == type(cfg)():
+        return f"{title}: {default}."
+    return f"{title}: " + "; ".join(p for p in parts if p) + f" ({tail})."
+
+
+def _delay(steps: int) -> str:
+    return f"a delay of {steps} control step{'s' * (steps > 1)}" if steps else ""
+
+
 def sensing_words(sc) -> str:
-    """The measurement model of ``sc`` in one paragraph (sim/measure.py)."""
+    """The measurement model of ``sc`` in one sentence (sim/measure.py)."""
     c = sc.sensing
-    if c == type(c)():
-        return (
-            "Sensing: exact — the controller reads MuJoCo's q and q̇ at the control instant "
-            "(no noise, no quantization, no delay)."
-        )
-    parts = []
-    if c.position_noise:
-        parts.append(f"position noise σ = {c.position_noise:g} rad (or m) per joint")
-    if c.counts:
-        parts.append(f"an encoder of {c.counts} counts per revolution (or metre)")
     if c.velocity == "difference":
-        parts.append("the velocity by backward differences of the measured position")
-    elif c.velocity_noise:
-        parts.append(f"velocity noise σ = {c.velocity_noise:g} rad/s")
-    if c.filter_order:
-        parts.append(f"a low-pass of order {c.filter_order} at {c.cutoff_hz:g} Hz on the velocity")
-    if c.delay:
-        parts.append(f"a delay of {c.delay} control step{'s' * (c.delay > 1)}")
-    return (
-        "Sensing: " + "; ".join(parts) + " (the noise from the run's seed, its own stream; "
-        "every score uses the true state)."
-    )
+        velocity = "the velocity by backward differences of the measured position"
+    else:
+        velocity = f"velocity noise σ = {c.velocity_noise:g} rad/s" if c.velocity_noise else ""
+    parts = [
+        f"position noise σ = {c.position_noise:g} rad (or m) per joint" if c.position_noise else "",
+        f"an encoder of {c.counts} counts per revolution (or metre)" if c.counts else "",
+        velocity,
+        f"a low-pass of order {c.filter_order} at {c.cutoff_hz:g} Hz on the velocity"
+        if c.filter_order
+        else "",
+        _delay(c.delay),
+    ]
+    exact = "exact — the controller reads MuJoCo's q and q̇ at the control instant (no noise, "
+    tail = "the noise from the run's seed, its own stream; every score uses the true state"
+    return _model_words("Sensing", c, exact + "no quantization, no delay)", parts, tail)
 
 
 def actuation_words(sc) -> str:
     """The drive model of ``sc`` in one sentence (sim/actuate.py)."""
     c = sc.actuation
-    if c == type(c)():
-        return "Actuation: ideal — the motors apply the commanded torque at once."
-    parts = []
-    if c.torque_noise:
-        parts.append(f"torque noise σ = {100 * c.torque_noise:g} % of the command")
-    if c.delay:
-        parts.append(f"a delay of {c.delay} control step{'s' * (c.delay > 1)}")
-    return (
-        "Actuation: " + "; ".join(parts) + " (the controller knows only the command; the "
-        "truth check uses what was applied)."
-    )
+    noise = f"torque noise σ = {100 * c.torque_noise:g} % of the command" if c.torque_noise else ""
+    ideal = "ideal — the motors apply the commanded torque at once"
+    tail = "the controller knows only the command; the truth check uses what was applied"
+    return _model_words("Actuation", c, ideal, [noise, _delay(c.delay)], tail)
 
 
 def _one_seed(sc, seeds: list[int]) -> list[str]:

@@ -2,7 +2,8 @@
 ``LBCL_MJ_NO_JIT=1``), run for every plant by :mod:`lbcl_mj.sim.loop`.
 
   1. read the true X = [q; q̇] from MuJoCo and the controller's X̂ = measure(X) (sim/measure.py;
-     today X̂ = X); reference x_d, ẋ_d, ẍ_d; errors e, ė, r of X̂ (eqs. error, resError);
+     X̂ = X unless ``[sensing]`` says otherwise); reference x_d, ẋ_d, ẍ_d; errors e, ė, r of
+     X̂ (eqs. error, resError);
   2. Φ, Φ′ at X and, re-evaluated with the current θ̂ (D5), at every stack point;
   3. u (eq. u) and the input map τ = M(q)·u, clipped to the motors (plant/input_map.py);
   4. observer output r̃, Δ̂ (E1); the step's record (layout.py: true and measured state apart);

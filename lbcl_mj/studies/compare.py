@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj.identify.bands import BandSet, band_means, band_metrics, bands_of
+from lbcl_mj.identify.bands import BandSet, band_metrics, bands_of, function_distance
 from lbcl_mj.identify.oracle import floors
 from lbcl_mj.identify.rls import regressors, rls_comparator
 from lbcl_mj.laws import BASELINE, law_names
@@ -72,11 +72,12 @@ def compare(
         series = _one(jobs, results, lambda r: r["series"], lambda j, r: "series" in r)
         first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
         at_seed = _one(jobs, results, _theta, lambda j, r: j.seed == sc.seed)
-        orc = oracle_summary(sc, series, first, at_seed, ph)
+        baseline = collect(jobs, results, _law, _theta, lambda j, r: j.law == BASELINE)[BASELINE]
+        with build(sc) as setup:  # the one setup the oracles and the alignment need
+            orc = oracle_summary(setup, series, first, at_seed, ph)
+            alignment = dither_alignment(setup, seeds, baseline)
         with ph("fair", "the fair-comparison variants (dither off; the baseline at Γ's scale)"):
             fair = fair_variants(scenario, seeds, runs, workers, progress)
-        thetas = collect(jobs, results, _law, _theta, lambda j, r: j.law == BASELINE)
-        alignment = dither_alignment(sc, seeds, thetas[BASELINE])
     every = [m for ms in runs.values() for m in ms]
     every += [m for variant in fair.values() for ms in variant.values() for m in ms]
     residual = max(m["truth_residual_max"] for m in every)
@@ -120,17 +121,15 @@ def fair_variants(scenario, seeds: list[int], runs, workers, progress) -> dict[s
     return out
 
 
-def dither_alignment(sc, seeds: list[int], finals: list[Array]) -> list[float]:
+def dither_alignment(setup: Setup, seeds: list[int], finals: list[Array]) -> list[float]:
     """Per seed, |cos| of the angle between the baseline's weight change θ̂(T) − θ̂(0) and the
     dither's direction 1_ρ (D2: γ3 d(t) is added to every weight alike): near 1, the baseline
     mostly drifted along the dither."""
-    with build(sc, BASELINE) as setup:
-        net = setup.net
-        out = []
-        for seed, final in zip(seeds, finals, strict=True):
-            change = final - initial_theta(sc, net, seed)
-            norm = float(np.linalg.norm(change))
-            out.append(abs(float(change.sum())) / (norm * np.sqrt(net.rho)) if norm else 0.0)
+    net, out = setup.net, []
+    for seed, final in zip(seeds, finals, strict=True):
+        change = final - initial_theta(setup.scenario, net, seed)
+        norm = float(np.linalg.norm(change))
+        out.append(abs(float(change.sum())) / (norm * np.sqrt(net.rho)) if norm else 0.0)
     return out
 
 
@@ -147,28 +146,30 @@ def _one(jobs, results, value, where) -> dict[str, Any]:
     return {law: v[0] for law, v in collect(jobs, results, _law, value, where).items()}
 
 
-def oracle_summary(sc, series: dict, first: dict, at_seed: dict, ph: Phases) -> dict[str, Any]:
+def oracle_summary(
+    setup: Setup, series: dict, first: dict, at_seed: dict, ph: Phases
+) -> dict[str, Any]:
     """θ* (studies/oracle.py: cached per scenario; warm-started from the paper laws' θ̂(T) at
     the scenario's seed, ``at_seed`` when this comparison ran it) fitted on Ω and the curve,
     and the trajectory-only θ* fitted on the curve alone; their floors; ``first``: the laws'
     θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
+    sc = setup.scenario
     warm = at_seed if set(WARM_LAWS) <= set(at_seed) else None
-    with build(sc) as setup:
-        with ph("oracle", "θ*, the network fitted offline (on Ω and the curve; on the curve)"):
-            fit, hit = scenario_oracle(sc, setup, warm)
-            fit_t, hit_t = scenario_oracle(sc, setup, warm, "trajectory")
-            ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
-        bands = {law: bands_of(setup, s) for law, s in series.items()}
-        per_law = {
-            law: _floors(setup, fit.theta, s, first[law], bands[law]) for law, s in series.items()
-        }
-        per_traj = {
-            law: _floors(setup, fit_t.theta, s, first[law], bands[law]) for law, s in series.items()
-        }
-        rls = None
-        if setup.kind.rigid_body and "alg1" in series:
-            with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
-                rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
+    with ph("oracle", "θ*, the network fitted offline (on Ω and the curve; on the curve)"):
+        fit, hit = scenario_oracle(sc, setup, warm)
+        fit_t, hit_t = scenario_oracle(sc, setup, warm, "trajectory")
+        ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
+    bands = {law: bands_of(setup, s) for law, s in series.items()}
+    per_law = {
+        law: _floors(setup, fit.theta, s, first[law], bands[law]) for law, s in series.items()
+    }
+    per_traj = {
+        law: _floors(setup, fit_t.theta, s, first[law], bands[law]) for law, s in series.items()
+    }
+    rls = None
+    if setup.kind.rigid_body and "alg1" in series:
+        with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
+            rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
     trajectory = {
         "theta": fit_t.theta,
         "cost": fit_t.cost,
@@ -198,9 +199,9 @@ def _floors(setup: Setup, theta, series: dict, theta_final, bands: BandSet) -> d
     out: dict[str, Any] = floors(net, theta, series, setup.X_ot, setup.f_ot)
     phi_star, phi_hat = net.forward(bands.X, theta), net.forward(bands.X, theta_final)
     out.update(band_metrics(bands, phi_star, prefix="oracle_band"))
-    gap = np.linalg.norm(phi_hat - phi_star, axis=1)
-    out["function_distance"] = band_means(bands, gap)
-    out["function_distance_omega"] = float(gap[: bands.uniform].mean())
+    out["function_distance"], out["function_distance_omega"] = function_distance(
+        bands, phi_hat, phi_star
+    )
     out["band_edges"] = list(bands.edges)
     out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
     out["theta_distance_aligned"] = aligned_distance(net, theta_final, theta)
