@@ -6,7 +6,8 @@ true state (q, q̇, from MuJoCo) and the measured one (q_meas, q̇_meas: what th
 read, ``sim/measure.py``) are kept apart: scoring uses the true state, the controller, the
 observer and the stack only ever see the measured one. Likewise the commanded torque and u
 (``tau``, ``u``) and what the motors applied (``tau_applied``, ``u_applied`` = M⁻¹ τ_applied,
-``sim/actuate.py``): the truth check uses what was applied.
+``sim/actuate.py``) and the external disturbance torque (``tau_external``, ``sim/events.py``;
+``u_applied`` = M⁻¹ (τ_applied + d)): the truth check uses what was applied.
 
 **The stack sample** (one row of the history stack, ``history.py``): [X | u | Δ̂ | Φ̃(X)] and,
 when the stack is frozen (``stack.reevaluate = false``, D5 off), vec Φ̃′(X) after them. X is
@@ -37,10 +38,24 @@ VEC = (
     "r_tilde",
     "tau_applied",
     "u_applied",
+    "tau_external",
 )
-Q, QD, Q_MEAS, QD_MEAS, X_D, E, U, TAU, F_HAT, DELTA_HAT, R_TILDE, TAU_APPLIED, U_APPLIED = range(
-    len(VEC)
-)
+(
+    Q,
+    QD,
+    Q_MEAS,
+    QD_MEAS,
+    X_D,
+    E,
+    U,
+    TAU,
+    F_HAT,
+    DELTA_HAT,
+    R_TILDE,
+    TAU_APPLIED,
+    U_APPLIED,
+    TAU_EXTERNAL,
+) = range(len(VEC))
 SCA = ("t", "stack_n", "stack_lambda_min", "stack_rank", "gamma_eig_min", "gamma_eig_max")
 T, STACK_N, STACK_LAMBDA, STACK_RANK, GAMMA_MIN, GAMMA_MAX = range(len(SCA))
 

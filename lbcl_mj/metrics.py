@@ -110,3 +110,42 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
     out["rel_f"] = ratio(out["rms_f"], out["rms_f_reference"])  # undefined for f ≡ 0
     out["rel_f_offtraj"] = ratio(out["rms_f_offtraj"], out["offtraj_f_reference"])
     return out
+
+
+RECOVERY_WINDOW = 1.0  # trailing RMS window of the recovery test [s]
+RECOVERY_SPAN = 5.0  # the spans "before" (just before the event) and "after" (the run's end) [s]
+RECOVERY_BAND = 1.2  # recovered: back within 20 % of the level before the event [-]
+
+
+def trailing_rms(t: Array, v: Array, window: float) -> Array:
+    """sqrt(mean of ‖v‖² over (t_k − window, t_k]) at every step (K,), v of shape (K, n)."""
+    c = np.concatenate(([0.0], np.cumsum(np.sum(v * v, axis=1))))
+    start = np.searchsorted(t, t - window + 1e-9)
+    count = np.arange(1, len(t) + 1) - start
+    return np.sqrt((c[1:] - c[start]) / count)
+
+
+def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, float | None]:
+    """Before and after an event at ``t_event`` (a payload, a disturbance's start): RMS of
+    ‖f − f̂‖ (f of the moment) and of ‖e‖ over the 5 s before it and the run's last 5 s, the
+    peak of the 1-s trailing RMS of ‖f − f̂‖ after it, and the time to recover — from the event
+    to the first step whose 1-s window lies after it and whose RMS is within 20 % of the level
+    before (None: not recovered within the run; the shortest time it can report is the 1 s
+    window)."""
+    t = series["t"]
+    f_err = series["f"] - series["f_hat"]
+    before = (t >= t_event - RECOVERY_SPAN) & (t < t_event)
+    after = (t >= max(t_event, t[-1] - RECOVERY_SPAN)) if len(t) else before
+    level = trailing_rms(t, f_err, RECOVERY_WINDOW)
+    past = t >= t_event + RECOVERY_WINDOW - 1e-9
+    pre = rms_norm(f_err[before])
+    back = np.flatnonzero(past & (level <= RECOVERY_BAND * pre))
+    return {
+        "event_t": float(t_event),
+        "event_f_before": pre,
+        "event_f_after": rms_norm(f_err[after]),
+        "event_f_peak": float(np.max(level[t >= t_event])) if np.any(t >= t_event) else math.nan,
+        "event_e_before": rms_norm(series["e"][before]),
+        "event_e_after": rms_norm(series["e"][after]),
+        "event_recovery_s": float(t[back[0]] - t_event) if len(back) else None,
+    }

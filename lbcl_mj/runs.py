@@ -17,11 +17,12 @@ from lbcl_mj.errors import ConfigError
 from lbcl_mj.identify.bands import band_metrics, bands_of, coverage
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
-from lbcl_mj.metrics import run_metrics
+from lbcl_mj.metrics import recovery_metrics, run_metrics
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
 from lbcl_mj.sim.actuate import actuation_for
+from lbcl_mj.sim.events import event_time, events_for
 from lbcl_mj.sim.measure import sensing_for
 from lbcl_mj.version import __version__
 
@@ -89,9 +90,14 @@ def run(
             raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
         theta0 = np.asarray(theta0, dtype=float)
         sensing = sensing_for(sc, setup.plant.info.kinds, setup.steps, seed)
-        actuation = actuation_for(sc, setup.net.n_out, setup.steps, seed)
+        actuation = actuation_for(sc, setup.plant.info.kinds, setup.steps, seed)
         sim = simulate(
-            setup, theta0, sensing=sensing, actuation=actuation, compile_also=prepare_scoring
+            setup,
+            theta0,
+            sensing=sensing,
+            actuation=actuation,
+            events=events_for(sc, setup.net.n_out, setup.steps),
+            compile_also=prepare_scoring,
         )
         return finish(setup, sim), theta0
 
@@ -100,7 +106,7 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     """The truth's score of the loop's record (scoring.py) and the run's metrics (D6)."""
     sc = setup.scenario
     series = score(setup, sim.series)
-    metrics = run_metrics(series, sc.stack.t_delta, setup.f_ot)
+    metrics = run_metrics(series, sc.stack.t_delta, setup.final_f_ot)
     metrics.update(
         fe_metrics(
             series["t"],
@@ -114,6 +120,9 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     for key in ("gamma_eig_min", "gamma_eig_max"):  # Γ's spectrum at the end (last monitor)
         known = series[key][np.isfinite(series[key])]
         metrics[f"{key}_final"] = float(known[-1]) if len(known) else float("nan")
+    t_event = event_time(sc)
+    if t_event is not None:
+        metrics.update(recovery_metrics(series, t_event))
     bands = bands_of(setup, series)  # f̂ = Φ(·, θ̂(T)) by distance from the data
     metrics.update(band_metrics(bands, setup.net.forward(bands.X, sim.theta_final)))
     metrics.update(coverage(bands))

@@ -10,6 +10,8 @@ batch, with the same definitions as decision D6, on the *true* state:
   max_j |q̈_MuJoCo,k − (f(X_k) + u_k)|_j: how exactly the truth describes the plant;
 - the off-trajectory error mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ̂_k)‖ at every step, with f(X_OT)
   evaluated once per setup (``Setup.f_ot``);
+- f is always the truth of the moment: after a payload change (sim/events.py) the loaded
+  arm's (``Setup.segments``);
 - ‖θ̂_k‖ in total and per layer.
 """
 
@@ -35,11 +37,11 @@ def offtraj_errors(X_ot, f_ot, thetas, net, act) -> Array:
     return out
 
 
-def _offtraj_args(setup, thetas: Array) -> tuple:
+def _offtraj_args(setup, thetas: Array, f_ot: Array | None = None) -> tuple:
     net = setup.net
     return (
         np.ascontiguousarray(setup.X_ot),
-        np.ascontiguousarray(setup.f_ot),
+        np.ascontiguousarray(setup.f_ot if f_ot is None else f_ot),
         np.ascontiguousarray(thetas),
         net.kernel_args(),
         net.act_id,
@@ -61,9 +63,14 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
     theta_norm, theta_layer_norm."""
     net = setup.net
     X = np.hstack([series["q"], series["qd"]])
-    f = setup.truth(X)
     thetas = np.ascontiguousarray(series["theta"])
-    off = offtraj_errors(*_offtraj_args(setup, thetas))
+    f, off = np.zeros((len(X), net.n_out)), np.zeros(len(X))
+    parts = setup.segments()  # the truth of the moment: one f, or two around a payload
+    for i, (k0, truth, f_ot) in enumerate(parts):
+        k1 = parts[i + 1][0] if i + 1 < len(parts) else len(X)
+        if k1 > k0:
+            f[k0:k1] = truth(X[k0:k1])
+            off[k0:k1] = offtraj_errors(*_offtraj_args(setup, thetas[k0:k1], f_ot))
     layers = [np.linalg.norm(thetas[:, sl], axis=1) for sl in net.layer_slices()]
     return {
         **series,

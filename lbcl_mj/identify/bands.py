@@ -147,7 +147,7 @@ def bands_of(setup, series: dict[str, Array]) -> BandSet:
         visited,
         lo,
         hi,
-        setup.truth,
+        setup.final_truth,  # f at the end of the run (after a payload change: the loaded arm's)
         uniform=m.band_points,
         near=m.band_near_points,
         edges=tuple(m.band_edges),

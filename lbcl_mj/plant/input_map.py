@@ -28,6 +28,7 @@ class PlantIO(NamedTuple):
     tau_max: Array
     act_joint: Array  # (n_u,) joint of each actuator
     gear: Array  # (n_u,)
+    external: Array  # (n,) external joint torque for the next physics steps [N m]
 
 
 @jit

@@ -32,6 +32,7 @@ from lbcl_mj.plant.friction import CoulombFriction, read_friction
 from lbcl_mj.plant.input_map import PlantIO, write_ctrl
 from lbcl_mj.plant.intake import INTEGRATORS, ArmInfo, inspect_arm
 from lbcl_mj.plant.mjcf import flatten
+from lbcl_mj.plant.payload import INERTIAL_FIELDS
 
 Array = np.ndarray
 Force = Callable[[Array, Array], tuple[float, ...]]
@@ -141,6 +142,8 @@ class MujocoPlant:
         self.n = self.model.nv
         self.tau_min, self.tau_max = self.info.tau_min, self.info.tau_max  # [N m]
         self.M = np.eye(self.n)  # M(q) [kg m²]; stays I for the identity map
+        self.external = np.zeros(self.n)  # an external joint torque (sim/events.py) [N m]
+        self._inertia0 = {k: getattr(self.model, k).copy() for k in INERTIAL_FIELDS}
         self._act_joint, self._gear = self.info.act_joint, self.info.gear
         self._rk4 = self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         self.watched = np.array([int(getattr(mujoco.mjtWarning, w)) for w in DIVERGENCE_WARNINGS])
@@ -163,7 +166,10 @@ class MujocoPlant:
         self.close()
 
     def reset(self, q: Array, qd: Array) -> None:
-        """Set the state (q [rad], q̇ [rad/s]) and clear warnings."""
+        """Set the state (q [rad], q̇ [rad/s]), clear warnings, the external torque and any
+        payload loaded."""
+        self.load_inertia(self._inertia0)
+        self.external[:] = 0.0
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = q
         self.data.qvel[:] = qd
@@ -177,8 +183,23 @@ class MujocoPlant:
         """The arrays the compiled control step reads and writes (views into MjData)."""
         d = self.data
         return PlantIO(
-            d.qpos, d.qvel, d.ctrl, self.M, self.tau_min, self.tau_max, self._act_joint, self._gear
+            d.qpos,
+            d.qvel,
+            d.ctrl,
+            self.M,
+            self.tau_min,
+            self.tau_max,
+            self._act_joint,
+            self._gear,
+            self.external,
         )
+
+    def load_inertia(self, model: mujoco.MjModel | dict[str, Array]) -> None:
+        """Take the bodies' inertial fields of ``model`` (the same arm, loaded: a payload,
+        plant/payload.py; or a dict of those fields) from now on."""
+        for name in INERTIAL_FIELDS:
+            src = model[name] if isinstance(model, dict) else getattr(model, name)
+            getattr(self.model, name)[:] = src
 
     def warnings(self) -> Array:
         """MuJoCo's warning counters (a view), indexed by ``mjtWarning``."""
@@ -220,6 +241,7 @@ class MujocoPlant:
         if self.force is not None and self._native is None:
             self._advance_reference(substeps, qacc_out)
             return
+        d.qfrc_applied[:] = self.external
         mujoco.mj_step(m, d, nstep=1)
         if not self._rk4:
             qacc_out[:] = d.qacc
@@ -235,9 +257,11 @@ class MujocoPlant:
                 qacc_out[:] = self.data.qacc
 
     def _set_force(self) -> None:
-        if self._native is None:
-            d = self.data
-            d.qfrc_applied[:] = self.force(d.qpos, d.qvel) if self.force else 0.0
+        d = self.data
+        if self._native is None and self.force is not None:
+            d.qfrc_applied[:] = np.add(self.force(d.qpos, d.qvel), self.external)
+        else:
+            d.qfrc_applied[:] = self.external
 
     def step(self, tau: Array, substeps: int) -> None:
         """Hold ``tau`` on the motors for ``substeps`` physics steps (tests and checks)."""

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ModelError, ScenarioError
@@ -54,7 +55,48 @@ def fit_to_model(sc: Scenario, path: str) -> Scenario:
     )
     sc = _physics(sc, info, path)
     _check_ranges(sc, info, path)
-    return sc
+    return _payload(sc, compiled, path)
+
+
+def _payload(sc: Scenario, compiled, path: str) -> Scenario:
+    """A payload's body and position resolved against the model (the body of the last joint,
+    its first site or centre of mass), written into the scenario and noted."""
+    ev = sc.events
+    if not ev.payload_mass > 0:
+        return sc
+    if not get_kind(sc.plant.kind).rigid_body:
+        raise ScenarioError(
+            path,
+            "events.payload_mass",
+            f"a payload needs a rigid-body plant (plant.kind = 'arm'), not {sc.plant.kind!r}: "
+            "its truth would not follow the change",
+        )
+    m = compiled.model
+    body = ev.payload_body or mujoco.mj_id2name(
+        m, mujoco.mjtObj.mjOBJ_BODY, int(m.jnt_bodyid[m.njnt - 1])
+    )
+    b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body)
+    if b <= 0:
+        names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) for i in range(1, m.nbody)]
+        raise ScenarioError(
+            path,
+            "events.payload_body",
+            f"{body!r} is not a body of {sc.model_path().name}; expected one of {names}",
+        )
+    pos, where = ev.payload_pos, "as set"
+    if pos is None:
+        sites = np.flatnonzero(m.site_bodyid == b)
+        if len(sites):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, int(sites[0]))
+            pos, where = m.site_pos[sites[0]].tolist(), f"at its site {name!r}"
+        else:
+            pos, where = m.body_ipos[b].tolist(), "at its centre of mass"
+    note = (
+        f"payload: {ev.payload_mass:g} kg on body {body!r} at {np.round(pos, 4).tolist()} m "
+        f"({where}) from t = {ev.payload_time:g} s"
+    )
+    events = dataclasses.replace(ev, payload_body=body, payload_pos=[float(p) for p in pos])
+    return dataclasses.replace(sc, events=events, notes=(*sc.notes, note))
 
 
 def _joints(sc: Scenario, info: ArmInfo) -> str:
@@ -64,8 +106,11 @@ def _joints(sc: Scenario, info: ArmInfo) -> str:
 
 def _check_lengths(sc: Scenario, info: ArmInfo, path: str) -> None:
     n = info.n
-    for section in (sc.reference, sc.initial):
-        prefix = "reference" if section is sc.reference else "initial"
+    for prefix, section in (
+        ("reference", sc.reference),
+        ("initial", sc.initial),
+        ("events", sc.events),
+    ):
         for f in dataclasses.fields(section):
             value = getattr(section, f.name)
             if f.metadata.get("per_joint") and value is not None and len(value) != n:

@@ -130,6 +130,8 @@ def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
         flat = [x for v in items for x in (v if isinstance(v, list) else [v])]
         if "item_ge" in rules and any(v < rules["item_ge"] for v in flat):
             raise ScenarioError(path, key, f"every value must be ≥ {rules['item_ge']}")
+        if "length" in rules and len(items) != rules["length"]:
+            raise ScenarioError(path, key, f"expected {rules['length']} values, got {len(items)}")
         return items
     value = _check_scalar(value, hint, path, key)
     if "gt" in rules and not value > rules["gt"]:
@@ -171,6 +173,34 @@ def _check_scalar(value: Any, t: type, path: str, key: str) -> Any:
 NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")  # a file-name-safe word, ≤ 100 chars
 
 
+def _check_events(sc: Scenario, path: str) -> None:
+    """The events' times inside the run, a disturbance's profile complete."""
+    ev, T = sc.events, sc.sim.duration
+    if ev.payload_mass > 0 and not ev.payload_time < T:
+        raise ScenarioError(
+            path, "events.payload_time", f"{ev.payload_time:g} s is not inside the run ({T:g} s)"
+        )
+    if ev.disturbance == "none":
+        return
+    if ev.disturbance_torque is None:
+        raise ScenarioError(
+            path,
+            "events.disturbance_torque",
+            f"disturbance = {ev.disturbance!r} needs its amplitude, one value per joint [N m]",
+        )
+    if not ev.disturbance_start < T:
+        raise ScenarioError(
+            path,
+            "events.disturbance_start",
+            f"{ev.disturbance_start:g} s is not inside the run ({T:g} s)",
+        )
+    stop = ev.disturbance_stop
+    if stop is not None and not stop > ev.disturbance_start:
+        raise ScenarioError(
+            path, "events.disturbance_stop", "must be later than events.disturbance_start"
+        )
+
+
 def _check_consistency(sc: Scenario, path: str) -> None:
     """The name (it becomes part of output paths), and rules that tie two keys together."""
     if not NAME.fullmatch(sc.name) or ".." in sc.name:
@@ -208,6 +238,7 @@ def _check_consistency(sc: Scenario, path: str) -> None:
             f"{sc.actuation.delay} control steps is not "
             f"shorter than the run ({sc.sim.duration:g} s)",
         )
+    _check_events(sc, path)
     edges = sc.metrics.band_edges
     if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
         raise ScenarioError(

@@ -159,6 +159,27 @@ class ActuationConfig:
 
     torque_noise: float = _opt(0.0, ge=0)  # std of τ's multiplicative noise [fraction]
     delay: int = _opt(0, ge=0)  # the motors apply the command of `delay` steps ago
+    ripple: float = _opt(0.0, ge=0)  # torque ripple τ(1 + a sin(p q)): its amplitude a [fraction]
+    ripple_periods: float = _opt(6.0, gt=0)  # p: ripple periods per revolution or metre [-]
+
+
+DISTURBANCES = ("none", "step", "sine")
+
+
+@dataclass(frozen=True)
+class EventsConfig:
+    """What happens to the plant during a run (sim/events.py); nothing by default."""
+
+    payload_mass: float = _opt(0.0, ge=0)  # point mass fixed to payload_body [kg]; 0: none
+    payload_time: float = _opt(50.0, ge=0)  # when it is added [s]
+    payload_body: str = ""  # the body it is fixed to; "": the body of the last joint
+    # its position in that body's frame [m]; None: the body's first site, else its centre of mass
+    payload_pos: list[float] | None = _opt(None, length=3)
+    disturbance: str = _opt("none", choices=DISTURBANCES)  # an external joint torque d(t)
+    disturbance_torque: list[float] | None = _opt(None, per_joint=True)  # amplitude [N m]
+    disturbance_start: float = _opt(0.0, ge=0)  # [s]
+    disturbance_stop: float | None = _opt(None, gt=0)  # [s]; None: until the end
+    disturbance_hz: float = _opt(1.0, gt=0)  # frequency of the sine [Hz]
 
 
 @dataclass(frozen=True)
@@ -214,6 +235,7 @@ class Scenario:
     dither: DitherConfig = field(default_factory=DitherConfig)
     sensing: SensingConfig = field(default_factory=SensingConfig)
     actuation: ActuationConfig = field(default_factory=ActuationConfig)
+    events: EventsConfig = field(default_factory=EventsConfig)
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     oracle: OracleConfig = field(default_factory=OracleConfig)
     regression: RegressionConfig = field(default_factory=RegressionConfig)

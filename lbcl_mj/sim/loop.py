@@ -31,6 +31,7 @@ from lbcl_mj.maxmin import maxmin_refresh
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.sim import step
 from lbcl_mj.sim.actuate import Actuation, exact
+from lbcl_mj.sim.events import Events, no_events
 from lbcl_mj.sim.measure import Sensing, identity
 from lbcl_mj.sim.setup import Setup
 
@@ -124,11 +125,14 @@ def simulate(
     *,
     sensing: Sensing | None = None,
     actuation: Actuation | None = None,
+    events: Events | None = None,
     compile_also: Callable[[Setup], None] | None = None,
 ) -> Simulated:
     """Run one scenario with one law from θ̂(0) = ``theta0``; never raise on divergence.
     ``sensing``: what the controller measures (sim/measure.py; None: exact); ``actuation``:
-    what the motors apply (sim/actuate.py; None: the command).
+    what the motors apply (sim/actuate.py; None: the command); ``events``: the disturbance
+    torque (sim/events.py; None: none) — a payload change comes with the setup
+    (``setup.change``) and the loop loads it at its step.
     ``compile_also(setup)`` compiles what the caller runs after the loop (the scoring) within
     the same announced and timed compile, before the clock. BLAS runs single-threaded: the
     matrices are tiny and extra threads only spin, which oversubscribes the cores when runs go
@@ -150,6 +154,7 @@ def simulate(
             plant.io(),
             sensing or identity(net.n_out),
             actuation or exact(net.n_out),
+            events or no_events(net.n_out),
             st,
             stack,
             rec,
@@ -180,9 +185,12 @@ def simulate(
                 compile_also(setup)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
         code, k_done, interrupted = step.OK, 0, False
+        change = setup.change.k if setup.change is not None else -1
         clock[0] = time.perf_counter()
         try:
             for k in range(K):
+                if k == change:
+                    plant.load_inertia(setup.change.model)  # the payload (sim/events.py)
                 plant.prepare()
                 code = control(k, *args)
                 if policy is not None and stack.counters[DUE]:

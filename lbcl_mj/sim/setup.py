@@ -20,6 +20,7 @@ from lbcl_mj.plant.kinds import Truth
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scenario.fit import box
+from lbcl_mj.sim.events import PayloadChange, change_step
 
 Array = np.ndarray
 F_SCALE_POINTS = 2000  # samples of Ω for output_scaling = "model"
@@ -41,6 +42,24 @@ class Setup:
     substeps: int  # physics steps per control step
     X_ot: Array  # off-trajectory test points (P, 2n)
     f_ot: Array  # f(X_ot), (P, n)
+    change: PayloadChange | None = None  # a payload during the run (sim/events.py)
+
+    def segments(self) -> list[tuple[int, Truth, Array]]:
+        """(first control step, truth, f(X_ot)) of each stretch of the run with one f: one,
+        or two around a payload change."""
+        out = [(0, self.truth, self.f_ot)]
+        if self.change is not None:
+            out.append((self.change.k, self.change.truth, self.change.f_ot))
+        return out
+
+    @property
+    def final_truth(self) -> Truth:
+        """f at the end of the run: what θ̂(T) is scored against."""
+        return self.segments()[-1][1]
+
+    @property
+    def final_f_ot(self) -> Array:
+        return self.segments()[-1][2]
 
     def close(self) -> None:
         """Release the plant (its slot of the native force callback)."""
@@ -114,6 +133,11 @@ def _assemble(sc: Scenario, law: Law, plant) -> Setup:
     net = build_network(sc, plant.sim.n, plant.truth)
     ref = sc.reference
     X_ot = offtraj_points(sc, net.n_in)
+    ev, change = sc.events, None
+    if ev.payload_mass > 0:
+        model, truth = plant.loaded(ev.payload_body, ev.payload_mass, np.array(ev.payload_pos))
+        k = change_step(ev.payload_time, sc.sim.control_dt)
+        change = PayloadChange(k=k, t=ev.payload_time, model=model, truth=truth, f_ot=truth(X_ot))
     return Setup(
         scenario=sc,
         law=law,
@@ -129,4 +153,5 @@ def _assemble(sc: Scenario, law: Law, plant) -> Setup:
         substeps=round(sc.sim.control_dt / plant.sim.model.opt.timestep),
         X_ot=X_ot,
         f_ot=plant.truth(X_ot),
+        change=change,
     )

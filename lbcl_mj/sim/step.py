@@ -9,8 +9,9 @@
   4. observer output r̃, Δ̂ (E1); the step's record (layout.py: true and measured state apart);
   5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
      observer ← Euler step; the sample (X̂, u, Δ̂) enters the history stack once t ≥ t_Δ;
-  6. τ to the motors (ctrl) as the drive applies it (sim/actuate.py; by default the command),
-     held by the loop for control_dt (ZOH, D4).
+  6. τ to the motors (ctrl) as the drive applies it (sim/actuate.py; by default the command)
+     and the events' disturbance torque (sim/events.py; by default none), held by the loop for
+     control_dt (ZOH, D4).
 Every equation is a function of its home module; this module only threads the state through.
 
 Scaling (``network.output_scaling``, Φ = s ⊙ Φ̃): the controller uses Φ in physical units, the
@@ -62,6 +63,7 @@ from lbcl_mj.layout import (
     STACK_RANK,
     TAU,
     TAU_APPLIED,
+    TAU_EXTERNAL,
     U_APPLIED,
     X_D,
     E,
@@ -89,6 +91,7 @@ from lbcl_mj.observer import (
 from lbcl_mj.plant.input_map import PlantIO, input_map, write_ctrl
 from lbcl_mj.reference import sines
 from lbcl_mj.sim.actuate import Actuation, actuate
+from lbcl_mj.sim.events import Events
 from lbcl_mj.sim.measure import Sensing, measure
 
 Array = np.ndarray
@@ -251,6 +254,7 @@ def control_step(
     io: PlantIO,
     sensing: Sensing,
     actuation: Actuation,
+    events: Events,
     st: LoopState,
     stack: Stack,
     rec: Record,
@@ -285,9 +289,14 @@ def control_step(
         _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0], p.reevaluate))
     if not np.all(np.isfinite(tau)):
         return NONFINITE_U
-    applied = actuate(k, tau, actuation, io.tau_min, io.tau_max)  # what the motors apply
-    v[TAU_APPLIED] = applied
-    v[U_APPLIED] = np.linalg.solve(io.M, applied) if actuation.active else u
+    applied = actuate(k, tau, X_true[:n], actuation, io.tau_min, io.tau_max)  # the motors'
+    if events.active:
+        io.external[:] = events.torque[k]  # the disturbance, beside the motors (sim/events.py)
+    v[TAU_APPLIED], v[TAU_EXTERNAL] = applied, io.external
+    if actuation.active or events.active:
+        v[U_APPLIED] = np.linalg.solve(io.M, applied + io.external)
+    else:
+        v[U_APPLIED] = u
     write_ctrl(io.ctrl, applied, io.act_joint, io.gear)
     return OK
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
+import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
@@ -27,6 +28,7 @@ from lbcl_mj.plant.kinds.arm import ARM
 from lbcl_mj.plant.kinds.paper import PAPER
 from lbcl_mj.plant.mujoco_plant import Compiled, MujocoPlant, compile_model
 from lbcl_mj.plant.native_force import NativeForce
+from lbcl_mj.plant.payload import loaded_model
 
 Array = np.ndarray
 
@@ -84,6 +86,15 @@ class Plant:
     kind: PlantKind
     sim: MujocoPlant
     truth: Truth
+    compiled: Compiled
+    options: Mapping[str, Any]
+
+    def loaded(self, body: str, mass: float, pos: Array) -> tuple[mujoco.MjModel, Truth]:
+        """The model with a point mass of ``mass`` [kg] at ``pos`` [m] on ``body``
+        (plant/payload.py) and its truth — a truth that follows the model: a rigid-body kind."""
+        model = loaded_model(self.compiled.model, body, mass, pos)
+        c = self.compiled
+        return model, self.kind.truth(Compiled(c.path, model, c.info, c.friction), self.options)
 
     def close(self) -> None:
         self.sim.close()
@@ -110,4 +121,4 @@ def open_plant(
     truth = k.truth(compiled, options or {})
     force = truth.force if truth.adds_force else None
     sim = MujocoPlant(compiled, physics_dt, force, k.input_map, truth.native, integrator)
-    return Plant(k, sim, truth)
+    return Plant(k, sim, truth, compiled, options or {})
