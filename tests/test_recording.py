@@ -76,6 +76,35 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
     assert RrdReader(rrd).blueprints()  # opens on a layout
 
 
+def test_measured_and_applied_signals_are_recorded_dotted_beside_the_true_ones(tmp_path):
+    from lbcl_mj.report.recording import write_recording
+    from lbcl_mj.runs import run
+
+    changes = {
+        "sim.duration": 1.0,
+        "sensing.position_noise": 1e-3,
+        "sensing.velocity_noise": 1e-3,
+        "actuation.delay": 1,
+    }
+    sc = load_scenario(ARM_CIRCULAR, changes)
+    series = run(sc, "alg1", 0)[0].series
+    plant = MujocoPlant(sc.model_path())
+    rrd = tmp_path / "meas.rrd"
+    write_recording(rrd, {"alg1": (plant.model, series)})
+    rows = rows_by_entity(rrd)[0]
+    for entity in ("tracking/q_meas/joint1", "velocity/qd_meas/joint2", "input/tau_applied/joint1"):
+        assert rows[f"/alg1/{entity}"] == 100, entity
+    assert "/alg1/input/tau_external/joint1" not in rows  # no disturbance: not recorded
+    styles = set()
+    for chunk in RrdReader(rrd).store().stream().to_chunks():
+        if chunk.is_static and str(chunk.entity_path) == "/alg1/tracking/q_meas/joint1":
+            styles |= set(chunk.to_record_batch().schema.names)
+    assert any("SeriesPoints" in c for c in styles), styles  # dotted: a point series
+    exact = run(load_scenario(ARM_CIRCULAR, {"sim.duration": 1.0}), "alg1", 0)[0].series
+    write_recording(tmp_path / "exact.rrd", {"alg1": (plant.model, exact)})
+    assert not any("q_meas" in e for e in rows_by_entity(tmp_path / "exact.rrd")[0])
+
+
 def test_compare_writes_report_results_figures_and_recording(tmp_path):
     out = tmp_path / "cmp"
     phases = Phases()

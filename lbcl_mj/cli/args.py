@@ -215,6 +215,31 @@ def _excitation(sub) -> None:
     )
 
 
+def _robustness(sub) -> None:
+    a = sub.add_parser(
+        "robustness-study",
+        help="sensing, drive and payload imperfections × the laws: how each degrades",
+        description="The arm on the circular reference under encoder quantization, velocity "
+        "by differences (with and without a 30 Hz low-pass), position noise, sensing and drive "
+        "delays, torque noise and a payload change at t = 50 s, each at two levels, for "
+        "Algorithm 1 (window and maxmin stacks), Algorithm 2, the baseline and the rigid-body "
+        "RLS comparator: errors, band errors, diverged runs, FE, recovery, paired improvements. "
+        "Example: lbcl-mj robustness-study --seeds 10",
+    )
+    a.add_argument(
+        "--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B (default: 10)"
+    )
+    a.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/robustness"),
+        help="output folder (default: out/robustness)",
+    )
+    a.add_argument(
+        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    )
+
+
 def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
@@ -224,7 +249,7 @@ def parser() -> Parser:
         prog="lbcl-mj",
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
-        "check-truth, ablation, stack-study, excitation-study, "
+        "check-truth, ablation, stack-study, excitation-study, robustness-study, "
         "compile",
     )
     sub = p.add_subparsers(dest="command", required=True)
@@ -234,5 +259,6 @@ def parser() -> Parser:
     _ablation(sub)
     _stack_study(sub)
     _excitation(sub)
+    _robustness(sub)
     _compile(sub)
     return p

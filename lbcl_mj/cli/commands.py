@@ -279,6 +279,16 @@ def cmd_excitation_study(args: argparse.Namespace) -> int:
     return _study(args, compute, write_excitation, "excitation")
 
 
+def cmd_robustness_study(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.robustness import write_robustness
+    from lbcl_mj.studies.robustness import robustness_study
+
+    def compute():
+        return robustness_study(args.seeds, args.workers, progress=_progress)
+
+    return _study(args, compute, write_robustness, "robustness")
+
+
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
@@ -302,5 +312,6 @@ COMMANDS = {
     "ablation": cmd_ablation,
     "stack-study": cmd_stack_study,
     "excitation-study": cmd_excitation_study,
+    "robustness-study": cmd_robustness_study,
     "compile": cmd_compile,
 }

@@ -90,7 +90,7 @@ def training_set(setup, n_omega: int, n_traj: int, rng: np.random.Generator) -> 
     times = np.linspace(0.0, sc.sim.duration, n_traj)
     traj = np.array([np.concatenate(setup.reference(t)[:2]) for t in times])
     X = np.vstack([omega, traj])
-    return X, setup.truth(X)
+    return X, setup.final_truth(X)
 
 
 REGIONS = ("omega+trajectory", "trajectory")  # what θ* is fitted on

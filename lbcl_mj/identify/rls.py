@@ -136,7 +136,9 @@ def rls_comparator(
     """Run RLS along a recorded run; its f̂ scored like a law (D6).
 
     q̈ is the observer's Δ̂ (what the laws see), or with ``exact`` the true f + u (what the
-    structure could do with a perfect acceleration signal). The off-trajectory mean is
+    structure could do with a perfect acceleration signal); the regressor is taken at the
+    measured state (``q_meas``, ``qd_meas``: what the laws see too) and the commanded τ, the
+    scoring at the true one. The off-trajectory mean is
     evaluated every ``off_every`` steps and held in between. ``traj`` / ``offtraj``: the
     regressors of the run's states and of X_OT, if already computed (they do not depend on
     the variant). The per-point definition (:func:`predict_f`, :func:`regressor` each step) is
@@ -147,12 +149,13 @@ def rls_comparator(
     traj = traj or regressors(truth, q, v)
     offtraj = offtraj or regressors(truth, X_ot[:, :n], X_ot[:, n:])
     acc = series["f"] + series["u"] if exact else series["delta_hat"]
+    qm, vm = series.get("q_meas", q), series.get("qd_meas", v)  # what a real RLS would read
     st = rls_init(traj.W0.shape[2])
     history = np.empty((len(t), traj.W0.shape[2]))  # the estimate each step predicts with
     for k in range(len(t)):
         history[k] = st.p
         if t[k] >= t_delta - 1e-9:
-            st = rls_update(st, regressor(truth, q[k], v[k], acc[k]), tau[k], forget)
+            st = rls_update(st, regressor(truth, qm[k], vm[k], acc[k]), tau[k], forget)
     on = np.linalg.norm(series["f"] - predict_many(traj, history), axis=1)
     off = _offtraj_errors(offtraj, f_ot, history, off_every)
     late = t >= 0.5 * t[-1]

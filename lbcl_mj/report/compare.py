@@ -384,9 +384,76 @@ def actuation_words(sc) -> str:
     """The drive model of ``sc`` in one sentence (sim/actuate.py)."""
     c = sc.actuation
     noise = f"torque noise σ = {100 * c.torque_noise:g} % of the command" if c.torque_noise else ""
+    ripple = (
+        f"a torque ripple of ±{100 * c.ripple:g} %, {c.ripple_periods:g} periods per "
+        "revolution (or metre)"
+        if c.ripple
+        else ""
+    )
     ideal = "ideal — the motors apply the commanded torque at once"
     tail = "the controller knows only the command; the truth check uses what was applied"
-    return _model_words("Actuation", c, ideal, [noise, _delay(c.delay)], tail)
+    return _model_words("Actuation", c, ideal, [noise, _delay(c.delay), ripple], tail)
+
+
+def events_words(sc) -> str:
+    """The run's events in one sentence (sim/events.py)."""
+    c = sc.events
+    payload = (
+        f"a payload of {c.payload_mass:g} kg on body '{c.payload_body}' at "
+        f"{[round(p, 4) for p in c.payload_pos or []]} m from t = {c.payload_time:g} s (the "
+        "truth follows the loaded arm from then on)"
+        if c.payload_mass
+        else ""
+    )
+    disturbance = ""
+    if c.disturbance != "none":
+        until = "the end" if c.disturbance_stop is None else f"{c.disturbance_stop:g} s"
+        shape = "a step" if c.disturbance == "step" else f"a sine of {c.disturbance_hz:g} Hz"
+        disturbance = (
+            f"an external disturbance torque, {shape} of {c.disturbance_torque} N m, from "
+            f"{c.disturbance_start:g} s to {until} (f̂ can only absorb it as if it were part "
+            "of f: ‖f − f̂‖ measures against f alone)"
+        )
+    tail = "the controller is told nothing"
+    return _model_words("Events", c, "none", [payload, disturbance], tail)
+
+
+EVENT_ROWS = (
+    ("event_f_before", "RMS ‖f − f̂‖, the 5 s before the event [rad/s²]"),
+    ("event_f_peak", "peak of its 1-s trailing RMS after the event [rad/s²]"),
+    ("event_f_after", "RMS ‖f − f̂‖, the run's last 5 s [rad/s²]"),
+    ("event_e_before", "RMS ‖e‖, the 5 s before the event [rad]"),
+    ("event_e_after", "RMS ‖e‖, the run's last 5 s [rad]"),
+)
+
+
+def _event_lines(sc, runs: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """Before and after the run's event, and the time to recover (metrics.recovery_metrics)."""
+    first = next(iter(runs.values()))[0]
+    if "event_t" not in first:
+        return []
+    laws = list(runs)
+    out = [
+        f"## After the event at t = {first['event_t']:g} s",
+        "",
+        "Recovered: the 1-s trailing RMS of ‖f − f̂‖ (f of the moment) back within 20 % of "
+        "its level in the 5 s before the event; the time is counted from the event, and 1 s "
+        "is the shortest the window can report.",
+        "",
+        "| | " + " | ".join(_label(law) for law in laws) + " |",
+        "|---" * (len(laws) + 1) + "|",
+    ]
+    for key, label in EVENT_ROWS:
+        cells = [_fmt(Stat.of([m[key] for m in runs[law]])) for law in laws]
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    cells = []
+    for law in laws:
+        times = [m["event_recovery_s"] for m in runs[law]]
+        back = [t for t in times if t is not None]
+        when = f", median {np.median(back):.3g} s" if back else ""
+        cells.append(f"{count(len(back), len(times))}{when}" if back else "not recovered")
+    out.append("| recovered within the run | " + " | ".join(cells) + " |")
+    return [*out, ""]
 
 
 def _one_seed(sc, seeds: list[int]) -> list[str]:
@@ -419,7 +486,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         "‖f − f̂‖ (the figures' lower panel); n/a: the law does not have the quantity (the baseline "
         "has no stack).",
         "",
-        sensing_words(sc) + " " + actuation_words(sc),
+        sensing_words(sc) + " " + actuation_words(sc) + " " + events_words(sc),
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
         f"{number(residual, '.3g')} rad/s², {verdict} the tolerance {tol:g}.",
@@ -434,6 +501,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         "",
         *_oracle_lines(sc, runs, orc),
         "",
+        *_event_lines(sc, runs),
         *_band_lines(cmp),
         *_fair_lines(cmp),
         f"## Figures (seed {seeds[0]})",

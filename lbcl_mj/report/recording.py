@@ -5,7 +5,11 @@ Everything goes on one ``sim_time`` timeline (duration, seconds) and is sent in 
 the run itself. Entity layout, under one root per law (``/alg1``, ``/baseline``, …):
 
     tracking/q/joint{j}, tracking/q_d/joint{j}, tracking/e/joint{j}          [rad]
+    velocity/qd/joint{j}                                                      [rad/s]
     input/u/joint{j} [rad/s²], input/tau/joint{j} [N m]
+    when they differ from the true ones (a [sensing], [actuation] or [events] model), dotted
+    (a point series): tracking/q_meas/joint{j} [rad], velocity/qd_meas/joint{j} [rad/s] — what
+    the controller read — and input/tau_applied/joint{j}, input/tau_external/joint{j} [N m]
     function/f/joint{j}, function/f_hat/joint{j}                              [rad/s²]
     function/error/on_trajectory, function/error/off_trajectory               [rad/s²]
     learning/theta/norm, learning/theta/layer{l}, learning/stack_lambda_min, learning/stack_rank,
@@ -33,12 +37,36 @@ from lbcl_mj.laws import LAWS
 Array = np.ndarray
 _ROUND_GEOMS = (int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER))
 GROUPS = (
-    ("tracking", "tracking: q, q_d, e [rad]"),
+    ("tracking", "tracking: q, q_d, e [rad] (measured q dotted)"),
+    ("velocity", "velocity: q̇ [rad/s] (measured dotted)"),
     ("input", "input: u [rad/s²], τ [N m]"),
     ("function", "f, f̂ and ‖f − f̂‖ [rad/s²]"),
     ("learning", "‖θ̂‖, λmin(ΣΦ′ᵀΦ′), eig(Γ)"),
     ("observer", "observer errors Δ̃ [rad/s²], r̃ [rad/s]"),
 )
+
+
+# measured or applied signals beside the true or commanded ones: recorded dotted, if they differ
+DOTTED = {
+    "tracking/q_meas": ("q_meas", "q"),
+    "velocity/qd_meas": ("qd_meas", "qd"),
+    "input/tau_applied": ("tau_applied", "tau"),
+    "input/tau_external": ("tau_external", None),
+}
+
+
+def dotted_signals(series: dict[str, Array]) -> Iterator[tuple[str, Array]]:
+    """(entity path, values) of the measured and applied signals that differ from the true
+    and commanded ones (none for an exact run)."""
+    n = series["q"].shape[1]
+    for path, (key, twin) in DOTTED.items():
+        if key not in series:
+            continue
+        v = series[key]
+        same = np.all(v == 0.0) if twin is None else np.array_equal(v, series[twin])
+        if not same:
+            for j in range(n):
+                yield f"{path}/joint{j + 1}", v[:, j]
 
 
 def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[str, Array]]:
@@ -48,6 +76,7 @@ def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[s
         "tracking/q": "q",
         "tracking/q_d": "x_d",
         "tracking/e": "e",
+        "velocity/qd": "qd",
         "input/u": "u",
         "input/tau": "tau",
         "function/f": "f",
@@ -78,6 +107,20 @@ def _log_signals(rec: rr.RecordingStream, root: str, series: dict[str, Array], l
             entity,
             rr.SeriesLines(
                 colors=[LAWS[law].rgb if law in LAWS else (0, 0, 0)], names=f"{law} {path}"
+            ),
+            static=True,
+        )
+        rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))
+        count += 1
+    for path, values in dotted_signals(series):
+        entity = f"{root}/{path}"
+        rec.log(
+            entity,
+            rr.SeriesPoints(
+                colors=[LAWS[law].rgb if law in LAWS else (0, 0, 0)],
+                names=f"{law} {path}",
+                markers="circle",
+                marker_sizes=[1.0],
             ),
             static=True,
         )

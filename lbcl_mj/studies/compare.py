@@ -196,7 +196,7 @@ def _floors(setup: Setup, theta, series: dict, theta_final, bands: BandSet) -> d
     and over Ω (the identification measure); the weight distances ‖θ̂(T) − θ*‖, raw and
     aligned over the network's symmetries (network/symmetry.py)."""
     net = setup.net
-    out: dict[str, Any] = floors(net, theta, series, setup.X_ot, setup.f_ot)
+    out: dict[str, Any] = floors(net, theta, series, setup.X_ot, setup.final_f_ot)
     phi_star, phi_hat = net.forward(bands.X, theta), net.forward(bands.X, theta_final)
     out.update(band_metrics(bands, phi_star, prefix="oracle_band"))
     out["function_distance"], out["function_distance_omega"] = function_distance(
@@ -211,15 +211,15 @@ def _floors(setup: Setup, theta, series: dict, theta_final, bands: BandSet) -> d
 def rls_variants(setup: Setup, s: dict, t_delta: float) -> dict[str, dict]:
     """The comparator fed the observer's q̈ and the exact one, on regressors computed once."""
     n = s["q"].shape[1]
-    traj = regressors(setup.truth, s["q"], s["qd"])
-    off = regressors(setup.truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
+    traj = regressors(setup.final_truth, s["q"], s["qd"])
+    off = regressors(setup.final_truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
     return {
         kind: rls_comparator(
-            setup.truth,
+            setup.final_truth,
             s,
             t_delta,
             setup.X_ot,
-            setup.f_ot,
+            setup.final_f_ot,
             exact=kind == "exact",
             traj=traj,
             offtraj=off,

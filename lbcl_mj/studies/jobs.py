@@ -13,8 +13,10 @@ from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from lbcl_mj.identify.rls import rls_comparator
 from lbcl_mj.runs import run, warm_up
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build
 from lbcl_mj.studies.pool import map_ordered
 
 
@@ -25,6 +27,7 @@ class Job:
     seed: int
     keep_series: bool = False
     changes: tuple[tuple[str, Any], ...] = ()  # ("section.key", value): a variant of the file
+    comparator: bool = False  # also run the rigid-body comparator on the run (identify/rls.py)
 
     def describe(self) -> str:
         variant = "".join(f", {k} = {v}" for k, v in self.changes)
@@ -38,6 +41,19 @@ def run_job(job: Job) -> dict[str, Any]:
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:
         out["series"] = result.series
+    if job.comparator:
+        out["rls"] = comparator_metrics(sc, result.series)
+    return out
+
+
+def comparator_metrics(sc, series: dict) -> dict[str, float]:
+    """The rigid-body comparator fed this run's measured state, τ and Δ̂ (identify/rls.py),
+    scored like a law: RMS ‖f − f̂‖ on / off the trajectory, whole run and second half."""
+    with build(sc) as setup:
+        out = rls_comparator(
+            setup.final_truth, series, sc.stack.t_delta, setup.X_ot, setup.final_f_ot
+        )
+    out.pop("params")
     return out
 
 

@@ -44,7 +44,7 @@ def regression_study(scenario: str | Path, seeds: list[int]) -> Regression:
                 series = regress(setup, law, theta0, fit.theta)
                 runs[law].append(summary(series))
                 first.setdefault(law, series)
-        off = setup.f_ot - setup.net.forward(setup.X_ot, fit.theta)
+        off = setup.final_f_ot - setup.net.forward(setup.X_ot, fit.theta)
     return Regression(
         scenario=sc,
         seeds=seeds,

@@ -97,7 +97,7 @@ def scenario_oracles(path: Path) -> Oracles:
         curve = {"q": X[:, :n], "qd": X[:, n:], "f": F}
         out = {}
         for name, theta in thetas.items():
-            fl = floors(setup.net, theta, curve, setup.X_ot, setup.f_ot)
+            fl = floors(setup.net, theta, curve, setup.X_ot, setup.final_f_ot)
             out[name] = (fl["oracle_rms_f"], fl["oracle_rms_f_offtraj"])
         probe = offtraj_points(sc, setup.net.n_in, sc.metrics.band_points, PROBE_STREAM)
         phi = {name: setup.net.forward(probe, theta) for name, theta in thetas.items()}

@@ -1,0 +1,236 @@
+"""The robustness study's report (``lbcl-mj robustness-study``): a
+:class:`~lbcl_mj.studies.robustness.Robustness` as ``robustness.md`` (errors, band errors,
+tracking, diverged runs, FE, recovery, degradation against each law's nominal run, Algorithm
+1's paired improvement, and the sentences saying which imperfection hurts which law most and
+where each stops working), ``robustness.json`` and ``robustness.csv``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lbcl_mj.io import write_json, write_text
+from lbcl_mj.laws import BASELINE, get_law
+from lbcl_mj.report.cells import csv_text, number, percent
+from lbcl_mj.studies.robustness import MAXMIN, RLS, VARIANTS, Robustness, row_name
+from lbcl_mj.studies.stats import median, paired_improvement, wilson
+
+KEYS = ("rms_f", "rms_f_offtraj", "f_band0", "f_band_omega", "rms_e", "rel_f")
+WORSE = 2.0  # "stops working": diverged runs, f̂ worse than f̂ ≡ 0, or this × its nominal error
+
+
+def label(variant: str) -> str:
+    if variant == MAXMIN:
+        return "Algorithm 1, maxmin stack"
+    if variant == RLS:
+        return "rigid-body RLS"
+    return get_law(variant).label
+
+
+def _med(ms: list[dict[str, Any]], key: str, spec: str = ".3g") -> str:
+    return number(median([m[key] for m in ms]), spec)
+
+
+def degradation(ms: list[dict[str, Any]], nominal: list[dict[str, Any]], key: str) -> float:
+    """Median over seeds of metric(row) / metric(nominal), paired by seed."""
+    r = [m[key] / b[key] for m, b in zip(ms, nominal, strict=True) if b[key] and b[key] > 0]
+    return float(np.median(r)) if r else float("nan")
+
+
+def _diverged(ms: list[dict[str, Any]]) -> int:
+    return sum(bool(m["diverged"]) for m in ms)
+
+
+def short_count(k: int, n: int) -> str:
+    """ "2/10 [6–51 %]": a count with its Wilson 95 % interval, short enough for a wide table."""
+    lo, hi = wilson(k, n)
+    return f"{k}/{n} [{100 * lo:.0f}–{100 * hi:.0f} %]"
+
+
+def write_robustness(study: Robustness, out: str | Path) -> str:
+    """Write the three files into ``out``; the markdown."""
+    out = Path(out)
+    write_json(
+        out / "robustness.json",
+        {
+            "seeds": study.seeds,
+            "scenario": str(study.scenario),
+            "rows": [
+                {"group": p.group, "level": p.level, "changes": [list(c) for c in p.changes]}
+                for p in study.perturbations
+            ],
+            "runs": [{"row": k[0], "variant": k[1], "runs": v} for k, v in study.rows.items()],
+            "rls": study.rls,
+        },
+    )
+    header = ["row", "variant", *(f"median_{k}" for k in KEYS), "diverged", "n"]
+    rows = [
+        [row, v, *(repr(median([m[k] for m in ms])) for k in KEYS), _diverged(ms), len(ms)]
+        for (row, v), ms in study.rows.items()
+    ]
+    write_text(out / "robustness.csv", csv_text(header, rows))
+    text = document(study)
+    write_text(out / "robustness.md", text)
+    return text
+
+
+def _table(study: Robustness, title: str, cell, only=lambda p: True) -> list[str]:
+    cols = [*VARIANTS, RLS]
+    out = [
+        f"### {title}",
+        "",
+        "| perturbation | " + " | ".join(label(v) for v in cols) + " |",
+        "|---" * (len(cols) + 1) + "|",
+    ]
+    for p in filter(only, study.perturbations):
+        name = row_name(p)
+        out.append(f"| {name} | " + " | ".join(cell(name, v) for v in cols) + " |")
+    return [*out, ""]
+
+
+def document(study: Robustness) -> str:
+    rows, rls, seeds = study.rows, study.rls, study.seeds
+    nominal = row_name(study.perturbations[0])
+    k = len(seeds)
+
+    def errors(name: str, v: str) -> str:
+        ms = rls[name] if v == RLS else rows[name, v]
+        return f"{_med(ms, 'rms_f')} / {_med(ms, 'rms_f_offtraj')}"
+
+    def bands(name: str, v: str) -> str:
+        if v == RLS:
+            return "n/a"
+        return f"{_med(rows[name, v], 'f_band0')} / {_med(rows[name, v], 'f_band_omega')}"
+
+    def tracking(name: str, v: str) -> str:
+        return "n/a" if v == RLS else _med(rows[name, v], "rms_e", ".2e")
+
+    def failures(name: str, v: str) -> str:
+        if v == RLS:
+            return "n/a"
+        ms = rows[name, v]
+        parts = [short_count(_diverged(ms), len(ms))]
+        if v != BASELINE:
+            parts.append("FE " + short_count(sum(m["fe_time"] is not None for m in ms), len(ms)))
+        return "; ".join(parts)
+
+    def recovery(name: str, v: str) -> str:
+        if v == RLS:
+            return "n/a"
+        times = [m["event_recovery_s"] for m in rows[name, v]]
+        back = [t for t in times if t is not None]
+        when = f", median {np.median(back):.3g} s" if back else ""
+        return short_count(len(back), len(times)) + when
+
+    def worse(name: str, v: str) -> str:
+        ms = rls[name] if v == RLS else rows[name, v]
+        base = rls[nominal] if v == RLS else rows[nominal, v]
+        return f"{degradation(ms, base, 'rms_f'):.2f}×"
+
+    out = [
+        "# Robustness: the laws under real sensing, a real drive and a payload",
+        "",
+        f"Scenario `{study.scenario.name}` (the arm on the circular reference), medians over "
+        f"{k} seed{'s' * (k > 1)} ({seeds[0]}–{seeds[-1]}); in every row and seed the laws "
+        "start from the same θ̂(0), and every perturbation's noise has its own stream, so a row "
+        "differs from the nominal one by the perturbation alone. Every error is against the "
+        "true state and the true f of the moment (after the payload: the loaded arm's). The "
+        "rigid-body RLS comparator is fed Algorithm 1's measured state, commanded τ and Δ̂.",
+        "",
+        *_table(study, "RMS ‖f − f̂‖ on / off the trajectory [rad/s²]", errors),
+        *_table(
+            study,
+            "Error at the end of the run near the data (≤ 0.1 half-widths) / over Ω [rad/s²]",
+            bands,
+        ),
+        *_table(study, "RMS tracking error ‖e‖ [rad]", tracking),
+        *_table(study, "Diverged runs; finite excitation reached (Wilson 95 %)", failures),
+        *_table(
+            study,
+            "Recovered after the payload (1-s RMS of ‖f − f̂‖ back within 20 % of its level "
+            "before; 1 s is the shortest the window reports)",
+            recovery,
+            only=lambda p: any(k == "events.payload_mass" for k, _ in p.changes),
+        ),
+        *_table(study, "RMS ‖f − f̂‖ against the same law's nominal run (paired by seed)", worse),
+        *_improvements(study),
+        *_verdicts(study),
+    ]
+    return "\n".join(out)
+
+
+def _improvements(study: Robustness) -> list[str]:
+    out = [
+        "### Algorithm 1 over the baseline, RMS ‖f − f̂‖ (paired by seed, bootstrap 95 %)",
+        "",
+        "| perturbation | window stack | maxmin stack |",
+        "|---|---|---|",
+    ]
+    for p in study.perturbations:
+        name = row_name(p)
+        base = [m["rms_f"] for m in study.rows[name, BASELINE]]
+        cells = []
+        for v in ("alg1", MAXMIN):
+            g = paired_improvement(
+                [m["rms_f"] for m in study.rows[name, v]], base, np.random.default_rng(0)
+            )
+            ci = f" ({percent(g['lo'], 0)} to {percent(g['hi'], 0)})" if g["n"] > 1 else ""
+            cells.append(percent(g["median"]) + ci)
+        out.append(f"| {name} | " + " | ".join(cells) + " |")
+    return [*out, ""]
+
+
+def stops(study: Robustness, variant: str) -> dict[str, str]:
+    """Per perturbation group, the first level at which the law stops working (diverged runs,
+    median f̂ worse than f̂ ≡ 0, or median error over WORSE × its nominal run's)."""
+    nominal = row_name(study.perturbations[0])
+    out = {}
+    for p in study.perturbations[1:]:
+        if p.group in out:
+            continue
+        name = row_name(p)
+        ms = study.rows[name, variant]
+        ratio = degradation(ms, study.rows[nominal, variant], "rms_f")
+        why = []
+        if any(m["diverged"] for m in ms):
+            why.append(f"{sum(bool(m['diverged']) for m in ms)}/{len(ms)} diverged")
+        if median([m["rel_f"] for m in ms]) >= 1.0:
+            why.append("worse than f̂ ≡ 0")
+        if ratio > WORSE:
+            why.append(f"{ratio:.1f}× its nominal error")
+        if why:
+            out[p.group] = f"{p.level} ({', '.join(why)})"
+    return out
+
+
+def _of(study: Robustness, name: str, v: str) -> list[dict[str, Any]]:
+    return study.rls[name] if v == RLS else study.rows[name, v]
+
+
+def _verdicts(study: Robustness) -> list[str]:
+    nominal = row_name(study.perturbations[0])
+    out = ["## What hurts which law most, and where each stops working", ""]
+    for v in (*VARIANTS, RLS):
+
+        def ratio(p, v=v) -> float:
+            return degradation(_of(study, row_name(p), v), _of(study, nominal, v), "rms_f")
+
+        worst = max(study.perturbations[1:], key=ratio)
+        hurt = (
+            f"hurt most by {row_name(worst)} ({ratio(worst):.2f}× its nominal RMS ‖f − f̂‖)"
+            if ratio(worst) > 1.0
+            else "no perturbation raised its RMS ‖f − f̂‖ above its nominal run's"
+        )
+        if v == RLS:
+            over = [p.level for p in study.perturbations[1:] if ratio(p) > WORSE]
+            where = "; ".join(over) or "at none of these levels"
+        else:
+            stop = stops(study, v)
+            where = "; ".join(f"{g}: {lvl}" for g, lvl in stop.items()) or "at none of these levels"
+        out.append(
+            f"- **{label(v)}**: {hurt}; stops working (diverged, worse than f̂ ≡ 0, or > "
+            f"{WORSE:g}× nominal) — {where}."
+        )
+    return [*out, ""]
