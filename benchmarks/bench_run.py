@@ -10,8 +10,8 @@ Then the cost per control step for n = 1, 2, 3, 7 joints (Algorithm 1 on the lin
 2-DOF arm, the PUMA's three joints and the 7-DOF Panda, each with the paper's network
 [2, 2, 2], so ρ grows only with n). Everything is measured in this one process, back to back,
 so the ratios compare like with like. Last, what the maxmin history-stack policy costs per
-step against the window, and what the sensing model costs with every option on. Run with
-``make bench``; no test asserts a time.
+step against the window, and what the sensing, drive and event models cost with every option
+on. Run with ``make bench``; no test asserts a time.
 """
 
 from __future__ import annotations
@@ -131,17 +131,31 @@ SENSING_ON = {  # every [sensing] option on (sim/measure.py)
     "sensing.cutoff_hz": 30.0,
     "sensing.delay": 2,
 }
+EVERYTHING_ON = {  # and every [actuation] and [events] option (sim/actuate.py, sim/events.py)
+    **SENSING_ON,
+    "actuation.torque_noise": 0.01,
+    "actuation.delay": 1,
+    "actuation.ripple": 0.02,
+    "events.payload_mass": 0.5,
+    "events.payload_time": 50.0,
+    "events.disturbance": "sine",
+    "events.disturbance_torque": [0.2, 0.1],
+    "events.disturbance_hz": 0.5,
+}
 
 
 def by_sensing(repeat: int) -> None:
-    """What the measurement model costs per run: every option on against the exact default."""
-    print("\nsensing, alg1, arm circular, 100 s")
+    """What the measurement, drive and event models cost per run, against the exact default:
+    the loop alone and the whole run() (a payload adds the loaded arm's truth and scoring)."""
+    print("\nsensing, drive and events, alg1, arm circular, 100 s")
     exact = time_law(ARM, "alg1", repeat)
-    noisy = time_law(ARM, "alg1", repeat, SENSING_ON)
-    print(f"{'exact':<18} loop {exact['loop']:.3f} s")
-    print(
-        f"{'every option on':<18} loop {noisy['loop']:.3f} s, {noisy['loop'] / exact['loop']:.3f}×"
-    )
+    print(f"{'exact (default)':<28} loop {exact['loop']:.3f} s, run {exact['total']:.3f} s")
+    for name, changes in (("every sensing option", SENSING_ON), ("every option", EVERYTHING_ON)):
+        r = time_law(ARM, "alg1", repeat, changes)
+        print(
+            f"{name:<28} loop {r['loop']:.3f} s ({r['loop'] / exact['loop']:.3f}×), "
+            f"run {r['total']:.3f} s ({r['total'] / exact['total']:.3f}×)"
+        )
 
 
 def by_n(repeat: int) -> None:

@@ -121,7 +121,7 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
         known = series[key][np.isfinite(series[key])]
         metrics[f"{key}_final"] = float(known[-1]) if len(known) else float("nan")
     t_event = event_time(sc)
-    if t_event is not None:
+    if t_event is not None and len(series["t"]) and t_event <= series["t"][-1]:
         metrics.update(recovery_metrics(series, t_event))
     bands = bands_of(setup, series)  # f̂ = Φ(·, θ̂(T)) by distance from the data
     metrics.update(band_metrics(bands, setup.net.forward(bands.X, sim.theta_final)))

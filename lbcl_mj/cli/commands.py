@@ -88,6 +88,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"{num(m['rms_f_offtraj'])} (rel {num(m['rel_f_offtraj'], '.3g')})  {_truth_line(m)}  "
         f"wall={m['wall_s']:.2f} s  → {out}/results.json"
     )
+    if "event_t" in m:
+        back = m["event_recovery_s"]
+        print(
+            f"after the event at t = {m['event_t']:g} s: RMS ‖f − f̂‖ {num(m['event_f_before'])} "
+            f"(5 s before) → peak {num(m['event_f_peak'])} → {num(m['event_f_after'])} (last "
+            "5 s); " + (f"recovered in {back:.3g} s" if back is not None else "not recovered")
+        )
     for warning in worse_than_zero(law, m):
         print(f"lbcl-mj: warning: {warning}", file=sys.stderr)
     done = f"after {m['steps']} of {m['steps_planned']} steps"
