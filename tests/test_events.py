@@ -165,3 +165,32 @@ def test_bad_event_values_are_refused_naming_the_key(changes, key):
 def test_a_payload_on_the_paper_plant_is_refused():
     with pytest.raises(ScenarioError, match=r"events\.payload_mass.*rigid-body"):
         load_scenario(PAPER / "f1_circular.toml", {"events.payload_mass": 1.0})
+
+
+def test_the_compare_report_states_the_events_and_tabulates_the_recovery():
+    from lbcl_mj.report.compare import _event_lines, events_words
+
+    sc = payload(t=2.0)
+    runs = {law: [run(sc, law, 0)[0].metrics] for law in ("alg1", "baseline")}
+    words = events_words(sc)
+    assert "a payload of 2 kg on body 'forearm' at [0.25, 0.0, 0.0] m from t = 2 s" in words
+    lines = "\n".join(_event_lines(sc, runs))
+    assert "## After the event at t = 2 s" in lines
+    assert "| recovered within the run |" in lines
+    plain = load_scenario(ARM / "circular.toml")
+    assert events_words(plain) == "Events: none."
+    nominal = {"alg1": [run(arm_scenario("circular", 1.0), "alg1", 0)[0].metrics]}
+    assert _event_lines(plain, nominal) == []
+
+
+def test_a_payload_on_a_missing_body_exits_2_with_one_line_naming_the_key(tmp_path, capsys):
+    from lbcl_mj.cli import main
+
+    text = (ARM / "circular.toml").read_text()
+    text = text.replace("../../models/", (ARM.parents[1] / "models").as_posix() + "/")
+    path = tmp_path / "bad.toml"
+    path.write_text(text + '\n[events]\npayload_mass = 1.0\npayload_body = "gripper"\n')
+    assert main(["run", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "events.payload_body" in err[0] and "'gripper'" in err[0]
+    assert not (tmp_path / "o").exists()

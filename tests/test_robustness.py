@@ -78,7 +78,8 @@ def fake(values: dict[tuple[str, str], list[float]], diverged=()) -> Robustness:
                 }
                 for i, e in enumerate(errs)
             ]
-    rls = {row_name(p): [{"rms_f": 1.0, "rms_f_offtraj": 1.0}] * 3 for p in rows}
+    one = {k: 1.0 for k in ("rms_f", "rms_f_offtraj", "rms_f_late", "rms_f_offtraj_late")}
+    rls = {row_name(p): [one] * 3 for p in rows}
     return Robustness(seeds=[0, 1, 2], scenario=REPO, perturbations=rows, rows=table, rls=rls)
 
 
@@ -89,6 +90,7 @@ def test_degradation_is_paired_by_seed_and_the_verdicts_follow_it():
     nominal = study.rows[row_name(PERTURBATIONS[0]), "alg2"]
     assert degradation(study.rows[row_name(PERTURBATIONS[6]), "alg2"], nominal, "rms_f") == 3.0
     assert stops(study, "alg2") == {"position noise": f"{big} (3.0× its nominal error)"}
+    assert "worse than f̂ ≡ 0" not in str(stops(study, "alg2"))  # rel_f 0.5 in the fake data
     assert stops(study, "baseline") == {"position noise": f"{noise} (1/3 diverged)"}
     assert stops(study, "alg1") == {}
     text = document(study)

@@ -97,7 +97,10 @@ def document(study: Robustness) -> str:
 
     def errors(name: str, v: str) -> str:
         ms = rls[name] if v == RLS else rows[name, v]
-        return f"{_med(ms, 'rms_f')} / {_med(ms, 'rms_f_offtraj')}"
+        whole = f"{_med(ms, 'rms_f')} / {_med(ms, 'rms_f_offtraj')}"
+        if v != RLS:
+            return whole
+        return f"{whole} (2nd half {_med(ms, 'rms_f_late')} / {_med(ms, 'rms_f_offtraj_late')})"
 
     def bands(name: str, v: str) -> str:
         if v == RLS:
@@ -125,9 +128,7 @@ def document(study: Robustness) -> str:
         return short_count(len(back), len(times)) + when
 
     def worse(name: str, v: str) -> str:
-        ms = rls[name] if v == RLS else rows[name, v]
-        base = rls[nominal] if v == RLS else rows[nominal, v]
-        return f"{degradation(ms, base, 'rms_f'):.2f}×"
+        return f"{degradation(_of(study, name, v), _of(study, nominal, v), _key(v)):.2f}×"
 
     out = [
         "# Robustness: the laws under real sensing, a real drive and a payload",
@@ -154,7 +155,13 @@ def document(study: Robustness) -> str:
             recovery,
             only=lambda p: any(k == "events.payload_mass" for k, _ in p.changes),
         ),
-        *_table(study, "RMS ‖f − f̂‖ against the same law's nominal run (paired by seed)", worse),
+        *_table(
+            study,
+            "RMS ‖f − f̂‖ against the same law's nominal run (paired by seed; the RLS "
+            "comparator's over the second half of the run, since its first estimates after t_Δ "
+            "can be far off)",
+            worse,
+        ),
         *_improvements(study),
         *_verdicts(study),
     ]
@@ -183,8 +190,9 @@ def _improvements(study: Robustness) -> list[str]:
 
 
 def stops(study: Robustness, variant: str) -> dict[str, str]:
-    """Per perturbation group, the first level at which the law stops working (diverged runs,
-    median f̂ worse than f̂ ≡ 0, or median error over WORSE × its nominal run's)."""
+    """Per perturbation group, the first level at which the law stops working: diverged runs,
+    or a median error over WORSE × its nominal run's (said with it: whether f̂ is then worse
+    than f̂ ≡ 0 — not a criterion alone, since the baseline's nominal f̂ is close to it)."""
     nominal = row_name(study.perturbations[0])
     out = {}
     for p in study.perturbations[1:]:
@@ -195,11 +203,11 @@ def stops(study: Robustness, variant: str) -> dict[str, str]:
         ratio = degradation(ms, study.rows[nominal, variant], "rms_f")
         why = []
         if any(m["diverged"] for m in ms):
-            why.append(f"{sum(bool(m['diverged']) for m in ms)}/{len(ms)} diverged")
-        if median([m["rel_f"] for m in ms]) >= 1.0:
-            why.append("worse than f̂ ≡ 0")
+            why.append(f"{_diverged(ms)}/{len(ms)} diverged")
         if ratio > WORSE:
             why.append(f"{ratio:.1f}× its nominal error")
+        if why and median([m["rel_f"] for m in ms]) >= 1.0:
+            why.append("worse than f̂ ≡ 0")
         if why:
             out[p.group] = f"{p.level} ({', '.join(why)})"
     return out
@@ -209,13 +217,18 @@ def _of(study: Robustness, name: str, v: str) -> list[dict[str, Any]]:
     return study.rls[name] if v == RLS else study.rows[name, v]
 
 
+def _key(v: str) -> str:
+    """The error a variant's degradation is measured on (the comparator: its second half)."""
+    return "rms_f_late" if v == RLS else "rms_f"
+
+
 def _verdicts(study: Robustness) -> list[str]:
     nominal = row_name(study.perturbations[0])
     out = ["## What hurts which law most, and where each stops working", ""]
     for v in (*VARIANTS, RLS):
 
         def ratio(p, v=v) -> float:
-            return degradation(_of(study, row_name(p), v), _of(study, nominal, v), "rms_f")
+            return degradation(_of(study, row_name(p), v), _of(study, nominal, v), _key(v))
 
         worst = max(study.perturbations[1:], key=ratio)
         hurt = (
@@ -224,13 +237,13 @@ def _verdicts(study: Robustness) -> list[str]:
             else "no perturbation raised its RMS ‖f − f̂‖ above its nominal run's"
         )
         if v == RLS:
-            over = [p.level for p in study.perturbations[1:] if ratio(p) > WORSE]
+            over = [row_name(p) for p in study.perturbations[1:] if ratio(p) > WORSE]
             where = "; ".join(over) or "at none of these levels"
         else:
             stop = stops(study, v)
             where = "; ".join(f"{g}: {lvl}" for g, lvl in stop.items()) or "at none of these levels"
         out.append(
-            f"- **{label(v)}**: {hurt}; stops working (diverged, worse than f̂ ≡ 0, or > "
-            f"{WORSE:g}× nominal) — {where}."
+            f"- **{label(v)}**: {hurt}; stops working (diverged, or > {WORSE:g}× nominal) — "
+            f"{where}."
         )
     return [*out, ""]
