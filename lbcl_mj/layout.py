@@ -56,6 +56,29 @@ VEC = (
     U_APPLIED,
     TAU_EXTERNAL,
 ) = range(len(VEC))
+# units of every column (rad and rad/s for a hinge; m, m/s and N for a slide joint)
+UNITS = {
+    "q": "rad",
+    "qd": "rad/s",
+    "q_meas": "rad",
+    "qd_meas": "rad/s",
+    "x_d": "rad",
+    "e": "rad",
+    "u": "rad/s²",
+    "tau": "N m",
+    "f_hat": "rad/s²",
+    "delta_hat": "rad/s²",
+    "r_tilde": "rad/s",
+    "tau_applied": "N m",
+    "u_applied": "rad/s²",
+    "tau_external": "N m",
+    "t": "s",
+    "stack_n": "samples",
+    "stack_lambda_min": "-",
+    "stack_rank": "-",
+    "gamma_eig_min": "-",
+    "gamma_eig_max": "-",
+}
 SCA = ("t", "stack_n", "stack_lambda_min", "stack_rank", "gamma_eig_min", "gamma_eig_max")
 T, STACK_N, STACK_LAMBDA, STACK_RANK, GAMMA_MIN, GAMMA_MAX = range(len(SCA))
 

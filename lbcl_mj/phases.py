@@ -8,6 +8,7 @@ it only times (what the library's callers and the tests get).
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -15,12 +16,28 @@ from dataclasses import dataclass, field
 from typing import TextIO
 
 
+def process_age() -> float:
+    """Seconds since this process started (its start-up and imports included); 0 where the
+    system does not say (Linux's /proc does)."""
+    try:
+        with open("/proc/self/stat") as fh:
+            start_ticks = float(fh.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as fh:
+            uptime = float(fh.read().split()[0])
+        return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+PROCESS_START = time.perf_counter() - process_age()  # on the perf_counter clock
+
+
 @dataclass
 class Phases:
     stream: TextIO | None = None  # where the progress lines go (None: nowhere)
     durations: dict[str, float] = field(default_factory=dict)  # [s] per phase, in order
     notes: dict[str, str] = field(default_factory=dict)
-    started: float = field(default_factory=time.perf_counter)
+    started: float = PROCESS_START  # the total is the process's wall time, start-up included
 
     def say(self, text: str) -> None:
         if self.stream is not None:
@@ -43,7 +60,7 @@ class Phases:
         self.notes[name] = text
 
     def summary(self) -> str:
-        """Every phase's duration and the total since the start, on one line."""
+        """Every phase's duration and the total since the process started, on one line."""
         parts = [
             f"{name} {dt:.1f} s" + (f" ({self.notes[name]})" if name in self.notes else "")
             for name, dt in self.durations.items()

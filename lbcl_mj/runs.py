@@ -7,10 +7,10 @@ import dataclasses
 import platform
 import time
 from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
@@ -163,13 +163,19 @@ def warm_up(sc: Scenario) -> float:
     return time.perf_counter() - t0
 
 
+PACKAGES = ("mujoco", "numpy", "pin", "numba", "scipy", "rerun-sdk", "matplotlib", "pandas")
+
+
 def environment() -> dict[str, str]:
-    return {
-        "lbcl_mj": __version__,
-        "mujoco": mujoco.__version__,
-        "numpy": np.__version__,
-        "python": platform.python_version(),
-    }
+    """The versions of everything that can change a number (or a figure), and Python's."""
+    out = {"lbcl_mj": __version__}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    out["python"] = platform.python_version()
+    return out
 
 
 def run_record(
@@ -182,6 +188,7 @@ def run_record(
         "seed": seed,
         "theta0": theta0_source,
         "scenario": sc.to_dict(),
+        "scenario_dir": sc.base_dir,  # what the scenario's relative paths are relative to
         "environment": environment(),
     }
 

@@ -24,6 +24,17 @@ from lbcl_mj.metrics import offtraj_error
 from lbcl_mj.network.kernel import forward_jacobian_kernel
 
 Array = np.ndarray
+UNITS = {  # of what scoring adds, and of the loop's other series (layout.UNITS: the record's)
+    "theta": "-",
+    "qacc": "rad/s²",
+    "step_wall": "s",
+    "f": "rad/s²",
+    "delta_tilde": "rad/s²",
+    "truth_residual": "rad/s²",
+    "f_off_err": "rad/s²",
+    "theta_norm": "-",
+    "theta_layer_norm": "-",
+}
 
 
 @entry

@@ -35,6 +35,29 @@ def scenarios() -> Path:
     return root() / "scenarios"
 
 
+def scenario_path(name: str | Path) -> Path:
+    """A scenario by path, or by its shipped name: ``arm/circular``, ``arm/circular.toml`` or
+    ``scenarios/arm/circular.toml`` are the shipped ``scenarios/arm/circular.toml`` from any
+    folder (a path that exists wins); else ``name`` unchanged, for the loader's "not found"."""
+    path = locate(name)
+    if path.exists() or path.is_absolute():
+        return path
+    for candidate in (scenarios() / path, scenarios() / path.with_suffix(".toml")):
+        if candidate.is_file():
+            return candidate
+    return path
+
+
+def display(path: str | Path) -> str:
+    """How a file is named in messages and reports: a shipped file by its name in the checkout
+    (``scenarios/arm/circular.toml``), never an installed package's site-packages path."""
+    path = Path(path)
+    try:
+        return path.resolve().relative_to(root()).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def locate(path: str | Path) -> Path:
     """``path`` if it exists; else the shipped file it names (relative to the shipped root,
     e.g. ``scenarios/paper/f1_circular.toml``); else ``path`` unchanged, for the loader's

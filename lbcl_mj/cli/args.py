@@ -12,12 +12,15 @@ from __future__ import annotations
 
 import argparse
 import math
+import tomllib
 from pathlib import Path
 
 from lbcl_mj import shipped
 from lbcl_mj.laws import law_names
+from lbcl_mj.version import __version__
 
 MAX_SEEDS = 100_000  # seeds in one command
+SEEDS_HELP = "K (seeds 0..K-1) or A:B (seeds A..B-1)"
 DEFAULT_ARM = shipped.models() / "scene_arm2dof.xml"
 
 
@@ -73,6 +76,40 @@ def positive_float(text: str) -> float:
     return value
 
 
+def setting(text: str) -> tuple[str, object]:
+    """``KEY=VALUE``: a dotted scenario key and a TOML value (a bare word is a string), set as
+    if the file said it (validated when the scenario loads)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip() or not value.strip():
+        raise argparse.ArgumentTypeError(
+            f"expected KEY=VALUE with a dotted scenario key, e.g. sim.duration=20, got {text!r}"
+        )
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()  # a bare word: law=alg2, stack.policy=maxmin
+    return key.strip(), parsed
+
+
+def _scenario_options(p: argparse.ArgumentParser) -> None:
+    """--set and --duration: on every command that takes a scenario."""
+    p.add_argument(
+        "--set",
+        dest="changes",
+        metavar="KEY=VALUE",
+        type=setting,
+        action="append",
+        default=[],
+        help="set a scenario key as if the file said it (dotted, repeatable), e.g. "
+        "--set gains.gamma1=0.2 --set stack.policy=maxmin",
+    )
+    p.add_argument(
+        "--duration",
+        type=positive_float,
+        help="sim.duration [s] (the same as --set sim.duration=T)",
+    )
+
+
 def law_list(text: str) -> list[str]:
     laws = [x for x in text.split(",") if x]
     unknown = sorted(set(laws) - set(law_names()))
@@ -84,15 +121,18 @@ def law_list(text: str) -> list[str]:
     return laws
 
 
+SCENARIO_HELP = "a scenario .toml, or a shipped one by name (e.g. arm/circular)"
+
+
 def _run(sub) -> None:
     r = sub.add_parser("run", help="run one scenario with one law")
-    r.add_argument("scenario", type=shipped.locate)
+    r.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
     r.add_argument("--law", choices=sorted(law_names()), help="override the scenario's law")
     r.add_argument("--seed", type=seed, help="seed of θ̂(0) ~ U (default: the scenario's)")
     r.add_argument("--theta0", type=Path, help="θ̂(0) from a .npy of length ρ (overrides --seed)")
     r.add_argument("--out", type=Path, help="output folder (default: out/runs/NAME_LAW_sSEED)")
     r.add_argument("--rrd", type=Path, help="also write a Rerun recording to this .rrd file")
-    r.add_argument("--duration", type=positive_float, help="override sim.duration [s]")
+    _scenario_options(r)
 
 
 def experiment_folder(text: str) -> Path:
@@ -120,8 +160,9 @@ def _studies(sub) -> None:
     ):
         p = sub.add_parser(name, help=helptext)
         if name == "compare":
-            p.add_argument("scenario", type=shipped.locate)
+            p.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
             p.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
+            _scenario_options(p)
         else:
             p.add_argument(
                 "--scenarios",
@@ -130,34 +171,43 @@ def _studies(sub) -> None:
                 help="'paper' (as printed, default), 'paper_as_run' (as the "
                 "authors' code runs it) or a folder",
             )
-        p.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
-        default = f" (default: {out})" if out else " (default: out/compare/NAME)"
-        p.add_argument("--out", type=Path, default=out, help="output folder" + default)
+        p.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
+        where = " (default: out/compare/NAME)" if out is None else ""
+        p.add_argument("--out", type=Path, default=out, help="output folder" + where)
         p.add_argument(
             "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
         )
     w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
-    w.add_argument("scenarios", type=shipped.locate, nargs="+")
+    w.add_argument(
+        "scenarios", type=shipped.scenario_path, nargs="+", help="scenario files or names"
+    )
     w.add_argument(
         "--laws", type=law_list, default=sorted(law_names()), help="comma-separated laws"
     )
-    w.add_argument("--seeds", type=seed_list, default=[0], help="K (seeds 0..K-1) or A:B")
+    w.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
     w.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
     )
     w.add_argument(
         "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
     )
-    w.add_argument("--out", type=Path, required=True)
+    w.add_argument("--out", type=Path, required=True, help="output folder (one file per run)")
     g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
-    g.add_argument("scenario", type=shipped.locate)
-    g.add_argument("--seeds", type=seed_list, default=[0], help="K or A:B (default: seed 0)")
-    g.add_argument("--out", type=Path, default=Path("out/regression"))
+    g.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
+    g.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
+    g.add_argument("--out", type=Path, default=Path("out/regression"), help="output folder")
+    _scenario_options(g)
 
 
 def _check_truth(sub) -> None:
     t = sub.add_parser("check-truth", help="Pinocchio's f + u against MuJoCo's q̈ on a model")
-    t.add_argument("model", type=shipped.locate, nargs="?", default=DEFAULT_ARM)
+    t.add_argument(
+        "model",
+        type=shipped.locate,
+        nargs="?",
+        default=DEFAULT_ARM,
+        help="an MJCF model (default: the shipped 2-DOF arm, models/scene_arm2dof.xml)",
+    )
     t.add_argument(
         "--tol", type=positive_float, default=1e-9, help="largest accepted residual [rad/s²]"
     )
@@ -176,9 +226,9 @@ def _check_truth(sub) -> None:
 
 def _ablation(sub) -> None:
     a = sub.add_parser("ablation", help="paper as printed → as run, one change at a time; γ3 scan")
-    a.add_argument("--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B")
+    a.add_argument("--seeds", type=seed_list, default="10", help=SEEDS_HELP)
     a.add_argument("--no-scan", action="store_true", help="the ablation only, no γ3 scan")
-    a.add_argument("--out", type=Path, default=Path("out/ablation"))
+    a.add_argument("--out", type=Path, default=Path("out/ablation"), help="output folder")
     a.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
     )
@@ -186,8 +236,8 @@ def _ablation(sub) -> None:
 
 def _stack_study(sub) -> None:
     a = sub.add_parser("stack-study", help="stack policies × laws on every paper and arm scenario")
-    a.add_argument("--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B")
-    a.add_argument("--out", type=Path, default=Path("out/stack_study"))
+    a.add_argument("--seeds", type=seed_list, default="10", help=SEEDS_HELP)
+    a.add_argument("--out", type=Path, default=Path("out/stack_study"), help="output folder")
     a.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
     )
@@ -201,14 +251,12 @@ def _excitation(sub) -> None:
         "plant and the arm: coverage of Ω, the stack's excitation, FE, errors by distance from "
         "the data, improvements with intervals. Example: lbcl-mj excitation-study --seeds 20",
     )
-    a.add_argument(
-        "--seeds", type=seed_list, default="20", help="K (seeds 0..K-1) or A:B (default: 20)"
-    )
+    a.add_argument("--seeds", type=seed_list, default="20", help=SEEDS_HELP)
     a.add_argument(
         "--out",
         type=Path,
         default=Path("out/excitation"),
-        help="output folder (default: out/excitation)",
+        help="output folder",
     )
     a.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
@@ -226,14 +274,12 @@ def _robustness(sub) -> None:
         "RLS comparator: errors, band errors, diverged runs, FE, recovery, paired improvements. "
         "Example: lbcl-mj robustness-study --seeds 10",
     )
-    a.add_argument(
-        "--seeds", type=seed_list, default="10", help="K (seeds 0..K-1) or A:B (default: 10)"
-    )
+    a.add_argument("--seeds", type=seed_list, default="10", help=SEEDS_HELP)
     a.add_argument(
         "--out",
         type=Path,
         default=Path("out/robustness"),
-        help="output folder (default: out/robustness)",
+        help="output folder",
     )
     a.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
@@ -244,6 +290,47 @@ def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
 
+class DefaultsFormatter(argparse.HelpFormatter):
+    """Help with every option's default said (unless its text says it, or it has none)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if "default" in text or default in (None, False, [], argparse.SUPPRESS):
+            return text
+        shown = default.as_posix() if isinstance(default, Path) else default
+        return f"{text} (default: {shown})"
+
+
+EXAMPLES = {
+    "run": "lbcl-mj run arm/circular --law alg2 --seed 3 --set sim.duration=20",
+    "compare": "lbcl-mj compare scenarios/paper/f1_circular.toml --seeds 10 -q",
+    "reproduce": "lbcl-mj reproduce --seeds 10 --scenarios paper_as_run",
+    "sweep": "lbcl-mj sweep paper/f1_circular arm/circular --seeds 0:100 --out out/sweep",
+    "regress": "lbcl-mj regress regression/f1_multisine --seeds 2",
+    "check-truth": "lbcl-mj check-truth models/scene_puma3dof.xml --states 500",
+    "ablation": "lbcl-mj ablation --seeds 10 --no-scan",
+    "stack-study": "lbcl-mj stack-study --seeds 10",
+    "excitation-study": "lbcl-mj excitation-study --seeds 20",
+    "robustness-study": "lbcl-mj robustness-study --seeds 10",
+    "compile": "lbcl-mj compile",
+}
+
+
+def _habits(sub) -> None:
+    """Every command: its defaults in --help, an example, -q and -v."""
+    for name, p in sub.choices.items():
+        p.formatter_class = DefaultsFormatter
+        p.epilog = f"example: {EXAMPLES[name]}" if name in EXAMPLES else None
+        loud = p.add_mutually_exclusive_group()
+        loud.add_argument(
+            "-q", "--quiet", action="store_true", help="only the result lines and errors"
+        )
+        loud.add_argument(
+            "-v", "--verbose", action="store_true", help="also the scenario's notes and timings"
+        )
+
+
 def parser() -> Parser:
     p = Parser(
         prog="lbcl-mj",
@@ -251,7 +338,10 @@ def parser() -> Parser:
         "MuJoCo: run, compare, reproduce, sweep, regress, "
         "check-truth, ablation, stack-study, excitation-study, robustness-study, "
         "compile",
+        epilog="`lbcl-mj COMMAND --help` for a command's options, defaults and an example; "
+        "`python -m lbcl_mj` is the same command",
     )
+    p.add_argument("--version", action="version", version=f"lbcl-mj {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     _run(sub)
     _studies(sub)
@@ -261,4 +351,5 @@ def parser() -> Parser:
     _excitation(sub)
     _robustness(sub)
     _compile(sub)
+    _habits(sub)
     return p

@@ -11,8 +11,8 @@ max|q̈_MuJoCo − (f + u)| exceeded ``metrics.truth_tolerance``: its results ar
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -20,24 +20,68 @@ import numpy as np
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
 from lbcl_mj.report.cells import number
 from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
-from lbcl_mj.scenario.budget import check_budget, check_oracle_budget
+from lbcl_mj.scenario.budget import check_oracle_budget
+
+
+class Progress:
+    """``[i/n] what … ETA 1 min 20 s`` on one stderr line, rewritten after every job (the ETA
+    from the mean time per job so far)."""
+
+    def __init__(self) -> None:
+        self.t0: float | None = None
+
+    def __call__(self, i: int, n: int, job) -> None:
+        now = time.perf_counter()
+        if self.t0 is None or i <= 1:
+            self.t0 = now
+        left = (now - self.t0) / max(i - 1, 1) * (n - i) if i > 1 else None
+        eta = f"  ETA {_duration(left)}" if left is not None and i < n else ""
+        what = job if isinstance(job, str) else _job_words(job)
+        print(f"\r[{i}/{n}] {what}{eta}    ", end="", file=sys.stderr, flush=True)
+        if i == n:
+            print(file=sys.stderr)
+
+
+def _job_words(job) -> str:
+    """A job as the progress line names it: scenario, law, seed and its variant (≤ 90 chars)."""
+    text = f"{Path(job.scenario).stem} {job.law} seed {job.seed}"
+    text += "".join(f", {k.split('.')[-1]}={v}" for k, v in getattr(job, "changes", ()))
+    return text if len(text) <= 90 else text[:89] + "…"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 60:
+        return f"{seconds:.0f} s"
+    return f"{int(seconds // 60)} min {seconds % 60:02.0f} s"
 
 
 def _progress(i: int, n: int, job) -> None:
-    print(
-        f"\r[{i}/{n}] {Path(job.scenario).stem} {job.law} seed {job.seed}   ",
-        end="",
-        file=sys.stderr,
-        flush=True,
-    )
-    if i == n:
-        print(file=sys.stderr)
+    """The progress line of the jobs of one command (module-level: one ETA per command)."""
+    _PROGRESS(i, n, job)
+
+
+_PROGRESS = Progress()
+
+
+def _quiet(args: argparse.Namespace):
+    """The progress callback: none with -q."""
+    return None if getattr(args, "quiet", False) else _progress
+
+
+def _changes(args: argparse.Namespace) -> dict:
+    """--set KEY=VALUE … and --duration T, as load_scenario's changes."""
+    changes = dict(getattr(args, "changes", None) or [])
+    if getattr(args, "duration", None) is not None:
+        changes["sim.duration"] = args.duration
+    return changes
 
 
 TRUTH_INVALID = 4
 
 
-def _notes(sc) -> None:
+def _notes(sc, args: argparse.Namespace | None = None) -> None:
+    if args is not None and args.quiet:
+        return
     for note in sc.notes:
         print(f"lbcl-mj: {note}", file=sys.stderr)
 
@@ -58,10 +102,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.sim import build_network
 
-    sc = load_scenario(args.scenario)
-    if args.duration is not None:
-        sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=args.duration))
-        check_budget(sc, len(sc.initial.q), "--duration")
+    sc = load_scenario(args.scenario, _changes(args))
     law = args.law or sc.law
     seed = sc.seed if args.seed is None else args.seed
     theta0, source = None, f"uniform, seed {seed}"
@@ -73,7 +114,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.rrd:
         check_output_file(args.rrd, "--rrd")
     make_output_dir(out, "--out")  # every input checked: now create, before computing
-    _notes(sc)
+    _notes(sc, args)
     result, theta0 = run(sc, law, seed, theta0)
     write_run(out, run_record(sc, law, seed, result, source), result, theta0)
     if args.rrd:
@@ -88,6 +129,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"{num(m['rms_f_offtraj'])} (rel {num(m['rel_f_offtraj'], '.3g')})  {_truth_line(m)}  "
         f"wall={m['wall_s']:.2f} s  → {out}/results.json"
     )
+    if args.verbose:
+        print(f"compile {m['compile_s']:.1f} s, loop {m['wall_s']:.2f} s", file=sys.stderr)
     if "event_t" in m:
         back = m["event_recovery_s"]
         print(
@@ -120,9 +163,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from lbcl_mj.studies.reproduce import reproduce
 
     make_output_dir(args.out, "--out")
-    rep = reproduce(args.seeds, args.workers, args.scenarios, progress=_progress)
+    rep = reproduce(args.seeds, args.workers, args.scenarios, progress=_quiet(args))
     figures = write_reproduction(rep, args.out)
-    print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))
+    if not args.quiet:
+        print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))
     print(
         f"wrote {args.out}/tables.md, tables.csv, tables.json, runs.json and {len(figures)} figures"
     )
@@ -135,14 +179,16 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.studies.compare import compare
 
-    sc = load_scenario(args.scenario)
+    changes = _changes(args)
+    sc = load_scenario(args.scenario, changes)
     check_oracle_budget(sc, len(sc.initial.q), sc.source)
     out = make_output_dir(args.out or Path("out/compare") / sc.name, "--out")
-    _notes(sc)
-    phases = Phases(sys.stderr)
-    cmp = compare(args.scenario, args.seeds, args.workers, _progress, phases)
+    _notes(sc, args)
+    phases = Phases(None if args.quiet else sys.stderr)
+    cmp = compare(args.scenario, args.seeds, args.workers, _quiet(args), phases, changes=changes)
     figures = write_comparison(cmp, out, not args.no_rrd, phases)
-    print((out / "report.md").read_text(encoding="utf-8"))
+    if not args.quiet:
+        print((out / "report.md").read_text(encoding="utf-8"))
     print(
         f"wrote {out}/report.md, results.json, results.csv, {len(figures)} figures"
         + ("" if args.no_rrd else ", recording.rrd")
@@ -189,7 +235,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         return 130
     results, failures = load_results(jobs, args.out), load_failures(jobs, args.out)
     text = write_summary(results, args.out, frozenset(unmodified_paper(jobs)), failures)
-    print(text)
+    if not args.quiet:
+        print(text)
     print(
         f"{counts.ran} runs done now, {counts.skipped} found finished, {len(failures)} failed; "
         f"{len(results)}/{counts.total} results in {args.out}/runs"
@@ -209,9 +256,10 @@ def cmd_regress(args: argparse.Namespace) -> int:
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.studies.regression import regression_study
 
-    load_scenario(args.scenario)  # refused before the folder is made
+    changes = _changes(args)
+    load_scenario(args.scenario, changes)  # refused before the folder is made
     make_output_dir(args.out, "--out")
-    reg = regression_study(args.scenario, args.seeds)
+    reg = regression_study(args.scenario, args.seeds, changes, _quiet(args))
     write_regression(reg, args.out)
     print(
         f"wrote {args.out}/report.md, results.json, regression_errors.png "
@@ -251,7 +299,9 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
 def _study(args: argparse.Namespace, compute, write, stem: str) -> int:
     """A study's command: the output folder made, the study run, its markdown printed."""
     make_output_dir(args.out, "--out")
-    print(write(compute(), args.out))
+    text = write(compute(), args.out)
+    if not args.quiet:
+        print(text)
     print(f"wrote {args.out}/{stem}.md, {stem}.json, {stem}.csv")
     return 0
 
@@ -261,7 +311,7 @@ def cmd_ablation(args: argparse.Namespace) -> int:
     from lbcl_mj.studies.ablation import ablation
 
     def compute():
-        return ablation(args.seeds, args.workers, not args.no_scan, _progress)
+        return ablation(args.seeds, args.workers, not args.no_scan, _quiet(args))
 
     return _study(args, compute, write_ablation, "ablation")
 
@@ -271,7 +321,7 @@ def cmd_stack_study(args: argparse.Namespace) -> int:
     from lbcl_mj.studies.stack_study import stack_study
 
     def compute():
-        return stack_study(args.seeds, args.workers, progress=_progress)
+        return stack_study(args.seeds, args.workers, progress=_quiet(args))
 
     return _study(args, compute, write_stack_study, "stack_study")
 
@@ -281,7 +331,7 @@ def cmd_excitation_study(args: argparse.Namespace) -> int:
     from lbcl_mj.studies.excitation import excitation_study
 
     def compute():
-        return excitation_study(args.seeds, args.workers, progress=_progress)
+        return excitation_study(args.seeds, args.workers, progress=_quiet(args))
 
     return _study(args, compute, write_excitation, "excitation")
 
@@ -291,7 +341,7 @@ def cmd_robustness_study(args: argparse.Namespace) -> int:
     from lbcl_mj.studies.robustness import robustness_study
 
     def compute():
-        return robustness_study(args.seeds, args.workers, progress=_progress)
+        return robustness_study(args.seeds, args.workers, progress=_quiet(args))
 
     return _study(args, compute, write_robustness, "robustness")
 

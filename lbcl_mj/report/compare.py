@@ -102,6 +102,15 @@ def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
     return csv_text(header, rows)
 
 
+def write_figures(cmp: Comparison, out: Path) -> list[Path]:
+    """The comparison's seven figures (first seed) into ``out``; their paths."""
+    sc = cmp.scenario
+    bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
+    figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds)
+    figures.append(write_band_figure(cmp.runs, cmp.oracle, out, sc.name))
+    return figures
+
+
 def write_comparison(
     cmp: Comparison, out: str | Path, record: bool = True, phases: Phases | None = None
 ) -> list[Path]:
@@ -109,9 +118,7 @@ def write_comparison(
     ``phases``); the figures' paths."""
     sc, ph, out = cmp.scenario, phases or Phases(), Path(out)
     with ph("figures", "drawing the figures"):
-        bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
-        figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds)
-        figures.append(write_band_figure(cmp.runs, cmp.oracle, out, sc.name))
+        figures = write_figures(cmp, out)
     if record:
         with ph("recording", "writing recording.rrd"):
             model = load_model(sc.model_path())
@@ -469,6 +476,11 @@ def _one_seed(sc, seeds: list[int]) -> list[str]:
     ]
 
 
+def report_text(cmp: Comparison, figures: list[Path] = (), record: bool = False) -> str:
+    """The comparison's ``report.md`` (the figures and the recording listed if written)."""
+    return _report(cmp, list(figures), record)
+
+
 def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
     sc, seeds, runs, orc = cmp.scenario, cmp.seeds, cmp.runs, cmp.oracle
     residual = cmp.truth_residual_max
@@ -504,10 +516,9 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         *_event_lines(sc, runs),
         *_band_lines(cmp),
         *_fair_lines(cmp),
-        f"## Figures (seed {seeds[0]})",
-        "",
-        *[f"![{p.stem}]({p.name})" for p in figures],
     ]
+    if figures:
+        lines += [f"## Figures (seed {seeds[0]})", "", *[f"![{p.stem}]({p.name})" for p in figures]]
     if record:
         lines += ["", "Recording: `recording.rrd` (open with `rerun recording.rrd`)."]
     return "\n".join(lines) + "\n"

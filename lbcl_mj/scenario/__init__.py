@@ -1,7 +1,7 @@
 """Scenarios: the schema (``schema.py``), TOML parsing and validation (``parse.py``), and the
 fit of a scenario to its plant's model (``fit.py``)."""
 
-from lbcl_mj.scenario.parse import load_scenario
+from lbcl_mj.scenario.parse import load_scenario, scenario_from_dict
 from lbcl_mj.scenario.schema import (
     InitialConfig,
     MetricsConfig,
@@ -23,4 +23,5 @@ __all__ = [
     "SimConfig",
     "StackConfig",
     "load_scenario",
+    "scenario_from_dict",
 ]

@@ -17,7 +17,7 @@ from lbcl_mj.plant.mjcf import flatten
 from lbcl_mj.scenario.parse import load_scenario
 from lbcl_mj.scenario.schema import Scenario
 
-IGNORED = ("source", "notes")  # where it came from, and what loading said about it
+IGNORED = ("source", "notes", "changes")  # where it came from (the values hold the changes)
 
 
 def fingerprint(scenario: str | Path | Scenario, ignore: Iterable[str] = ()) -> str:

@@ -24,28 +24,62 @@ from lbcl_mj.observer import settling_time
 from lbcl_mj.scenario.fit import fit_to_model
 from lbcl_mj.scenario.schema import NOT_FROM_TOML, RENAMED, Scenario
 
+MODEL_SUFFIXES = (".xml", ".mjcf", ".urdf")
+
 
 def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) -> Scenario:
-    """Read and validate a scenario TOML file; ``changes`` ({"section.key": value}) replace
-    or add values before validation, as if the file said so (a study's variants of a file)."""
-    path = Path(path)
+    """Read and validate a scenario TOML file — a path, or a shipped scenario's name
+    (``arm/circular``; ``shipped.scenario_path``); ``changes`` ({"section.key": value})
+    replace or add values before validation, as if the file said so (a study's variants of a
+    file, ``--set``), and are kept in ``Scenario.changes``."""
+    path = shipped.scenario_path(path)
+    name = shipped.display(path)
     if not path.is_file():
         raise ScenarioError(
-            str(path),
+            name,
             None,
             f"scenario file not found (here, nor among the shipped ones in {shipped.scenarios()})",
         )
+    text = path.read_bytes()
+    if path.suffix.lower() in MODEL_SUFFIXES or text.lstrip()[:1] == b"<":
+        raise ScenarioError(
+            name,
+            None,
+            "this is a model (MJCF/XML), not a scenario: expected a scenario .toml, which names "
+            "its model in plant.model (e.g. scenarios/arm/circular.toml)",
+        )
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = tomllib.loads(text.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ScenarioError(str(path), None, f"not valid TOML: {exc}") from None
+        raise ScenarioError(name, None, f"not valid TOML: {exc}") from None
     for key, value in (changes or {}).items():
         _set_dotted(raw, key, value)
-    _refuse_renamed(raw, str(path))
-    sc = _build(Scenario, raw, str(path), "")
-    sc = dataclasses.replace(sc, source=str(path), base_dir=str(path.parent))
-    _check_consistency(sc, str(path))
-    return _label_diagnostics(_resolve_t_delta(fit_to_model(sc, str(path)), str(path)))
+    _refuse_renamed(raw, name)
+    sc = _build(Scenario, raw, name, "")
+    frozen = tuple((k, _frozen(v)) for k, v in (changes or {}).items())
+    sc = dataclasses.replace(sc, source=name, base_dir=str(path.parent), changes=frozen)
+    _check_consistency(sc, name)
+    return _label_diagnostics(_resolve_t_delta(fit_to_model(sc, name), name))
+
+
+def scenario_from_dict(data: Mapping[str, Any], base_dir: str = ".") -> Scenario:
+    """A scenario as ``Scenario.to_dict`` wrote it (a ``results.json``), typed and checked key
+    by key again but not refitted to its model (the run that wrote it did that)."""
+
+    def known(d: Mapping[str, Any]) -> dict[str, Any]:  # None: the field's default (None)
+        return {k: known(v) if isinstance(v, dict) else v for k, v in d.items() if v is not None}
+
+    raw = known({k: v for k, v in data.items() if k not in NOT_FROM_TOML})
+    source = str(data.get("source", "<results.json>"))
+    sc = _build(Scenario, raw, source, "")
+    changes = tuple((k, _frozen(v)) for k, v in (data.get("changes") or {}).items())
+    notes = tuple(data.get("notes") or ())
+    return dataclasses.replace(sc, source=source, base_dir=base_dir, notes=notes, changes=changes)
+
+
+def _frozen(value: Any) -> Any:
+    """A change's value, hashable (lists as tuples; ``_set_dotted`` turns them back)."""
+    return tuple(_frozen(v) for v in value) if isinstance(value, list | tuple) else value
 
 
 def _refuse_renamed(raw: dict[str, Any], path: str) -> None:
@@ -78,7 +112,13 @@ def _set_dotted(raw: dict[str, Any], key: str, value: Any) -> None:
     *sections, name = key.split(".")
     for sec in sections:
         raw = raw.setdefault(sec, {})
-    raw[name] = list(value) if isinstance(value, tuple) else value
+        if not isinstance(raw, dict):
+            raise ScenarioError("--set", key, f"{sec!r} is a value, not a section")
+    raw[name] = _thawed(value)
+
+
+def _thawed(value: Any) -> Any:
+    return [_thawed(v) for v in value] if isinstance(value, list | tuple) else value
 
 
 def _resolve_t_delta(sc: Scenario, path: str) -> Scenario:

@@ -242,6 +242,8 @@ class Scenario:
     source: str = field(default="<defaults>", compare=False)  # the file it came from
     base_dir: str = field(default=".", compare=False)  # resolves relative paths
     notes: tuple[str, ...] = field(default=(), compare=False)  # what loading decided
+    # ("section.key", value) the file was loaded with (load_scenario's changes, --set)
+    changes: tuple[tuple[str, Any], ...] = field(default=(), compare=False)
 
     def model_path(self) -> Path:
         """The plant's MJCF, resolved against the scenario file's folder."""
@@ -252,10 +254,11 @@ class Scenario:
         out = dataclasses.asdict(self)
         out.pop("base_dir")
         out["notes"] = list(self.notes)
+        out["changes"] = {k: v for k, v in self.changes}
         return out
 
 
-NOT_FROM_TOML = ("source", "base_dir", "notes")
+NOT_FROM_TOML = ("source", "base_dir", "notes", "changes")
 # keys of earlier versions, refused with their new name: old dotted key → new dotted key
 RENAMED = {
     "gain.gamma0": "gains.Gamma0",

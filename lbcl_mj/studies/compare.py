@@ -9,6 +9,7 @@ median [IQR] over seeds and improvements are medians of per-seed paired improvem
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,14 +55,21 @@ def compare(
     progress=None,
     phases: Phases | None = None,
     laws: tuple[str, ...] | None = None,
+    changes: Mapping[str, Any] | None = None,
 ) -> Comparison:
-    """Run the laws × seeds on one scenario; every phase (start, runs, oracle, comparator)
-    announced and timed on ``phases``."""
-    sc, ph = load_scenario(scenario), phases or Phases()
+    """Run the laws × seeds on one scenario (``changes``: dotted keys set as if the file said
+    so, ``--set``); every phase (start, runs, oracle, comparator) announced and timed on
+    ``phases``."""
+    sc, ph = load_scenario(scenario, changes), phases or Phases()
+    base = sc.changes
     laws = tuple(laws or law_names())
     if BASELINE not in laws:
         laws = (*laws, BASELINE)  # every improvement is against it
-    jobs = [Job(str(scenario), law, s, keep_series=(s == seeds[0])) for s in seeds for law in laws]
+    jobs = [
+        Job(str(scenario), law, s, keep_series=(s == seeds[0]), changes=base)
+        for s in seeds
+        for law in laws
+    ]
     with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see studies/oracle.py
         with ph("start", "loading the compiled control step (compiling it the first time)"):
             warm_up(sc)
@@ -77,7 +85,7 @@ def compare(
             orc = oracle_summary(setup, series, first, at_seed, ph)
             alignment = dither_alignment(setup, seeds, baseline)
         with ph("fair", "the fair-comparison variants (dither off; the baseline at Γ's scale)"):
-            fair = fair_variants(scenario, seeds, runs, workers, progress)
+            fair = fair_variants(scenario, seeds, runs, workers, progress, base)
     every = [m for ms in runs.values() for m in ms]
     every += [m for variant in fair.values() for ms in variant.values() for m in ms]
     residual = max(m["truth_residual_max"] for m in every)
@@ -98,18 +106,20 @@ DITHER_OFF = "dither off (γ3 = 0)"
 MATCHED = "baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"
 
 
-def fair_variants(scenario, seeds: list[int], runs, workers, progress) -> dict[str, Any]:
+def fair_variants(
+    scenario, seeds: list[int], runs, workers, progress, base: tuple = ()
+) -> dict[str, Any]:
     """The variants a reader needs to judge the headline improvement: Algorithm 1 and the
     baseline with the dither off (γ3 = 0); and the baseline with its gain held, Γ ≡ s·I
     (Γ(0) = s·I, β = 0), s = √(λmin λmax) of Algorithm 1's Γ at the end of the same seed — the
     gain scale Algorithm 1 ended with, so that the comparison is not one of step sizes."""
-    off = (("gains.gamma3", 0.0),)
+    off = (*base, ("gains.gamma3", 0.0))
     jobs = [Job(str(scenario), law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)]
     labels = [DITHER_OFF] * len(jobs)
     if "alg1" in runs:
         for s, m in zip(seeds, runs["alg1"], strict=True):
             scale = float(np.sqrt(m["gamma_eig_min_final"] * m["gamma_eig_max_final"]))
-            held = (("gains.Gamma0", scale), ("gains.beta", 0.0))
+            held = (*base, ("gains.Gamma0", scale), ("gains.beta", 0.0))
             jobs.append(Job(str(scenario), BASELINE, s, changes=held))
             labels.append(MATCHED)
     results = run_jobs(jobs, workers, progress)

@@ -32,8 +32,12 @@ class Regression:
     offtraj_floor: float  # the oracle's mean ‖f − Φ(·, θ*)‖ over X_OT [rad/s²]
 
 
-def regression_study(scenario: str | Path, seeds: list[int]) -> Regression:
-    sc = load_scenario(scenario)
+def regression_study(
+    scenario: str | Path, seeds: list[int], changes: dict | None = None, progress=None
+) -> Regression:
+    """Every regression law × seed on one scenario (``changes`` as ``--set``); ``progress(i,
+    n, what)`` after each run."""
+    sc = load_scenario(scenario, changes)
     with build(sc) as setup:
         fit = oracle_for(setup)
         runs: dict[str, list[dict]] = {law: [] for law in LAWS}
@@ -43,6 +47,9 @@ def regression_study(scenario: str | Path, seeds: list[int]) -> Regression:
             for law in LAWS:
                 series = regress(setup, law, theta0, fit.theta)
                 runs[law].append(summary(series))
+                if progress is not None:
+                    done = sum(len(v) for v in runs.values())
+                    progress(done, len(seeds) * len(LAWS), f"{law} seed {seed}")
                 first.setdefault(law, series)
         off = setup.final_f_ot - setup.net.forward(setup.X_ot, fit.theta)
     return Regression(
