@@ -193,3 +193,21 @@ def test_every_arm_scenario_runs_with_any_law(law):
 
         result, _ = run(sc, law, 0)
         assert not result.diverged and result.metrics["truth_residual_max"] <= 1e-9, path.name
+
+
+def test_the_report_lists_the_parameters_and_drops_rows_of_no_difference(tmp_path):
+    from lbcl_mj.report.compare import parameters, table
+
+    sc = load_scenario(ARM_CIRCULAR)
+    text = "\n".join(parameters(sc, 28))
+    for words in ("α1 = 15", "γ1 = 0.12", "ρ = 28", "t_Δ = 3 s", "X_OT", "100 points"):
+        assert words in text, words
+    same = {"rms_e": 0.01, "rms_u": 1.0, "rms_tau": 1.0, "rms_f": 0.5}
+    runs = {
+        "alg1": [dict.fromkeys([k for k, _, _ in ROWS], 1.0) | same | {"rms_f": 0.25}],
+        "baseline": [dict.fromkeys([k for k, _, _ in ROWS], 1.0) | same],
+    }
+    md = table(runs)
+    imp_rows = [line for line in md.splitlines() if line.startswith("| % improvement")]
+    assert len(imp_rows) == 1 and "50.0 %" in imp_rows[0]  # only RMS ‖f − f̂‖ differs
+    assert "No improvement row where every law is within 0.05 %" in md and "RMS ‖u‖" in md

@@ -73,13 +73,27 @@ def table(runs: dict[str, list[dict[str, Any]]]) -> str:
     not have the quantity (the baseline's stack), "–" for the baseline's own improvement."""
     laws = list(runs)
     out = ["| | " + " | ".join(_label(law) for law in laws) + " |", "|---" * (len(laws) + 1) + "|"]
+    level = []
     for metric, label, with_imp in ROWS:
         stats = law_stats(runs, metric)
         out.append(f"| {label} | " + " | ".join(_fmt(stats[law][0]) for law in laws) + " |")
-        if with_imp:
+        imps = [stats[law][1] for law in laws if stats[law][1] is not None]
+        if with_imp and imps and all(abs(i.median) < SAME for i in imps):
+            level.append(label.split(" [")[0])
+        elif with_imp:
             cells = ["–" if stats[law][1] is None else _fmt(stats[law][1], True) for law in laws]
             out.append("| % improvement over baseline | " + " | ".join(cells) + " |")
+    if level:
+        out += [
+            "",
+            "No improvement row where every law is within 0.05 % of the baseline: "
+            + ", ".join(level)
+            + " (no law differs from it at this precision).",
+        ]
     return "\n".join(out) + "\n"
+
+
+SAME = 5e-4  # |improvement| below this for every law: "no difference", no row
 
 
 def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
@@ -463,6 +477,50 @@ def _event_lines(sc, runs: dict[str, list[dict[str, Any]]]) -> list[str]:
     return [*out, ""]
 
 
+def parameters(sc, rho: int) -> list[str]:
+    """The scenario's parameters a reader needs beside the table (gains, network, t_Δ, stack,
+    dither, X_OT), as a short table."""
+    g, st, m, net = sc.gains, sc.stack, sc.metrics, sc.network
+    omega = f"[{m.offtraj_low}, {m.offtraj_high}] per coordinate of X = [q; q̇]"
+    rows = [
+        (
+            "control, observer gains",
+            f"α1 = {g.alpha1:g}, α2 = {g.alpha2:g}, k1 = {g.k1:g}, k_Δ = {g.k_delta:g} [1/s]",
+        ),
+        (
+            "update-law gains",
+            f"β = {g.beta:g}, γ1 = {g.gamma1:g}, γ2 = {g.gamma2:g}, "
+            f"γ3 = {g.gamma3:g} (the baseline sets γ1 = γ2 = 0)",
+        ),
+        (
+            "LS gain Γ",
+            f"Γ(0) = {g.Gamma0:g}·I, λ_Γ ∈ [{g.Gamma_lambda_min:g}, {g.Gamma_lambda_max:g}]",
+        ),
+        (
+            "network",
+            f"widths {net.widths}, {net.activation}, ρ = {rho} weights; input "
+            f"scaling {net.input_scaling}, output scaling {net.output_scaling}",
+        ),
+        (
+            "history stack",
+            f"{st.policy}, {st.window} samples, refreshed every {st.refresh}, "
+            f"from t_Δ = {st.t_delta:g} s; re-evaluated at θ̂: {st.reevaluate}",
+        ),
+        ("dither", f"placement {sc.dither.placement}, shape {sc.dither.shape}"),
+        (
+            "X_OT (e_OT's test points)",
+            f"{m.offtraj_points} points uniform in Ω = {omega}, "
+            f"seed {m.offtraj_seed} (the same for every law and run)",
+        ),
+        (
+            "timing",
+            f"control at {1 / sc.sim.control_dt:g} Hz, physics "
+            f"{sc.sim.integrator} at {1e3 * sc.sim.physics_dt:g} ms, T = {sc.sim.duration:g} s",
+        ),
+    ]
+    return ["| parameter | value |", "|---|---|", *[f"| {a} | {b} |" for a, b in rows], ""]
+
+
 def _one_seed(sc, seeds: list[int]) -> list[str]:
     """With one seed: say that one seed is noisy, and how to get medians over ten."""
     if len(seeds) > 1:
@@ -496,8 +554,11 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         f"{WORDS.get(len(runs), len(runs))} laws start from the same θ̂(0) in each seed. e_OT(t) "
         "is the off-trajectory error at time t, the mean over the fixed test points X_OT of "
         "‖f − f̂‖ (the figures' lower panel); n/a: the law does not have the quantity (the baseline "
-        "has no stack).",
+        'has no stack). "f̂ ≡ 0 would score" is RMS ‖f‖ along each law\'s own trajectory, so '
+        "it differs a little between laws whose runs differ; off the trajectory it is the mean "
+        "‖f‖ over X_OT, the same for every law (after a payload: the loaded arm's f).",
         "",
+        *parameters(sc, next(m["rho"] for ms in runs.values() for m in ms)),
         sensing_words(sc) + " " + actuation_words(sc) + " " + events_words(sc),
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "

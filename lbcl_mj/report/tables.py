@@ -17,9 +17,9 @@ from lbcl_mj.studies.stats import Stat
 
 METRIC_LABELS = {
     "rms_e": "RMS ‖e‖ [rad]",
-    "rms_u": "RMS ‖τ‖ [N m]",
-    "rms_f": "RMS ‖f − f̂‖ [N m]",
-    "rms_f_offtraj": "RMS ‖f(X_OT) − f̂(X_OT)‖ [N m]",
+    "rms_u": "RMS ‖u‖, the paper's τ [rad/s²]",
+    "rms_f": "RMS ‖f − f̂‖ [rad/s²]",
+    "rms_f_offtraj": "RMS ‖f(X_OT) − f̂(X_OT)‖ [rad/s²]",
 }
 
 _TITLES = {
@@ -139,8 +139,8 @@ def summary_table(rows: list[dict[str, Any]]) -> str:
     """One compact table: a line per experiment and law, ours (paper), medians [IQR]."""
     idx = _index(rows)
     out = [
-        "| experiment | law | RMS ‖e‖ [rad] | RMS ‖τ‖ [N m] | RMS ‖f − f̂‖ [N m] | vs baseline "
-        "| RMS off-traj [N m] | vs baseline | f̂ ≡ 0 scores (on / off) |",
+        "| experiment | law | RMS ‖e‖ [rad] | RMS ‖u‖ (τ) [rad/s²] | RMS ‖f − f̂‖ [rad/s²] | vs "
+        "baseline | RMS off-traj [rad/s²] | vs baseline | f̂ ≡ 0 scores (on / off) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for traj in TRAJECTORIES:
@@ -179,7 +179,7 @@ def _reference_row(idx, traj: str, cols) -> str:
         on = idx[traj, d, law, "rms_f"]["reference"]
         off = idx[traj, d, law, "rms_f_offtraj"]["reference"]
         cells.append(f"{_num(on)} / {_num(off)}")
-    return "| f̂ ≡ 0 would score (on / off trajectory) [N m] | " + " | ".join(cells) + " |"
+    return "| f̂ ≡ 0 would score (on / off trajectory) [rad/s²] | " + " | ".join(cells) + " |"
 
 
 def to_csv(rows: list[dict[str, Any]]) -> str:
