@@ -33,6 +33,11 @@ from lbcl_mj.metrics import offtraj_error
 
 Array = np.ndarray
 LAWS = ("nlr1", "nlr2", "gradient")
+LABELS = {  # how reports and figures name them
+    "nlr1": "NLR law 1",
+    "nlr2": "NLR law 2",
+    "gradient": "gradient estimator",
+}
 
 
 def disturbance(t: float, bound: float) -> Array:

@@ -65,16 +65,63 @@ def test_f_hat_keeps_its_hat_in_labels(figures):
     assert r"\|f - \hat{f}\|" in errors[0] and "mean over" in errors[1] and "e_{OT}" in errors[1]
 
 
-def test_coincident_curves_are_said_and_different_ones_are_not(figures):
-    notes = [ax.get_title("left") for ax in figures["input"].axes]  # u, τ: the same for all laws
-    assert len(notes) == 2 * N and all("the three laws coincide" in s for s in notes)
+def test_the_input_shows_the_baseline_and_each_laws_difference_to_it(figures):
+    axes = figures["input"].axes  # rows = joints; u, u − u_baseline, τ, τ − τ_baseline
+    assert len(axes) == 4 * N
+    assert all("Baseline" in ax.get_ylabel() for ax in axes)
+    diffs = [ax for ax in axes if "−" in ax.get_ylabel()]
+    assert len(diffs) == 2 * N  # u and τ are the same for every law here: differences coincide
+    assert all("coincide" in ax.get_title("left") for ax in diffs)
+    assert all(len(ax.get_lines()) == 2 for ax in diffs)  # Algorithm 1 and 2 against it
     assert not any("coincide" in ax.get_title("left") for ax in figures["tracking_error"].axes)
+
+
+def test_the_theta_legend_sits_in_the_spare_panel_not_over_a_curve(figures):
+    fig = figures["theta_norm"]
+    holders = [ax for ax in fig.axes if ax.get_visible() and not ax.axison]
+    assert len(holders) == 1 and holders[0].get_legend() is not None
+    names = [t.get_text() for t in holders[0].get_legend().get_texts()]
+    assert names == ["Algorithm 1", "Algorithm 2", "Baseline"]
+    assert all(ax.get_legend() is None for ax in fig.axes if ax.axison)
+
+
+def test_the_function_error_has_zero_and_best_fit_lines():
+    rng = np.random.default_rng(1)
+    runs = {law: series(rng, law) for law in ("alg1", "baseline")}
+    floors = {"on": 0.3, "off": 0.4, "off_zero": 0.9}
+    fig = compare_figures(runs, "t", 0.05, (0.1, 10.0), floors)["function_error"]
+    for ax in fig.axes:
+        names = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any(r"\equiv 0" in n for n in names) and any("best fit" in n for n in names)
+    plt.close("all")
+
+
+def test_a_start_up_spike_of_the_true_f_is_clipped_and_said():
+    rng = np.random.default_rng(2)
+    runs = {law: series(rng, law) for law in ("alg1", "baseline")}
+    for s in runs.values():
+        s["f"][:50] *= 1e3  # a transient in f alone
+    fig = compare_figures(runs, "t", 0.05, (0.1, 10.0))["f_vs_fhat"]
+    assert all("clipped" in ax.get_title("left") for ax in fig.axes)
+    assert all(ax.get_ylim()[1] < 100 for ax in fig.axes)
+    plt.close("all")
+
+
+def test_nonpositive_lambda_min_is_said_not_dropped_silently():
+    rng = np.random.default_rng(3)
+    runs = {law: series(rng, law) for law in ("alg1", "baseline")}
+    runs["alg1"]["stack_lambda_min"][:100] = 0.0
+    fig = compare_figures(runs, "t", 0.05, (0.1, 10.0))["excitation"]
+    assert "λmin ≤ 0 (rank-deficient stack) in 50 %" in fig.axes[0].get_title("right")
+    assert fig.axes[0].get_yscale() == "log" and fig.axes[1].get_yscale() == "log"
+    plt.close("all")
 
 
 def test_excitation_draws_lambda_e_and_gamma_bounds_and_says_why_no_baseline(figures):
     fig = figures["excitation"]
     words = " ".join(texts(fig))
     assert "lambda_e" in words and "0.05" in words and "Baseline: no stack term" in words
+    assert r"\lambda_{\Gamma,\min}" in words and "max eig(Γ)" in words
     levels = {
         round(line.get_ydata()[0], 9)
         for ax in fig.axes

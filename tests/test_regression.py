@@ -68,8 +68,19 @@ def test_regress_command_writes_its_report(tmp_path):
     path.write_text(text.replace("../../models/", (REPO / "models").as_posix() + "/"))
     assert main(["regress", str(path), "--out", str(tmp_path / "o")]) == 0
     md = (tmp_path / "o" / "report.md").read_text()
-    assert all(f"| {law} |" in md for law in ("nlr1", "nlr2", "gradient"))
+    assert all(f"| {law} |" in md for law in ("NLR law 1", "NLR law 2", "gradient estimator"))
     assert "‖Φ(θ̂(T)) − Φ(θ*)‖" in md and "‖θ̂(T) − θ*‖" not in md
     assert (tmp_path / "o" / "regression_errors.png").stat().st_size > 0
     with pytest.raises(ConfigError, match="unknown regression law"):
         regress(build(load_scenario(path)), "nlr3", np.zeros(28), np.zeros(28))
+
+
+def test_the_regression_figure_names_its_laws_and_units():
+    from lbcl_mj.report.regression import _figure
+
+    t = np.arange(5) * 0.1
+    s = {k: np.linspace(1, 2, 5) for k in ("f_dist", "f_err", "f_off_err")} | {"t": t}
+    fig = _figure({"nlr1": s, "gradient": s})
+    assert all("[rad/s²]" in ax.get_ylabel() and ax.get_yscale() == "log" for ax in fig.axes)
+    names = [x.get_text() for x in fig.axes[0].get_legend().get_texts()]
+    assert names == ["NLR law 1", "gradient estimator"]

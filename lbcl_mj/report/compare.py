@@ -120,7 +120,13 @@ def write_figures(cmp: Comparison, out: Path) -> list[Path]:
     """The comparison's seven figures (first seed) into ``out``; their paths."""
     sc = cmp.scenario
     bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
-    figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds)
+    first = next(iter(cmp.oracle["per_law"].values()))
+    floors = {
+        "on": first["oracle_rms_f"],
+        "off": first["oracle_rms_f_offtraj"],
+        "off_zero": next(iter(cmp.runs.values()))[0]["offtraj_f_reference"],
+    }
+    figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds, floors)
     figures.append(write_band_figure(cmp.runs, cmp.oracle, out, sc.name))
     return figures
 

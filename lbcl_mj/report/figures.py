@@ -82,30 +82,62 @@ def _joint_grid(runs, title: str, signals) -> plt.Figure:
 
 
 def _function_fig(runs, title: str) -> plt.Figure:
+    """f̂ per law and the true f per joint; a start-up spike of either is clipped and said."""
     n = next(iter(runs.values()))["q"].shape[1]
     fig, axes = figure(n, 1, title)
     first = next(iter(runs.values()))
     for j in range(n):
-        lines(
-            axes[j, 0], runs, lambda s, j=j: s["f_hat"][:, j], UNIT, f"$f$, {F_HAT}, joint {j + 1}"
+        true = (
+            first["t"],
+            first["f"][:, j],
+            {"color": "k", "lw": 0.8, "ls": "--", "label": "true $f$"},
         )
-        axes[j, 0].plot(first["t"], first["f"][:, j], color="k", lw=0.8, ls="--", label="true $f$")
+        lines(
+            axes[j, 0],
+            runs,
+            lambda s, j=j: s["f_hat"][:, j],
+            UNIT,
+            f"$f$, {F_HAT}, joint {j + 1}",
+            also=[true],
+        )
     axes[0, 0].legend(loc="upper right", ncols=4, fontsize="small")
     return fig
 
 
-def _error_fig(runs, title: str) -> plt.Figure:
+def _error_fig(runs, title: str, floors: dict | None = None) -> plt.Figure:
+    """‖f − f̂‖ along the run and e_OT(t) per law, with what f̂ ≡ 0 would score (‖f‖ along the
+    first law's run; mean ‖f‖ over X_OT) and, when given, the best fit θ*'s RMS floors."""
     fig, axes = figure(2, 1, title)
-    lines(axes[0, 0], runs, lambda s: function_error(s, "on"), UNIT, F_ERR + " along the run")
+    first = next(iter(runs.values()))
+    zero = {"color": "0.45", "lw": 0.8, "ls": "--", "label": rf"{F_HAT} $\equiv 0$"}
+    on_zero = (first["t"], np.linalg.norm(first["f"], axis=1), zero)
+    lines(
+        axes[0, 0],
+        runs,
+        lambda s: function_error(s, "on"),
+        UNIT,
+        F_ERR + " along the run",
+        also=[on_zero],
+    )
     lines(axes[1, 0], runs, lambda s: function_error(s, "off"), UNIT, E_OT_DEF)
-    axes[0, 0].legend(loc="upper right", ncols=3, fontsize="small")
+    floors = floors or {}
+    if "off_zero" in floors:
+        axes[1, 0].axhline(floors["off_zero"], **zero)
+    if "on" in floors:
+        best = {"color": "0.25", "lw": 0.9, "ls": ":"}
+        axes[0, 0].axhline(floors["on"], label=r"best fit $\theta^*$ (RMS)", **best)
+        axes[1, 0].axhline(floors["off"], label=r"best fit $\theta^*$ (RMS)", **best)
+    for ax in axes[:, 0]:
+        ax.legend(loc="upper right", ncols=3, fontsize="small")
     return fig
 
 
 def _theta_fig(runs, title: str) -> plt.Figure:
+    """‖θ̂‖ and each layer's; the legend in the spare panel, never over a curve."""
     layers = next(iter(runs.values()))["theta_layer_norm"].shape[1]
     cols = 2
-    fig, axes = figure((layers + 1 + 1) // cols, cols, title)
+    rows = (layers + 1) // cols + 1  # one panel more than the curves: the legend's
+    fig, axes = figure(rows, cols, title)
     flat = axes.ravel()
     lines(flat[0], runs, lambda s: s["theta_norm"], "-", r"$\|\hat{\theta}\|$ (all)")
     for layer in range(layers):
@@ -116,16 +148,56 @@ def _theta_fig(runs, title: str) -> plt.Figure:
             "-",
             rf"$\|\mathrm{{vec}}(\hat{{V}}_{layer})\|$",
         )
-    for i in range(layers + 1, len(flat)):  # hide spare panels, keep the time axis above them
-        flat[i].set_visible(False)
-        flat[i - cols].tick_params(labelbottom=True)
-        flat[i - cols].set_xlabel("time t [s]")
-    flat[0].legend(loc="upper right", fontsize="small")
+    handles, names = flat[0].get_legend_handles_labels()
+    spare = flat[layers + 1 :]
+    for i, ax in enumerate(spare):  # keep the time axis on the panel above each spare one
+        ax.set_visible(False)
+        above = flat[layers + 1 + i - cols]
+        above.tick_params(labelbottom=True)
+        above.set_xlabel("time t [s]")
+    holder = spare[0]
+    holder.set_visible(True)
+    holder.axis("off")
+    holder.legend(handles, names, loc="center", fontsize="small", title="law")
+    return fig
+
+
+def _input_fig(runs, title: str) -> plt.Figure:
+    """u and τ of the baseline per joint, and every other law's difference to it: the laws'
+    inputs nearly coincide, so their curves alone would show one line four times."""
+    from lbcl_mj.laws import BASELINE
+
+    base_law = BASELINE if BASELINE in runs else next(iter(runs))
+    base = runs[base_law]
+    others = {law: s for law, s in runs.items() if law != base_law}
+    n = base["q"].shape[1]
+    cols = [("u", "$u$", UNIT), ("tau", r"$\tau$", "N m")]
+    fig, axes = figure(n, 4, title)
+    name = style(base_law)["label"]
+    for j in range(n):
+        for c, (key, sym, unit) in enumerate(cols):
+            lines(
+                axes[j, 2 * c],
+                {base_law: base},
+                lambda s, k=key, j=j: s[k][:, j],
+                unit,
+                f"{sym} ({name}), joint {j + 1}",
+            )
+            lines(
+                axes[j, 2 * c + 1],
+                others,
+                lambda s, k=key, j=j: s[k][:, j] - base[k][:, j],
+                unit,
+                f"{sym} − {sym} of {name}, joint {j + 1}",
+            )
+    axes[0, 0].legend(loc="upper right", fontsize="small")
+    axes[0, 1].legend(loc="upper right", fontsize="small")
     return fig
 
 
 def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, float]) -> plt.Figure:
-    """λmin of the stack against λ_e, and Γ's extreme eigenvalues between its bounds (D3)."""
+    """λmin of the stack against λ_e, and Γ's extreme eigenvalues between its bounds (D3), on
+    log axes; values ≤ 0 (a rank-deficient stack) cannot be drawn there, and the panel says so."""
     fig, axes = figure(2, 1, title)
     stacked = {law: s for law, s in runs.items() if get_law(law).has_stack}
     lines(
@@ -136,15 +208,26 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
         r"$\lambda_{min}(\Sigma_i\,\Phi_i'^T\Phi_i')$",
     )
     level(axes[0, 0], lambda_e, rf"$\lambda_e$ = {lambda_e:g} (FE)")
+    notes = []
     without = [style(law)["label"] for law in runs if law not in stacked]
     if without:
-        note = f"{', '.join(without)}: no stack term (γ1 = 0), no curve"
-        axes[0, 0].set_title(note, loc="right", fontsize="x-small", color="0.3")
-    lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min, and max (thin)")
+        notes.append(f"{', '.join(without)}: no stack term (γ1 = 0), no curve")
+    values = np.concatenate([s["stack_lambda_min"] for s in stacked.values()] or [np.zeros(0)])
+    values = values[np.isfinite(values)]
+    if np.any(values <= 0):
+        share = np.mean(values <= 0)
+        notes.append(
+            f"λmin ≤ 0 (rank-deficient stack) in {100 * share:.0f} % of the samples: not "
+            "drawn on the log axis"
+        )
+    if notes:
+        axes[0, 0].set_title("; ".join(notes), loc="right", fontsize="x-small", color="0.3")
+    lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min (thick), max (thin)")
     for law, s in runs.items():
         axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=style(law)["color"], lw=0.5)
-    level(axes[1, 0], bounds[0], f"Γ's bounds λ_Γ,min = {bounds[0]:g}, λ_Γ,max = {bounds[1]:g}")
-    axes[1, 0].axhline(bounds[1], color="k", lw=0.9, ls="-.")
+    level(axes[1, 0], bounds[0], rf"$\lambda_{{\Gamma,\min}}$ = {bounds[0]:g}")
+    level(axes[1, 0], bounds[1], rf"$\lambda_{{\Gamma,\max}}$ = {bounds[1]:g}", color="0.4")
+    axes[1, 0].plot([], [], color="k", lw=0.5, label="max eig(Γ) (thin, colour of its law)")
     for ax in axes[:, 0]:
         ax.set_yscale("log")
         ax.legend(loc="best", fontsize="small")
@@ -152,16 +235,23 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
 
 
 def compare_figures(
-    runs: dict[str, dict], title: str, lambda_e: float, gamma_bounds: tuple[float, float]
+    runs: dict[str, dict],
+    title: str,
+    lambda_e: float,
+    gamma_bounds: tuple[float, float],
+    floors: dict[str, float] | None = None,
 ) -> dict[str, plt.Figure]:
     """The comparison figures of one scenario (``runs`` = {law: series}) by file stem;
-    ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the excitation figure."""
-    u = [("u", "$u$", UNIT), ("tau", r"$\tau$", "N m")]
+    ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the excitation figure,
+    ``floors`` ({"on", "off"}: the best fit θ*'s RMS errors; "off_zero": mean ‖f‖ over X_OT)
+    on the function errors."""
     return {
         "tracking_error": _joint_grid(runs, f"{title}: tracking error", [("e", "$e$", "rad")]),
-        "input": _joint_grid(runs, f"{title}: input", u),
+        "input": _input_fig(runs, f"{title}: input, and each law's difference to the baseline"),
         "f_vs_fhat": _function_fig(runs, f"{title}: true $f$ and learned {F_HAT} per joint"),
-        "function_error": _error_fig(runs, f"{title}: function error along and off the run"),
+        "function_error": _error_fig(
+            runs, f"{title}: function error along and off the run", floors
+        ),
         "theta_norm": _theta_fig(runs, rf"{title}: $\|\hat{{\theta}}\|$ per layer"),
         "excitation": _excitation_fig(
             runs, f"{title}: stack excitation and LS gain", lambda_e, gamma_bounds
@@ -175,9 +265,10 @@ def write_compare_figures(
     title: str,
     lambda_e: float,
     gamma_bounds: tuple[float, float],
+    floors: dict[str, float] | None = None,
 ) -> list[Path]:
     """:func:`compare_figures` as PNG in ``out``; return their paths."""
-    made = compare_figures(runs, title, lambda_e, gamma_bounds)
+    made = compare_figures(runs, title, lambda_e, gamma_bounds, floors)
     return [_save(fig, Path(out) / f"{stem}.png") for stem, fig in made.items()]
 
 

@@ -47,17 +47,20 @@ def figure(rows: int, cols: int, title: str):
     return fig, axes
 
 
-def lines(ax, runs: dict, values, unit: str, label: str) -> None:
+def lines(ax, runs: dict, values, unit: str, label: str, also=()) -> None:
     """One line per law of ``values(series)`` on a shared time axis; coincident curves and a
-    clipped transient are said in the panel."""
+    clipped transient are said in the panel. ``also``: reference curves (t, y, plot keywords)
+    drawn first and counted when the transient is clipped (the true f beside f̂)."""
     ys = []
+    for t, y, kw in also:
+        ax.plot(t, y, **kw)
     for law, s in runs.items():
         y = values(s)
         ax.plot(s["t"], y, lw=0.9, **style(law))
         ys.append((law, s["t"], y))
     ax.set_ylabel(f"{label} [{unit}]")
     ax.grid(alpha=0.3)
-    clipped = clip_transient(ax, [(t, y) for _, t, y in ys])
+    clipped = clip_transient(ax, [(t, y) for _, t, y in ys] + [(t, y) for t, y, _ in also])
     lo, hi = ax.get_ylim()
     shown = [(law, t, y[t >= CLIP_AFTER] if clipped else y) for law, t, y in ys]
     notes = [n for n in (coincident(shown, hi - lo), clipped) if n]
@@ -76,6 +79,8 @@ def coincident(ys: list[tuple[str, np.ndarray, np.ndarray]], height: float) -> s
     if not (height > 0 and worst <= COINCIDE * height):
         return None
     which = "the three laws" if len(ys) == 3 else ", ".join(style(w)["label"] for w, _, _ in ys)
+    if worst == 0:
+        return f"{which} coincide exactly"
     return f"{which} coincide (within {100 * worst / height:.1g} % of the height)"
 
 

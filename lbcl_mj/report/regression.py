@@ -15,15 +15,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from lbcl_mj.io import save_figure, write_json, write_text
-from lbcl_mj.regression import LAWS
+from lbcl_mj.regression import LABELS, LAWS
 from lbcl_mj.studies.regression import Regression
 
-COLS = (
-    ("f_dist_initial", "‖Φ(θ̂(0)) − Φ(θ*)‖"),
-    ("f_dist_final", "‖Φ(θ̂(T)) − Φ(θ*)‖"),
-    ("rms_f", "RMS ‖f − f̂‖ on x(t)"),
-    ("rms_f_offtraj", "RMS off-traj"),
-    ("f_off_err_final", "off-traj at T"),
+COLS = (  # every one in rad/s²
+    ("f_dist_initial", "‖Φ(θ̂(0)) − Φ(θ*)‖ [rad/s²]"),
+    ("f_dist_final", "‖Φ(θ̂(T)) − Φ(θ*)‖ [rad/s²]"),
+    ("rms_f", "RMS ‖f − f̂‖ on x(t) [rad/s²]"),
+    ("rms_f_offtraj", "RMS of e_OT(t) [rad/s²]"),
+    ("f_off_err_final", "e_OT(T) [rad/s²]"),
 )
 
 
@@ -57,7 +57,8 @@ def _report(sc, seeds, runs, rms_train: float, floor: float) -> str:
     for law in LAWS:
         cells = [f"{np.median([r[k] for r in runs[law]]):.4g}" for k, _ in COLS]
         div = sum(r["diverged"] for r in runs[law])
-        rows.append(f"| {law} | " + " | ".join(cells) + f" | {div}/{len(runs[law])} |")
+        name = LABELS.get(law, law)
+        rows.append(f"| {name} | " + " | ".join(cells) + f" | {div}/{len(runs[law])} |")
     return "\n".join(
         [
             f"# {sc.name}: the regression setting (Sec. II)",
@@ -75,22 +76,26 @@ def _report(sc, seeds, runs, rms_train: float, floor: float) -> str:
     )
 
 
+PANELS = (  # (series key, y label); every one in rad/s², on a log axis
+    ("f_dist", r"mean over $X_{OT}$ of $\|\Phi(\hat{\theta}) - \Phi(\theta^*)\|$"),
+    ("f_err", r"$\|f - \hat{f}\|$ on $x(t)$"),
+    ("f_off_err", r"$e_{OT}(t)$ = mean over $X_{OT}$ of $\|f - \hat{f}\|$"),
+)
+
+
 def _figure(series: dict[str, dict]):
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), constrained_layout=True)
-    for law, s in series.items():
-        for ax, key in zip(axes, ("f_dist", "f_err", "f_off_err"), strict=True):
-            ax.plot(s["t"], s[key], label=law, lw=1)
-    for ax, title in zip(
-        axes,
-        (
-            "mean ‖Φ(θ̂) − Φ(θ*)‖ off-traj [rad/s²]",
-            "‖f − f̂‖ on x(t) [rad/s²]",
-            "mean ‖f − f̂‖ off-traj [rad/s²]",
-        ),
-        strict=True,
-    ):
-        ax.set_title(title)
-        ax.set_xlabel("t [s]")
+    """The function distance to θ* and the function errors per law over time (first seed),
+    in the style of the other figures (shared time axis, units, mathtext, grid)."""
+    fig, axes = plt.subplots(
+        1, len(PANELS), figsize=(14, 3.8), sharex=True, squeeze=False, layout="constrained"
+    )
+    for ax, (key, label) in zip(axes[0], PANELS, strict=True):
+        for law, s in series.items():
+            ax.plot(s["t"], s[key], lw=1.0, label=LABELS.get(law, law))
+        ax.set_ylabel(f"{label} [rad/s²]")
+        ax.set_xlabel("time t [s]")
         ax.set_yscale("log")
-    axes[0].legend()
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize="small")
+    fig.suptitle("The regression setting of Sec. II: distance to θ* and function errors")
     return fig
