@@ -50,8 +50,9 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
     K = 200
     expected = [
         "/alg1/tracking/q/joint1",
-        "/alg1/tracking/q_d/joint2",
+        "/reference/q_d/joint2",
         "/alg1/tracking/e/joint1",
+        "/alg1/velocity/qd/joint2",
         "/alg1/input/u/joint2",
         "/alg1/input/tau/joint1",
         "/alg1/function/f/joint1",
@@ -61,10 +62,11 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
         "/alg1/learning/theta/norm",
         "/alg1/learning/theta/layer0",
         "/alg1/learning/theta/layer3",
-        "/alg1/learning/stack_lambda_min",
-        "/alg1/learning/stack_rank",
-        "/alg1/learning/gamma/eig_min",
-        "/alg1/learning/gamma/eig_max",
+        "/alg1/learning/gamma/log10_eig_min",
+        "/alg1/learning/gamma/log10_eig_max",
+        "/levels/log10_lambda_e",
+        "/levels/log10_gamma_min",
+        "/levels/log10_gamma_max",
         "/alg1/observer/delta_tilde/joint1",
         "/alg1/observer/r_tilde/joint2",
         "/alg1/world/upper_arm",
@@ -72,6 +74,10 @@ def test_run_recording_has_every_signal_with_one_row_per_step(tmp_path):
     ]
     for entity in expected:
         assert rows[entity] == K, entity
+    assert "/alg1/tracking/q_d/joint1" not in rows  # the reference once, not per law
+    # 2 s: the stack (from t_Δ = 3 s) never fills — λmin undefined throughout: not recorded
+    assert "/alg1/learning/log10_stack_lambda_min" not in rows
+    assert "/alg1/learning/stack_rank" not in rows
     assert any(e.startswith("/alg1/world/forearm/geom") for e in static)  # link capsules
     assert RrdReader(rrd).blueprints()  # opens on a layout
 
@@ -211,3 +217,28 @@ def test_the_report_lists_the_parameters_and_drops_rows_of_no_difference(tmp_pat
     imp_rows = [line for line in md.splitlines() if line.startswith("| % improvement")]
     assert len(imp_rows) == 1 and "50.0 %" in imp_rows[0]  # only RMS ‖f − f̂‖ differs
     assert "No improvement row where every law is within 0.05 %" in md and "RMS ‖u‖" in md
+
+
+def test_the_blueprint_reads_per_joint_with_an_arm_per_law_and_no_nan_series(tmp_path):
+    from lbcl_mj.report.recording import blueprint, levels_of, write_recording
+    from lbcl_mj.runs import run
+
+    sc = load_scenario(ARM_CIRCULAR, {"sim.duration": 1.0})
+    runs = {law: run(sc, law, 0)[0].series for law in ("alg1", "baseline")}
+    runs["alg1"]["stack_lambda_min"] = np.linspace(1e-9, 1e-3, 100)  # as if the stack filled
+    model = MujocoPlant(sc.model_path()).model
+    rrd = tmp_path / "b.rrd"
+    write_recording(rrd, {law: (model, s) for law, s in runs.items()}, levels_of(sc))
+    rows = rows_by_entity(rrd)[0]
+    assert rows["/alg1/learning/log10_stack_lambda_min"] == 100
+    assert not any(e.startswith("/baseline/learning/log10_stack") for e in rows)  # no NaN series
+    assert not any(e.startswith("/baseline/learning/stack_rank") for e in rows)
+    root = blueprint(["alg1", "baseline"], 2).root_container
+    arms, views = root.contents
+    assert [v.name for v in arms.contents] == ["arm (alg1)", "arm (baseline)"]
+    tabs = {g.name: [v.name for v in g.contents] for g in views.contents}
+    assert "joint 2: tracking error e [rad]" in tabs["tracking"]  # e on its own axis
+    learning = " ".join(tabs["learning"])
+    assert (
+        "log10 λmin" in learning and "rank of the stack" in learning and "log10 eig(Γ)" in learning
+    )

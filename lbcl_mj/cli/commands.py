@@ -119,9 +119,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     write_run(out, run_record(sc, law, seed, result, source), result, theta0)
     if args.rrd:
         from lbcl_mj.plant import load_model
-        from lbcl_mj.report.recording import write_recording
+        from lbcl_mj.report.recording import levels_of, write_recording
 
-        write_recording(args.rrd, {law: (load_model(sc.model_path()), result.series)})
+        model = load_model(sc.model_path())
+        write_recording(args.rrd, {law: (model, result.series)}, levels_of(sc))
     m = result.metrics
     print(
         f"{sc.name} [{law}] rms_e={num(m['rms_e'])} rad  rms_u={num(m['rms_u'])}  "

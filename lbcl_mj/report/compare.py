@@ -22,7 +22,7 @@ from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, spread
 from lbcl_mj.report.figures import write_band_figure, write_compare_figures
-from lbcl_mj.report.recording import write_recording
+from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.studies.compare import DITHER_OFF, MATCHED, Comparison
@@ -143,7 +143,9 @@ def write_comparison(
         with ph("recording", "writing recording.rrd"):
             model = load_model(sc.model_path())
             write_recording(
-                out / "recording.rrd", {law: (model, s) for law, s in cmp.series.items()}
+                out / "recording.rrd",
+                {law: (model, s) for law, s in cmp.series.items()},
+                levels_of(sc),
             )
     info = {
         "scenario": sc.to_dict(),

@@ -2,23 +2,34 @@
 
 Everything goes on one ``sim_time`` timeline (duration, seconds) and is sent in columns
 (``send_columns``: one call per signal for the whole run), so recording costs little next to
-the run itself. Entity layout, under one root per law (``/alg1``, ``/baseline``, …):
+the run itself. Entity layout, under one root per law (``/alg1``, ``/baseline``, …), colour =
+the law's:
 
-    tracking/q/joint{j}, tracking/q_d/joint{j}, tracking/e/joint{j}          [rad]
-    velocity/qd/joint{j}                                                      [rad/s]
+    tracking/q/joint{j} [rad], tracking/e/joint{j} [rad], velocity/qd/joint{j} [rad/s]
     input/u/joint{j} [rad/s²], input/tau/joint{j} [N m]
-    when they differ from the true ones (a [sensing], [actuation] or [events] model), dotted
-    (a point series): tracking/q_meas/joint{j} [rad], velocity/qd_meas/joint{j} [rad/s] — what
-    the controller read — and input/tau_applied/joint{j}, input/tau_external/joint{j} [N m]
     function/f/joint{j}, function/f_hat/joint{j}                              [rad/s²]
     function/error/on_trajectory, function/error/off_trajectory               [rad/s²]
-    learning/theta/norm, learning/theta/layer{l}, learning/stack_lambda_min, learning/stack_rank,
-    learning/gamma/eig_min, learning/gamma/eig_max
+    learning/theta/norm, learning/theta/layer{l}                              [-]
+    learning/log10_stack_lambda_min, learning/stack_rank (laws with a stack only)
+    learning/gamma/log10_eig_min, learning/gamma/log10_eig_max
     observer/delta_tilde/joint{j} [rad/s²], observer/r_tilde/joint{j} [rad/s]
     world/<body>: the 3D arm (MuJoCo body poses as transforms, link capsules static)
 
-The file is written to a temporary name and renamed when complete, and the recording is
-headless: no viewer is ever spawned. Open it with ``rerun FILE.rrd``.
+and, when they differ from the true or commanded ones (a ``[sensing]``, ``[actuation]`` or
+``[events]`` model), as point series ("dotted"): ``tracking/q_meas/joint{j}`` [rad],
+``velocity/qd_meas/joint{j}`` [rad/s] — what the controller read — and
+``input/tau_applied/joint{j}``, ``input/tau_external/joint{j}`` [N m]. Shared by every law:
+``/reference/q_d/joint{j}`` [rad] (a thin black line: Rerun draws no dashes) and the levels
+``/levels/log10_lambda_e``, ``/levels/log10_gamma_min``, ``/levels/log10_gamma_max`` (grey).
+Rerun's plots have no log axis, so λmin of the stack and Γ's eigenvalues (spanning 1e-12 …
+1e4) are recorded as log10 of the value, beside log10 of λ_e and of Γ's bounds. A series a law
+does not have (the baseline's stack) or that is undefined throughout is not recorded.
+
+The blueprint opens on one 3D arm per law (tabs) beside tabs of views: per joint, q with q_d
+and e on its own axis; q̇; f with f̂; the function errors; ‖θ̂‖; log10 λmin with log10 λ_e; the
+stack's rank; log10 eig(Γ) with its bounds; u, τ; the observer. The file is written to a
+temporary name and renamed when complete, and the recording is headless: no viewer is ever
+spawned. Open it with ``rerun FILE.rrd``.
 """
 
 from __future__ import annotations
@@ -36,15 +47,7 @@ from lbcl_mj.laws import LAWS
 
 Array = np.ndarray
 _ROUND_GEOMS = (int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER))
-GROUPS = (
-    ("tracking", "tracking: q, q_d, e [rad] (measured q dotted)"),
-    ("velocity", "velocity: q̇ [rad/s] (measured dotted)"),
-    ("input", "input: u [rad/s²], τ [N m]"),
-    ("function", "f, f̂ and ‖f − f̂‖ [rad/s²]"),
-    ("learning", "‖θ̂‖, λmin(ΣΦ′ᵀΦ′), eig(Γ)"),
-    ("observer", "observer errors Δ̃ [rad/s²], r̃ [rad/s]"),
-)
-
+GREY, BLACK = (120, 120, 120), (0, 0, 0)
 
 # measured or applied signals beside the true or commanded ones: recorded dotted, if they differ
 DOTTED = {
@@ -69,12 +72,19 @@ def dotted_signals(series: dict[str, Array]) -> Iterator[tuple[str, Array]]:
                 yield f"{path}/joint{j + 1}", v[:, j]
 
 
+def _log10(v: Array) -> Array:
+    """log10 of a positive series; NaN where it is ≤ 0 or undefined."""
+    out = np.full(len(v), np.nan)
+    ok = np.isfinite(v) & (v > 0)
+    out[ok] = np.log10(v[ok])
+    return out
+
+
 def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[str, Array]]:
     """(entity path below the law root, values) for every recorded scalar signal."""
     n = series["q"].shape[1]
     per_joint = {
         "tracking/q": "q",
-        "tracking/q_d": "x_d",
         "tracking/e": "e",
         "velocity/qd": "qd",
         "input/u": "u",
@@ -92,39 +102,48 @@ def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[s
     yield "learning/theta/norm", series["theta_norm"]
     for layer in range(n_layers):
         yield f"learning/theta/layer{layer}", series["theta_layer_norm"][:, layer]
-    yield "learning/stack_lambda_min", series["stack_lambda_min"]
+    yield "learning/log10_stack_lambda_min", _log10(series["stack_lambda_min"])
     yield "learning/stack_rank", series["stack_rank"]
-    yield "learning/gamma/eig_min", series["gamma_eig_min"]
-    yield "learning/gamma/eig_max", series["gamma_eig_max"]
+    yield "learning/gamma/log10_eig_min", _log10(series["gamma_eig_min"])
+    yield "learning/gamma/log10_eig_max", _log10(series["gamma_eig_max"])
+
+
+def _send(rec, entity: str, style, time, values: Array) -> None:
+    rec.log(entity, style, static=True)
+    rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))
 
 
 def _log_signals(rec: rr.RecordingStream, root: str, series: dict[str, Array], law: str) -> int:
     time = [rr.TimeColumn("sim_time", duration=series["t"])]
+    color = [LAWS[law].rgb if law in LAWS else BLACK]
     count = 0
     for path, values in _scalar_signals(series, series["theta_layer_norm"].shape[1]):
-        entity = f"{root}/{path}"
-        rec.log(
-            entity,
-            rr.SeriesLines(
-                colors=[LAWS[law].rgb if law in LAWS else (0, 0, 0)], names=f"{law} {path}"
-            ),
-            static=True,
+        if not np.any(np.isfinite(values)):
+            continue  # a quantity the law does not have (the baseline's stack): no NaN series
+        _send(
+            rec, f"{root}/{path}", rr.SeriesLines(colors=color, names=f"{law} {path}"), time, values
         )
-        rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))
         count += 1
     for path, values in dotted_signals(series):
-        entity = f"{root}/{path}"
-        rec.log(
-            entity,
-            rr.SeriesPoints(
-                colors=[LAWS[law].rgb if law in LAWS else (0, 0, 0)],
-                names=f"{law} {path}",
-                markers="circle",
-                marker_sizes=[1.0],
-            ),
-            static=True,
+        style = rr.SeriesPoints(
+            colors=color, names=f"{law} {path}", markers="circle", marker_sizes=[1.0]
         )
-        rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))
+        _send(rec, f"{root}/{path}", style, time, values)
+        count += 1
+    return count
+
+
+def _log_shared(rec, series: dict[str, Array], levels: dict[str, float]) -> int:
+    """The reference q_d (the same for every law) and the constant levels, once."""
+    time = [rr.TimeColumn("sim_time", duration=series["t"])]
+    count = 0
+    for j in range(series["x_d"].shape[1]):
+        style = rr.SeriesLines(colors=[BLACK], names=f"q_d joint {j + 1}", widths=[0.75])
+        _send(rec, f"/reference/q_d/joint{j + 1}", style, time, series["x_d"][:, j])
+        count += 1
+    for name, value in levels.items():
+        style = rr.SeriesLines(colors=[GREY], names=name, widths=[0.75])
+        _send(rec, f"/levels/{name}", style, time, np.full(len(series["t"]), np.log10(value)))
         count += 1
     return count
 
@@ -176,32 +195,105 @@ def _capsule(model: mujoco.MjModel, g: int) -> rr.Capsules3D:
     )
 
 
-def blueprint(laws: list[str]) -> rrb.Blueprint:
-    """Opens on: the 3D arm of the first law beside one time-series view per signal group."""
-    views = [
-        rrb.TimeSeriesView(name=title, origin="/", contents=[f"/{law}/{group}/**" for law in laws])
-        for group, title in GROUPS
+def _view(name: str, contents: list[str]) -> rrb.TimeSeriesView:
+    return rrb.TimeSeriesView(name=name, origin="/", contents=contents)
+
+
+def blueprint(laws: list[str], n: int) -> rrb.Blueprint:
+    """Opens on one 3D arm per law (tabs) beside tabs of views (module docstring)."""
+    each = lambda path: [f"/{law}/{path}" for law in laws]  # noqa: E731
+    tracking = []
+    for j in range(1, n + 1):
+        tracking += [
+            _view(
+                f"joint {j}: q (law colour, measured dotted), q_d (black) [rad]",
+                [
+                    *each(f"tracking/q/joint{j}"),
+                    *each(f"tracking/q_meas/joint{j}"),
+                    f"/reference/q_d/joint{j}",
+                ],
+            ),
+            _view(f"joint {j}: tracking error e [rad]", each(f"tracking/e/joint{j}")),
+        ]
+    velocity = [
+        _view(
+            f"joint {j}: q̇ (measured dotted) [rad/s]",
+            [*each(f"velocity/qd/joint{j}"), *each(f"velocity/qd_meas/joint{j}")],
+        )
+        for j in range(1, n + 1)
     ]
+    function = [
+        _view(
+            f"joint {j}: f, f̂ [rad/s²]",
+            [*each(f"function/f/joint{j}"), *each(f"function/f_hat/joint{j}")],
+        )
+        for j in range(1, n + 1)
+    ] + [_view("‖f − f̂‖ along the run, e_OT(t) off it [rad/s²]", each("function/error/**"))]
+    learning = [
+        _view("‖θ̂‖ and per layer [-]", each("learning/theta/**")),
+        _view(
+            "log10 λmin(Σ Φ′ᵢᵀΦ′ᵢ), log10 λ_e (grey)",
+            [*each("learning/log10_stack_lambda_min"), "/levels/log10_lambda_e"],
+        ),
+        _view("rank of the stack (0 … ρ)", each("learning/stack_rank")),
+        _view(
+            "log10 eig(Γ) min, max; log10 of Γ's bounds (grey)",
+            [*each("learning/gamma/**"), "/levels/log10_gamma_min", "/levels/log10_gamma_max"],
+        ),
+    ]
+    other = [
+        _view("u [rad/s²]", each("input/u/**")),
+        _view(
+            "τ, applied and external (dotted) [N m]",
+            [*each("input/tau/**"), *each("input/tau_applied/**"), *each("input/tau_external/**")],
+        ),
+        _view("observer: Δ̃ [rad/s²], r̃ [rad/s]", each("observer/**")),
+    ]
+    arms = [rrb.Spatial3DView(name=f"arm ({law})", origin=f"/{law}/world") for law in laws]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name=f"arm ({laws[0]})", origin=f"/{laws[0]}/world"),
-            rrb.Grid(*views),
+            rrb.Tabs(*arms),
+            rrb.Tabs(
+                rrb.Grid(*tracking, name="tracking"),
+                rrb.Grid(*velocity, name="velocity"),
+                rrb.Grid(*function, name="f and f̂"),
+                rrb.Grid(*learning, name="learning"),
+                rrb.Grid(*other, name="input, observer"),
+            ),
             column_shares=[1, 2],
         ),
         collapse_panels=True,
     )
 
 
-def write_recording(path: str | Path, runs: dict[str, tuple[mujoco.MjModel, dict]]) -> int:
-    """Record ``{law: (mujoco model, series)}`` into ``path``; return the number of signals."""
+def levels_of(sc) -> dict[str, float]:
+    """λ_e and Γ's bounds of a scenario, the recording's reference levels."""
+    g = sc.gains
+    return {
+        "lambda_e": sc.metrics.lambda_e,
+        "gamma_min": g.Gamma_lambda_min,
+        "gamma_max": g.Gamma_lambda_max,
+    }
+
+
+def write_recording(
+    path: str | Path,
+    runs: dict[str, tuple[mujoco.MjModel, dict]],
+    levels: dict[str, float] | None = None,
+) -> int:
+    """Record ``{law: (mujoco model, series)}`` into ``path``; ``levels``: λ_e and Γ's
+    bounds (``lambda_e``, ``gamma_min``, ``gamma_max``) drawn as log10 lines; return the
+    number of signals."""
     laws = list(runs)
+    first = next(iter(runs.values()))[1]
+    logs = {f"log10_{k}": v for k, v in (levels or {}).items() if v and v > 0}
     with atomic_path(path, suffix=".rrd") as tmp:
         rec = rr.RecordingStream("lbcl_mj")
         rec.save(str(tmp))
-        count = 0
+        count = _log_shared(rec, first, logs)
         for law, (model, series) in runs.items():
             count += _log_signals(rec, f"/{law}", series, law)
             _log_arm(rec, f"/{law}", model, series)
-        rec.send_blueprint(blueprint(laws))
+        rec.send_blueprint(blueprint(laws, first["q"].shape[1]))
         rec.disconnect()
     return count
