@@ -129,3 +129,31 @@ def test_paired_improvement_interval_brackets_its_median_and_is_reproducible():
     a = paired_improvement(vals, base, np.random.default_rng(1))
     b = paired_improvement(vals, base, np.random.default_rng(1))
     assert a == b and a["lo"] <= a["median"] <= a["hi"] and 0.3 < a["median"] < 0.5
+
+
+def test_set_changes_reach_every_job_and_its_fingerprint():
+    from lbcl_mj.studies.sweep import plan
+
+    plain = plan(["scenarios/arm/circular.toml"], ["alg1"], [0])
+    changed = plan(["scenarios/arm/circular.toml"], ["alg1"], [0], {"gains.gamma1": 0.2})
+    assert changed[0].changes == (("gains.gamma1", 0.2),) and plain[0].changes == ()
+    assert changed[0].fingerprint != plain[0].fingerprint  # its own folder: resume stays exact
+
+
+def test_summary_gives_counts_as_whole_numbers_and_skips_empty_rows():
+    from lbcl_mj.report.summary import markdown
+    from lbcl_mj.studies.sweep import EXTRA, METRICS
+
+    stat = {"n": 4, "median": 13.5, "q25": 12.25, "q75": 14.0, "ci95_lo": 12.0, "ci95_hi": 14.0}
+    rows = []
+    for law in ("alg1", "baseline"):
+        for metric in METRICS + EXTRA:
+            r = {"scenario": "s", "law": law, "metric": metric, "diverged": 0, **stat}
+            if metric == "stack_lambda_min_max":
+                r["n"] = 0  # no law has it
+            rows.append(r | {"improvement": None})
+    text = markdown(rows)
+    rank = next(line for line in text.splitlines() if line.startswith("| max rank"))
+    assert rank.endswith("| 13 [12, 14] | 13 [12, 14] |")
+    assert "max over the run of λmin" not in text
+    assert "| improvement over baseline | – | – |" not in text

@@ -192,6 +192,7 @@ def _studies(sub) -> None:
         "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
     )
     w.add_argument("--out", type=Path, required=True, help="output folder (one file per run)")
+    _scenario_options(w)
     g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
     g.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
     g.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)

@@ -223,7 +223,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     )
 
     check_dask_address(args.dask)
-    jobs = plan(args.scenarios, args.laws, args.seeds)
+    jobs = plan(args.scenarios, args.laws, args.seeds, _changes(args))
     make_output_dir(args.out, "--out")
     counts = sweep(jobs, args.out, args.workers, args.dask)
     if counts.interrupted:

@@ -4,6 +4,7 @@ CSV and JSON, and box plots with the paper's numbers marked."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -49,14 +50,13 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         ]
         for metric in METRICS + EXTRA:
             cells = {r["law"]: r for r in sub if r["metric"] == metric}
-            out.append(
-                f"| {LABELS[metric]} | " + " | ".join(_cell(cells[lw]) for lw in laws) + " |"
-            )
-            out.append(
-                "| improvement over baseline | "
-                + " | ".join(_fmt(cells[lw].get("improvement"), True) for lw in laws)
-                + " |"
-            )
+            values = [_cell(cells[lw], metric in COUNTS) for lw in laws]
+            if all(v == "–" for v in values):
+                continue  # no law has it (e.g. λmin where no stack ever filled)
+            out.append(f"| {LABELS[metric]} | " + " | ".join(values) + " |")
+            imps = [_fmt(cells[lw].get("improvement"), True) for lw in laws]
+            if any(v != "–" for v in imps):
+                out.append("| improvement over baseline | " + " | ".join(imps) + " |")
         out += [
             "",
             "Diverged runs: "
@@ -75,8 +75,14 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(out)
 
 
-def _cell(r: dict[str, Any]) -> str:
+COUNTS = frozenset({"stack_rank_max", "saturated_steps"})  # integers: no fractional medians
+
+
+def _cell(r: dict[str, Any], count: bool = False) -> str:
     paper = "" if r.get("paper") is None else f" (paper {r['paper']:.4g})"
+    if count and r.get("n"):  # the lower median and quartiles of whole numbers
+        lo, med, hi = (math.floor(r[k]) for k in ("q25", "median", "q75"))
+        return f"{med} [{lo}, {hi}]" + paper
     return _fmt(r) + paper
 
 

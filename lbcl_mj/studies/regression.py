@@ -39,6 +39,8 @@ def regression_study(
     n, what)`` after each run."""
     sc = load_scenario(scenario, changes)
     with build(sc) as setup:
+        if progress is not None:
+            progress(0, len(seeds) * len(LAWS), "fitting θ* (the oracle) first")
         fit = oracle_for(setup)
         runs: dict[str, list[dict]] = {law: [] for law in LAWS}
         first: dict[str, dict] = {}

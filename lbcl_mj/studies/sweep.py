@@ -84,6 +84,7 @@ class SweepJob:
     law: str
     seed: int
     fingerprint: str  # hash of the resolved scenario and its model
+    changes: tuple = ()  # ("section.key", value) set on the file (--set); in the fingerprint
 
     def path(self, out: Path, failed: bool = False) -> Path:
         folder = out / "runs" / self.name / self.fingerprint / self.law
@@ -103,16 +104,24 @@ class Counts:
     left: int = field(default=0)  # not run when interrupted
 
 
-def plan(scenarios: Iterable[str | Path], laws: list[str], seeds: list[int]) -> list[SweepJob]:
-    """Every combination, seed-major so partial sweeps hold complete seeds first."""
+def plan(
+    scenarios: Iterable[str | Path],
+    laws: list[str],
+    seeds: list[int],
+    changes: dict[str, Any] | None = None,
+) -> list[SweepJob]:
+    """Every combination, seed-major so partial sweeps hold complete seeds first; ``changes``
+    (``--set``) apply to every scenario and are part of each one's fingerprint."""
     specs, names = [], set()
     for path in scenarios:
-        sc = load_scenario(path)
+        sc = load_scenario(path, changes)
         if sc.name in names:
             raise ConfigError(f"{path}: scenario name {sc.name!r} is used twice in this sweep")
         names.add(sc.name)
-        specs.append((str(path), sc.name, fingerprint(path)))
-    return [SweepJob(p, n, law, s, fp) for s in seeds for p, n, fp in specs for law in laws]
+        specs.append((str(path), sc.name, fingerprint(sc), sc.changes))
+    return [
+        SweepJob(p, n, law, s, fp, ch) for s in seeds for p, n, fp, ch in specs for law in laws
+    ]
 
 
 def unmodified_paper(jobs: list[SweepJob]) -> set[str]:
@@ -143,7 +152,7 @@ def read_result(job: SweepJob, out: Path) -> dict[str, Any] | None:
 def execute(job: SweepJob) -> dict[str, Any]:
     """Run one job (in a worker); what its result file holds — or its failure's."""
     try:
-        res = run_job(Job(job.scenario, job.law, job.seed))
+        res = run_job(Job(job.scenario, job.law, job.seed, changes=tuple(job.changes)))
     except KeyboardInterrupt:
         raise
     except Exception as exc:  # recorded, and the sweep goes on
