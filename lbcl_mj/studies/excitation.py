@@ -98,5 +98,9 @@ def excitation_study(
     results = run_jobs(jobs, workers, progress)
     key_of = dict(zip(jobs, keys, strict=True))
     rows = collect(jobs, results, key_of.__getitem__)
-    best = {str(p): best_fit(p) for p in scenarios}
+    best = {}
+    for i, p in enumerate(scenarios, 1):
+        if progress is not None:
+            progress(i, len(scenarios), f"best fit θ*_traj of {Path(p).stem}")
+        best[str(p)] = best_fit(p)
     return Excitation(seeds=seeds, scenarios=scenarios, rows=rows, best=best)

@@ -144,7 +144,11 @@ def stack_study(
     progress=None,
 ) -> StackStudy:
     scenarios = scenarios or study_scenarios()
-    fits = {str(p): scenario_oracles(p) for p in scenarios}
+    fits = {}
+    for i, p in enumerate(scenarios, 1):
+        if progress is not None:
+            progress(i, len(scenarios), f"oracles θ*, θ*_traj of {Path(p).stem}")
+        fits[str(p)] = scenario_oracles(p)
     jobs = plan(scenarios, seeds)
     results = run_jobs(jobs, workers, progress)
     rows = collect(
