@@ -31,8 +31,8 @@ test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow
 
 lint: $(STAMP)
-	$(BIN)/ruff check lbcl_mj tests benchmarks
-	$(BIN)/ruff format --check lbcl_mj tests benchmarks
+	$(BIN)/ruff check lbcl_mj tests benchmarks examples
+	$(BIN)/ruff format --check lbcl_mj tests benchmarks examples
 
 ## bench: timing tables — 100 s runs per law, per-step cost by n, the main job (`make run`,
 ## warm and with θ* not yet cached) and the first compile (no timed assertions anywhere)

@@ -149,3 +149,35 @@ def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, floa
         "event_e_after": rms_norm(series["e"][after]),
         "event_recovery_s": float(t[back[0]] - t_event) if len(back) else None,
     }
+
+
+TRACKING_FAILED = 0.5  # RMS ‖e‖ above this fraction of the reference's RMS size: failed [-]
+
+
+def validity_metrics(series: dict[str, Array], truth_tol: float, integration_tol: float) -> dict:
+    """The truth rule and the integration rule (docs/decisions.md, "The truth rule"): the
+    residual |q̈_MuJoCo − (f + u)| and the integration gap |Δq̇/h − q̈| per step, each over
+    max(1, |q̈|); their worst values, and whether they hold."""
+    scale = series["truth_scale"]
+    rel = _worst(series["truth_residual"] / scale) if len(scale) else float("nan")
+    gap = _worst(series["integration_gap"])
+    gap_rel = _worst(series["integration_gap"] / scale) if len(scale) else float("nan")
+    applies = bool(np.any(np.isfinite(series["integration_gap"])))  # RK4: all NaN, no rule
+    return {
+        "truth_residual_rel_max": rel,
+        "truth_tolerance": truth_tol,
+        "truth_valid": bool(rel <= truth_tol),  # NaN (no q̈ measured): False
+        "integration_gap_max": gap,
+        "integration_gap_rel_max": gap_rel,
+        "integration_tolerance": integration_tol,
+        "integration_valid": bool(gap_rel <= integration_tol) if applies else True,
+        "integration_rule": "first-order step" if applies else "not tested (RK4)",
+    }
+
+
+def tracking_metrics(series: dict[str, Array], offset: Array) -> dict:
+    """Whether the arm tracked at all: RMS ‖e‖ against the reference's own RMS size
+    (RMS ‖x_d − offset‖); failed above :data:`TRACKING_FAILED` of it."""
+    size = rms_norm(series["x_d"] - offset)
+    ratio = rms_norm(series["e"]) / size if size and size > 0 else float("nan")
+    return {"tracking_ratio": ratio, "tracking_failed": bool(ratio > TRACKING_FAILED)}

@@ -17,7 +17,8 @@ from lbcl_mj.errors import ConfigError
 from lbcl_mj.identify.bands import band_metrics, bands_of, coverage
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
-from lbcl_mj.metrics import recovery_metrics, run_metrics
+from lbcl_mj.metrics import recovery_metrics, run_metrics, tracking_metrics, validity_metrics
+from lbcl_mj.plant.integration import gap_cause
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
@@ -127,10 +128,14 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     metrics.update(band_metrics(bands, setup.net.forward(bands.X, sim.theta_final)))
     metrics.update(coverage(bands))
     reason = divergence_reason(sim.code, sc.sim.max_state)
-    tol = sc.metrics.truth_tolerance
+    m = sc.metrics
+    metrics.update(validity_metrics(series, m.truth_tolerance, m.integration_tolerance))
+    metrics["integration_cause"] = None
+    if not metrics["integration_valid"] and np.any(np.isfinite(series["integration_gap"])):
+        k = int(np.nanargmax(series["integration_gap"] / series["truth_scale"]))
+        metrics["integration_cause"] = gap_cause(setup.plant.model, series["q"][k])
+    metrics.update(tracking_metrics(series, np.asarray(sc.reference.offset or 0.0)))
     metrics.update(
-        truth_tolerance=tol,
-        truth_valid=bool(metrics["truth_residual_max"] <= tol),  # NaN (no q̈ measured): False
         final_theta_norm=float(np.linalg.norm(sim.theta_final)),
         diverged=reason is not None,
         divergence_reason=reason,
@@ -138,6 +143,7 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
         steps=len(series["t"]),
         steps_planned=setup.steps,
         saturated_steps=sim.saturated_steps,
+        saturated_share=sim.saturated_steps / max(len(series["t"]), 1),
         mujoco_warnings=sim.mujoco_warnings,
         wall_s=sim.wall_s,  # the loop alone [s]
         compile_s=sim.compile_s,  # compiling (or loading) the step and the scoring [s]

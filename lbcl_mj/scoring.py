@@ -27,6 +27,9 @@ Array = np.ndarray
 UNITS = {  # of what scoring adds, and of the loop's other series (layout.UNITS: the record's)
     "theta": "-",
     "qacc": "rad/s²",
+    "qvel_first": "rad/s",
+    "truth_scale": "rad/s²",
+    "integration_gap": "rad/s²",
     "step_wall": "s",
     "f": "rad/s²",
     "delta_tilde": "rad/s²",
@@ -64,6 +67,26 @@ def prepare_scoring(setup) -> None:
     specialized(offtraj_errors, *_offtraj_args(setup, np.zeros((1, setup.net.rho))))
 
 
+def truth_scale(qacc: Array) -> Array:
+    """max(1, max_j |q̈_j|) per step [rad/s²]: what the truth and integration rules scale
+    their tolerance by — the rounding of M⁻¹(…) grows with |q̈|, an absolute floor of 1 keeps
+    small accelerations to the absolute tolerance (docs/decisions.md, "The truth rule")."""
+    if not len(qacc):
+        return np.zeros(0)
+    return np.maximum(1.0, np.max(np.abs(qacc), axis=1))
+
+
+def integration_gap(qvel_first: Array, qd: Array, qacc: Array, h: float) -> Array:
+    """max_j |(q̇ after the first physics step − q̇)/h − q̈_MuJoCo|_j per step [rad/s²]: zero
+    for an explicit Euler step, the implicit damping's share for MuJoCo's Euler with
+    ``eulerdamp`` (and for implicitfast) — what the q̈ residual cannot see. Not for RK4, whose
+    velocity step averages four stage accelerations (O(h q⃛) from q̈ by design, accurate to
+    O(h⁴) for the continuous dynamics): there the rule does not apply."""
+    if not len(qacc):
+        return np.zeros(0)
+    return np.max(np.abs((qvel_first - qd) / h - qacc), axis=1)
+
+
 def truth_residual(qacc: Array, f: Array, u: Array) -> Array:
     """max_j |q̈_MuJoCo − (f + u)|_j per step [rad/s²] (NaN where q̈ was not reached)."""
     return np.max(np.abs(qacc - (f + u)), axis=1) if len(f) else np.zeros(0)
@@ -88,6 +111,12 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
         "f": f,
         "delta_tilde": f + series["u_applied"] - series["delta_hat"],  # ẍ = f + u as applied
         "truth_residual": truth_residual(series["qacc"], f, series["u_applied"]),
+        "truth_scale": truth_scale(series["qacc"]),
+        "integration_gap": integration_gap(
+            series["qvel_first"], series["qd"], series["qacc"], setup.plant.model.opt.timestep
+        )
+        if setup.plant.first_order
+        else np.full(len(X), np.nan),  # RK4: no first-order step to compare (metrics.py)
         "f_off_err": off,
         "theta_norm": np.linalg.norm(thetas, axis=1),
         "theta_layer_norm": np.stack(layers, axis=1).reshape(len(thetas), len(layers)),

@@ -34,13 +34,15 @@ def test_a_run_that_reaches_a_joint_limit_is_not_a_valid_score(tmp_path, capsys)
     res = json.loads((out / "results.json").read_text())
     assert res["truth_valid"] is False and res["truth_residual_max"] > 1e-3
     printed = capsys.readouterr()
-    assert re.search(r"truth residual [0-9.e+-]+ rad/s² \(> 1e-09\)", printed.out)
+    rule = r"\([0-9.e+-]+ of max\(1, \|q̈\|\), "
+    assert re.search(r"truth residual [0-9.e+-]+ rad/s² " + rule + r"> 1e-09\)", printed.out)
     assert "not a valid score" in printed.err and "check-truth" in printed.err
 
 
 def test_the_run_line_prints_the_residual_of_a_valid_run(tmp_path, capsys):
     assert main(["run", str(arm_files(tmp_path)), "--out", str(tmp_path / "o")]) == 0
-    assert re.search(r"truth residual [0-9.e+-]+ rad/s² \(≤ 1e-09\)", capsys.readouterr().out)
+    rule = r"\([0-9.e+-]+ of max\(1, \|q̈\|\), ≤ 1e-09\)"
+    assert re.search(r"truth residual [0-9.e+-]+ rad/s² " + rule, capsys.readouterr().out)
 
 
 def test_diagnose_names_the_limit_that_acts(tmp_path):

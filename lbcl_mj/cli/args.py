@@ -132,6 +132,12 @@ def _run(sub) -> None:
     r.add_argument("--theta0", type=Path, help="θ̂(0) from a .npy of length ρ (overrides --seed)")
     r.add_argument("--out", type=Path, help="output folder (default: out/runs/NAME_LAW_sSEED)")
     r.add_argument("--rrd", type=Path, help="also write a Rerun recording to this .rrd file")
+    r.add_argument(
+        "--allow-integration-gap",
+        action="store_true",
+        help="exit 0 even when the physics step departs from q̈ by more than "
+        "metrics.integration_tolerance (the flag is still printed and recorded)",
+    )
     _scenario_options(r)
 
 

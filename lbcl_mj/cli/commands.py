@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lbcl_mj import shipped
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
 from lbcl_mj.report.cells import number
 from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
@@ -94,7 +95,31 @@ def num(x, fmt: str = ".4g") -> str:
 def _truth_line(m: dict) -> str:
     ok = "≤" if m["truth_valid"] else ">"
     value = num(m["truth_residual_max"], ".3g")
-    return f"truth residual {value} rad/s² ({ok} {m['truth_tolerance']:g})"
+    rel = num(m.get("truth_residual_rel_max"), ".3g")
+    return f"truth residual {value} rad/s² ({rel} of max(1, |q̈|), {ok} {m['truth_tolerance']:g})"
+
+
+def _flags(m: dict, allow_gap: bool = False) -> list[str]:
+    """The console's flags of one run: saturation, tracking failure, integration gap."""
+    out = []
+    if m.get("saturated_steps"):
+        out.append(
+            f"saturated: {m['saturated_steps']} of {m['steps']} control steps "
+            f"({100 * m['saturated_share']:.1f} %) hit the motors' limits"
+        )
+    if m.get("tracking_failed"):
+        out.append(
+            f"tracking failed: RMS ‖e‖ = {num(m['rms_e'])} rad is {m['tracking_ratio']:.2f}× the "
+            "reference's RMS size (failed above 0.5×)"
+        )
+    if m.get("integration_valid") is False:
+        word = "allowed (--allow-integration-gap)" if allow_gap else "integration_valid: false"
+        out.append(
+            f"integration gap: max |Δq̇/dt − q̈| = {num(m['integration_gap_max'], '.3g')} rad/s² "
+            f"({num(m['integration_gap_rel_max'], '.3g')} of max(1, |q̈|) > "
+            f"{m['integration_tolerance']:g}; {word}): {m['integration_cause']}"
+        )
+    return out
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -141,6 +166,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         )
     for warning in worse_than_zero(law, m):
         print(f"lbcl-mj: warning: {warning}", file=sys.stderr)
+    for flag in _flags(m, args.allow_integration_gap):
+        print(f"lbcl-mj: {flag}", file=sys.stderr)
     done = f"after {m['steps']} of {m['steps_planned']} steps"
     if result.interrupted:
         print(f"interrupted {done}; the metrics and recording so far are written", file=sys.stderr)
@@ -156,6 +183,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return TRUTH_INVALID
+    if not m["integration_valid"] and not args.allow_integration_gap:
+        return TRUTH_INVALID  # the plant is not the f scored (the flag above says why)
     return 0
 
 
@@ -199,13 +228,19 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _invalid_exit(metrics: list[dict]) -> int:
-    """4 (and one line) when any run's truth residual exceeded its tolerance, else 0."""
+    """4 (and one line each) when any run broke the truth rule or the integration rule."""
     bad = [m for m in metrics if not m.get("truth_valid", True)]
-    if not bad:
-        return 0
-    worst = max(m["truth_residual_max"] for m in bad)
-    print(f"lbcl-mj: {invalid_truth(len(bad), len(metrics), worst)}", file=sys.stderr)
-    return TRUTH_INVALID
+    gaps = [m for m in metrics if m.get("integration_valid") is False]
+    if bad:
+        worst = max(m["truth_residual_max"] for m in bad)
+        print(f"lbcl-mj: {invalid_truth(len(bad), len(metrics), worst)}", file=sys.stderr)
+    if gaps:
+        print(
+            f"lbcl-mj: {len(gaps)} of {len(metrics)} runs break the integration rule: "
+            f"{gaps[0].get('integration_cause')}",
+            file=sys.stderr,
+        )
+    return TRUTH_INVALID if bad or gaps else 0
 
 
 SOME_FAILED = 5
@@ -272,29 +307,43 @@ def cmd_regress(args: argparse.Namespace) -> int:
 def cmd_check_truth(args: argparse.Namespace) -> int:
     from lbcl_mj.studies.check_truth import check_truth
 
-    rand, along = check_truth(
+    rand, along, gap = check_truth(
         args.model,
         states=args.states,
         qd_max=args.qd_max,
         u_max=args.u_max,
         duration=args.duration,
     )
-    worst = max(rand.residual, along.residual)
+    worst = max(rand.relative, along.relative)
     print(
-        f"{args.model}: max |q̈_MuJoCo − (f_Pinocchio + u)| = {rand.residual:.3g} rad/s² on "
-        f"{args.states} random states inside the joint ranges (|q̇| ≤ {args.qd_max:g}, "
-        f"|u| ≤ {args.u_max:g}), {along.residual:.3g} rad/s² along a {args.duration:g} s run; "
-        f"tolerance {args.tol:g}: {'OK' if worst <= args.tol else 'FAILED'}"
+        f"{shipped.display(args.model)}: max |q̈_MuJoCo − (f_Pinocchio + u)| = "
+        f"{rand.residual:.3g} rad/s² "
+        f"({rand.relative:.3g} of max(1, |q̈|)) on {args.states} random states inside the "
+        f"joint ranges (|q̇| ≤ {args.qd_max:g}, |u| ≤ {args.u_max:g}), {along.residual:.3g} "
+        f"rad/s² ({along.relative:.3g}) along a {args.duration:g} s run; the truth rule, "
+        f"residual ≤ {args.tol:g} · max(1, |q̈|): {'OK' if worst <= args.tol else 'FAILED'}"
     )
     for label, check in (("random states", rand), ("the run", along)):
-        if check.residual > args.tol:
+        if check.relative > args.tol:
             print(
                 f"  worst of {label}: q = {np.round(check.q, 4).tolist()}, "
-                f"q̇ = {np.round(check.qd, 4).tolist()}, u = {np.round(check.u, 3).tolist()}"
+                f"q̇ = {np.round(check.qd, 4).tolist()}, u = {np.round(check.u, 3).tolist()}, "
+                f"|q̈| = {check.qacc:.3g} rad/s², cond(M) = {check.cond:.3g}"
             )
             for reason in check.reasons:
                 print(f"    because {reason}")
-    return 0 if worst <= args.tol else TRUTH_INVALID
+    gap_ok = not gap.relative > gap.tolerance
+    tested = gap.relative == gap.relative  # NaN: RK4, no first-order step to compare
+    print(
+        f"integration rule along the run, |Δq̇/dt − q̈| ≤ {gap.tolerance:g} · max(1, |q̈|): "
+        + (
+            f"worst {gap.gap:.3g} rad/s² ({gap.relative:.3g}): "
+            + ("OK" if gap_ok else f"FAILED — {gap.cause}")
+            if tested
+            else "not tested (RK4 averages four stages: no first-order step to compare)"
+        )
+    )
+    return 0 if worst <= args.tol and gap_ok else TRUTH_INVALID
 
 
 def _study(args: argparse.Namespace, compute, write, stem: str) -> int:

@@ -40,6 +40,13 @@ class TruthCheck:
     qd: Array
     u: Array
     reasons: tuple[str, ...]
+    qacc: float = 0.0  # max_j |q̈_j| at that state [rad/s²]
+    cond: float = 1.0  # cond(M(q)) there [-]
+
+    @property
+    def relative(self) -> float:
+        """The residual over max(1, |q̈|): what the truth rule compares with its tolerance."""
+        return self.residual / max(1.0, self.qacc)
 
 
 def diagnose(truth: ArmTruth, plant: MujocoPlant, tau: Array, tol: float = 1e-9) -> tuple[str, ...]:
@@ -116,7 +123,10 @@ def check_random_states(
             tau, u, _ = input_map(
                 plant.M, rng.uniform(-u_max, u_max, truth.n), plant.tau_min, plant.tau_max
             )
-            res = float(np.max(np.abs(plant.qacc(tau) - (truth.f_one(q, qd) + u))))
-            if res > worst.residual:
-                worst = TruthCheck(res, q, qd, u, diagnose(truth, plant, tau))
+            qacc = plant.qacc(tau)
+            res = float(np.max(np.abs(qacc - (truth.f_one(q, qd) + u))))
+            size = float(np.max(np.abs(qacc)))
+            if worst.residual < 0 or res / max(1.0, size) > worst.relative:
+                cond = float(np.linalg.cond(plant.M))
+                worst = TruthCheck(res, q, qd, u, diagnose(truth, plant, tau), size, cond)
     return worst

@@ -149,6 +149,12 @@ class MujocoPlant:
         self.watched = np.array([int(getattr(mujoco.mjtWarning, w)) for w in DIVERGENCE_WARNINGS])
 
     @property
+    def first_order(self) -> bool:
+        """Whether the integrator advances q̇ by h·q̈ (Euler, implicit, implicitfast) — the
+        integration rule's premise — rather than by RK4's average of stages."""
+        return not self._rk4
+
+    @property
     def native(self) -> bool:
         """True when the force is computed inside MuJoCo's step by the native callback."""
         return self._native is not None
@@ -230,31 +236,38 @@ class MujocoPlant:
         mujoco.mj_forward(self.model, self.data)
         return self.data.qacc.copy()
 
-    def advance(self, substeps: int, qacc_out: Array) -> None:
+    def advance(self, substeps: int, qacc_out: Array, qvel_out: Array | None = None) -> None:
         """Hold the commanded τ for ``substeps`` physics steps; write MuJoCo's q̈ at the
-        starting state into ``qacc_out``."""
+        starting state into ``qacc_out`` and, if given, q̇ after the first physics step into
+        ``qvel_out`` (the integration check: (q̇₁ − q̇₀)/dt against q̈)."""
         m, d = self.model, self.data
         if self._rk4:  # RK4's stages overwrite qacc: take it from a forward pass first
             self._set_force()
             mujoco.mj_forward(m, d)
             qacc_out[:] = d.qacc
         if self.force is not None and self._native is None:
-            self._advance_reference(substeps, qacc_out)
+            self._advance_reference(substeps, qacc_out, qvel_out)
             return
         d.qfrc_applied[:] = self.external
         mujoco.mj_step(m, d, nstep=1)
         if not self._rk4:
             qacc_out[:] = d.qacc
+        if qvel_out is not None:
+            qvel_out[:] = d.qvel
         if substeps > 1:
             mujoco.mj_step(m, d, nstep=substeps - 1)
 
-    def _advance_reference(self, substeps: int, qacc_out: Array) -> None:
+    def _advance_reference(
+        self, substeps: int, qacc_out: Array, qvel_out: Array | None = None
+    ) -> None:
         """The same, with the force written into ``qfrc_applied`` from Python each step."""
         for i in range(substeps):
             self._set_force()
             mujoco.mj_step(self.model, self.data)
             if i == 0 and not self._rk4:
                 qacc_out[:] = self.data.qacc
+            if i == 0 and qvel_out is not None:
+                qvel_out[:] = self.data.qvel
 
     def _set_force(self) -> None:
         d = self.data

@@ -175,6 +175,33 @@ def _warnings(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
     return out
 
 
+def _flag_lines(sc, runs: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """Saturation, tracking failure and the integration rule, one line each."""
+    every = [m for ms in runs.values() for m in ms]
+    sat = ", ".join(
+        f"{law} {sum(m['saturated_steps'] for m in ms)} of {sum(m['steps'] for m in ms)} steps"
+        for law, ms in runs.items()
+    )
+    failed = ", ".join(f"{law} {_count(ms, 'tracking_failed')}" for law, ms in runs.items())
+    tol = sc.metrics.integration_tolerance
+    gaps = [m for m in every if m.get("integration_valid") is False]
+    worst = max((m.get("integration_gap_rel_max") or 0.0) for m in every)
+    rule = (
+        f"held in every run (worst {number(worst, '.3g')})"
+        if not gaps
+        else f"BROKEN in {len(gaps)} of {len(every)} runs (worst {number(worst, '.3g')}): "
+        f"{gaps[0]['integration_cause']}"
+    )
+    return [
+        f"Saturated control steps (the motors' limits): {sat}. Tracking failed (RMS ‖e‖ above "
+        f"half the reference's RMS size): {failed}.",
+        "",
+        f"Integration rule (|Δq̇/dt − q̈_MuJoCo| per physics step ≤ {tol:g} · max(1, |q̈|): the "
+        f"step advances the plant the truth describes): {rule}.",
+        "",
+    ]
+
+
 def _count(ms: list[dict[str, Any]], key: str) -> str:
     return f"{sum(bool(m[key]) for m in ms)}/{len(ms)}"
 
@@ -554,7 +581,8 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
     names = ", ".join(labels[:-1]) + " and " + labels[-1] if len(labels) > 1 else labels[0]
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}–{seeds[-1]}, median [IQR]"
     tol = sc.metrics.truth_tolerance
-    verdict = "within" if residual <= tol else "ABOVE (the f-errors are not a valid score)"
+    held = all(m.get("truth_valid", True) for ms in runs.values() for m in ms)
+    verdict = "within" if held else "ABOVE (the f-errors are not a valid score)"
     lines = [
         f"# {sc.name}: {names}",
         "",
@@ -570,13 +598,15 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         sensing_words(sc) + " " + actuation_words(sc) + " " + events_words(sc),
         "",
         "Truth residual (max over every step of every run of abs(q̈_MuJoCo − (f_truth + u))): "
-        f"{number(residual, '.3g')} rad/s², {verdict} the tolerance {tol:g}.",
+        f"{number(residual, '.3g')} rad/s²; the truth rule, residual ≤ {tol:g} · max(1, |q̈|) "
+        f"at every step: {verdict} the tolerance.",
         "",
         table(runs),
         *_one_seed(sc, seeds),
         "Diverged runs: "
         + ", ".join(f"{law} {_count(ms, 'diverged')}" for law, ms in runs.items()),
         "",
+        *_flag_lines(sc, runs),
         *_warnings(runs),
         _fe_line(sc, runs),
         "",

@@ -191,7 +191,11 @@ class MetricsConfig:
     monitor_every: int = _opt(10, ge=1)  # eigenvalue monitors every k control steps [steps]
     lambda_e: float = _opt(1e-3, ge=0)  # λ_e of Assumption FE: λmin(ΣΦ′ᵀΦ′) ≥ λ_e [-]
     rank_rtol: float = _opt(1e-10, gt=0)  # rank test of Lemma 1 (iii), relative to λmax [-]
-    truth_tolerance: float = _opt(1e-9, gt=0)  # largest valid max|q̈_MuJoCo − (f + u)| [rad/s²]
+    # the truth rule: max_k |q̈_MuJoCo − (f + u)|_k / max(1, |q̈_k|) ≤ truth_tolerance [-]
+    truth_tolerance: float = _opt(1e-9, gt=0)
+    # the integration rule: max_k |Δq̇/h − q̈_MuJoCo|_k / max(1, |q̈_k|) ≤ integration_tolerance
+    # [-] — the size of a first-order step's own error; above it the plant is not the f scored
+    integration_tolerance: float = _opt(0.01, gt=0)
     # errors by distance from the data (identify/bands.py): band edges in half-widths of Ω
     band_edges: list[float] = _opt([0.1, 0.3, 0.6], item_ge=0)
     band_points: int = _opt(2000, ge=1)  # uniform test points of Ω

@@ -184,6 +184,7 @@ def simulate(
             if compile_also is not None:
                 compile_also(setup)
         qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
+        qvel1 = np.full((K, net.n_out), np.nan)  # q̇ after each control step's first physics step
         code, k_done, interrupted = step.OK, 0, False
         change = setup.change.k if setup.change is not None else -1
         clock[0] = time.perf_counter()
@@ -197,7 +198,7 @@ def simulate(
                     policy(*refresh)  # the stack policy's refresh, marked due by the step
                 k_done = k + 1
                 if code == step.OK:
-                    plant.advance(setup.substeps, qacc[k])
+                    plant.advance(setup.substeps, qacc[k], qvel1[k])
                     code = diverged(*watch)
                 clock[k + 1] = time.perf_counter()
                 if code != step.OK:
@@ -206,7 +207,7 @@ def simulate(
             interrupted = True
         wall = time.perf_counter() - clock[0]
         return Simulated(
-            series=_series(rec, qacc, clock, k_done),
+            series=_series(rec, qacc, qvel1, clock, k_done),
             theta_final=st.theta.copy(),
             code=code,
             interrupted=interrupted,
@@ -217,9 +218,12 @@ def simulate(
         )
 
 
-def _series(rec: step.Record, qacc: Array, clock: Array, k_done: int) -> dict[str, Array]:
+def _series(
+    rec: step.Record, qacc: Array, qvel1: Array, clock: Array, k_done: int
+) -> dict[str, Array]:
     s = {name: rec.vec[:k_done, i].copy() for i, name in enumerate(VEC)}
     s.update({name: rec.sca[:k_done, i].copy() for i, name in enumerate(SCA)})
     s["theta"], s["qacc"] = rec.theta[:k_done].copy(), qacc[:k_done].copy()
+    s["qvel_first"] = qvel1[:k_done].copy()
     s["step_wall"] = np.diff(clock)[:k_done]  # wall time per step [s] (profiling only)
     return s

@@ -12,6 +12,7 @@ Each gives the largest residual max_j |q̈_MuJoCo − (f + u)|_j, where, and why
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -65,17 +66,38 @@ def check_reference(info: ArmInfo, path: str | Path, duration: float) -> Scenari
     )
 
 
-def check_along_run(path: str | Path, duration: float = 10.0) -> TruthCheck:
-    """The closed-loop check (module docstring)."""
+@dataclass(frozen=True)
+class Integration:
+    """The integration rule along the check's run: worst |Δq̇/dt − q̈| over max(1, |q̈|)."""
+
+    gap: float  # [rad/s²]
+    relative: float  # [-]
+    tolerance: float
+    cause: str | None
+
+
+def check_along_run(path: str | Path, duration: float = 10.0) -> tuple[TruthCheck, Integration]:
+    """The closed-loop check (module docstring), and the integration rule along it."""
     sc = check_reference(compile_model(path).info, path, duration)
     result, _ = run(fit_to_model(sc, str(path)))
-    s = result.series
-    k = int(np.nanargmax(s["truth_residual"]))
+    s, m = result.series, result.metrics
+    k = int(np.nanargmax(s["truth_residual"] / s["truth_scale"]))
     with open_plant("arm", path, physics_dt=sc.sim.physics_dt) as arm:
         arm.sim.reset(s["q"][k], s["qd"][k])
         arm.sim.apply(s["tau"][k])
         reasons = diagnose(arm.truth, arm.sim, s["tau"][k])
-    return TruthCheck(float(s["truth_residual"][k]), s["q"][k], s["qd"][k], s["u"][k], reasons)
+        cond = float(np.linalg.cond(arm.sim.mass_matrix()))
+    size = float(np.max(np.abs(s["qacc"][k])))
+    check = TruthCheck(
+        float(s["truth_residual"][k]), s["q"][k], s["qd"][k], s["u"][k], reasons, size, cond
+    )
+    gap = Integration(
+        m["integration_gap_max"],
+        m["integration_gap_rel_max"],
+        m["integration_tolerance"],
+        m["integration_cause"],
+    )
+    return check, gap
 
 
 def check_truth(
@@ -85,7 +107,9 @@ def check_truth(
     qd_max: float = 3.0,
     u_max: float = 20.0,
     duration: float = 10.0,
-) -> tuple[TruthCheck, TruthCheck]:
-    """(the random-state check, the check along a run) of the model at ``path``."""
+) -> tuple[TruthCheck, TruthCheck, Integration]:
+    """(the random-state check, the check along a run, the integration rule along it) of the
+    model at ``path``."""
     rand = check_random_states(path, states, qd_max=qd_max, u_max=u_max)
-    return rand, check_along_run(path, duration)
+    along, gap = check_along_run(path, duration)
+    return rand, along, gap

@@ -119,9 +119,7 @@ def plan(
             raise ConfigError(f"{path}: scenario name {sc.name!r} is used twice in this sweep")
         names.add(sc.name)
         specs.append((str(path), sc.name, fingerprint(sc), sc.changes))
-    return [
-        SweepJob(p, n, law, s, fp, ch) for s in seeds for p, n, fp, ch in specs for law in laws
-    ]
+    return [SweepJob(p, n, law, s, fp, ch) for s in seeds for p, n, fp, ch in specs for law in laws]
 
 
 def unmodified_paper(jobs: list[SweepJob]) -> set[str]:

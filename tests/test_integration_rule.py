@@ -1,0 +1,84 @@
+"""The truth rule scales with |q̈|; the integration rule sees what the q̈ residual cannot (the
+implicit damping of MuJoCo's Euler step); saturation and tracking failure are said."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+from conftest import ARM, REPO
+
+from lbcl_mj.cli import main
+from lbcl_mj.cli.commands import _flags
+from lbcl_mj.metrics import tracking_metrics, validity_metrics
+from lbcl_mj.scoring import integration_gap, truth_scale
+
+
+def test_the_truth_rule_is_relative_to_the_size_of_qacc():
+    qacc = np.array([[4e4, 1.0], [0.1, 0.2]])
+    series = {
+        "truth_scale": truth_scale(qacc),
+        "truth_residual": np.array([2.5e-9, 5e-10]),  # rounding at |q̈| = 4e4; tiny at 0.2
+        "integration_gap": np.array([0.0, 0.0]),
+    }
+    m = validity_metrics(series, 1e-9, 0.01)
+    assert m["truth_valid"] and m["truth_residual_rel_max"] == 5e-10
+    series["truth_residual"] = np.array([2.5e-9, 2e-9])  # the small step is not scaled up
+    assert not validity_metrics(series, 1e-9, 0.01)["truth_valid"]
+
+
+def test_the_gap_of_an_explicit_step_is_zero_and_of_an_implicit_one_is_not():
+    h, qd, qacc = 1e-3, np.array([[0.5]]), np.array([[2.0]])
+    assert integration_gap(qd + h * qacc, qd, qacc, h)[0] < 1e-12
+    damped = qd + h * qacc / (1 + h * 50.0)  # (M + hD)⁻¹ with M = 1, D = 50
+    assert integration_gap(damped, qd, qacc, h)[0] > 0.09
+
+
+def damped_arm(tmp_path, damping: str) -> str:
+    """The shipped arm with its joints' damping raised: a light forearm, a coarse step."""
+    for name in ("scene_arm2dof.xml", "arm2dof.xml"):
+        shutil.copy(REPO / "models" / name, tmp_path / name)
+    arm = tmp_path / "arm2dof.xml"
+    text = arm.read_text().replace('damping="0.02"', f'damping="{damping}"')
+    arm.write_text(text.replace('damping="0.015"', f'damping="{damping}"'))
+    return str(tmp_path / "scene_arm2dof.xml")
+
+
+def test_a_heavily_damped_arm_breaks_the_integration_rule_and_says_why(tmp_path, capsys):
+    model = damped_arm(tmp_path, "3")
+    base = ["run", str(ARM / "circular.toml"), "--set", f"plant.model={json.dumps(model)}"]
+    base += ["--duration", "1"]
+    assert main([*base, "--out", str(tmp_path / "a")]) == 4
+    err = capsys.readouterr().err
+    assert "integration gap" in err and "damping·dt / λmin(M)" in err and "RK4" in err
+    data = json.loads((tmp_path / "a" / "results.json").read_text())
+    assert data["truth_valid"] and not data["integration_valid"]  # q̈ alone looks fine
+    assert main([*base, "--allow-integration-gap", "--out", str(tmp_path / "b")]) == 0
+    rk4 = [*base, "--set", "sim.integrator=RK4", "--out", str(tmp_path / "c")]
+    assert main(rk4) == 0
+    data = json.loads((tmp_path / "c" / "results.json").read_text())
+    assert data["integration_valid"] and data["integration_rule"] == "not tested (RK4)"
+    eulerdamp_off = [*base, "--set", "sim.integrator=Euler", "--out", str(tmp_path / "d")]
+    arm = tmp_path / "arm2dof.xml"
+    arm.write_text(
+        arm.read_text().replace(
+            '<compiler angle="radian" autolimits="true"/>',
+            '<compiler angle="radian" autolimits="true"/><option><flag eulerdamp="disable"/>'
+            "</option>",
+        )
+    )
+    assert main(eulerdamp_off) == 0  # an explicit step: the gap is rounding
+    assert json.loads((tmp_path / "d" / "results.json").read_text())["integration_gap_max"] < 1e-6
+
+
+def test_saturation_and_tracking_failure_are_said_in_one_line_each():
+    t = np.arange(100) * 0.01
+    x_d = np.stack([0.3 * np.sin(t), 0.3 * np.cos(t)], axis=1)
+    m = tracking_metrics({"x_d": x_d, "e": 2.0 * np.ones((100, 2))}, np.zeros(2))
+    assert m["tracking_failed"] and m["tracking_ratio"] > 5
+    ok = tracking_metrics({"x_d": x_d, "e": 0.01 * np.ones((100, 2))}, np.zeros(2))
+    assert not ok["tracking_failed"]
+    flags = _flags({**m, "rms_e": 2.8, "saturated_steps": 40, "steps": 100, "saturated_share": 0.4})
+    assert len(flags) == 2 and "40 of 100 control steps (40.0 %)" in flags[0]
+    assert flags[1].startswith("tracking failed")
