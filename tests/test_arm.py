@@ -54,7 +54,9 @@ def test_pinocchio_model_has_mujocos_masses_and_centre_of_mass(path):
 def test_truth_residual_is_below_1e_9(path):
     """Pinocchio's f + u equals MuJoCo's q̈ (qacc after mj_forward), random states and a run."""
     assert check_random_states(path, n_states=100).residual <= 1e-9
-    assert check_along_run(path, duration=2.0).residual <= 1e-9
+    check, gap = check_along_run(path, duration=2.0)
+    assert check.relative <= 1e-9 and check.residual <= 1e-9
+    assert gap.relative <= gap.tolerance  # the shipped arms keep the integration rule
 
 
 def test_check_truth_command(capsys):

@@ -73,7 +73,7 @@ REFUSED = {
         edit(ELBOW, '<joint name="elbow" damping="0.015" frictionloss="0.1"/>'),
         "joint 'elbow' has frictionloss",
     ),
-    "contacts": (TOUCHING, "geoms 'post' and 'forearm' can collide"),
+    "contacts": (TOUCHING, "geom 'post' and geom 'forearm' can collide"),
     "tendon": (
         edit(
             "</actuator>",
@@ -282,9 +282,60 @@ def test_joint_springs_are_in_the_truth_and_check_truth_proves_it(tmp_path):
     arm_files(tmp_path, sprung)
     scene = tmp_path / "scene.xml"
     assert check_random_states(scene, n_states=50).residual <= 1e-9
-    assert check_along_run(scene, duration=1.0).residual <= 1e-9
+    assert check_along_run(scene, duration=1.0)[0].residual <= 1e-9
     from lbcl_mj.plant import ArmTruth
 
     truth = ArmTruth(scene)
     q, qd = np.array([0.0, 1.0]), np.zeros(2)
     np.testing.assert_allclose(truth.passive_torque(q, qd)[1], 3.0 * (1.0 - 0.4), rtol=1e-12)
+
+
+def test_every_problem_is_refused_at_once_with_its_fix(tmp_path, capsys):
+    """A menagerie-style arm: a position servo, frictionloss, a tendon, an unactuated finger
+    and an unnamed colliding geom — one message, every element named, each with its fix."""
+    arm = edit(
+        MOTOR,
+        '<position name="elbow" joint="elbow" kp="10" forcerange="-9 9" ctrlrange="-2 2"/>',
+    )
+    arm = edit(ELBOW, '<joint name="elbow" damping="0.015" frictionloss="0.1"/>', arm)
+    arm = edit(
+        '<site name="tool"',
+        '<body name="finger" pos="0.25 0 0"><joint type="slide" axis="1 0 0" range="0 0.02"/>'
+        '<geom type="sphere" size="0.01" mass="0.01" contype="1" conaffinity="1"/>'
+        '</body><site name="tool"',
+        arm,
+    )
+    arm = edit(
+        "</actuator>",
+        '</actuator><tendon><fixed><joint joint="shoulder" coef="1"/></fixed></tendon>',
+        arm,
+    )
+    arm = edit("<worldbody>", "<worldbody>" + POST, arm)
+    out = tmp_path / "out"
+    assert main(["run", str(arm_files(tmp_path, arm)), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "problems, all to fix: (1)" in err[0]
+    text = err[0]
+    for words in (
+        "tendon 0 is not supported",  # unnamed: by its index
+        "actuator 'elbow' is not a <motor>",
+        '<motor joint="elbow" ctrlrange="-9 9"/>',  # the fix, with the servo's force limit
+        "joint 'elbow' has frictionloss",
+        '<numeric name="coulomb_friction" data="0 0.1 0"/>',
+        "joint 2 of body 'finger' has no actuator",  # unnamed: by its body
+        "or remove the subtree it is in",
+        "geom 'post' and geom 6 of body 'finger' can collide",
+    ):
+        assert words in text, words
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("ctrlrange", "words"),
+    [("-3.07 -0.07", "excludes 0"), ("-2.9 2.9", "is its joint's position range")],
+)
+def test_a_motor_range_that_cannot_be_a_torque_limit_is_refused(tmp_path, capsys, ctrlrange, words):
+    arm = edit(ELBOW, '<joint name="elbow" damping="0.015" range="-2.9 2.9"/>')
+    arm = edit(MOTOR, f'<motor name="elbow" joint="elbow" gear="1" ctrlrange="{ctrlrange}"/>', arm)
+    assert main(["run", str(arm_files(tmp_path, arm)), "--out", str(tmp_path / "o")]) == 2
+    assert words in capsys.readouterr().err

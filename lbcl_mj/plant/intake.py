@@ -13,11 +13,13 @@ acceleration only if nothing else acts, so the intake accepts, and says what it 
 - joint limits: the truth holds inside ``jnt_range`` (references must stay inside; a run that
   reaches a limit shows it in its truth residual).
 
-and refuses, in one line naming the element: multi-DOF joints, unactuated joints, joints with
-two motors, actuators that are not motors or do not drive a joint, ``frictionloss``, contacts
-that can occur (geom pairs MuJoCo would test), tendons, equality constraints, explicit contact
-pairs, flexes, plugins, gravity compensation, fluid forces, and disabled springs, dampers or
-actuation. Disabled gravity is honoured (the truth then has none).
+and refuses — every problem of a model in one message, each element named by its name or,
+unnamed, by its place (``geom 3 of body 'link5'``), each with the line that fixes it:
+multi-DOF joints, unactuated joints, joints with two motors, motors whose ctrlrange excludes 0
+or is their joint's position range, actuators that are not motors or do not drive a joint,
+``frictionloss``, contacts that can occur (geom pairs MuJoCo would test), tendons, equality
+constraints, explicit contact pairs, flexes, plugins, gravity compensation, fluid forces, and
+disabled springs, dampers or actuation. Disabled gravity is honoured (the truth then has none).
 """
 
 from __future__ import annotations
@@ -64,72 +66,106 @@ def name_of(model: mujoco.MjModel, kind: _OBJ, i: int) -> str:
     return mujoco.mj_id2name(model, kind, i) or f"#{i}"
 
 
-def _refuse(path: Path, what: str) -> None:
-    raise ModelError(f"{path}: {what}")
+_WORDS = {
+    _OBJ.mjOBJ_JOINT: "joint",
+    _OBJ.mjOBJ_GEOM: "geom",
+    _OBJ.mjOBJ_BODY: "body",
+    _OBJ.mjOBJ_ACTUATOR: "actuator",
+    _OBJ.mjOBJ_TENDON: "tendon",
+    _OBJ.mjOBJ_EQUALITY: "equality constraint",
+    _OBJ.mjOBJ_PAIR: "explicit contact <pair>",
+    _OBJ.mjOBJ_FLEX: "flex",
+}
 
 
-def _check_elements(m: mujoco.MjModel, path: Path) -> None:
+def label(model: mujoco.MjModel, kind: _OBJ, i: int) -> str:
+    """An element as a message names it: by its name (``joint 'elbow'``), or, unnamed, by its
+    place (``geom 3 of body 'link5'``, ``actuator 2 on joint 'elbow'``, ``tendon 0``)."""
+    word = _WORDS.get(kind, "element")
+    name = mujoco.mj_id2name(model, kind, i)
+    if name:
+        return f"{word} '{name}'"
+    if kind == _OBJ.mjOBJ_GEOM:
+        return f"geom {i} of body '{name_of(model, _OBJ.mjOBJ_BODY, int(model.geom_bodyid[i]))}'"
+    if kind == _OBJ.mjOBJ_JOINT:
+        return f"joint {i} of body '{name_of(model, _OBJ.mjOBJ_BODY, int(model.jnt_bodyid[i]))}'"
+    if kind == _OBJ.mjOBJ_ACTUATOR and model.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_JOINT:
+        joint = label(model, _OBJ.mjOBJ_JOINT, int(model.actuator_trnid[i, 0]))
+        return f"actuator {i} on {joint}"
+    return f"{word} {i}"
+
+
+class Problems(list):
+    """Every refusable element of a model, collected in one pass, raised once."""
+
+    def raise_if_any(self, path: Path) -> None:
+        if len(self) == 1:
+            raise ModelError(f"{path}: {self[0]}")
+        if self:
+            listed = "; ".join(f"({i}) {p}" for i, p in enumerate(self, 1))
+            raise ModelError(f"{path}: {len(self)} problems, all to fix: {listed}")
+
+
+def _check_elements(m: mujoco.MjModel, out: Problems) -> None:
     """Elements whose forces the truth cannot know."""
-    for count, obj, what in (
-        (m.ntendon, _OBJ.mjOBJ_TENDON, "tendon"),
-        (m.neq, _OBJ.mjOBJ_EQUALITY, "equality constraint"),
-        (m.npair, _OBJ.mjOBJ_PAIR, "explicit contact <pair>"),
-        (m.nflex, _OBJ.mjOBJ_FLEX, "flex"),
+    for count, obj in (
+        (m.ntendon, _OBJ.mjOBJ_TENDON),
+        (m.neq, _OBJ.mjOBJ_EQUALITY),
+        (m.npair, _OBJ.mjOBJ_PAIR),
+        (m.nflex, _OBJ.mjOBJ_FLEX),
     ):
-        if count:
-            _refuse(
-                path,
-                f"{what} '{name_of(m, obj, 0)}' is not supported: its forces are not "
-                "part of the rigid-body truth f(q, q̇)",
+        for i in range(count):
+            out.append(
+                f"{label(m, obj, i)} is not supported: its forces are not part of the "
+                "rigid-body truth f(q, q̇); remove it (with the gripper or prop it serves)"
             )
     if m.nplugin:
-        _refuse(path, "engine plugins are not supported (their forces are not in the truth)")
+        out.append("engine plugins are not supported (their forces are not in the truth)")
     for b in np.flatnonzero(m.body_gravcomp != 0):
-        _refuse(
-            path,
-            f"body '{name_of(m, _OBJ.mjOBJ_BODY, int(b))}' has gravcomp: gravity "
-            "compensation is a force the truth does not know",
+        out.append(
+            f"{label(m, _OBJ.mjOBJ_BODY, int(b))} has gravcomp: gravity compensation is a "
+            'force the truth does not know; set gravcomp="0"'
         )
     if m.opt.density or m.opt.viscosity or np.any(m.opt.wind):
-        _refuse(path, "<option density/viscosity/wind>: fluid forces are not in the truth")
+        out.append("<option density/viscosity/wind>: fluid forces are not in the truth")
     for flag in ("mjDSBL_SPRING", "mjDSBL_DAMPER", "mjDSBL_ACTUATION"):
         if m.opt.disableflags & int(getattr(mujoco.mjtDisableBit, flag)):
             what = flag[6:].lower()
-            _refuse(
-                path,
+            out.append(
                 f"<option><flag {what}='disable'/>: lbcl-mj needs {what} forces on "
-                "(the truth and the passive-force callback assume them)",
+                "(the truth and the passive-force callback assume them)"
             )
 
 
-def _check_joints(m: mujoco.MjModel, path: Path) -> None:
+def _check_joints(m: mujoco.MjModel, out: Problems) -> None:
     for j in range(m.njnt):
         if int(m.jnt_type[j]) not in JOINT_KINDS:
             kind = mujoco.mjtJoint(int(m.jnt_type[j])).name[6:].lower()
-            joint = name_of(m, _OBJ.mjOBJ_JOINT, j)
-            _refuse(
-                path,
-                f"joint '{joint}' is a {kind} joint (multi-DOF): only 1-DOF hinge "
-                "and slide joints are supported",
+            out.append(
+                f"{label(m, _OBJ.mjOBJ_JOINT, j)} is a {kind} joint (multi-DOF): only 1-DOF "
+                "hinge and slide joints are supported (a free body is a prop: remove it)"
             )
-        if m.dof_frictionloss[m.jnt_dofadr[j]] > 0:
-            _refuse(
-                path,
-                f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has frictionloss: MuJoCo's "
-                "dry friction is a constraint whose force depends on the applied "
-                "torque; use the smooth coulomb_friction numerics instead",
+    dry = [j for j in range(m.njnt) if m.dof_frictionloss[m.jnt_dofadr[j]] > 0]
+    if dry:
+        values = " ".join(f"{m.dof_frictionloss[m.jnt_dofadr[j]]:g}" for j in range(m.njnt))
+        for j in dry:
+            out.append(
+                f"{label(m, _OBJ.mjOBJ_JOINT, j)} has frictionloss: MuJoCo's dry friction is "
+                "a constraint whose force depends on the applied torque; use the smooth "
+                f'Coulomb numerics instead: frictionloss="0" and <custom><numeric '
+                f'name="coulomb_friction" data="{values}"/><numeric name="coulomb_velocity" '
+                'data="0.05"/></custom>'
             )
     roots = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0 and _has_joint(m, b)]
     if len(roots) > 1:
         a, b = (name_of(m, _OBJ.mjOBJ_BODY, r) for r in roots[:2])
-        _refuse(
-            path,
+        out.append(
             f"bodies '{a}' and '{b}' start two separate chains from the world: "
             "Pinocchio's parser reads only one body tree; put every joint in one "
-            "chain",
+            f"chain, or remove '{b}' if it is a prop or a target"
         )
     if m.njnt == 0:
-        _refuse(path, "the model has no joints")
+        out.append("the model has no joints")
 
 
 def _has_joint(m: mujoco.MjModel, root: int) -> bool:
@@ -137,17 +173,31 @@ def _has_joint(m: mujoco.MjModel, root: int) -> bool:
     return any(m.body_rootid[m.jnt_bodyid[j]] == root for j in range(m.njnt))
 
 
-def _actuation(m: mujoco.MjModel, path: Path) -> tuple[Array, Array]:
+def _motor_line(m: mujoco.MjModel, a: int, j: int) -> str:
+    """The <motor> line that replaces actuator a on joint j, with the torque limit the file
+    states (the actuator's forcerange, else the joint's actuatorfrcrange), if any."""
+    joint = mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) or f"JOINT{j}"
+    if m.actuator_forcelimited[a]:
+        lo, hi = m.actuator_forcerange[a]
+    elif m.jnt_actfrclimited[j]:
+        lo, hi = m.jnt_actfrcrange[j]
+    else:
+        return f'<motor joint="{joint}" ctrlrange="-T T"/> (the file states no torque limit T)'
+    return f'<motor joint="{joint}" ctrlrange="{lo:g} {hi:g}"/>'
+
+
+def _actuation(m: mujoco.MjModel, out: Problems) -> tuple[Array, Array]:
     """(joint of each actuator, gear); every joint exactly one motor."""
     owners: dict[int, int] = {}
     for a in range(m.nu):
-        name = name_of(m, _OBJ.mjOBJ_ACTUATOR, a)
+        name = label(m, _OBJ.mjOBJ_ACTUATOR, a)
         if m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
-            _refuse(
-                path,
-                f"actuator '{name}' does not drive a joint (its transmission is "
-                f"{mujoco.mjtTrn(int(m.actuator_trntype[a])).name})",
+            out.append(
+                f"{name} does not drive a joint (its transmission is "
+                f"{mujoco.mjtTrn(int(m.actuator_trntype[a])).name}); remove it"
             )
+            continue
+        j = int(m.actuator_trnid[a, 0])
         motor = (
             m.actuator_dyntype[a] == 0
             and m.actuator_gaintype[a] == 0
@@ -155,29 +205,38 @@ def _actuation(m: mujoco.MjModel, path: Path) -> tuple[Array, Array]:
             and m.actuator_gainprm[a, 0] == 1.0
         )
         if not motor:
-            _refuse(
-                path,
-                f"actuator '{name}' is not a <motor> (a position, velocity or general "
-                "actuator adds its own dynamics to the plant)",
+            out.append(
+                f"{name} is not a <motor> (a position, velocity or general actuator adds its "
+                f"own dynamics to the plant); replace it with {_motor_line(m, a, j)}"
             )
+        elif m.actuator_ctrllimited[a]:
+            lo, hi = m.actuator_ctrlrange[a]
+            if not lo <= 0 <= hi:
+                out.append(
+                    f"{name}'s ctrlrange [{lo:g}, {hi:g}] excludes 0: a motor that can never "
+                    "apply zero torque — a position range taken for a torque limit? State "
+                    "the joint's torque limit"
+                )
+            elif m.jnt_limited[j] and np.allclose([lo, hi], m.jnt_range[j]):
+                out.append(
+                    f"{name}'s ctrlrange [{lo:g}, {hi:g}] is its joint's position range: a "
+                    "servo's range taken for a torque limit? State the joint's torque limit"
+                )
         if m.actuator_gear[a, 0] == 0:
-            _refuse(path, f"actuator '{name}' has gear 0")
-        j = int(m.actuator_trnid[a, 0])
+            out.append(f"{name} has gear 0")
         if j in owners:
-            other = name_of(m, _OBJ.mjOBJ_ACTUATOR, owners[j])
-            _refuse(
-                path,
-                f"joint '{name_of(m, _OBJ.mjOBJ_JOINT, j)}' has two motors "
-                f"('{other}', '{name}'): one per joint",
+            other = label(m, _OBJ.mjOBJ_ACTUATOR, owners[j])
+            out.append(
+                f"{label(m, _OBJ.mjOBJ_JOINT, j)} has two motors ({other}, {name}): one per joint"
             )
         owners[j] = a
     for j in range(m.njnt):
-        if j not in owners:
-            joint = name_of(m, _OBJ.mjOBJ_JOINT, j)
-            _refuse(
-                path,
-                f"joint '{joint}' has no actuator: every joint needs one <motor> "
-                "(an unactuated joint is not ẍ = f + u)",
+        if j not in owners and int(m.jnt_type[j]) in JOINT_KINDS:
+            joint = mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) or f"JOINT{j}"
+            out.append(
+                f"{label(m, _OBJ.mjOBJ_JOINT, j)} has no actuator: every joint needs one "
+                f'<motor> (an unactuated joint is not ẍ = f + u); add <motor joint="{joint}" '
+                'ctrlrange="-T T"/>, or remove the subtree it is in (a gripper\'s finger)'
             )
     return m.actuator_trnid[:, 0].astype(np.int64), m.actuator_gear[:, 0].copy()
 
@@ -228,27 +287,27 @@ def contact_pairs(m: mujoco.MjModel) -> list[tuple[int, int]]:
     return pairs
 
 
-def _check_contacts(m: mujoco.MjModel, path: Path) -> None:
+def _check_contacts(m: mujoco.MjModel, out: Problems) -> None:
     pairs = contact_pairs(m)
     if pairs:
         g1, g2 = pairs[0]
-        a, b = name_of(m, _OBJ.mjOBJ_GEOM, g1), name_of(m, _OBJ.mjOBJ_GEOM, g2)
+        a, b = (label(m, _OBJ.mjOBJ_GEOM, g) for g in (g1, g2))
         more = f" (and {len(pairs) - 1} more pairs)" if len(pairs) > 1 else ""
-        _refuse(
-            path,
-            f"geoms '{a}' and '{b}' can collide{more}: contact forces are not in the "
+        out.append(
+            f"{a} and {b} can collide{more}: contact forces are not in the "
             "truth. Set contype/conaffinity to 0, add an <exclude>, or "
-            "<option><flag contact='disable'/></option>",
+            "<option><flag contact='disable'/></option>"
         )
 
 
 def inspect_arm(m: mujoco.MjModel, path: str | Path) -> ArmInfo:
     """Check a compiled model against the list above; return what was found."""
-    path = Path(path)
-    _check_elements(m, path)
-    _check_joints(m, path)
-    act_joint, gear = _actuation(m, path)
-    _check_contacts(m, path)
+    path, problems = Path(path), Problems()
+    _check_elements(m, problems)
+    _check_joints(m, problems)
+    act_joint, gear = _actuation(m, problems)
+    _check_contacts(m, problems)
+    problems.raise_if_any(path)  # every problem at once
     lo, hi = torque_limits(m)
     limits_on = not m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_LIMIT)
     limited = m.jnt_limited.astype(bool) & limits_on

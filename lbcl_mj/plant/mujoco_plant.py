@@ -68,7 +68,8 @@ def load_model(path: str | Path) -> mujoco.MjModel:
     try:
         return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
-        raise ModelError(f"{path}: MuJoCo cannot compile it: {exc}") from None
+        words = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise ModelError(f"{path}: MuJoCo cannot compile it: {words}") from None
 
 
 @dataclass(frozen=True)
