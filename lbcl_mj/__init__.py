@@ -16,7 +16,7 @@ from lbcl_mj.errors import ConfigError, LbclError, ModelError, ScenarioError
 from lbcl_mj.network import DNN
 from lbcl_mj.version import __version__
 
-API = ("load_scenario", "run", "compare", "load", "Run", "Comparison", "Folder", "UNITS")
+API = ("load_scenario", "run", "compare", "load", "adapt", "Run", "Comparison", "Folder", "UNITS")
 __all__ = ["DNN", "ConfigError", "LbclError", "ModelError", "ScenarioError", "__version__", *API]
 
 

@@ -230,6 +230,25 @@ def compare(
     return Comparison(study)
 
 
+def adapt(
+    model: str | Path,
+    out: str | Path | None = None,
+    *,
+    joints: list[str] | None = None,
+    keep_mass: bool = False,
+    torque_limit: float | None = None,
+):
+    """A scoreable arm from a published MJCF (``plant/adapt.py``): the adapted XML, every
+    change made and the warnings; written (atomically) to ``out`` if given."""
+    from lbcl_mj.io import write_text
+    from lbcl_mj.plant.adapt import adapt as _adapt
+
+    result = _adapt(model, joints, keep_mass, torque_limit)
+    if out is not None:
+        write_text(out, result.xml)
+    return result
+
+
 @dataclass(frozen=True, kw_only=True)
 class Folder:
     """A folder the CLI wrote, read back: its JSON, CSV (as DataFrames) and markdown files."""

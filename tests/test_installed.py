@@ -129,4 +129,5 @@ def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed, 
     print(f"compile {cold['compile_s']:.1f} s; wall {cold['wall_s']:.3f} s")
     truth = lbcl(installed, tmp_path, "check-truth")
     assert truth.returncode == 0, truth.stderr
-    assert "_shipped" in truth.stdout + truth.stderr
+    said = truth.stdout + truth.stderr  # the shipped model by its shipped name
+    assert said.startswith("models/scene_arm2dof.xml") and "site-packages" not in said

@@ -174,11 +174,11 @@ def test_interrupted_run_leaves_a_readable_recording_and_metrics(tmp_path, monke
     calls = {"n": 0}
     original = MujocoPlant.advance
 
-    def advance(self, substeps, qacc_out):
+    def advance(self, substeps, qacc_out, qvel_out=None):
         calls["n"] += 1
         if calls["n"] > 150:
             raise KeyboardInterrupt
-        original(self, substeps, qacc_out)
+        original(self, substeps, qacc_out, qvel_out)
 
     monkeypatch.setattr(MujocoPlant, "advance", advance)
     out, rrd = tmp_path / "o", tmp_path / "int.rrd"

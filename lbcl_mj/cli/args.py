@@ -293,6 +293,35 @@ def _robustness(sub) -> None:
     )
 
 
+def _adapt(sub) -> None:
+    a = sub.add_parser(
+        "adapt",
+        help="a scoreable arm from a published MJCF: servos → motors, gripper and props off",
+        description="Write a model lbcl-mj can score from a published arm (MuJoCo Menagerie "
+        "and the like), printing every change: servos → <motor> with the file's torque limits, "
+        "gripper subtrees, props, tendons, equality constraints, sensors and keyframes "
+        "removed, contacts disabled, frictionloss → the Coulomb numerics, meshes by reference.",
+    )
+    a.add_argument("model", type=shipped.locate, help="the published MJCF")
+    a.add_argument("-o", "--out", type=Path, required=True, help="the adapted MJCF to write")
+    a.add_argument(
+        "--joints",
+        type=lambda t: [x for x in t.split(",") if x],
+        help="the chain's joints, comma-separated (default: every joint with an actuator of "
+        "its own, not coupled by a tendon or an equality constraint)",
+    )
+    a.add_argument(
+        "--keep-mass",
+        action="store_true",
+        help="weld the removed subtrees (their joints deleted, their mass kept) instead",
+    )
+    a.add_argument(
+        "--torque-limit",
+        type=positive_float,
+        help="|τ| limit [N m] for motors whose file states none",
+    )
+
+
 def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
@@ -320,6 +349,7 @@ EXAMPLES = {
     "stack-study": "lbcl-mj stack-study --seeds 10",
     "excitation-study": "lbcl-mj excitation-study --seeds 20",
     "robustness-study": "lbcl-mj robustness-study --seeds 10",
+    "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --torque-limit 87",
     "compile": "lbcl-mj compile",
 }
 
@@ -344,7 +374,7 @@ def parser() -> Parser:
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
         "check-truth, ablation, stack-study, excitation-study, robustness-study, "
-        "compile",
+        "adapt, compile",
         epilog="`lbcl-mj COMMAND --help` for a command's options, defaults and an example; "
         "`python -m lbcl_mj` is the same command",
     )
@@ -357,6 +387,7 @@ def parser() -> Parser:
     _stack_study(sub)
     _excitation(sub)
     _robustness(sub)
+    _adapt(sub)
     _compile(sub)
     _habits(sub)
     return p

@@ -396,6 +396,28 @@ def cmd_robustness_study(args: argparse.Namespace) -> int:
     return _study(args, compute, write_robustness, "robustness")
 
 
+def cmd_adapt(args: argparse.Namespace) -> int:
+    from lbcl_mj.api import adapt
+
+    check_output_file(args.out, "--out")
+    result = adapt(
+        args.model,
+        args.out,
+        joints=args.joints,
+        keep_mass=args.keep_mass,
+        torque_limit=args.torque_limit,
+    )
+    for line in result.changes:
+        print(f"  {line}")
+    for line in result.warnings:
+        print(f"lbcl-mj: warning: {line}", file=sys.stderr)
+    print(
+        f"wrote {args.out} ({len(result.changes)} changes); check it: "
+        f"lbcl-mj check-truth {args.out}"
+    )
+    return 0
+
+
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
@@ -420,5 +442,6 @@ COMMANDS = {
     "stack-study": cmd_stack_study,
     "excitation-study": cmd_excitation_study,
     "robustness-study": cmd_robustness_study,
+    "adapt": cmd_adapt,
     "compile": cmd_compile,
 }
