@@ -76,3 +76,28 @@ def test_an_unreadable_cache_file_is_fitted_again_not_trusted(tmp_path, monkeypa
     setup.plant.close()
     assert not hit and np.all(np.isfinite(fit.theta))
     assert scenario_oracle(sc, build(sc))[1]  # rewritten: now a hit
+
+
+def test_a_truncated_or_empty_cache_entry_is_refitted_with_a_note(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("LBCL_MJ_CACHE", str(tmp_path))
+    sc = small(oracle={"sigma": 5e-6})
+    with build(sc) as setup:
+        good, _ = scenario_oracle(sc, setup)
+    path = tmp_path / "oracle" / f"{oracle_key(sc)}.npz"
+    for damage in (path.read_bytes()[:100], b""):  # a truncated zip; 0 bytes
+        path.write_bytes(damage)
+        with build(sc) as setup:
+            fit, hit = scenario_oracle(sc, setup)
+        assert not hit and "does not load" in capsys.readouterr().err
+        np.testing.assert_array_equal(fit.theta, good.theta)
+
+
+def test_an_unwritable_cache_location_costs_no_result(tmp_path, monkeypatch, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("LBCL_MJ_CACHE", str(blocker))  # a file where the folder should be
+    sc = small(oracle={"sigma": 6e-6})
+    with build(sc) as setup:
+        fit, hit = scenario_oracle(sc, setup)
+    assert not hit and np.all(np.isfinite(fit.theta))
+    assert "θ* not cached" in capsys.readouterr().err and blocker.read_text() == "not a folder"

@@ -6,6 +6,7 @@ every error a user can cause to one line and exit status 2 (README, "Exit status
 
 from __future__ import annotations
 
+import os
 import sys
 import traceback
 
@@ -38,6 +39,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("lbcl-mj: interrupted; files written so far are complete", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout closed by its reader (`| head`): the files are complete
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

@@ -260,31 +260,29 @@ def torque_limits(m: mujoco.MjModel) -> tuple[Array, Array]:
 
 def contact_pairs(m: mujoco.MjModel) -> list[tuple[int, int]]:
     """Geom pairs MuJoCo's collision detection would test (contype/conaffinity, same or
-    parent-child weld bodies filtered, <exclude>), unless contacts are disabled."""
+    parent-child weld bodies filtered, <exclude>), unless contacts are disabled. Only geoms
+    that can collide at all are paired (a model's thousands of visual geoms cost nothing), and
+    the pairs are tested in arrays, not one by one."""
     off = int(mujoco.mjtDisableBit.mjDSBL_CONTACT) | int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
     if m.opt.disableflags & off:
         return []
-    filterparent = not m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_FILTERPARENT)
-    excluded = set(int(s) for s in m.exclude_signature)
-    weld, pairs = m.body_weldid, []
-    for g1 in range(m.ngeom):
-        for g2 in range(g1 + 1, m.ngeom):
-            if not (
-                m.geom_contype[g1] & m.geom_conaffinity[g2]
-                or m.geom_contype[g2] & m.geom_conaffinity[g1]
-            ):
-                continue
-            b1, b2 = int(m.geom_bodyid[g1]), int(m.geom_bodyid[g2])
-            w1, w2 = int(weld[b1]), int(weld[b2])
-            if w1 == w2:
-                continue
-            p1, p2 = int(weld[m.body_parentid[w1]]), int(weld[m.body_parentid[w2]])
-            if filterparent and w1 and w2 and (w1 == p2 or w2 == p1):
-                continue
-            if ((min(b1, b2) << 16) + max(b1, b2)) in excluded:
-                continue
-            pairs.append((g1, g2))
-    return pairs
+    live = np.flatnonzero((m.geom_contype != 0) | (m.geom_conaffinity != 0))
+    if len(live) < 2:
+        return []
+    g1, g2 = np.triu_indices(len(live), k=1)
+    g1, g2 = live[g1], live[g2]
+    ct, ca = m.geom_contype, m.geom_conaffinity
+    ok = ((ct[g1] & ca[g2]) != 0) | ((ct[g2] & ca[g1]) != 0)
+    b1, b2 = m.geom_bodyid[g1], m.geom_bodyid[g2]
+    w1, w2 = m.body_weldid[b1], m.body_weldid[b2]
+    ok &= w1 != w2
+    if not m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_FILTERPARENT):
+        p1, p2 = m.body_weldid[m.body_parentid[w1]], m.body_weldid[m.body_parentid[w2]]
+        ok &= ~((w1 != 0) & (w2 != 0) & ((w1 == p2) | (w2 == p1)))
+    if len(m.exclude_signature):
+        signature = (np.minimum(b1, b2).astype(np.int64) << 16) + np.maximum(b1, b2)
+        ok &= ~np.isin(signature, m.exclude_signature.astype(np.int64))
+    return [(int(a), int(b)) for a, b in zip(g1[ok], g2[ok], strict=True)]
 
 
 def _check_contacts(m: mujoco.MjModel, out: Problems) -> None:

@@ -40,7 +40,10 @@ def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) ->
             None,
             f"scenario file not found (here, nor among the shipped ones in {shipped.scenarios()})",
         )
-    text = path.read_bytes()
+    try:
+        text = path.read_bytes()
+    except OSError as exc:  # permissions, a folder, a loop: one line naming the file
+        raise ScenarioError(name, None, f"cannot read it: {exc.strerror or exc}") from None
     if path.suffix.lower() in MODEL_SUFFIXES or text.lstrip()[:1] == b"<":
         raise ScenarioError(
             name,

@@ -251,7 +251,11 @@ class Scenario:
 
     def model_path(self) -> Path:
         """The plant's MJCF, resolved against the scenario file's folder."""
-        return (Path(self.base_dir) / self.plant.model).resolve()
+        path = Path(self.base_dir) / self.plant.model
+        try:
+            return path.resolve()
+        except (OSError, RuntimeError):  # a symlink loop: "not found" when it is opened
+            return path.absolute()
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as resolved (every value, defaults included)."""

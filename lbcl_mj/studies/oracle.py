@@ -18,6 +18,8 @@ small: on a loaded machine more threads only wait for each other).
 from __future__ import annotations
 
 import os
+import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +51,15 @@ def oracle_key(sc, region: str = REGIONS[0]) -> str:
     return f"v{VERSION}-{fp}" + ("" if region == REGIONS[0] else "-trajectory")
 
 
+def _warn(text: str) -> None:
+    print(f"lbcl-mj: warning: {text}", file=sys.stderr)
+
+
 def _load(path: Path) -> OracleFit | None:
+    """The cached θ*, or None: absent, or damaged (said in one line; it is fitted again and
+    the entry overwritten — a cache never costs a result)."""
+    if not path.is_file():
+        return None
     try:
         with np.load(path) as z:
             return OracleFit(
@@ -59,11 +69,24 @@ def _load(path: Path) -> OracleFit | None:
                 tuple(z["costs"].tolist()),
                 float(z["sigma"]),
             )
-    except (OSError, ValueError, KeyError):
-        return None  # absent or unreadable: fit again
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        _warn(f"the cached θ* {path} does not load ({type(exc).__name__}): fitting it again")
+        return None
 
 
 def _save(path: Path, fit: OracleFit) -> None:
+    """Cache θ*; a cache location that cannot be written is skipped with a warning (the fit is
+    returned all the same)."""
+    try:
+        _write(path, fit)
+    except OSError as exc:
+        _warn(
+            f"θ* not cached: {path.parent} cannot be written ({exc.strerror or exc}); set "
+            "LBCL_MJ_CACHE to a writable folder to keep oracle fits between runs"
+        )
+
+
+def _write(path: Path, fit: OracleFit) -> None:
     with atomic_path(path, suffix=".npz") as tmp:
         np.savez(
             tmp,
