@@ -101,3 +101,19 @@ def test_an_unwritable_cache_location_costs_no_result(tmp_path, monkeypatch, cap
         fit, hit = scenario_oracle(sc, setup)
     assert not hit and np.all(np.isfinite(fit.theta))
     assert "θ* not cached" in capsys.readouterr().err and blocker.read_text() == "not a folder"
+
+
+def test_the_fingerprint_sees_a_seventh_digit_of_the_model(tmp_path):
+    from conftest import REPO
+
+    from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.scenario.fingerprint import fingerprint
+
+    for name in ("scene_arm2dof.xml", "arm2dof.xml"):
+        (tmp_path / name).write_text((REPO / "models" / name).read_text())
+    text = (REPO / "scenarios" / "arm" / "circular.toml").read_text()
+    (tmp_path / "s.toml").write_text(text.replace("../../models/", ""))
+    before = fingerprint(load_scenario(tmp_path / "s.toml"))
+    arm = tmp_path / "arm2dof.xml"
+    arm.write_text(arm.read_text().replace('mass="1.2"', 'mass="1.20000012"'))
+    assert fingerprint(load_scenario(tmp_path / "s.toml")) != before

@@ -7,6 +7,7 @@ every error a user can cause to one line and exit status 2 (README, "Exit status
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import traceback
 
@@ -18,7 +19,32 @@ from lbcl_mj.studies.pool import JobError
 INTERNAL = 1  # a bug, or a worker process that died: not something the input caused
 
 
+STOPPED = {"signal": None}  # the signal that stopped the command, if one did
+EXIT_FOR = {signal.SIGTERM: 143, signal.SIGHUP: 129}  # 128 + the signal's number
+
+
+def _stop(signum, frame) -> None:
+    """SIGTERM and SIGHUP stop the command as Ctrl-C does (every finished result kept, the
+    workers stopped); the exit status then says which signal it was."""
+    STOPPED["signal"] = signum
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    try:
+        handlers = {s: signal.signal(s, _stop) for s in EXIT_FOR}
+    except ValueError:  # not the main thread (an embedding program): its own handlers stay
+        handlers = {}
+    try:
+        code = _main(argv)
+    finally:
+        for s, h in handlers.items():
+            signal.signal(s, h)
+    stopped, STOPPED["signal"] = STOPPED["signal"], None
+    return EXIT_FOR[stopped] if stopped is not None and code == 130 else code
+
+
+def _main(argv: list[str] | None = None) -> int:
     try:
         args = parser().parse_args(argv)
     except SystemExit as exc:  # a bad argument (one line, status 2) or --help (0)
@@ -37,7 +63,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"lbcl-mj: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("lbcl-mj: interrupted; files written so far are complete", file=sys.stderr)
+        how = "interrupted" if STOPPED["signal"] is None else "stopped by a signal"
+        print(f"lbcl-mj: {how}; files written so far are complete", file=sys.stderr)
         return 130
     except BrokenPipeError:  # stdout closed by its reader (`| head`): the files are complete
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -1,8 +1,12 @@
 """Jobs on a process pool that stops at once on Ctrl-C and names the job that failed.
 
 The terminal sends SIGINT to the whole process group; the pool's workers ignore it, and the
-parent, on KeyboardInterrupt, terminates the workers — runs in progress are dropped (they are
-unfinished), every result already yielded is the caller's — and re-raises. Results arrive as
+parent, on KeyboardInterrupt (also raised for SIGTERM and SIGHUP, ``lbcl_mj/cli``), terminates
+the workers; every worker also dies with its parent (Linux's parent-death signal), so even a
+``kill -9`` of the command leaves none running. Jobs are submitted lazily, a few per worker in
+flight, so queueing a huge sweep takes no time and Ctrl-C is honoured at once — runs in
+progress are dropped (they are unfinished), every result already yielded is the caller's —
+and re-raises. Results arrive as
 they finish, with their job's index. With one worker (or one job) everything runs in this
 process, where a Ctrl-C interrupts the run itself.
 
@@ -15,7 +19,9 @@ or a pool that waits for ever.
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
+import os
 import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -47,8 +53,22 @@ def describe(job: Any) -> str:
     return job.describe() if hasattr(job, "describe") else repr(job)
 
 
-def _ignore_sigint() -> None:
+PR_SET_PDEATHSIG = 1  # Linux prctl: the signal a process gets when its parent dies
+IN_FLIGHT = 2  # jobs queued per worker: submitted lazily, so queueing is never the work
+
+
+def _worker_init() -> None:
+    """In every worker: ignore SIGINT and SIGTERM (the parent stops the pool), restore the
+    default SIGHUP, and die with the parent — a ``kill -9`` of the command leaves no worker."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the parent's own handlers still stop it
+        pass
+    if os.getppid() == 1:  # the parent died before prctl took effect
+        os._exit(1)
 
 
 def _call(fn: Callable, job: Any) -> Any:
@@ -71,9 +91,12 @@ def _in_flight(jobs: Sequence, pending: dict[Future, int], i: int, workers: int)
 
 def _pooled(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, Any]]:
     ctx = multiprocessing.get_context("fork")
-    pool = ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_ignore_sigint)
-    pending: dict[Future, int] = {pool.submit(_call, fn, job): i for i, job in enumerate(jobs)}
+    workers = min(workers, len(jobs))
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init)
+    pending: dict[Future, int] = {}
+    queue = iter(enumerate(jobs))
     try:
+        _fill(pool, fn, queue, pending, IN_FLIGHT * workers)
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(done, key=pending.__getitem__):
@@ -84,10 +107,20 @@ def _pooled(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, A
                     raise JobError(_in_flight(jobs, pending, i, workers), None) from None
                 except Exception as exc:
                     raise JobError([jobs[i]], exc) from exc
+            _fill(pool, fn, queue, pending, IN_FLIGHT * workers)
         pool.shutdown(wait=True)
-    except BaseException:  # Ctrl-C, a job's error, or the caller stopped iterating
+    except BaseException:  # Ctrl-C, SIGTERM, a job's error, or the caller stopped iterating
         _terminate(pool)
         raise
+
+
+def _fill(pool, fn: Callable, queue, pending: dict[Future, int], limit: int) -> None:
+    """Submit jobs until ``limit`` are in flight (lazily: a 300 000-job sweep queues a few)."""
+    while len(pending) < limit:
+        item = next(queue, None)
+        if item is None:
+            return
+        pending[pool.submit(_call, fn, item[1])] = item[0]
 
 
 def imap_unordered(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, Any]]:

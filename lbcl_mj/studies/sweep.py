@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import sys
 import time
 import traceback
@@ -184,14 +185,18 @@ def check_dask_address(address: str | None) -> None:
         ) from None
 
 
+MAX_LOCAL = 4 * (os.cpu_count() or 1)  # --dask local: at most this many worker processes
+
+
 def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str, Any]]:
     from dask.distributed import Client, LocalCluster
     from dask.distributed import as_completed as dask_completed
 
     cluster = None
-    if address == "local":
+    if address == "local":  # never more processes than jobs, nor than MAX_LOCAL
+        n = max(1, min(workers, len(jobs), MAX_LOCAL))
         cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
         )
     try:
         client = Client(cluster or address, timeout=DASK_TIMEOUT)
