@@ -84,3 +84,39 @@ def test_jobs_are_submitted_lazily_so_a_huge_queue_costs_nothing():
     assert time.perf_counter() - t0 < 5  # not 300 000 futures first
     assert first[1] in range(2 * IN_FLIGHT)
     results.close()  # stops the pool
+
+
+def test_an_unreachable_or_silent_scheduler_stops_in_one_line_with_no_folder(tmp_path, capsys):
+    import socket
+    import threading
+
+    from lbcl_mj.cli import main
+    from lbcl_mj.studies import sweep
+
+    sc = tmp_path / "s.toml"
+    sc.write_text(f'name = "s"\n[sim]\nduration = 1.0\n[plant]\nmodel = "{MODEL}"\n')
+    free = socket.socket()
+    free.bind(("127.0.0.1", 0))
+    port = free.getsockname()[1]
+    free.close()  # nothing listens there now
+    args = ["sweep", str(sc), "--seeds", "1", "--out", str(tmp_path / "o")]
+    assert main([*args, "--dask", f"tcp://127.0.0.1:{port}"]) == 2
+    assert "cannot reach the scheduler" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+    silent = socket.socket()  # accepts the connection, never answers
+    silent.bind(("127.0.0.1", 0))
+    silent.listen(5)
+    accepted = []
+    threading.Thread(target=lambda: accepted.append(silent.accept()), daemon=True).start()
+    old, sweep.DASK_DEADLINE = sweep.DASK_DEADLINE, 3.0
+    try:
+        t0 = time.perf_counter()
+        address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
+        assert main([*args, "--dask", address]) == 2
+        assert time.perf_counter() - t0 < 20
+    finally:
+        sweep.DASK_DEADLINE = old
+        silent.close()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ("no answer within" in err[0] or "cannot reach" in err[0])
+    assert not (tmp_path / "o").exists()

@@ -253,12 +253,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         load_failures,
         load_results,
         plan,
+        reach_dask,
         sweep,
         unmodified_paper,
     )
 
     check_dask_address(args.dask)
     jobs = plan(args.scenarios, args.laws, args.seeds, _changes(args))
+    reach_dask(args.dask)  # before the folder: an unreachable scheduler leaves nothing behind
     make_output_dir(args.out, "--out")
     counts = sweep(jobs, args.out, args.workers, args.dask)
     if counts.interrupted:

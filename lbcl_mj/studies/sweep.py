@@ -30,6 +30,7 @@ import contextlib
 import json
 import os
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
@@ -186,10 +187,50 @@ def check_dask_address(address: str | None) -> None:
 
 
 MAX_LOCAL = 4 * (os.cpu_count() or 1)  # --dask local: at most this many worker processes
+DASK_DEADLINE = 15.0  # [s] the whole connection to a scheduler, handshake included
+
+
+def connect(address, deadline: float | None = None):
+    """A dask Client for ``address`` (an address, or a LocalCluster) within ``deadline``
+    seconds in all — a scheduler that accepts the connection and never answers does not hang
+    the command (Client's own timeout does not bound the handshake); ConfigError otherwise."""
+    from dask.distributed import Client
+
+    deadline = DASK_DEADLINE if deadline is None else deadline
+    box: dict[str, Any] = {}
+
+    def attempt() -> None:
+        try:
+            box["client"] = Client(address, timeout=min(DASK_TIMEOUT, deadline))
+        except BaseException as exc:  # reported below, in the caller's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True)
+    thread.start()
+    thread.join(deadline)
+    name = address if isinstance(address, str) else "local"
+    if thread.is_alive() or "client" not in box:
+        why = (
+            f"no answer within {deadline:g} s (handshake included)"
+            if thread.is_alive()
+            else f"cannot reach the scheduler ({box.get('error')})"
+        )
+        raise ConfigError(
+            f"--dask {name}: {why}; expected 'local' or the address of a running scheduler, "
+            "such as tcp://HOST:8786"
+        )
+    return box["client"]
+
+
+def reach_dask(address: str | None) -> None:
+    """Before any folder is made: a scheduler address is reached (and let go) within the
+    deadline, or the command stops in one line, exit 2."""
+    if address and address != "local":
+        connect(address).close()
 
 
 def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str, Any]]:
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import LocalCluster
     from dask.distributed import as_completed as dask_completed
 
     cluster = None
@@ -199,14 +240,11 @@ def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str
             n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
         )
     try:
-        client = Client(cluster or address, timeout=DASK_TIMEOUT)
-    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        client = connect(cluster or address)
+    except ConfigError:
         if cluster is not None:
             cluster.close()
-        raise ConfigError(
-            f"--dask {address}: cannot reach the scheduler ({exc}); expected "
-            "'local' or an address such as tcp://HOST:8786"
-        ) from None
+        raise
     futures = client.map(execute, jobs, pure=False)
     try:
         for fut in dask_completed(futures):
