@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import pickle
 import sys
 import threading
 import time
@@ -103,8 +104,21 @@ def specialized(fn, *args):
     ``fn`` itself when not compiled."""
     if not ENABLED:
         return fn
-    entry = fn.compile(tuple(numba.typeof(a) for a in args))
+    signature = tuple(numba.typeof(a) for a in args)
+    try:
+        entry = fn.compile(signature)
+    except DAMAGED as exc:  # a truncated or corrupt cache entry: never a lost command
+        print(
+            f"lbcl-mj: warning: numba's cache entry for {fn.__name__} does not load "
+            f"({type(exc).__name__}): compiling it again",
+            file=sys.stderr,
+        )
+        fn._cache.flush()  # forget the damaged index; the compile below writes a new one
+        entry = fn.compile(signature)
     return entry if callable(entry) else fn
+
+
+DAMAGED = (pickle.UnpicklingError, EOFError, ValueError, OSError)  # what a bad entry raises
 
 
 ANNOUNCE_AFTER = 1.5  # [s] longer than a load from numba's cache: it is compiling

@@ -35,3 +35,8 @@ class ModelError(LbclError):
 
 class NativeCallbackError(LbclError):
     """MuJoCo's passive-force callback is taken by someone else, or fails its self-check."""
+
+
+def one_line(message: object) -> str:
+    """A library's message (MuJoCo's, Pinocchio's, TOML's) folded onto one line."""
+    return "; ".join(part.strip() for part in str(message).splitlines() if part.strip())

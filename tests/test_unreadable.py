@@ -46,3 +46,21 @@ def test_a_reader_that_closes_the_pipe_early_is_not_an_error(tmp_path):
     )
     assert "Traceback" not in done.stderr and "BrokenPipe" not in done.stderr
     assert (tmp_path / "o" / "results.json").is_file()
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        "this is not XML",
+        '<mujoco><worldbody><body><inertial mass="nan" pos="0 0 0" diaginertia="1 1 1"/>'
+        "<joint/></body></worldbody></mujoco>",
+        '<mujoco><include file="missing.xml"/></mujoco>',
+    ],
+)
+def test_a_model_mujoco_refuses_is_one_line(tmp_path, capsys, model):
+    (tmp_path / "m.xml").write_text(model)
+    text = (ARM / "circular.toml").read_text().replace("../../models/scene_arm2dof.xml", "m.xml")
+    (tmp_path / "s.toml").write_text(text)
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "m.xml" in err[0], err

@@ -31,7 +31,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from lbcl_mj.errors import ModelError
+from lbcl_mj.errors import ModelError, one_line
 
 V_S = 0.05  # the Coulomb numerics' tanh width for converted frictionloss [rad/s]
 _JNT = mujoco.mjtJoint
@@ -111,7 +111,7 @@ def adapt(
         spec = mujoco.MjSpec.from_file(str(path))
         m = spec.compile()
     except ValueError as exc:
-        raise ModelError(f"{path}: MuJoCo cannot compile it: {exc}") from None
+        raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
     changes, warnings = [], []
     chain = _chain(m, joints)
     if not chain:
@@ -199,5 +199,5 @@ def adapt(
         spec.compile()
         xml = spec.to_xml()
     except ValueError as exc:
-        raise ModelError(f"{path}: the adapted model does not compile: {exc}") from None
+        raise ModelError(f"{path}: the adapted model does not compile: {one_line(exc)}") from None
     return Adapted(xml=xml, changes=tuple(changes), warnings=tuple(warnings))

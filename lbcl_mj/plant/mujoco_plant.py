@@ -26,7 +26,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from lbcl_mj.errors import ConfigError, ModelError
+from lbcl_mj.errors import ConfigError, ModelError, one_line
 from lbcl_mj.plant import native_force
 from lbcl_mj.plant.friction import CoulombFriction, read_friction
 from lbcl_mj.plant.input_map import PlantIO, write_ctrl
@@ -68,8 +68,7 @@ def load_model(path: str | Path) -> mujoco.MjModel:
     try:
         return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
-        words = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
-        raise ModelError(f"{path}: MuJoCo cannot compile it: {words}") from None
+        raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
 
 
 @dataclass(frozen=True)

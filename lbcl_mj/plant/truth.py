@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from lbcl_mj.errors import ConfigError, ModelError
+from lbcl_mj.errors import ConfigError, ModelError, one_line
 from lbcl_mj.plant.friction import CoulombFriction
 from lbcl_mj.plant.intake import ArmInfo
 from lbcl_mj.plant.mjcf import flatten
@@ -59,7 +59,7 @@ def pinocchio_model(path: str | Path, mj_model: mujoco.MjModel | None = None) ->
             fh.write(flatten(path))
         model = pin.buildModelFromMJCF(tmp)
     except (ValueError, RuntimeError) as exc:
-        raise ModelError(f"{path}: Pinocchio cannot read it: {exc}") from None
+        raise ModelError(f"{path}: Pinocchio cannot read it: {one_line(exc)}") from None
     finally:
         os.unlink(tmp)
     if model.nv != mj_model.nv:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from lbcl_mj import shipped
-from lbcl_mj.errors import ConfigError, ScenarioError
+from lbcl_mj.errors import ConfigError, ScenarioError, one_line
 from lbcl_mj.observer import settling_time
 from lbcl_mj.scenario.fit import fit_to_model
 from lbcl_mj.scenario.schema import NOT_FROM_TOML, RENAMED, Scenario
@@ -54,7 +54,7 @@ def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) ->
     try:
         raw = tomllib.loads(text.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ScenarioError(name, None, f"not valid TOML: {exc}") from None
+        raise ScenarioError(name, None, f"not valid TOML: {one_line(exc)}") from None
     for key, value in (changes or {}).items():
         _set_dotted(raw, key, value)
     _refuse_renamed(raw, name)
