@@ -78,3 +78,20 @@ def test_thousands_of_visual_geoms_cost_no_pair_tests():
         return [(int(m.geom_bodyid[a]), int(m.geom_bodyid[b])) for a, b in pairs]
 
     assert bodies(big, contact_pairs(big)) == bodies(small, reference_pairs(small))
+
+
+def test_the_intake_runs_once_per_model_text(monkeypatch):
+    from conftest import ARM
+
+    from lbcl_mj.plant import mujoco_plant
+    from lbcl_mj.runs import run
+    from lbcl_mj.scenario import load_scenario
+
+    calls = []
+    original = mujoco_plant.inspect_arm
+    monkeypatch.setattr(mujoco_plant, "_COMPILED", {})
+    monkeypatch.setattr(mujoco_plant, "inspect_arm", lambda m, p: calls.append(p) or original(m, p))
+    sc = load_scenario(ARM / "circular.toml", {"sim.duration": 0.2})
+    run(sc, "alg1", 0)
+    run(sc, "baseline", 0)
+    assert len(calls) == 1
