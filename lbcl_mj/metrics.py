@@ -131,11 +131,11 @@ def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, floa
     peak of the 1-s trailing RMS of ‖f − f̂‖ after it, and the time to recover — from the event
     to the first step whose 1-s window lies after it and whose RMS is within 20 % of the level
     before (None: not recovered within the run; the shortest time it can report is the 1 s
-    window)."""
+    window). The run reaches t_event (runs.finish checks)."""
     t = series["t"]
     f_err = series["f"] - series["f_hat"]
     before = (t >= t_event - RECOVERY_SPAN) & (t < t_event)
-    after = (t >= max(t_event, t[-1] - RECOVERY_SPAN)) if len(t) else before
+    after = t >= max(t_event, t[-1] - RECOVERY_SPAN)
     level = trailing_rms(t, f_err, RECOVERY_WINDOW)
     past = t >= t_event + RECOVERY_WINDOW - 1e-9
     pre = rms_norm(f_err[before])
@@ -154,15 +154,17 @@ def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, floa
 TRACKING_FAILED = 0.5  # RMS ‖e‖ above this fraction of the reference's RMS size: failed [-]
 
 
-def validity_metrics(series: dict[str, Array], truth_tol: float, integration_tol: float) -> dict:
+def validity_metrics(
+    series: dict[str, Array], truth_tol: float, integration_tol: float, first_order: bool = True
+) -> dict:
     """The truth rule and the integration rule (docs/decisions.md, "The truth rule"): the
     residual |q̈_MuJoCo − (f + u)| and the integration gap |Δq̇/h − q̈| per step, each over
-    max(1, |q̈|); their worst values, and whether they hold."""
+    max(1, |q̈|); their worst values, and whether they hold. The integration rule applies to a
+    ``first_order`` step only (not RK4: scoring.integration_gap)."""
     scale = series["truth_scale"]
     rel = _worst(series["truth_residual"] / scale) if len(scale) else float("nan")
     gap = _worst(series["integration_gap"])
     gap_rel = _worst(series["integration_gap"] / scale) if len(scale) else float("nan")
-    applies = bool(np.any(np.isfinite(series["integration_gap"])))  # RK4: all NaN, no rule
     return {
         "truth_residual_rel_max": rel,
         "truth_tolerance": truth_tol,
@@ -170,8 +172,8 @@ def validity_metrics(series: dict[str, Array], truth_tol: float, integration_tol
         "integration_gap_max": gap,
         "integration_gap_rel_max": gap_rel,
         "integration_tolerance": integration_tol,
-        "integration_valid": bool(gap_rel <= integration_tol) if applies else True,
-        "integration_rule": "first-order step" if applies else "not tested (RK4)",
+        "integration_valid": bool(gap_rel <= integration_tol) if first_order else True,
+        "integration_rule": "first-order step" if first_order else "not tested (RK4)",
     }
 
 

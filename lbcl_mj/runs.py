@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import platform
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -40,6 +41,7 @@ class RunResult:
     diverged: bool = False
     reason: str | None = None
     interrupted: bool = False
+    extra: Any = None  # what run(..., after=) computed on the run's setup
 
 
 NPY_MAGIC = b"\x93NUMPY"  # the first bytes of every .npy file
@@ -79,10 +81,16 @@ def load_theta0(path: str | Path, rho: int) -> Array:
 
 
 def run(
-    sc: Scenario, law: str | None = None, seed: int | None = None, theta0: Array | None = None
+    sc: Scenario,
+    law: str | None = None,
+    seed: int | None = None,
+    theta0: Array | None = None,
+    after: Callable[[Setup, RunResult], Any] | None = None,
 ) -> tuple[RunResult, Array]:
     """Simulate and score; θ̂(0) is ``theta0`` if given, else drawn from ``seed`` (default: the
-    scenario's). Returns the result and the θ̂(0) used."""
+    scenario's). Returns the result and the θ̂(0) used. ``after(setup, result)`` runs in the
+    run's own setup before it closes (a comparator on the run's record), its value kept in
+    ``result.extra``."""
     seed = sc.seed if seed is None else seed  # θ̂(0)'s draw, and the sensing noise's stream
     with build(sc, law) as setup:
         if theta0 is None:
@@ -100,7 +108,10 @@ def run(
             events=events_for(sc, setup.net.n_out, setup.steps),
             compile_also=prepare_scoring,
         )
-        return finish(setup, sim), theta0
+        result = finish(setup, sim)
+        if after is not None:
+            result.extra = after(setup, result)
+        return result, theta0
 
 
 def finish(setup: Setup, sim: Simulated) -> RunResult:
@@ -129,7 +140,11 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     metrics.update(coverage(bands))
     reason = divergence_reason(sim.code, sc.sim.max_state)
     m = sc.metrics
-    metrics.update(validity_metrics(series, m.truth_tolerance, m.integration_tolerance))
+    metrics.update(
+        validity_metrics(
+            series, m.truth_tolerance, m.integration_tolerance, setup.plant.first_order
+        )
+    )
     metrics["integration_cause"] = None
     if not metrics["integration_valid"] and np.any(np.isfinite(series["integration_gap"])):
         k = int(np.nanargmax(series["integration_gap"] / series["truth_scale"]))

@@ -7,7 +7,10 @@ batch, with the same definitions as decision D6, on the *true* state:
 - f(X_k) on the recorded states (the paper's drift, or Pinocchio for an arm) — Pinocchio never
   runs inside the control step;
 - Δ̃_k = f(X_k) + u_k − Δ̂_k (the observer's error) and the truth residual
-  max_j |q̈_MuJoCo,k − (f(X_k) + u_k)|_j: how exactly the truth describes the plant;
+  max_j |q̈_MuJoCo,k − (f(X_k) + u_k)|_j: how exactly the truth describes the plant — u_k the
+  u that reached the arm (``u_applied``: the command, unless ``[actuation]`` or ``[events]``
+  say otherwise); the integration gap |Δq̇/h − q̈_MuJoCo| of each control step's first
+  physics step;
 - the off-trajectory error mean_j ‖f(X_OT,j) − Φ(X_OT,j, θ̂_k)‖ at every step, with f(X_OT)
   evaluated once per setup (``Setup.f_ot``);
 - f is always the truth of the moment: after a payload change (sim/events.py) the loaded

@@ -231,65 +231,63 @@ def _check_truth(sub) -> None:
     )
 
 
-def _ablation(sub) -> None:
-    a = sub.add_parser("ablation", help="paper as printed → as run, one change at a time; γ3 scan")
-    a.add_argument("--seeds", type=seed_list, default="10", help=SEEDS_HELP)
-    a.add_argument("--no-scan", action="store_true", help="the ablation only, no γ3 scan")
-    a.add_argument("--out", type=Path, default=Path("out/ablation"), help="output folder")
+def _study(sub, name: str, help: str, seeds: str, out: str, description: str | None = None):
+    """A study's parser: --seeds (default ``seeds``), --out (default out/``out``), --workers."""
+    a = sub.add_parser(name, help=help, description=description)
+    a.add_argument("--seeds", type=seed_list, default=seeds, help=SEEDS_HELP)
+    a.add_argument("--out", type=Path, default=Path("out") / out, help="output folder")
     a.add_argument(
         "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
     )
+    return a
+
+
+def _ablation(sub) -> None:
+    a = _study(
+        sub,
+        "ablation",
+        "paper as printed → as run, one change at a time; γ3 scan",
+        "10",
+        "ablation",
+    )
+    a.add_argument("--no-scan", action="store_true", help="the ablation only, no γ3 scan")
 
 
 def _stack_study(sub) -> None:
-    a = sub.add_parser("stack-study", help="stack policies × laws on every paper and arm scenario")
-    a.add_argument("--seeds", type=seed_list, default="10", help=SEEDS_HELP)
-    a.add_argument("--out", type=Path, default=Path("out/stack_study"), help="output folder")
-    a.add_argument(
-        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    _study(
+        sub,
+        "stack-study",
+        "stack policies × laws on every paper and arm scenario",
+        "10",
+        "stack_study",
     )
 
 
 def _excitation(sub) -> None:
-    a = sub.add_parser(
+    _study(
+        sub,
         "excitation-study",
-        help="graded references × the laws: where f is learned, by coverage of Ω",
-        description="The graded-excitation references of scenarios/excitation/ on the paper's "
-        "plant and the arm: coverage of Ω, the stack's excitation, FE, errors by distance from "
-        "the data, improvements with intervals. Example: lbcl-mj excitation-study --seeds 20",
-    )
-    a.add_argument("--seeds", type=seed_list, default="20", help=SEEDS_HELP)
-    a.add_argument(
-        "--out",
-        type=Path,
-        default=Path("out/excitation"),
-        help="output folder",
-    )
-    a.add_argument(
-        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+        "graded references × the laws: where f is learned, by coverage of Ω",
+        "20",
+        "excitation",
+        "The graded-excitation references of scenarios/excitation/ on the paper's plant and the "
+        "arm: coverage of Ω, the stack's excitation, FE, errors by distance from the data, "
+        "improvements with intervals.",
     )
 
 
 def _robustness(sub) -> None:
-    a = sub.add_parser(
+    _study(
+        sub,
         "robustness-study",
-        help="sensing, drive and payload imperfections × the laws: how each degrades",
-        description="The arm on the circular reference under encoder quantization, velocity "
-        "by differences (with and without a 30 Hz low-pass), position noise, sensing and drive "
-        "delays, torque noise and a payload change at t = 50 s, each at two levels, for "
-        "Algorithm 1 (window and maxmin stacks), Algorithm 2, the baseline and the rigid-body "
-        "RLS comparator: errors, band errors, diverged runs, FE, recovery, paired improvements. "
-        "Example: lbcl-mj robustness-study --seeds 10",
-    )
-    a.add_argument("--seeds", type=seed_list, default="10", help=SEEDS_HELP)
-    a.add_argument(
-        "--out",
-        type=Path,
-        default=Path("out/robustness"),
-        help="output folder",
-    )
-    a.add_argument(
-        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+        "sensing, drive and payload imperfections × the laws: how each degrades",
+        "10",
+        "robustness",
+        "The arm on the circular reference under encoder quantization, velocity by differences "
+        "(with and without a 30 Hz low-pass), position noise, sensing and drive delays, torque "
+        "noise and a payload change at t = 50 s, each at two levels, for Algorithm 1 (window "
+        "and maxmin stacks), Algorithm 2, the baseline and the rigid-body RLS comparator: "
+        "errors, band errors, diverged runs, FE, recovery, paired improvements.",
     )
 
 

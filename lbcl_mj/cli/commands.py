@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from importlib import import_module
 from pathlib import Path
 
 import numpy as np
@@ -56,12 +57,7 @@ def _duration(seconds: float) -> str:
     return f"{int(seconds // 60)} min {seconds % 60:02.0f} s"
 
 
-def _progress(i: int, n: int, job) -> None:
-    """The progress line of the jobs of one command (module-level: one ETA per command)."""
-    _PROGRESS(i, n, job)
-
-
-_PROGRESS = Progress()
+_progress = Progress()  # the progress line of the jobs of one command
 
 
 def _quiet(args: argparse.Namespace):
@@ -260,9 +256,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     check_dask_address(args.dask)
     jobs = plan(args.scenarios, args.laws, args.seeds, _changes(args))
-    reach_dask(args.dask)  # before the folder: an unreachable scheduler leaves nothing behind
+    client = reach_dask(args.dask)  # before the folder: an unreachable one leaves nothing
     make_output_dir(args.out, "--out")
-    counts = sweep(jobs, args.out, args.workers, args.dask)
+    try:
+        counts = sweep(jobs, args.out, args.workers, args.dask, client=client)
+    finally:
+        if client is not None:
+            client.close()  # (idempotent: the sweep closes it when it used it)
     if counts.interrupted:
         print(
             f"\nlbcl-mj: interrupted: {counts.ran} runs finished now and kept "
@@ -368,34 +368,36 @@ def cmd_ablation(args: argparse.Namespace) -> int:
     return _study(args, compute, write_ablation, "ablation")
 
 
-def cmd_stack_study(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.stack_study import write_stack_study
-    from lbcl_mj.studies.stack_study import stack_study
+def _plain_study(study: str, writer: str, stem: str):
+    """The command of a study that takes only --seeds, --workers and --out: ``study`` and
+    ``writer`` as "module:function", imported when the command runs."""
 
-    def compute():
-        return stack_study(args.seeds, args.workers, progress=_quiet(args))
+    def command(args: argparse.Namespace) -> int:
+        run_it, write = (
+            getattr(import_module(m), f) for m, f in (x.split(":") for x in (study, writer))
+        )
+        return _study(
+            args, lambda: run_it(args.seeds, args.workers, progress=_quiet(args)), write, stem
+        )
 
-    return _study(args, compute, write_stack_study, "stack_study")
-
-
-def cmd_excitation_study(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.excitation import write_excitation
-    from lbcl_mj.studies.excitation import excitation_study
-
-    def compute():
-        return excitation_study(args.seeds, args.workers, progress=_quiet(args))
-
-    return _study(args, compute, write_excitation, "excitation")
+    return command
 
 
-def cmd_robustness_study(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.robustness import write_robustness
-    from lbcl_mj.studies.robustness import robustness_study
-
-    def compute():
-        return robustness_study(args.seeds, args.workers, progress=_quiet(args))
-
-    return _study(args, compute, write_robustness, "robustness")
+cmd_stack_study = _plain_study(
+    "lbcl_mj.studies.stack_study:stack_study",
+    "lbcl_mj.report.stack_study:write_stack_study",
+    "stack_study",
+)
+cmd_excitation_study = _plain_study(
+    "lbcl_mj.studies.excitation:excitation_study",
+    "lbcl_mj.report.excitation:write_excitation",
+    "excitation",
+)
+cmd_robustness_study = _plain_study(
+    "lbcl_mj.studies.robustness:robustness_study",
+    "lbcl_mj.report.robustness:write_robustness",
+    "robustness",
+)
 
 
 def cmd_adapt(args: argparse.Namespace) -> int:

@@ -11,6 +11,8 @@ import csv
 import io
 import math
 
+import numpy as np
+
 from lbcl_mj.studies.stats import wilson
 
 NA = "n/a"
@@ -62,7 +64,21 @@ def csv_text(header: list[str], rows: list[list]) -> str:
     return buf.getvalue()
 
 
-def count(k: int, n: int) -> str:
-    """ "4/10 (Wilson 95 %: 17–69 %)": a count of runs with its interval (studies/stats.py)."""
+def count(k: int, n: int, short: bool = False) -> str:
+    """ "4/10 (Wilson 95 %: 17–69 %)": a count of runs with its interval (studies/stats.py);
+    ``short``: "4/10 [17–69 %]", for a wide table."""
     lo, hi = wilson(k, n)
-    return f"{k}/{n}" if n == 0 else f"{k}/{n} (Wilson 95 %: {100 * lo:.0f}–{100 * hi:.0f} %)"
+    if n == 0:
+        return f"{k}/{n}"
+    if short:
+        return f"{k}/{n} [{100 * lo:.0f}–{100 * hi:.0f} %]"
+    return f"{k}/{n} (Wilson 95 %: {100 * lo:.0f}–{100 * hi:.0f} %)"
+
+
+def recovered(times: list[float | None], short: bool = False) -> str:
+    """Runs that recovered after their event (None: not within the run), and their median
+    time to recover (metrics.recovery_metrics)."""
+    back = [t for t in times if t is not None]
+    if not back:
+        return f"not recovered (0/{len(times)})"
+    return f"{count(len(back), len(times), short)}, median {float(np.median(back)):.3g} s"

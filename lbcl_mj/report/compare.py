@@ -20,7 +20,7 @@ from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
-from lbcl_mj.report.cells import count, csv_text, number, percent, spread
+from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
 from lbcl_mj.report.figures import write_band_figure, write_compare_figures
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import worse_than_zero
@@ -68,6 +68,9 @@ def _label(law: str) -> str:
     return get_law(law).label
 
 
+SAME = 5e-4  # |improvement| below this for every law: "no difference", no row
+
+
 def table(runs: dict[str, list[dict[str, Any]]]) -> str:
     """Markdown table in the paper's layout: metric rows, law columns; "n/a" where a law does
     not have the quantity (the baseline's stack), "–" for the baseline's own improvement."""
@@ -91,9 +94,6 @@ def table(runs: dict[str, list[dict[str, Any]]]) -> str:
             + " (no law differs from it at this precision).",
         ]
     return "\n".join(out) + "\n"
-
-
-SAME = 5e-4  # |improvement| below this for every law: "no difference", no row
 
 
 def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
@@ -502,12 +502,7 @@ def _event_lines(sc, runs: dict[str, list[dict[str, Any]]]) -> list[str]:
     for key, label in EVENT_ROWS:
         cells = [_fmt(Stat.of([m[key] for m in runs[law]])) for law in laws]
         out.append(f"| {label} | " + " | ".join(cells) + " |")
-    cells = []
-    for law in laws:
-        times = [m["event_recovery_s"] for m in runs[law]]
-        back = [t for t in times if t is not None]
-        when = f", median {np.median(back):.3g} s" if back else ""
-        cells.append(f"{count(len(back), len(times))}{when}" if back else "not recovered")
+    cells = [recovered([m["event_recovery_s"] for m in runs[law]]) for law in laws]
     out.append("| recovered within the run | " + " | ".join(cells) + " |")
     return [*out, ""]
 

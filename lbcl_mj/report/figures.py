@@ -18,7 +18,7 @@ import numpy as np
 
 from lbcl_mj.identify.bands import labels as band_labels
 from lbcl_mj.io import save_figure
-from lbcl_mj.laws import get_law
+from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.report.plotting import E_OT, E_OT_DEF, F_ERR, F_HAT, figure, level, lines, style
 from lbcl_mj.studies.paper import DRIFTS, LAWS
 from lbcl_mj.studies.stats import median
@@ -165,8 +165,6 @@ def _theta_fig(runs, title: str) -> plt.Figure:
 def _input_fig(runs, title: str) -> plt.Figure:
     """u and τ of the baseline per joint, and every other law's difference to it: the laws'
     inputs nearly coincide, so their curves alone would show one line four times."""
-    from lbcl_mj.laws import BASELINE
-
     base_law = BASELINE if BASELINE in runs else next(iter(runs))
     base = runs[base_law]
     others = {law: s for law, s in runs.items() if law != base_law}

@@ -13,9 +13,9 @@ import numpy as np
 
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import BASELINE, get_law
-from lbcl_mj.report.cells import csv_text, number, percent
+from lbcl_mj.report.cells import count, csv_text, number, percent, recovered
 from lbcl_mj.studies.robustness import MAXMIN, RLS, VARIANTS, Robustness, row_name
-from lbcl_mj.studies.stats import median, paired_improvement, wilson
+from lbcl_mj.studies.stats import median, paired_improvement
 
 KEYS = ("rms_f", "rms_f_offtraj", "f_band0", "f_band_omega", "rms_e", "rel_f")
 WORSE = 2.0  # "stops working": diverged runs, f̂ worse than f̂ ≡ 0, or this × its nominal error
@@ -41,12 +41,6 @@ def degradation(ms: list[dict[str, Any]], nominal: list[dict[str, Any]], key: st
 
 def _diverged(ms: list[dict[str, Any]]) -> int:
     return sum(bool(m["diverged"]) for m in ms)
-
-
-def short_count(k: int, n: int) -> str:
-    """ "2/10 [6–51 %]": a count with its Wilson 95 % interval, short enough for a wide table."""
-    lo, hi = wilson(k, n)
-    return f"{k}/{n} [{100 * lo:.0f}–{100 * hi:.0f} %]"
 
 
 def write_robustness(study: Robustness, out: str | Path) -> str:
@@ -91,12 +85,12 @@ def _table(study: Robustness, title: str, cell, only=lambda p: True) -> list[str
 
 
 def document(study: Robustness) -> str:
-    rows, rls, seeds = study.rows, study.rls, study.seeds
+    rows, seeds = study.rows, study.seeds
     nominal = row_name(study.perturbations[0])
     k = len(seeds)
 
     def errors(name: str, v: str) -> str:
-        ms = rls[name] if v == RLS else rows[name, v]
+        ms = _of(study, name, v)
         whole = f"{_med(ms, 'rms_f')} / {_med(ms, 'rms_f_offtraj')}"
         if v != RLS:
             return whole
@@ -114,18 +108,16 @@ def document(study: Robustness) -> str:
         if v == RLS:
             return "n/a"
         ms = rows[name, v]
-        parts = [short_count(_diverged(ms), len(ms))]
+        parts = [count(_diverged(ms), len(ms), short=True)]
         if v != BASELINE:
-            parts.append("FE " + short_count(sum(m["fe_time"] is not None for m in ms), len(ms)))
+            fe = sum(m["fe_time"] is not None for m in ms)
+            parts.append("FE " + count(fe, len(ms), short=True))
         return "; ".join(parts)
 
     def recovery(name: str, v: str) -> str:
         if v == RLS:
             return "n/a"
-        times = [m["event_recovery_s"] for m in rows[name, v]]
-        back = [t for t in times if t is not None]
-        when = f", median {np.median(back):.3g} s" if back else ""
-        return short_count(len(back), len(times)) + when
+        return recovered([m["event_recovery_s"] for m in rows[name, v]], short=True)
 
     def worse(name: str, v: str) -> str:
         return f"{degradation(_of(study, name, v), _of(study, nominal, v), _key(v)):.2f}×"

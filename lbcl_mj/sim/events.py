@@ -64,7 +64,6 @@ class PayloadChange:
     """A payload from control step ``k`` on: the loaded model, its truth, f at X_OT."""
 
     k: int  # the first control step with the payload
-    t: float  # its time [s]
     model: mujoco.MjModel
     truth: object  # plant.kinds.Truth of the loaded arm
     f_ot: Array  # (P, n) the loaded arm's f at the off-trajectory points

@@ -137,7 +137,7 @@ def _assemble(sc: Scenario, law: Law, plant) -> Setup:
     if ev.payload_mass > 0:
         model, truth = plant.loaded(ev.payload_body, ev.payload_mass, np.array(ev.payload_pos))
         k = change_step(ev.payload_time, sc.sim.control_dt)
-        change = PayloadChange(k=k, t=ev.payload_time, model=model, truth=truth, f_ot=truth(X_ot))
+        change = PayloadChange(k=k, model=model, truth=truth, f_ot=truth(X_ot))
     return Setup(
         scenario=sc,
         law=law,

@@ -16,7 +16,6 @@ from typing import Any
 from lbcl_mj.identify.rls import rls_comparator
 from lbcl_mj.runs import run, warm_up
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.sim import build
 from lbcl_mj.studies.pool import map_ordered
 
 
@@ -35,24 +34,28 @@ class Job:
 
 
 def run_job(job: Job) -> dict[str, Any]:
-    """Run one job; its metrics, θ̂(T) (and series if asked)."""
+    """Run one job; its metrics, θ̂(T) (and series, and the comparator's scores, if asked)."""
     sc = load_scenario(job.scenario, dict(job.changes))
-    result, _ = run(sc, job.law, job.seed)
+    result, _ = run(sc, job.law, job.seed, after=comparator_metrics if job.comparator else None)
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:
         out["series"] = result.series
     if job.comparator:
-        out["rls"] = comparator_metrics(sc, result.series)
+        out["rls"] = result.extra
     return out
 
 
-def comparator_metrics(sc, series: dict) -> dict[str, float]:
-    """The rigid-body comparator fed this run's measured state, τ and Δ̂ (identify/rls.py),
-    scored like a law: RMS ‖f − f̂‖ on / off the trajectory, whole run and second half."""
-    with build(sc) as setup:
-        out = rls_comparator(
-            setup.final_truth, series, sc.stack.t_delta, setup.X_ot, setup.final_f_ot
-        )
+def comparator_metrics(setup, result) -> dict[str, float]:
+    """The rigid-body comparator fed the run's measured state, τ and Δ̂ (identify/rls.py), on
+    the run's own setup, scored like a law: RMS ‖f − f̂‖ on / off the trajectory, whole run and
+    second half."""
+    out = rls_comparator(
+        setup.final_truth,
+        result.series,
+        setup.scenario.stack.t_delta,
+        setup.X_ot,
+        setup.final_f_ot,
+    )
     out.pop("params")
     return out
 

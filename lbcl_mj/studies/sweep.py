@@ -222,14 +222,16 @@ def connect(address, deadline: float | None = None):
     return box["client"]
 
 
-def reach_dask(address: str | None) -> None:
-    """Before any folder is made: a scheduler address is reached (and let go) within the
-    deadline, or the command stops in one line, exit 2."""
-    if address and address != "local":
-        connect(address).close()
+def reach_dask(address: str | None):
+    """Before any folder is made: the Client of a scheduler address, reached within the
+    deadline, or the command stops in one line, exit 2; None for no address or "local" (the
+    local cluster is started by the sweep)."""
+    return connect(address) if address and address != "local" else None
 
 
-def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str, Any]]:
+def _dask(
+    jobs: list[SweepJob], workers: int, address: str, client=None
+) -> Iterator[dict[str, Any]]:
     from dask.distributed import LocalCluster
     from dask.distributed import as_completed as dask_completed
 
@@ -240,7 +242,7 @@ def _dask(jobs: list[SweepJob], workers: int, address: str) -> Iterator[dict[str
             n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
         )
     try:
-        client = connect(cluster or address)
+        client = client or connect(cluster or address)
     except ConfigError:
         if cluster is not None:
             cluster.close()
@@ -306,8 +308,10 @@ def sweep(
     workers: int | None = None,
     dask: str | None = None,
     progress: Callable[[int, int], Progress] | None = Progress,
+    client=None,
 ) -> Counts:
-    """Run the jobs not yet finished, writing each result as it arrives (see the module)."""
+    """Run the jobs not yet finished, writing each result as it arrives (see the module);
+    ``client``: a dask Client already connected to ``dask`` (``reach_dask``)."""
     out = Path(out)
     todo = [j for j in jobs if read_result(j, out) is None]
     counts = Counts(total=len(jobs), skipped=len(jobs) - len(todo))
@@ -316,7 +320,7 @@ def sweep(
         _warm_up(todo[0])
     bar = progress(len(todo), counts.skipped) if progress and todo else None
     results = (
-        _dask(todo, workers, dask)
+        _dask(todo, workers, dask, client)
         if dask
         else (res for _, res in imap_unordered(execute, todo, workers))
     )
