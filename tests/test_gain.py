@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lbcl_mj.laws import GainState, eig_range, initial_gain, stack_information, step_gain
+from lbcl_mj.laws.gain import apply_gain, factor
 
 LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
 
@@ -20,20 +20,24 @@ LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
     gamma1=st.floats(0.0, 10.0),
 )
 def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
-    """Every step is either held or exactly the Euler step of eq. AdaptiveGamma; Γ is then
-    the inverse of Γ⁻¹, positive definite (Cholesky succeeds) and strictly inside its bounds,
-    and the monitored range is Γ's true spectrum."""
+    """Every step is either held or exactly the Euler step of eq. AdaptiveGamma; the factor
+    is Γ⁻¹'s Cholesky factor, Γ (applied through it) is the inverse of Γ⁻¹, positive definite
+    and strictly inside its bounds, and the monitored range is Γ's true spectrum."""
     rng = np.random.default_rng(seed)
     rho, dt = 8, 0.01
     state = initial_gain(rho, 1.0)
     for _ in range(200):
         J = rng.normal(size=(int(rng.integers(1, 20)), 2, rho)) * np.sqrt(scale)
-        flat, S = J.reshape(-1, rho), stack_information(J)
-        new = step_gain(state, S, beta, gamma1, dt, LAM_MIN, LAM_MAX, flat)
+        S = stack_information(J)
+        new = step_gain(state, S, beta, gamma1, dt, LAM_MIN, LAM_MAX)
         if new is not state:
             euler = state.Gamma_inv + dt * (-beta * state.Gamma_inv + gamma1 * S)
             np.testing.assert_allclose(new.Gamma_inv, euler, rtol=1e-12, atol=0)
         state = new
+        L = np.tril(state.chol)
+        np.testing.assert_allclose(
+            L @ L.T, state.Gamma_inv, rtol=0, atol=1e-12 * np.abs(state.Gamma_inv).max()
+        )
         G = state.Gamma
         np.linalg.cholesky(G)  # raises unless Γ is positive definite
         w = np.linalg.eigvalsh(G)
@@ -47,17 +51,14 @@ def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
 def test_gain_follows_the_ls_law_inside_the_bounds():
     rho, dt, beta, g1 = 4, 0.01, 0.5, 0.2
     S = np.diag([1.0, 2.0, 3.0, 4.0])
-    J = np.sqrt(S)  # diagonal: JᵀJ = S
-    state = step_gain(initial_gain(rho, 1.0), S, beta, g1, dt, LAM_MIN, LAM_MAX, J)
+    state = step_gain(initial_gain(rho, 1.0), S, beta, g1, dt, LAM_MIN, LAM_MAX)
     np.testing.assert_allclose(state.Gamma_inv, np.eye(rho) + dt * (-beta * np.eye(rho) + g1 * S))
 
 
 def test_gain_is_held_when_a_step_would_leave_the_bounds():
     state = initial_gain(3, 1.0)
     huge = np.eye(3) * 1e9  # would push λmin(Γ) below 1e-4
-    assert step_gain(state, huge, 0.0, 1.0, 0.01, LAM_MIN, LAM_MAX, np.sqrt(huge)) is state
-    with pytest.raises(ValueError, match="Jacobian"):
-        step_gain(state, huge, 0.0, 1.0, 0.01, LAM_MIN, LAM_MAX)
+    assert step_gain(state, huge, 0.0, 1.0, 0.01, LAM_MIN, LAM_MAX) is state
 
 
 def test_stack_information_is_the_sum_of_jtj():
@@ -70,7 +71,7 @@ def test_forgetting_only_closed_form_equals_the_general_step():
     """S = None: Γ ← Γ/(1 − βdt) exactly as the factorised path computes it, bounds included."""
     rho, beta, dt = 6, 0.3, 0.01
     fast = initial_gain(rho, 1.0)
-    slow = GainState(fast.Gamma, fast.Gamma_inv, np.array([0.0, np.inf, 0.0]))  # bounds unknown
+    slow = GainState(fast.Gamma_inv, fast.chol, np.array([0.0, np.inf, 0.0]))  # bounds unknown
     for _ in range(50):
         fast = step_gain(fast, None, beta, 0.12, dt, LAM_MIN, LAM_MAX)
         slow = step_gain(slow, None, beta, 0.12, dt, LAM_MIN, LAM_MAX)
@@ -82,22 +83,21 @@ def test_forgetting_only_closed_form_equals_the_general_step():
     assert eig_range(capped)[1] < 1.5 and np.linalg.eigvalsh(capped.Gamma)[-1] < 1.5
 
 
-def test_woodbury_branch_equals_the_direct_inverse():
-    """2N < ρ: Γ by the Woodbury identity stays the inverse of the Euler-stepped Γ⁻¹."""
+def test_gain_applied_through_the_factor_equals_the_direct_inverse():
+    """Γx by two triangular solves with the Cholesky factor of Γ⁻¹ equals inv(Γ⁻¹) x, for a
+    thin (2N < ρ) and a thick stack, after many steps."""
     rng = np.random.default_rng(4)
     rho, dt = 40, 0.01
-    thin = thick = initial_gain(rho, 1.0)
-    for _ in range(300):
-        J = rng.normal(size=(6, rho)) * 3.0  # 2N = 6 rows < ρ
-        S = J.T @ J
-        thin = step_gain(thin, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX, J)
-        padded = np.vstack([J, np.zeros((rho, rho))])  # same JᵀJ, 2N ≥ ρ: direct inverse
-        thick = step_gain(thick, S, 0.01, 0.12, dt, LAM_MIN, LAM_MAX, padded)
-    np.testing.assert_array_equal(thin.Gamma_inv, thick.Gamma_inv)
-    np.testing.assert_allclose(
-        thin.Gamma, thick.Gamma, rtol=0, atol=1e-10 * np.abs(thick.Gamma).max()
-    )
-    np.testing.assert_allclose(thin.Gamma @ thin.Gamma_inv, np.eye(rho), atol=1e-9)
+    for rows in (6, 60):
+        state = initial_gain(rho, 1.0)
+        for _ in range(300):
+            J = rng.normal(size=(rows, rho)) * 3.0
+            state = step_gain(state, J.T @ J, 0.01, 0.12, dt, LAM_MIN, LAM_MAX)
+        direct = np.linalg.inv(state.Gamma_inv)
+        x = rng.normal(size=rho)
+        np.testing.assert_allclose(apply_gain(state.chol, x), direct @ x, rtol=1e-10)
+        np.testing.assert_allclose(state.Gamma @ state.Gamma_inv, np.eye(rho), atol=1e-9)
+        np.testing.assert_allclose(factor(state.Gamma_inv), np.tril(state.chol), atol=1e-12)
 
 
 def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test():
@@ -112,7 +112,7 @@ def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test():
         cand = state.Gamma_inv + dt * (-0.01 * state.Gamma_inv + 0.12 * S)
         w = np.linalg.eigvalsh(0.5 * (cand + cand.T))
         exact_ok = w[0] > 1 / LAM_MAX and w[-1] < 1 / lam_min
-        new = step_gain(state, S, 0.01, 0.12, dt, lam_min, LAM_MAX, J)
+        new = step_gain(state, S, 0.01, 0.12, dt, lam_min, LAM_MAX)
         assert (new is not state) == exact_ok
         held += new is state
         lo, hi, _ = new.bounds

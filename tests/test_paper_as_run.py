@@ -83,8 +83,9 @@ def test_dither_inside_gamma_is_gamma_applied_to_the_dither_term():
     A = rng.normal(size=(rho, rho))
     Gamma = A @ A.T + np.eye(rho)  # positive definite, not diagonal: Γ mixes the dither
     theta, tau = 0.1 * rng.normal(size=rho), rng.normal(size=rho)  # deep inside Θ: no projection
-    inside = theta_step(theta, tau, Gamma, d, DITHER_GAMMA, 100.0, 1000.0, dt)
-    without = theta_step(theta, tau, Gamma, d, DITHER_NONE, 100.0, 1000.0, dt)
+    chol = np.linalg.cholesky(np.linalg.inv(Gamma))  # the laws take Γ as Γ⁻¹'s factor
+    inside = theta_step(theta, tau, chol, d, DITHER_GAMMA, 100.0, 1000.0, dt)
+    without = theta_step(theta, tau, chol, d, DITHER_NONE, 100.0, 1000.0, dt)
     np.testing.assert_allclose(inside - without, dt * Gamma @ np.full(rho, d), rtol=1e-12)
     np.testing.assert_allclose(inside, theta + dt * Gamma @ (tau + d), rtol=1e-12)
 
@@ -131,7 +132,8 @@ def test_the_groups_stack_bug_is_a_labelled_diagnostic_taking_every_point_at_the
     """stack.evaluate_at = "current_state": Φ̃, Φ̃′ of every stack point are the current
     state's (the bug of the group's later code); the scenario's notes say it is a diagnostic."""
     from lbcl_mj.history import N_SNAP, new_stack
-    from lbcl_mj.sim.loop import step_params
+    from lbcl_mj.laws.excitation import stacked
+    from lbcl_mj.sim.loop import _work, step_params
     from lbcl_mj.sim.step import stack_points
 
     sc = load_scenario(PAPER / "f1_circular.toml", {"stack.evaluate_at": "current_state"})
@@ -145,7 +147,9 @@ def test_the_groups_stack_bug_is_a_labelled_diagnostic_taking_every_point_at_the
     theta, X = rng.uniform(-1, 1, net.rho), rng.normal(size=(1, 4))
     args = net.kernel_args(raw=True)
     phi_x, jac_x = net.forward(X, theta), net.jacobian(X, theta)
-    _, _, phi_i, jac_i = stack_points(step_params(setup), args, theta, stack, 2, phi_x, jac_x)
+    work = _work(setup, args)
+    p = step_params(setup)
+    _, _, phi_i, Jt = stack_points(p, args, theta, stack, 2, phi_x, jac_x[0].T.copy(), work)
     np.testing.assert_array_equal(phi_i, np.repeat(phi_x, 6, axis=0))
-    np.testing.assert_array_equal(jac_i, np.repeat(jac_x, 6, axis=0))
+    np.testing.assert_array_equal(Jt, stacked(np.repeat(jac_x, 6, axis=0)))
     setup.plant.close()

@@ -20,6 +20,11 @@ def random_spd(rng: np.random.Generator, rho: int) -> np.ndarray:
     return (Q * w) @ Q.T
 
 
+def chol_of_inverse(Gamma: np.ndarray) -> np.ndarray:
+    """The laws' form of Γ: the Cholesky factor of Γ⁻¹ (laws/gain.py)."""
+    return np.linalg.cholesky(np.linalg.inv(Gamma))
+
+
 @settings(max_examples=300, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
@@ -38,7 +43,7 @@ def test_discrete_update_never_leaves_the_set(seed, radius_frac, step, dt, place
     new = theta_step(
         theta,
         tau,
-        Gamma,
+        chol_of_inverse(Gamma),
         float(rng.normal()) * step,
         PLACEMENTS.index(placement),
         THETA_BAR,
@@ -59,7 +64,7 @@ def test_continuous_flow_points_inward_on_the_boundary_layer(seed, depth):
     theta *= r / np.linalg.norm(theta)
     v = rng.normal(size=rho) * 10
     Gamma = random_spd(rng, rho)
-    p = smooth_projection(theta, v, Gamma, THETA_BAR, EPS)
+    p = smooth_projection(theta, v, chol_of_inverse(Gamma), THETA_BAR, EPS)
     grad = 2 * theta
     gv = grad @ v
     expected = gv if gv <= 0 else (1 - min(1.0, depth)) * gv

@@ -12,17 +12,34 @@ from __future__ import annotations
 
 import numpy as np
 
+from lbcl_mj._blas import gram_update
 from lbcl_mj._jit import jit
 
 Array = np.ndarray
 
 
 @jit
-def stack_information(jac_i: Array) -> Array:
-    """S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) as one matrix product (ρ × ρ); ``jac_i`` (N, n, ρ)."""
+def stacked(jac_i: Array) -> Array:
+    """Jt (ρ, n·N), column o·N + i = Φ′_o(X_i)ᵀ — the stack's layout in the step (the
+    kernel's ``forward_jacobian_t``) — from Φ′ᵢ in the (N, n, ρ) layout."""
     N, n, rho = jac_i.shape
-    flat = jac_i.reshape(N * n, rho)
-    return flat.T @ flat
+    return np.ascontiguousarray(jac_i.transpose((2, 1, 0))).reshape((rho, n * N))
+
+
+@jit
+def information(Jt: Array, S: Array) -> None:
+    """S ← Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) = Jt Jtᵀ as one symmetric rank-k update (ρ × ρ), in
+    place; Jt (ρ, n·N) holds the stack's Φ′ᵢᵀ side by side (:func:`stacked`)."""
+    gram_update(Jt, S, 1.0, 0.0)
+
+
+@jit
+def stack_information(jac_i: Array) -> Array:
+    """S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) (ρ × ρ) for ``jac_i`` (N, n, ρ)."""
+    rho = jac_i.shape[2]
+    S = np.zeros((rho, rho))
+    information(stacked(jac_i), S)
+    return S
 
 
 @jit

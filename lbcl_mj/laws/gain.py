@@ -7,26 +7,29 @@ Decision (discrete time, D4): Γ⁻¹ is stepped by explicit Euler and the step 
 if every eigenvalue of the resulting Γ stays strictly inside (λ_Γ,min, λ_Γ,max)*; otherwise Γ⁻¹
 is held. This is the paper's switch evaluated on the candidate, so Γ never crosses its bounds.
 
-Cost per step (issue 4: linear in the stack size N, no worse than ρ² in the network size):
+The state is Γ⁻¹ and its Cholesky factor L (L Lᵀ = Γ⁻¹, lower): Γ itself is never formed.
+The laws apply Γ to a vector by two triangular solves (:func:`apply_gain`, 2ρ² flops — what
+a product with a stored Γ costs), and each accepted step factorises the new Γ⁻¹ in place
+(ρ³/3 flops; a general inverse costs 2ρ³ and a Woodbury update, for a thin stack,
+O(Nρ² + N²ρ)). Cost per step, with S = Σ_i Φ′ᵢᵀΦ′ᵢ formed by the caller as a rank-k update:
 - *Bounds, certified cheaply.* The state carries lo ≤ λmin(Γ⁻¹) and hi ≥ λmax(Γ⁻¹). With
-  c = 1 − β dt and S = JᵀJ ⪰ 0 (J the 2N × ρ stacked Φ′), Weyl's inequality gives
-  λmin(cand) ≥ c·lo and λmax(cand) ≤ c·hi + γ1 dt tr(S): when that interval is inside the
-  bounds (with a 1e-9 relative margin for round-off) the step is accepted with no
-  factorisation. Otherwise the candidate's eigenvalues are computed exactly (O(ρ³)); they
-  decide and refresh lo, hi. Only a Γ that sits at a bound pays that every step.
-- *Γ without a ρ × ρ inverse when the stack is thin.* For 2N ≥ ρ, Γ = inv(cand) (O(ρ³) ≤
-  O(Nρ²)); for 2N < ρ, the Woodbury identity
-  Γ⁺ = A − g A Jᵀ (I + g J A Jᵀ)⁻¹ J A, A = Γ / c, g = γ1 dt, costs O(Nρ² + N²ρ + N³).
-- While only forgetting acts (before t_Δ, or γ1 = 0): Γ⁻¹ ← c Γ⁻¹, so Γ ← Γ / c exactly.
-Everything is exact algebra; only round-off differs between the branches (tested).
+  c = 1 − β dt and S ⪰ 0, Weyl's inequality gives λmin(cand) ≥ c·lo and
+  λmax(cand) ≤ c·hi + γ1 dt tr(S): when that interval is inside the bounds (with a 1e-9
+  relative margin for round-off) the step is accepted with no eigenvalues computed, and
+  written into Γ⁻¹ in place. Otherwise the candidate's eigenvalues are computed exactly
+  (O(ρ³)); they decide and refresh lo, hi. Only a Γ that sits at a bound pays that.
+- While only forgetting acts (before t_Δ, or γ1 = 0): Γ⁻¹ ← c Γ⁻¹ and L ← √c L.
+Everything is exact algebra; only round-off differs from inverting Γ⁻¹ (tested).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from lbcl_mj._blas import cholesky_lower, cholesky_solve
 from lbcl_mj._jit import jit
 
 Array = np.ndarray
@@ -35,17 +38,47 @@ MARGIN = 1e-9  # relative safety margin of the certified bound test
 
 @dataclass(frozen=True)
 class GainState:
-    """Γ, Γ⁻¹ and bounds = (lo, hi, exact) on the spectrum of Γ⁻¹ (exact = 1: eigenvalues)."""
+    """Γ⁻¹, its Cholesky factor (lower; L Lᵀ = Γ⁻¹) and bounds = (lo, hi, exact) on the
+    spectrum of Γ⁻¹ (exact = 1: eigenvalues)."""
 
-    Gamma: Array
     Gamma_inv: Array
+    chol: Array
     bounds: Array
+
+    @property
+    def Gamma(self) -> Array:  # noqa: N802  (the paper's symbol)
+        """Γ = (Γ⁻¹)⁻¹, formed for inspection (the laws never form it)."""
+        return apply_gain(self.chol, np.eye(len(self.chol)))
 
 
 def initial_gain(rho: int, gamma0: float) -> GainState:
     """Γ(0) = γ0·I_ρ."""
     eye = np.eye(rho)
-    return GainState(gamma0 * eye, eye / gamma0, np.array([1 / gamma0, 1 / gamma0, 1.0]))
+    return GainState(eye / gamma0, eye / math.sqrt(gamma0), np.array([1 / gamma0, 1 / gamma0, 1.0]))
+
+
+def factor(Gamma_inv: Array) -> Array:
+    """The Cholesky factor L (lower, L Lᵀ = Γ⁻¹) of a symmetric positive definite Γ⁻¹."""
+    L = np.array(Gamma_inv, dtype=float, order="C")
+    if cholesky_lower(L) != 0:
+        raise np.linalg.LinAlgError("Γ⁻¹ is not positive definite")
+    return np.tril(L)
+
+
+def apply_gain(chol: Array, x: Array) -> Array:
+    """Γ x for Γ⁻¹ = L Lᵀ (x a vector, or a matrix column by column)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        return gain_times(chol, x)
+    return np.column_stack([gain_times(chol, np.ascontiguousarray(c)) for c in x.T])
+
+
+@jit
+def gain_times(chol: Array, x: Array) -> Array:
+    """Γ x = L⁻ᵀ L⁻¹ x (two triangular solves)."""
+    out = np.empty_like(x)
+    cholesky_solve(chol, x, out)
+    return out
 
 
 def eig_range(state: GainState) -> tuple[float, float]:
@@ -76,47 +109,58 @@ def _inside(lo: float, hi: float, lam_min: float, lam_max: float) -> bool:
 
 
 @jit
-def _woodbury(Gamma: Array, J: Array, c: float, g: float) -> Array:
-    """(c Γ⁻¹ + g JᵀJ)⁻¹ = A − g A Jᵀ (I + g J A Jᵀ)⁻¹ J A, A = Γ / c, from Γ in
-    O(mρ² + m²ρ + m³) for J of shape (m, ρ); no division by g, so any g ≥ 0 is safe."""
-    A = Gamma / c
-    G = J @ A
-    K = np.eye(J.shape[0]) + g * (G @ J.T)
-    return A - g * (G.T @ np.linalg.solve(K, G))
+def _euler(Gamma_inv: Array, S: Array, beta: float, gamma1: float, dt: float, out: Array) -> None:
+    """out ← Γ⁻¹ + dt·(−β Γ⁻¹ + γ1 S), element by element (``out`` may be Γ⁻¹)."""
+    rho = Gamma_inv.shape[0]
+    for a in range(rho):
+        for b in range(rho):
+            g = Gamma_inv[a, b]
+            out[a, b] = g + dt * (-beta * g + gamma1 * S[a, b])
 
 
 @jit
-def gain_update(Gamma, Gamma_inv, bounds, S, J, beta, gamma1, dt, lam_min, lam_max):
-    """One step of Γ⁻¹ (see the module docstring); returns (Γ, Γ⁻¹, bounds, accepted).
+def _refactor(Gamma_inv: Array, chol: Array) -> bool:
+    chol[:, :] = Gamma_inv
+    return cholesky_lower(chol) == 0
 
-    J (2N × ρ) is the stacked Φ′ with S = JᵀJ; no stack term when γ1 = 0 or J has no rows.
-    """
+
+@jit
+def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work) -> bool:
+    """One step of Γ⁻¹ in place (see the module docstring): Γ⁻¹, its factor and the bounds
+    change only if the step is accepted; returns whether it was. S (ρ, ρ) = Σ_i Φ′ᵢᵀΦ′ᵢ, or
+    no stack term when γ1 = 0 or S has no rows; ``work``: a (ρ, ρ) array."""
     c = 1.0 - beta * dt
     lo, hi, exact = bounds[0], bounds[1], bounds[2]
-    if gamma1 == 0.0 or J.shape[0] == 0:  # forgetting only: exact closed form
-        cand_bounds = np.array([lo * c, hi * c, exact])
-        if not _inside(lo * c, hi * c, lam_min, lam_max):
+    if gamma1 == 0.0 or S.shape[0] == 0:  # forgetting only: exact closed form
+        if _inside(lo * c, hi * c, lam_min, lam_max):
+            new = (lo * c, hi * c, exact)
+        else:
             if exact:
-                return Gamma, Gamma_inv, bounds, False
+                return False
             w = np.linalg.eigvalsh(Gamma_inv * c)
             if not _inside(w[0], w[-1], lam_min, lam_max):
-                return Gamma, Gamma_inv, bounds, False
-            cand_bounds = np.array([w[0], w[-1], 1.0])
-        return Gamma / c, Gamma_inv * c, cand_bounds, True
-    cand = Gamma_inv + dt * gain_inverse_rate(Gamma_inv, S, beta, gamma1)
-    cand = 0.5 * (cand + cand.T)
+                return False
+            new = (w[0], w[-1], 1.0)
+        if c != 1.0:  # β = 0: nothing changes
+            Gamma_inv *= c
+            chol *= math.sqrt(c)
+        bounds[0], bounds[1], bounds[2] = new
+        return True
     cert_lo = c * lo * (1.0 - MARGIN)
     cert_hi = (c * hi + gamma1 * dt * np.trace(S)) * (1.0 + MARGIN)
     if _inside(cert_lo, cert_hi, lam_min, lam_max):
-        new_bounds = np.array([cert_lo, cert_hi, 0.0])
+        _euler(Gamma_inv, S, beta, gamma1, dt, Gamma_inv)
+        bounds[0], bounds[1], bounds[2] = cert_lo, cert_hi, 0.0
     else:
-        w = np.linalg.eigvalsh(cand)
+        _euler(Gamma_inv, S, beta, gamma1, dt, work)
+        w = np.linalg.eigvalsh(work)
         if not _inside(w[0], w[-1], lam_min, lam_max):
-            return Gamma, Gamma_inv, bounds, False
-        new_bounds = np.array([w[0], w[-1], 1.0])
-    thick = J.shape[0] >= J.shape[1]
-    new = np.linalg.inv(cand) if thick else _woodbury(Gamma, J, c, gamma1 * dt)
-    return 0.5 * (new + new.T), cand, new_bounds, True
+            return False
+        Gamma_inv[:, :] = work
+        bounds[0], bounds[1], bounds[2] = w[0], w[-1], 1.0
+    if not _refactor(Gamma_inv, chol):  # positive definite by the bounds: never in practice
+        raise FloatingPointError("gain: Γ⁻¹ inside its bounds failed to factorise")
+    return True
 
 
 def step_gain(
@@ -127,19 +171,13 @@ def step_gain(
     dt: float,
     lam_min: float,
     lam_max: float,
-    J: Array | None = None,
 ) -> GainState:
-    """One step of eq. (AdaptiveGamma) on a :class:`GainState` (``S = None``: no stack term).
-
-    ``J`` is the stacked Jacobian (2N × ρ) with JᵀJ = S, required with S: its row count
-    picks the direct inverse (2N ≥ ρ) or the Woodbury update (2N < ρ).
-    """
-    rho = len(state.Gamma)
-    if S is None:
-        S, J = np.zeros((rho, rho)), np.zeros((0, rho))
-    elif J is None:
-        raise ValueError("step_gain: the stacked Jacobian J (with JᵀJ = S) is required with S")
-    G, G_inv, bounds, accepted = gain_update(
-        state.Gamma, state.Gamma_inv, state.bounds, S, J, beta, gamma1, dt, lam_min, lam_max
+    """One step of eq. (AdaptiveGamma) on a :class:`GainState` (``S = None``: no stack term);
+    the same state object back when the step is held."""
+    rho = len(state.Gamma_inv)
+    S = np.zeros((0, 0)) if S is None else np.ascontiguousarray(S, dtype=float)
+    G_inv, chol, bounds = state.Gamma_inv.copy(), state.chol.copy(), state.bounds.copy()
+    accepted = gain_update(
+        G_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, np.empty((rho, rho))
     )
-    return GainState(G, G_inv, bounds) if accepted else state
+    return GainState(G_inv, chol, bounds) if accepted else state

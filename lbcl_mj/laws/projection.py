@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from lbcl_mj._jit import jit
+from lbcl_mj.laws.gain import gain_times
 
 Array = np.ndarray
 
@@ -32,8 +33,9 @@ def outer_radius(theta_bar: float, eps: float) -> float:
 
 
 @jit
-def smooth_projection(theta: Array, v: Array, Gamma: Array, theta_bar: float, eps: float) -> Array:
-    """Proj(v) at θ̂ = ``theta`` with the Γ-weighted correction of App. E."""
+def smooth_projection(theta: Array, v: Array, chol: Array, theta_bar: float, eps: float) -> Array:
+    """Proj(v) at θ̂ = ``theta`` with the Γ-weighted correction of App. E; Γ is given by the
+    Cholesky factor of Γ⁻¹ (``laws/gain.py``)."""
     P = float(theta @ theta) - theta_bar * theta_bar
     if P <= 0.0:
         return v
@@ -42,7 +44,7 @@ def smooth_projection(theta: Array, v: Array, Gamma: Array, theta_bar: float, ep
     if gv <= 0.0:
         return v
     c = min(1.0, P / eps)
-    Gg = Gamma @ grad
+    Gg = gain_times(chol, grad)
     return v - (c * gv / float(grad @ Gg)) * Gg
 
 

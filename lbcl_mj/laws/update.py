@@ -14,7 +14,9 @@ import numpy as np
 
 from lbcl_mj._jit import jit
 from lbcl_mj.laws.dither import DITHER_GAMMA, DITHER_PROJ
+from lbcl_mj.laws.excitation import stacked
 from lbcl_mj.laws.family import LINEARIZED, Law
+from lbcl_mj.laws.gain import gain_times
 from lbcl_mj.laws.projection import clip_to_set, smooth_projection
 
 Array = np.ndarray
@@ -23,29 +25,32 @@ Array = np.ndarray
 def stack_residuals(
     law: Law, u_i: Array, delta_i: Array, phi_i: Array, jac_i: Array, theta: Array
 ) -> Array:
-    """ε_i of ``law`` for every stack point, shape (N, n)."""
-    return residuals(u_i, delta_i, phi_i, jac_i, theta, law.residual)
+    """ε_i of ``law`` for every stack point, shape (N, n); ``jac_i`` (N, n, ρ)."""
+    return residuals(u_i, delta_i, phi_i, stacked(jac_i), theta, law.residual).T
 
 
 @jit
-def residuals(u_i, delta_i, phi_i, jac_i, theta, residual: int):
+def residuals(u_i, delta_i, phi_i, Jt, theta, residual: int):
     """ε_i = u_i − Δ̂_i + Φ(X_i, θ̂) (``OUTPUT``, Algorithm 1), or u_i − Δ̂_i + Φ′(X_i, θ̂) θ̂
-    (``LINEARIZED``, Algorithm 2); shapes (N, n)."""
-    if residual == LINEARIZED:
-        N, n, rho = jac_i.shape
-        return u_i - delta_i + (jac_i.reshape(N * n, rho) @ theta).reshape(N, n)
-    return u_i - delta_i + phi_i
+    (``LINEARIZED``, Algorithm 2), returned transposed, (n, N) — the order of Jt's columns
+    (ρ, n·N, ``excitation.stacked``); u_i, Δ̂_i, Φ(X_i) (N, n)."""
+    N, n = u_i.shape
+    out = (theta @ Jt).reshape((n, N)) if residual == LINEARIZED else phi_i.T.copy()
+    for o in range(n):
+        for i in range(N):
+            out[o, i] += u_i[i, o] - delta_i[i, o]
+    return out
 
 
 @jit
 def update_direction(
-    jac: Array, r: Array, jac_i: Array, resid_i: Array, theta: Array, gamma1: float, gamma2: float
+    jt: Array, r: Array, Jt: Array, resid_t: Array, theta: Array, gamma1: float, gamma2: float
 ) -> Array:
-    """τ = Φ′ᵀ r − γ1 Σ_i Φ′ᵢᵀ ε_i − γ2 θ̂ (the bracket inside Γ(·))."""
-    tau = jac.T @ r - gamma2 * theta
-    if gamma1 != 0.0 and len(resid_i):
-        N, n, rho = jac_i.shape
-        tau -= gamma1 * (jac_i.reshape(N * n, rho).T @ resid_i.reshape(N * n))
+    """τ = Φ′ᵀ r − γ1 Σ_i Φ′ᵢᵀ ε_i − γ2 θ̂ (the bracket inside Γ(·)); jt = Φ′ᵀ at X (ρ, n),
+    Jt (ρ, n·N) the stack's, as ``excitation.stacked``, and ε transposed (n, N)."""
+    tau = jt @ r - gamma2 * theta
+    if gamma1 != 0.0 and resid_t.size:
+        tau -= gamma1 * (Jt @ resid_t.reshape(resid_t.size))
     return tau
 
 
@@ -53,23 +58,24 @@ def update_direction(
 def theta_step(
     theta: Array,
     tau: Array,
-    Gamma: Array,
+    chol: Array,
     dither_value: float,
     placement: int,
     theta_bar: float,
     eps: float,
     dt: float,
 ) -> Array:
-    """One Euler step θ̂ ← θ̂ + dt·proj(Γτ + γ3 d(t) 1_ρ), kept in Π_ε (decisions D2, D4).
+    """One Euler step θ̂ ← θ̂ + dt·proj(Γτ + γ3 d(t) 1_ρ), kept in Π_ε (decisions D2, D4);
+    Γ given by ``chol``, the Cholesky factor of Γ⁻¹ (``laws/gain.py``).
 
     ``dither_value`` is γ3·d(t); ``placement`` is the index in ``dither.PLACEMENTS`` of
     "proj" (inside proj, outside Γ), "gamma" (inside Γ) or "none".
     """
     if placement == DITHER_GAMMA:
-        v = Gamma @ (tau + dither_value)
+        v = gain_times(chol, tau + dither_value)
     elif placement == DITHER_PROJ:
-        v = Gamma @ tau + dither_value
+        v = gain_times(chol, tau) + dither_value
     else:
-        v = Gamma @ tau
-    rate = smooth_projection(theta, v, Gamma, theta_bar, eps)
+        v = gain_times(chol, tau)
+    rate = smooth_projection(theta, v, chol, theta_bar, eps)
     return clip_to_set(theta + dt * rate, theta_bar, eps)

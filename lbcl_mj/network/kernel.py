@@ -6,6 +6,12 @@ through the layers keeping the augmented activations φ_j, then B = ∂Φ/∂Φ_
 back, writing Φ′_j = B (I ⊗ φ_jᵀ) into the column-major θ layout. tanh is computed from one
 exp (:func:`_tanh`). A test keeps the two paths within 1e-12. Under ``LBCL_MJ_NO_JIT=1`` the
 same source runs interpreted.
+
+Φ′ is written transposed, as Jt (ρ, n_out, N) — point index innermost, so every store of the
+backward pass is a contiguous run — which is also the layout ΣΦ′ᵀΦ′ = Jt Jtᵀ wants
+(:func:`forward_jacobian_t`, the control step's stack); :func:`forward_jacobian_kernel`
+returns the (N, n_out, ρ) layout of :class:`~lbcl_mj.network.dnn.DNN`. :func:`forward_jacobian_into`
+takes its work arrays from the caller, so the step allocates nothing per evaluation.
 """
 
 from __future__ import annotations
@@ -16,32 +22,93 @@ import numpy as np
 
 from lbcl_mj._jit import ENABLED, jit
 
+Array = np.ndarray
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
+
+
+LOG2E = 1.4426950408889634  # log2(e)
+LN2_HI = 6.93147180369123816490e-01  # ln 2 to 32 bits: k·LN2_HI is exact for |k| < 2²¹
+LN2_LO = 1.90821492927058770002e-10  # ln 2 − LN2_HI
+MAGIC = 6755399441055744.0  # 1.5·2⁵²: v + MAGIC rounds v to an integer kept in the low bits
+MAGIC_BITS = 0x4338000000000000  # the bit pattern of MAGIC
+TANH_CAP = 20.0  # |y| at and above which tanh y rounds to ±1 (tanh 20 = 1 − 8e-18)
+
+
+@jit
+def _exp_split(x: float):
+    """exp(x) = p·2^k for 0 ≤ x ≤ 2·TANH_CAP: (the rounding sum t = x log2 e + MAGIC, from
+    whose bits k is read, and p). Cody–Waite reduction r = x − k ln 2 (|r| ≤ ln2/2), then
+    exp(r) by its degree-13 Taylor polynomial (truncation < 5e-18 relative). Only arithmetic,
+    no branch and no libm call: a loop over points of it vectorises."""
+    t = x * LOG2E + MAGIC
+    k = t - MAGIC  # round(x log2 e), exactly
+    r = (x - k * LN2_HI) - k * LN2_LO
+    q = 1.0 / 6227020800.0  # 1/13!
+    q = q * r + 1.0 / 479001600.0
+    q = q * r + 1.0 / 39916800.0
+    q = q * r + 1.0 / 3628800.0
+    q = q * r + 1.0 / 362880.0
+    q = q * r + 1.0 / 40320.0
+    q = q * r + 1.0 / 5040.0
+    q = q * r + 1.0 / 720.0
+    q = q * r + 1.0 / 120.0
+    q = q * r + 1.0 / 24.0
+    q = q * r + 1.0 / 6.0
+    q = q * r + 0.5
+    q = q * r + 1.0
+    return t, q * r + 1.0
+
+
+@jit
+def _tanh_of(y: float, e: float) -> float:
+    """tanh(y) = ±(1 − 2/(e + 1)) from e = exp(2 min(|y|, TANH_CAP)); NaN stays NaN."""
+    t = 1.0 - 2.0 / (e + 1.0)
+    t = t if y >= 0.0 else -t
+    return t if y == y else y
+
+
+@jit
+def _capped(y: float) -> float:
+    """2 min(|y|, TANH_CAP), and 2 TANH_CAP for NaN (its result is replaced by NaN)."""
+    a = abs(y)
+    return 2.0 * (a if a < TANH_CAP else TANH_CAP)
 
 
 @jit
 def _tanh(y: float) -> float:
-    """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd: one exp instead of libm's tanh (docs/speed.md).
+    """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd, with the exp of :func:`_exp_split` (docs/speed.md).
 
     Absolute error ≤ 3e-16 (relative accuracy is lost only where |tanh y| < 1e-16 matters
-    nowhere downstream); NaN stays NaN.
+    nowhere downstream); NaN stays NaN. Equal, bit for bit, to :func:`_tanh_row`.
     """
-    ay = abs(y)
-    if ay < 20.0:
-        t = 1.0 - 2.0 / (math.exp(2.0 * ay) + 1.0)
-    elif ay >= 20.0:  # tanh(20) = 1 − 8e-18 rounds to 1
-        t = 1.0
-    else:
-        return y  # NaN
-    return t if y >= 0.0 else -t
+    t, p = _exp_split(_capped(y))
+    return _tanh_of(y, math.ldexp(p, int(t - MAGIC)))
 
 
 @jit
-def _act(y: float, act: int) -> float:
+def _tanh_row(y: Array, c: float, out: Array, two: Array) -> None:
+    """out[i] = tanh(c·y[i]) over a row, in three vectorising passes; ``two``: scratch of the
+    row's length (it ends holding 2^k)."""
+    N = y.shape[0]
+    for i in range(N):
+        two[i], out[i] = _exp_split(_capped(c * y[i]))
+    bits = two.view(np.int64)
+    for i in range(N):  # 2^k from the bits of t: k sits in the low bits of t's mantissa
+        bits[i] = (bits[i] - MAGIC_BITS + 1023) << 52
+    for i in range(N):
+        out[i] = _tanh_of(c * y[i], out[i] * two[i])
+
+
+@jit
+def _act_row(y: Array, out: Array, act: int, two: Array) -> None:
+    """out = σ(y) over a row (tanh, sigmoid = (1 + tanh(y/2))/2, swish = y·sigmoid)."""
     if act == 0:
-        return _tanh(y)
-    s = 0.5 * (1.0 + _tanh(0.5 * y))
-    return s if act == 1 else y * s
+        _tanh_row(y, 1.0, out, two)
+        return
+    _tanh_row(y, 0.5, out, two)
+    for i in range(y.shape[0]):
+        s = 0.5 * (1.0 + out[i])
+        out[i] = s if act == 1 else y[i] * s
 
 
 @jit
@@ -56,8 +123,9 @@ def _dact(y: float, a: float, act: int) -> float:
 
 
 @jit(inline="never")  # called from three compiled sites: compiled once (lbcl_mj/_jit.py)
-def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P):
-    """A[j, r, i] = φ_j[r] (φ_0 = X_a, scaled; last row the bias 1), P[j, c, i] = Φ̃_j[c]."""
+def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
+    """A[j, r, i] = φ_j[r] (φ_0 = X_a, scaled; last row the bias 1), P[j, c, i] = Φ̃_j[c];
+    ``two``: scratch of N numbers."""
     N, L = X.shape[0], len(rows)
     for r in range(rows[0] - 1):
         for i in range(N):
@@ -66,8 +134,7 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P):
         R, off = rows[j], offsets[j]
         if j > 0:
             for r in range(R - 1):
-                for i in range(N):
-                    A[j, r, i] = _act(P[j - 1, r, i], act)
+                _act_row(P[j - 1, r, :N], A[j, r, :N], act, two)
         A[j, R - 1, :] = 1.0
         for c in range(cols[j]):
             P[j, c, :] = 0.0
@@ -78,8 +145,8 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P):
 
 
 @jit(inline="never")
-def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac):
-    """jac[i, o, :] = ∂Φ_o/∂θ at every point, from B = ∂Φ/∂Φ_j (back to front)."""
+def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
+    """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
     B[:, :, :] = 0.0
     for o in range(n_out):
@@ -89,8 +156,9 @@ def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac):
         for o in range(n_out):
             for c in range(C):
                 for r in range(R):
+                    row = jt[off + c * R + r, o]
                     for i in range(N):
-                        jac[i, o, off + c * R + r] = B[o, c, i] * A[j, r, i]
+                        row[i] = B[o, c, i] * A[j, r, i]
         if j == 0:
             break
         for o in range(n_out):  # B ← (B v_jᵀ[:, :w]) ⊙ σ′(Φ_{j-1}); the bias row has none
@@ -106,24 +174,53 @@ def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac):
 
 
 @jit
-def forward_jacobian_kernel(X, theta, net, act, want_jac):
-    """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points.
-    ``net`` = (rows, cols, offsets, center, scale, out_scale) (``DNN.kernel_args``): the
-    layer shapes and the fixed scaling of dnn.py (c, s_in, s_out)."""
+def work_size(net, N: int) -> int:
+    """Length of the flat work array :func:`forward_jacobian_into` needs for N points."""
+    rows, cols = net[0], net[1]
+    L, width, n_out = len(rows), max(rows.max(), cols.max()), cols[len(rows) - 1]
+    return 2 * L * width * N + 2 * n_out * width * N + N
+
+
+@jit
+def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
+    """Φ into ``phi`` (N, n_out) and, if ``want_jac``, Φ′ transposed into ``jt``
+    (ρ, n_out, N); ``work``: a flat array of at least :func:`work_size` numbers. ``net`` =
+    (rows, cols, offsets, center, scale, out_scale) (``DNN.kernel_args``): the layer shapes
+    and the fixed scaling of dnn.py (c, s_in, s_out)."""
     rows, cols, offsets, center, scale, out_scale = net
     N, L = X.shape[0], len(rows)
-    n_out = cols[L - 1]
-    width = max(rows.max(), cols.max())
-    A = np.empty((L, width, N))
-    P = np.empty((L, width, N))
-    _forward(X, theta, rows, cols, offsets, center, scale, act, A, P)
-    phi = np.ascontiguousarray(P[L - 1, :n_out, :].T) * out_scale
-    jac = np.empty((N, n_out, offsets[L] if want_jac else 0))  # every entry is written
+    n_out, width = cols[L - 1], max(rows.max(), cols.max())
+    a, b = L * width * N, n_out * width * N
+    A = work[:a].reshape((L, width, N))
+    P = work[a : 2 * a].reshape((L, width, N))
+    two = work[2 * a + 2 * b : 2 * a + 2 * b + N]
+    _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two)
+    for o in range(n_out):
+        for i in range(N):
+            phi[i, o] = P[L - 1, o, i] * out_scale[o]
     if want_jac:
-        B = np.empty((n_out, width, N))
-        Bn = np.empty((n_out, width, N))
-        _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jac)
-    return phi, jac
+        B = work[2 * a : 2 * a + b].reshape((n_out, width, N))
+        Bn = work[2 * a + b : 2 * a + 2 * b].reshape((n_out, width, N))
+        _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt)
+
+
+@jit
+def forward_jacobian_t(X, theta, net, act):
+    """Φ (N, n_out) and Jt = Φ′ᵀ (ρ, n_out·N), column o·N + i holding ∂Φ_o(X_i)/∂θ."""
+    N, n_out, rho = X.shape[0], net[1][len(net[1]) - 1], net[2][len(net[2]) - 1]
+    phi, jt = np.empty((N, n_out)), np.empty((rho, n_out, N))
+    forward_jacobian_into(X, theta, net, act, True, np.empty(work_size(net, N)), phi, jt)
+    return phi, jt.reshape((rho, n_out * N))
+
+
+@jit
+def forward_jacobian_kernel(X, theta, net, act, want_jac):
+    """Φ (N, n_out) and, if ``want_jac``, Φ′ (N, n_out, ρ); loops innermost over the points."""
+    N, n_out, rho = X.shape[0], net[1][len(net[1]) - 1], net[2][len(net[2]) - 1]
+    phi = np.empty((N, n_out))
+    jt = np.empty((rho if want_jac else 0, n_out, N))
+    forward_jacobian_into(X, theta, net, act, want_jac, np.empty(work_size(net, N)), phi, jt)
+    return phi, np.ascontiguousarray(jt.transpose((2, 1, 0)))
 
 
 def available() -> bool:

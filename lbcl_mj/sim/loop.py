@@ -28,6 +28,7 @@ from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
 from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.maxmin import maxmin_refresh
+from lbcl_mj.network.kernel import work_size
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.sim import step
 from lbcl_mj.sim.actuate import Actuation, exact
@@ -102,11 +103,26 @@ def _initial_state(setup: Setup, theta0: Array) -> step.LoopState:
     gain = initial_gain(setup.net.rho, setup.scenario.gains.Gamma0)
     return step.LoopState(
         theta=np.array(theta0, dtype=float),
-        Gamma=gain.Gamma.copy(),
         Gamma_inv=gain.Gamma_inv.copy(),
+        chol=gain.chol.copy(),
         bounds=gain.bounds.copy(),
         obs=np.zeros((5, setup.net.n_out)),
         flags=np.zeros(2, np.int64),
+    )
+
+
+def _work(setup: Setup, net_args) -> step.Work:
+    """The learning step's scratch arrays for a full stack (step.Work)."""
+    N, n, rho = setup.scenario.stack.window, setup.net.n_out, setup.net.rho
+    return step.Work(
+        S=np.zeros((rho, rho)),
+        cand=np.zeros((rho, rho)),
+        kernel=np.zeros(work_size(net_args, N)),
+        phi=np.zeros(N * n),
+        jt=np.zeros(rho * n * N),
+        kernel_x=np.zeros(work_size(net_args, 1)),
+        phi_x=np.zeros((1, n)),
+        jt_x=np.zeros((rho, n, 1)),
     )
 
 
@@ -157,6 +173,7 @@ def simulate(
             events or no_events(net.n_out),
             st,
             stack,
+            _work(setup, raw_net),
             rec,
         )
         watch = (

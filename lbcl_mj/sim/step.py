@@ -46,7 +46,7 @@ from lbcl_mj.history import (
     window_snapshot,
 )
 from lbcl_mj.laws.dither import dither
-from lbcl_mj.laws.excitation import fe_monitor, stack_information
+from lbcl_mj.laws.excitation import fe_monitor, information, stacked
 from lbcl_mj.laws.gain import gain_update, spectrum_range
 from lbcl_mj.laws.update import residuals, theta_step, update_direction
 from lbcl_mj.layout import (
@@ -77,7 +77,7 @@ from lbcl_mj.layout import (
     sample_u,
     sample_x,
 )
-from lbcl_mj.network.kernel import forward_jacobian_kernel
+from lbcl_mj.network.kernel import forward_jacobian_into
 from lbcl_mj.observer import (
     DELTA0,
     INTEGRAL,
@@ -131,11 +131,25 @@ class StepParams(NamedTuple):
 
 class LoopState(NamedTuple):
     theta: Array  # θ̂ (ρ,)
-    Gamma: Array  # Γ (ρ, ρ)
     Gamma_inv: Array  # Γ⁻¹ (ρ, ρ)
+    chol: Array  # its Cholesky factor L, L Lᵀ = Γ⁻¹ (lower triangle; laws/gain.py)
     bounds: Array  # certified bounds on Γ⁻¹'s spectrum (laws/gain.py)
     obs: Array  # observer state (5, n), rows as in observer.py
     flags: Array  # int64: observer started, saturated steps
+
+
+class Work(NamedTuple):
+    """Scratch arrays of the learning step, allocated once per run (sizes for a full stack
+    of N_max = stack.window samples)."""
+
+    S: Array  # Σ_i Φ′ᵢᵀΦ′ᵢ (ρ, ρ)
+    cand: Array  # a candidate Γ⁻¹ (ρ, ρ)
+    kernel: Array  # flat: the network kernel's work at N_max points (kernel.work_size)
+    phi: Array  # flat: Φ̃ at the stack points (N_max·n)
+    jt: Array  # flat: Φ̃′ᵀ at the stack points (ρ·n·N_max), as excitation.stacked
+    kernel_x: Array  # flat: the kernel's work at the current state (kernel.work_size, N = 1)
+    phi_x: Array  # Φ̃ at the current state (1, n)
+    jt_x: Array  # Φ̃′ᵀ at the current state (ρ, n, 1)
 
 
 class Record(NamedTuple):
@@ -152,25 +166,37 @@ def _hold(k: int, every: int) -> bool:
 
 @jit
 def stack_points(
-    p: StepParams, net, theta: Array, stack: Stack, n: int, phi_x: Array, jac_x: Array
+    p: StepParams,
+    net,
+    theta: Array,
+    stack: Stack,
+    n: int,
+    phi_x: Array,
+    jt_x: Array,
+    work: Work,
 ):
-    """(u_i, Δ̂_i, Φ̃(X_i), Φ̃′(X_i)) of the snapshot, re-evaluated at θ̂ under D5 — or, with
+    """(u_i, Δ̂_i, Φ̃(X_i), Jt) of the snapshot — Jt (ρ, n·N) the Φ̃′(X_i)ᵀ side by side
+    (``excitation.stacked``) — re-evaluated at θ̂ under D5, into ``work``; or, with
     ``stack.evaluate_at = "current_state"`` (a diagnostic of the group's code's bug, never a
-    default), every point's Φ̃, Φ̃′ taken at the current state: ``phi_x``, ``jac_x``."""
+    default), every point's Φ̃, Φ̃′ taken at the current state: ``phi_x`` (1, n), ``jt_x``
+    (ρ, n)."""
     rows = stack.snap[: stack.counters[N_SNAP]]
     N, rho = rows.shape[0], theta.shape[0]
-    ui, di = sample_u(rows, n), sample_delta(rows, n)
     if p.gamma1 == 0.0 or N == 0:  # the stack term is off: nothing to evaluate
-        return ui, di, np.zeros((0, n)), np.zeros((0, n, rho))
+        none = np.zeros((0, n))
+        return none, none, none, np.zeros((rho, 0))
+    ui, di = sample_u(rows, n), sample_delta(rows, n)
     if p.at_current_state:
-        phi_i, jac_i = np.empty((N, n)), np.empty((N, n, rho))
+        phi_i, jt = np.empty((N, n)), np.empty((rho, n, N))
         for i in range(N):
-            phi_i[i], jac_i[i] = phi_x[0], jac_x[0]
-        return ui, di, phi_i, jac_i
+            phi_i[i], jt[:, :, i] = phi_x[0], jt_x
+        return ui, di, phi_i, jt.reshape((rho, n * N))
     if p.reevaluate:
-        phi_i, jac_i = forward_jacobian_kernel(sample_x(rows, n), theta, net, p.act, True)
-        return ui, di, phi_i, jac_i
-    return ui, di, sample_phi(rows, n), sample_jac(rows, n, rho)
+        phi_i = work.phi[: N * n].reshape((N, n))
+        jt = work.jt[: rho * n * N].reshape((rho, n, N))
+        forward_jacobian_into(sample_x(rows, n), theta, net, p.act, True, work.kernel, phi_i, jt)
+        return ui, di, phi_i, jt.reshape((rho, n * N))
+    return ui, di, sample_phi(rows, n), stacked(sample_jac(rows, n, rho))
 
 
 @jit
@@ -190,24 +216,25 @@ def _monitor_stack(k: int, p: StepParams, S: Array, rec: Record) -> None:
 
 
 @jit
-def _adapt(k, t, p: StepParams, r, jac0, phi_i, jac_i, u_i, d_i, st: LoopState, rec: Record):
-    """θ̂ and Γ⁻¹ Euler steps (eqs. Implementable_Update(2), AdaptiveGamma), in place."""
-    rho, n, N = st.theta.shape[0], r.shape[0], jac_i.shape[0]
-    if N > 0:
-        resid = residuals(u_i, d_i, phi_i, jac_i, st.theta, p.residual)
-        S = stack_information(jac_i)
-        _monitor_stack(k, p, S, rec)
+def _adapt(k, t, p: StepParams, r, jt_x, phi_i, Jt, u_i, d_i, st: LoopState, work, rec):
+    """θ̂ and Γ⁻¹ Euler steps (eqs. Implementable_Update(2), AdaptiveGamma), in place; the
+    θ̂ step uses Γ before this step's update (its factor ``st.chol``); ``jt_x`` = Φ̃′ᵀ at
+    X (ρ, n), ``Jt`` the stack's (ρ, n·N)."""
+    n, stacked_term = r.shape[0], Jt.shape[1] > 0
+    if stacked_term:
+        resid = residuals(u_i, d_i, phi_i, Jt, st.theta, p.residual)
+        information(Jt, work.S)
+        _monitor_stack(k, p, work.S, rec)
     else:
-        resid, S = np.zeros((0, n)), np.zeros((rho, rho))
-    J = jac_i.reshape(N * n, rho)
-    direction = update_direction(jac0, r, jac_i, resid, st.theta, p.gamma1, p.gamma2)
+        resid = np.zeros((n, 0))
+    direction = update_direction(jt_x, r, Jt, resid, st.theta, p.gamma1, p.gamma2)
     d = p.gamma3 * dither(t, p.dither_shape)
-    new_theta = theta_step(st.theta, direction, st.Gamma, d, p.placement, p.theta_bar, p.eps, p.dt)
-    G, G_inv, b, accepted = gain_update(
-        st.Gamma, st.Gamma_inv, st.bounds, S, J, p.beta, p.gamma1, p.dt, p.lam_min, p.lam_max
-    )
-    if accepted:
-        st.Gamma[:, :], st.Gamma_inv[:, :], st.bounds[:] = G, G_inv, b
+    new_theta = theta_step(st.theta, direction, st.chol, d, p.placement, p.theta_bar, p.eps, p.dt)
+    gamma1 = p.gamma1 if stacked_term else 0.0  # no stack yet: forgetting alone
+    gain_update(
+        st.Gamma_inv, st.chol, st.bounds, work.S, p.beta, gamma1, p.dt, p.lam_min, p.lam_max,
+        work.cand,
+    )  # fmt: skip
     st.theta[:] = new_theta
 
 
@@ -257,6 +284,7 @@ def control_step(
     events: Events,
     st: LoopState,
     stack: Stack,
+    work: Work,
     rec: Record,
 ) -> int:
     """One control step (module docstring); OK, or NONFINITE_U when τ is not finite.
@@ -267,9 +295,13 @@ def control_step(
     q, qd = X[:n], X[n:]
     x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
     e, edot, r = tracking_errors(q, qd, x_d, xdot_d, p.alpha1)
-    phi_x, jac_x = forward_jacobian_kernel(X.reshape(1, 2 * n), st.theta, net, p.act, True)
+    phi_x, rho = work.phi_x, st.theta.shape[0]
+    forward_jacobian_into(
+        X.reshape(1, 2 * n), st.theta, net, p.act, True, work.kernel_x, phi_x, work.jt_x
+    )
+    jt_x = work.jt_x.reshape((rho, n))  # Φ̃′ᵀ at X
     f_hat = scale * phi_x[0]  # Φ = s ⊙ Φ̃ [rad/s²]
-    u_i, d_i, phi_i, jac_i = stack_points(p, net, st.theta, stack, n, phi_x, jac_x)
+    u_i, d_i, phi_i, Jt = stack_points(p, net, st.theta, stack, n, phi_x, jt_x, work)
     tau, u, saturated = input_map(
         io.M, control_law(xdd_d, f_hat, r, e, edot, p.k1, p.alpha1), io.tau_min, io.tau_max
     )
@@ -281,12 +313,12 @@ def control_step(
     v[DELTA_HAT], v[R_TILDE] = delta_hat, r_tilde
     rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
     _monitor_gain(k, p, st, rec)
-    _adapt(k, t, p, r / scale, jac_x[0], phi_i, jac_i, u_i / scale, d_i / scale, st, rec)
+    _adapt(k, t, p, r / scale, jt_x, phi_i, Jt, u_i / scale, d_i / scale, st, work, rec)
     st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(
         st.obs[R_HAT], st.obs[INTEGRAL], r_tilde, delta_hat, xdd_d, edot, p.alpha1, p.alpha2, p.dt
     )
     if after_t_delta(t, p.t_delta):
-        _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jac_x[0], p.reevaluate))
+        _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jt_x.T, p.reevaluate))
     if not np.all(np.isfinite(tau)):
         return NONFINITE_U
     applied = actuate(k, tau, X_true[:n], actuation, io.tau_min, io.tau_max)  # the motors'

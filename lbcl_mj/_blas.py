@@ -1,0 +1,146 @@
+"""Two LAPACK/BLAS routines the compiled step calls in place: a symmetric rank-k update and a
+Cholesky factorisation — what numba's ``np.linalg`` does not offer (it has no ``syrk``, and
+its ``cholesky`` copies into a new array).
+
+Both work on C-ordered arrays, stated in their terms:
+
+- :func:`gram_update` — C ← β C + α Jt Jtᵀ for Jt (ρ, m) (dsyrk: half the flops of Jt @ Jtᵀ);
+  the full symmetric C is written. While ρ ≤ :data:`SMALL` and Jt fits in a core's cache
+  (ρ·m ≤ :data:`SMALL_WORK`: the control step's stack) the lower triangle's ρ(ρ+1)/2 dot
+  products are computed here instead (vectorised, summed in the order the compiler chooses):
+  OpenBLAS's dsyrk is no faster than a full product there, and this is 10–25 % faster; for
+  larger Jt (the oracle's thousands of points) dsyrk's cache blocking wins (docs/speed.md).
+- :func:`cholesky_lower` — A's lower triangle ← L with L Lᵀ = A (dpotrf, in place; the strict
+  upper triangle is left as it was); returns LAPACK's info (0, or k > 0: A is not positive
+  definite, its leading k × k minor is not).
+
+Compiled, they call scipy's BLAS/LAPACK (the library numba's own linear algebra uses) by
+symbol: the routines' addresses are registered with LLVM under names of ours when this
+module is imported, so compiled code refers to a name, never to an address, and stays
+cacheable. Under ``LBCL_MJ_NO_JIT=1`` the same routines are called through
+``scipy.linalg.blas``/``lapack``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lbcl_mj._jit import ENABLED, jit
+
+Array = np.ndarray
+UPPER = ord("U")  # Fortran's upper triangle is C's lower one
+SMALL = 40  # ρ up to which gram_update sums its dot products itself (docs/speed.md) …
+SMALL_WORK = 32768  # … while Jt holds at most this many numbers (256 kB)
+TRANS = ord("T")
+
+if ENABLED:
+    import llvmlite.binding as llvm
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
+    from numba.extending import get_cython_function_address, intrinsic
+
+    _SOURCES = {"dsyrk": "scipy.linalg.cython_blas", "dpotrf": "scipy.linalg.cython_lapack"}
+    for _name, _module in _SOURCES.items():
+        llvm.add_symbol(f"lbcl_mj_{_name}", get_cython_function_address(_module, _name))
+
+    def _codegen(symbol: str, kinds: str, info: bool):
+        """A call of the Fortran routine ``symbol`` with every argument by address; kinds per
+        argument: c = a character (its code), i = an integer, d = a double, a = an array's
+        data; ``info``: a trailing integer output, returned."""
+
+        def codegen(context, builder, sig, args):
+            ptrs = []
+            for kind, ty, val in zip(kinds, sig.args, args, strict=True):
+                if kind == "a":
+                    data = context.make_array(ty)(context, builder, val).data
+                    ptrs.append(builder.bitcast(data, ir.DoubleType().as_pointer()))
+                    continue
+                target = {"c": types.int8, "i": types.int32, "d": types.float64}[kind]
+                ptrs.append(
+                    cgutils.alloca_once_value(builder, context.cast(builder, val, ty, target))
+                )
+            out = cgutils.alloca_once_value(builder, ir.Constant(ir.IntType(32), 0))
+            if info:
+                ptrs.append(out)
+            fnty = ir.FunctionType(ir.VoidType(), [p.type for p in ptrs])
+            builder.call(cgutils.get_or_insert_function(builder.module, fnty, symbol), ptrs)
+            return builder.sext(builder.load(out), ir.IntType(64))
+
+        return codegen
+
+    @intrinsic
+    def _dsyrk(typingctx, uplo, trans, n, k, alpha, a, lda, beta, c, ldc):
+        sig = types.int64(uplo, trans, n, k, alpha, a, lda, beta, c, ldc)
+        return sig, _codegen("lbcl_mj_dsyrk", "cciidaidai", False)
+
+    @intrinsic
+    def _dpotrf(typingctx, uplo, n, a, lda):
+        return types.int64(uplo, n, a, lda), _codegen("lbcl_mj_dpotrf", "ciai", True)
+
+else:
+    from scipy.linalg import blas, lapack
+
+    def _dsyrk(uplo, trans, n, k, alpha, a, lda, beta, c, ldc):
+        # Fortran's view of C-ordered a (ρ, m) is aᵀ; c is symmetric, so its view is c
+        c.T[:, :] = blas.dsyrk(alpha, a.T, beta=beta, c=c.T, trans=1, lower=0)
+        return 0
+
+    def _dpotrf(uplo, n, a, lda):
+        factor, info = lapack.dpotrf(a.T, lower=0, clean=0)
+        a.T[:, :] = factor
+        return int(info)
+
+
+@jit(inline="never", fastmath=True)  # its own function: fastmath applies to it alone
+def _gram_small(Jt: Array, C: Array, alpha: float, beta: float) -> None:
+    rho, m = Jt.shape
+    for a in range(rho):
+        ra = Jt[a]
+        for b in range(a + 1):
+            rb = Jt[b]
+            s = 0.0
+            for i in range(m):
+                s += ra[i] * rb[i]
+            v = alpha * s if beta == 0.0 else beta * C[a, b] + alpha * s
+            C[a, b] = v
+            C[b, a] = v
+
+
+@jit
+def gram_update(Jt: Array, C: Array, alpha: float, beta: float) -> None:
+    """C ← β C + α Jt Jtᵀ, in place, symmetric (Jt (ρ, m) and C (ρ, ρ) C-contiguous)."""
+    rho, m = Jt.shape
+    if m == 0:
+        C *= beta
+        return
+    if rho <= SMALL and rho * m <= SMALL_WORK:
+        _gram_small(Jt, C, alpha, beta)
+        return
+    _dsyrk(UPPER, TRANS, rho, m, alpha, Jt, m, beta, C, rho)
+    for a in range(rho):  # dsyrk wrote C's lower triangle: mirror it
+        for b in range(a + 1, rho):
+            C[a, b] = C[b, a]
+
+
+@jit
+def cholesky_lower(A: Array) -> int:
+    """A's lower triangle ← L, L Lᵀ = A, in place (A (ρ, ρ) C-contiguous, symmetric); returns
+    0, or k > 0 when A is not positive definite (then A's lower triangle is partly overwritten)."""
+    return _dpotrf(UPPER, A.shape[0], A, A.shape[0])
+
+
+@jit
+def cholesky_solve(L: Array, x: Array, out: Array) -> None:
+    """out ← (L Lᵀ)⁻¹ x for L's lower triangle (the rest of L is not read); out may be x."""
+    rho = L.shape[0]
+    for i in range(rho):  # L y = x, row by row
+        s = x[i]
+        for j in range(i):
+            s -= L[i, j] * out[j]
+        out[i] = s / L[i, i]
+    for i in range(rho - 1, -1, -1):  # Lᵀ z = y, by columns of Lᵀ = rows of L
+        out[i] /= L[i, i]
+        zi = out[i]
+        for j in range(i):
+            out[j] -= L[i, j] * zi

@@ -1,0 +1,83 @@
+"""The step's in-place linear algebra (lbcl_mj/_blas.py) and the network kernel's exp/tanh and
+transposed Jacobian (network/kernel.py), against numpy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lbcl_mj import DNN
+from lbcl_mj._blas import SMALL, SMALL_WORK, cholesky_lower, cholesky_solve, gram_update
+from lbcl_mj.laws.excitation import stack_information, stacked
+from lbcl_mj.network.kernel import _tanh, _tanh_row, forward_jacobian_t
+
+SHAPES = [(5, 7), (28, 400), (SMALL, SMALL_WORK // SMALL), (SMALL, 4000), (63, 1400), (90, 30)]
+
+
+@pytest.mark.parametrize(("rho", "m"), SHAPES)  # both of gram_update's paths, thin and thick
+def test_gram_update_is_beta_c_plus_alpha_jt_jtt_and_symmetric(rho, m):
+    rng = np.random.default_rng(rho * m)
+    Jt = rng.normal(size=(rho, m))
+    C0 = rng.normal(size=(rho, rho))
+    C0 = C0 + C0.T
+    C = C0.copy()
+    gram_update(Jt, C, 0.3, 0.7)
+    expected = 0.7 * C0 + 0.3 * Jt @ Jt.T
+    np.testing.assert_allclose(C, expected, rtol=0, atol=1e-13 * np.abs(expected).max())
+    assert np.array_equal(C, C.T)
+    C[:] = np.nan  # β = 0 never reads C
+    gram_update(Jt, C, 1.0, 0.0)
+    np.testing.assert_allclose(C, Jt @ Jt.T, rtol=0, atol=1e-13 * m)
+
+
+def test_stack_information_of_either_layout_is_the_sum_of_jtj():
+    jac = np.random.default_rng(3).normal(size=(9, 3, 11))  # (N, n, ρ)
+    expected = sum(J.T @ J for J in jac)
+    np.testing.assert_allclose(stack_information(jac), expected, atol=1e-12)
+    Jt = stacked(jac)  # (ρ, n·N), column o·N + i
+    assert Jt.shape == (11, 27) and np.array_equal(Jt[:, 2 * 9 + 4], jac[4, 2])
+
+
+@pytest.mark.parametrize("rho", [1, 6, 28, 182])
+def test_cholesky_in_place_and_its_solves(rho):
+    rng = np.random.default_rng(rho)
+    B = rng.normal(size=(rho, 2 * rho))
+    A = B @ B.T + 0.1 * np.eye(rho)
+    L = A.copy()
+    assert cholesky_lower(L) == 0
+    np.testing.assert_array_equal(np.triu(L, 1), np.triu(A, 1))  # the upper part untouched
+    low = np.tril(L)
+    np.testing.assert_allclose(low @ low.T, A, rtol=0, atol=1e-13 * np.abs(A).max())
+    x, out = rng.normal(size=rho), np.empty(rho)
+    cholesky_solve(L, x, out)
+    np.testing.assert_allclose(out, np.linalg.solve(A, x), rtol=1e-9)
+    A[-1, -1] = -1.0  # no longer positive definite: LAPACK's info names the failing minor
+    assert cholesky_lower(A.copy()) == rho
+
+
+def test_tanh_from_one_polynomial_exp_is_accurate_and_one_function():
+    rng = np.random.default_rng(0)
+    y = np.concatenate(
+        [rng.normal(0, 3, 20000), rng.uniform(-30, 30, 2000), [0.0, -0.0, 19.99, 20.0, -20.0]]
+    )
+    y = np.concatenate([y, [np.nan, np.inf, -np.inf, 1e-300]])
+    out, two = np.empty_like(y), np.empty_like(y)
+    _tanh_row(y, 1.0, out, two)
+    finite = np.isfinite(np.tanh(y))
+    assert np.abs(out - np.tanh(y))[finite].max() <= 3e-16
+    assert np.isnan(out[-4]) and out[-3] == 1.0 and out[-2] == -1.0
+    scalar = np.array([_tanh(v) for v in y])
+    assert np.array_equal(scalar, out, equal_nan=True)  # the step's scalar and row paths agree
+    _tanh_row(y, 0.5, out, two)
+    np.testing.assert_allclose(out[finite], np.tanh(0.5 * y[finite]), rtol=0, atol=3e-16)
+
+
+@pytest.mark.parametrize(("widths", "act"), [((2, 2, 2), "tanh"), ((4, 3), "swish")])
+def test_transposed_kernel_is_the_jacobian_stacked(widths, act):
+    net = DNN(4, list(widths), 2, act, "numpy")
+    rng = np.random.default_rng(1)
+    X, theta = rng.uniform(-1, 1, (37, 4)), rng.uniform(-1, 1, net.rho)
+    phi, Jt = forward_jacobian_t(X, theta, net.kernel_args(), net.act_id)
+    ref_phi, ref_jac = net.forward_jacobian(X, theta)
+    np.testing.assert_allclose(phi, ref_phi, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(Jt, stacked(ref_jac), rtol=0, atol=1e-12)
