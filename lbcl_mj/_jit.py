@@ -72,8 +72,8 @@ if ENABLED:
 
 
 def jit(fn=None, **options):
-    """``numba.njit(cache=True, inline="always")`` when :data:`ENABLED`, else the function
-    unchanged.
+    """``numba.njit(cache=True, nogil=True, inline="always")`` when :data:`ENABLED`, else the
+    function unchanged.
 
     Inlined at numba's IR level into the compiled caller by default: numba links every
     compiled callee into its caller and runs LLVM's full optimisation again on the linked
@@ -82,11 +82,13 @@ def jit(fn=None, **options):
     still compiles and caches on its own. Entry points — the functions the loop and the
     scoring call from Python — are :func:`entry`; the network's two loops, called from three
     compiled sites, are ``jit(inline="never")``: inlined they would be typed and optimised
-    three times.
+    three times. Compiled code never holds the GIL (``nogil``): the oracle fits its starts on
+    threads.
     """
 
     def wrap(f):
-        return numba.njit(cache=True, **{"inline": "always", **options})(f) if ENABLED else f
+        opts = {"cache": True, "nogil": True, "inline": "always", **options}
+        return numba.njit(**opts)(f) if ENABLED else f
 
     return wrap(fn) if fn is not None else wrap
 

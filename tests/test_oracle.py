@@ -65,3 +65,33 @@ def test_oracle_rejects_bad_settings():
         fit_oracle(net, X, F, -1.0, rng)
     with pytest.raises(ConfigError, match="start"):
         fit_oracle(net, X, F, 0.0, rng, restarts=0)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_compiled_solver_takes_scipys_trf_iterations(seed):
+    """identify/trust_region.py runs least_squares(method="trf", x_scale="jac") on the normal
+    equations: from the same start, the same number of evaluations, the same stop, the same
+    minimum (only round-off differs)."""
+    from scipy.optimize import least_squares
+
+    from lbcl_mj.identify.trust_region import problem, solve
+
+    rng = np.random.default_rng(seed)
+    net = DNN(4, [3, 3], 2)
+    X = rng.uniform(-1, 1, (300, 4))
+    F = np.c_[np.sin(2 * X[:, 0]) * X[:, 1], np.cos(X[:, 2] + X[:, 3])]
+    sigma, x0 = 1e-6, rng.uniform(-1, 1, net.rho)
+    scale, root = 1 / np.sqrt(len(X)), np.sqrt(sigma)
+
+    def fun(th):
+        return np.concatenate([((F - net.forward(X, th)) * scale).ravel(), root * th])
+
+    def jac(th):
+        J = net.jacobian(X, th).reshape(-1, net.rho) * -scale
+        return np.vstack([J, root * np.eye(net.rho)])
+
+    ref = least_squares(fun, x0, jac=jac, method="trf", x_scale="jac", max_nfev=2000)
+    got = solve(problem(net, X, F, sigma), x0, 2000)
+    assert (got.nfev, got.status) == (ref.nfev, ref.status)
+    assert got.cost == pytest.approx(ref.cost, rel=1e-12)
+    np.testing.assert_allclose(got.x, ref.x, rtol=0, atol=1e-7)

@@ -427,11 +427,18 @@ def cmd_compile(args: argparse.Namespace) -> int:
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
     law and arm (the network's sizes are values, not types)."""
     from lbcl_mj import shipped
+    from lbcl_mj._jit import compiling
+    from lbcl_mj.identify import trust_region
     from lbcl_mj.runs import warm_up
     from lbcl_mj.scenario import load_scenario
 
     seconds = warm_up(load_scenario(shipped.scenarios() / "arm" / "circular.toml"))
-    print(f"lbcl-mj: the control step is compiled and cached ({seconds:.1f} s)")
+    with compiling():
+        seconds += trust_region.warm_up()  # the oracle's solver
+    print(
+        f"lbcl-mj: the control step and the oracle's solver are compiled and cached "
+        f"({seconds:.1f} s)"
+    )
     return 0
 
 

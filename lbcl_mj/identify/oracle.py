@@ -3,21 +3,25 @@
 θ* = argmin_θ L(θ), L(θ) = ∫_Ω (‖f(x) − Φ(x, θ)‖² + σ‖θ‖²) dμ(x) (eq. Loss Function), with the
 integral replaced by the mean over a dense sample: uniform points of Ω (the off-trajectory box
 of ``metrics``) and the reference trajectory's states [x_d; ẋ_d] at ``oracle.trajectory_points``
-times. Solved by ``scipy.optimize.least_squares`` on the residual
-[(f − Φ(X, θ)) / √M ; √σ θ] with its analytic Jacobian [−Φ′(X, θ) / √M ; √σ I], from
-``oracle.restarts`` draws of θ̂(0)'s distribution (``initial.theta_init``) and any warm starts
-(e.g. the laws' θ̂(T)); the lowest cost wins. The floors reported beside the laws are Φ(·, θ*)
+times. Solved on the residual [(f − Φ(X, θ)) / √M ; √σ θ] with its analytic Jacobian
+[−Φ′(X, θ) / √M ; √σ I] by the compiled trust-region method of ``identify/trust_region.py``
+(scipy's "trf" iteration on the ρ × ρ normal equations), from ``oracle.restarts`` draws of
+θ̂(0)'s distribution (``initial.theta_init``) and any warm starts (e.g. the laws' θ̂(T)); the
+lowest cost wins. The floors reported beside the laws are Φ(·, θ*)
 scored exactly as a law is (D6): on the run's own states, and on the off-trajectory points.
 """
 
 from __future__ import annotations
 
+import os
+import queue
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.identify.trust_region import Solved, problem, solve
 from lbcl_mj.network.init import draw_theta
 from lbcl_mj.scenario.fit import box
 
@@ -33,17 +37,10 @@ class OracleFit:
     sigma: float
 
 
-def _residual(net, X: Array, F: Array, sigma: float):
-    scale, root = 1.0 / np.sqrt(len(X)), np.sqrt(sigma)
-
-    def fun(theta: Array) -> Array:
-        return np.concatenate([((F - net.forward(X, theta)) * scale).ravel(), root * theta])
-
-    def jac(theta: Array) -> Array:
-        J = net.jacobian(X, theta).reshape(-1, net.rho) * -scale
-        return np.vstack([J, root * np.eye(net.rho)])
-
-    return fun, jac
+def fit_threads() -> int:
+    """Threads the starts are fitted on: the CPUs this process may run on (the compiled solver
+    never holds the GIL); the fits, and so θ*, do not depend on it."""
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
 
 
 def fit_oracle(
@@ -64,13 +61,23 @@ def fit_oracle(
         raise ConfigError("oracle: need at least one start (restarts ≥ 1 or a warm start)")
     if sigma < 0:
         raise ConfigError(f"oracle: sigma must be ≥ 0, got {sigma}")
-    fun, jac = _residual(net, np.asarray(X, float), np.asarray(F, float), sigma)
+    X, F = np.asarray(X, float), np.asarray(F, float)
     starts = [draw_theta(net, rng, init, low, high) for _ in range(restarts)]
     starts += list(warm_starts or [])
-    fits = [
-        least_squares(fun, s, jac=jac, method="trf", max_nfev=max_nfev, x_scale="jac")
-        for s in starts
-    ]
+    threads = min(len(starts), fit_threads())
+    problems = queue.SimpleQueue()  # one problem (its work arrays) per thread
+    for _ in range(threads):
+        problems.put(problem(net, X, F, sigma))
+
+    def fit(start: Array) -> Solved:
+        pb = problems.get()
+        try:
+            return solve(pb, start, max_nfev)
+        finally:
+            problems.put(pb)
+
+    with ThreadPoolExecutor(threads) as pool:  # each start's fit is independent of the others'
+        fits = list(pool.map(fit, starts))
     best = min(fits, key=lambda r: r.cost)
     err = F - net.forward(X, best.x)
     return OracleFit(

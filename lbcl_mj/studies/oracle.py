@@ -32,7 +32,7 @@ from lbcl_mj.runs import run
 from lbcl_mj.scenario.fingerprint import fingerprint
 
 Array = np.ndarray
-VERSION = 2  # of the fitting procedure: changing it misses every cached θ*
+VERSION = 3  # of the fitting procedure (3: identify/trust_region.py); a change misses the cache
 LAWS = paper_laws()  # whose θ̂(T) at the scenario's seed warm-start the fit
 
 
