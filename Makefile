@@ -37,6 +37,7 @@ lint: $(STAMP)
 ## bench: timing tables — 100 s runs per law, per-step cost by n, the main job (`make run`,
 ## warm and with θ* not yet cached) and the first compile (no timed assertions anywhere)
 bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_targets.py
 	$(BIN)/python benchmarks/bench_run.py
 	$(BIN)/python benchmarks/bench_main_job.py
 

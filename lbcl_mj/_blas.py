@@ -1,6 +1,6 @@
-"""Two LAPACK/BLAS routines the compiled step calls in place: a symmetric rank-k update and a
-Cholesky factorisation — what numba's ``np.linalg`` does not offer (it has no ``syrk``, and
-its ``cholesky`` copies into a new array).
+"""The linear algebra the compiled step does in place: a symmetric rank-k update and a Cholesky
+factorisation through BLAS/LAPACK — what numba's ``np.linalg`` does not offer (it has no
+``syrk``, and its ``cholesky`` copies into a new array) — and the factor's solves.
 
 Both work on C-ordered arrays, stated in their terms:
 
@@ -12,7 +12,8 @@ Both work on C-ordered arrays, stated in their terms:
   larger Jt (the oracle's thousands of points) dsyrk's cache blocking wins (docs/speed.md).
 - :func:`cholesky_lower` — A's lower triangle ← L with L Lᵀ = A (dpotrf, in place; the strict
   upper triangle is left as it was); returns LAPACK's info (0, or k > 0: A is not positive
-  definite, its leading k × k minor is not).
+  definite, its leading k × k minor is not);
+- :func:`cholesky_solve` — (L Lᵀ)⁻¹ x by two triangular solves, in place.
 
 Compiled, they call scipy's BLAS/LAPACK (the library numba's own linear algebra uses) by
 symbol: the routines' addresses are registered with LLVM under names of ours when this
@@ -40,7 +41,10 @@ if ENABLED:
     from numba.core import cgutils
     from numba.extending import get_cython_function_address, intrinsic
 
-    _SOURCES = {"dsyrk": "scipy.linalg.cython_blas", "dpotrf": "scipy.linalg.cython_lapack"}
+    _SOURCES = {
+        "dsyrk": "scipy.linalg.cython_blas",
+        "dpotrf": "scipy.linalg.cython_lapack",
+    }
     for _name, _module in _SOURCES.items():
         llvm.add_symbol(f"lbcl_mj_{_name}", get_cython_function_address(_module, _name))
 
@@ -132,14 +136,18 @@ def cholesky_lower(A: Array) -> int:
 
 @jit
 def cholesky_solve(L: Array, x: Array, out: Array) -> None:
-    """out ← (L Lᵀ)⁻¹ x for L's lower triangle (the rest of L is not read); out may be x."""
+    """out ← (L Lᵀ)⁻¹ x for L's lower triangle (the rest of L is not read); out may be x.
+    Forward, then backward substitution, by rows of L (BLAS's dtrsv measured 2× slower in the
+    step, docs/speed.md)."""
     rho = L.shape[0]
-    for i in range(rho):  # L y = x, row by row
-        s = x[i]
+    if out is not x:
+        out[:] = x
+    for i in range(rho):
+        s = out[i]
         for j in range(i):
             s -= L[i, j] * out[j]
         out[i] = s / L[i, i]
-    for i in range(rho - 1, -1, -1):  # Lᵀ z = y, by columns of Lᵀ = rows of L
+    for i in range(rho - 1, -1, -1):
         out[i] /= L[i, i]
         zi = out[i]
         for j in range(i):

@@ -120,7 +120,11 @@ def _euler(Gamma_inv: Array, S: Array, beta: float, gamma1: float, dt: float, ou
 
 @jit
 def _refactor(Gamma_inv: Array, chol: Array) -> bool:
-    chol[:, :] = Gamma_inv
+    """chol ← the Cholesky factor of Γ⁻¹ (only the lower triangle is copied and factorised)."""
+    rho = Gamma_inv.shape[0]
+    for a in range(rho):
+        for b in range(a + 1):
+            chol[a, b] = Gamma_inv[a, b]
     return cholesky_lower(chol) == 0
 
 

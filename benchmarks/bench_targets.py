@@ -1,0 +1,116 @@
+"""Benchmark: the learning step and the oracle against their floors, in one call.
+
+One table, each row measured here, back to back, with the floor it is compared with:
+- the paper's f1 circular run (Algorithm 1, 100 s, 10 000 control steps): the loop against
+  the physics floor (the same 100 000 MuJoCo steps with τ = 0, ``bench_run.floor``) — bar
+  2.8 × the floor;
+- one control step at a full stack of N = 200 samples for the networks [10, 10] (ρ = 182)
+  and [20, 20] (ρ = 562) and the Panda's n = 7 (ρ = 63): the median step without the
+  eigenvalue monitors (``bench_scaling.per_step``) against the physics share of a step — bars
+  1 ms and 10 ms;
+- the two oracle fits (θ* on Ω and the trajectory, θ*_traj) of the main job's scenario, with
+  the laws' warm starts, against scipy's ``least_squares(method="trf")`` on the same problems
+  from the same starts (the solver they replaced) — bar 1.5 s for the two.
+The first ``make run`` with θ* not yet cached is ``bench_main_job.py``'s (bar 1.5 × its loops
++ 5 s). Run with ``make bench`` (or ``python benchmarks/bench_targets.py``); no test asserts a
+time.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+from threadpoolctl import threadpool_limits
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_run import ARM, PAPER, floor, time_law
+from bench_scaling import OFF, per_step
+
+from lbcl_mj.identify.oracle import REGIONS, oracle_for, training_set
+from lbcl_mj.network.init import draw_theta
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.sim import build
+from lbcl_mj.studies.oracle import warm_starts
+
+PANDA = PAPER.parents[1] / "n_dof" / "panda7dof.toml"
+
+
+def scipy_fits(setup, warm: list, region: str) -> float:
+    """Seconds of the fit of ``region`` by scipy's trf (the solver before), same starts."""
+    sc, net = setup.scenario, setup.net
+    o, init = sc.oracle, sc.initial
+    rng = np.random.default_rng(o.seed)
+    n_omega = o.omega_points if region == REGIONS[0] else 0
+    X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
+    scale, root = 1.0 / np.sqrt(len(X)), np.sqrt(o.sigma)
+
+    def fun(th):
+        return np.concatenate([((F - net.forward(X, th)) * scale).ravel(), root * th])
+
+    def jac(th):
+        return np.vstack(
+            [net.jacobian(X, th).reshape(-1, net.rho) * -scale, root * np.eye(net.rho)]
+        )
+
+    starts = [
+        draw_theta(net, rng, init.theta_init, init.theta_low, init.theta_high)
+        for _ in range(o.restarts)
+    ] + list(warm)  # as oracle_for draws them: after the sample, from the same generator
+    t0 = time.perf_counter()
+    for s in starts:
+        least_squares(fun, s, jac=jac, method="trf", max_nfev=2000, x_scale="jac")
+    return time.perf_counter() - t0
+
+
+def oracle_row(path: Path, repeat: int) -> tuple[float, float]:
+    """(the two fits now, the two by scipy), seconds, median of ``repeat`` for ours."""
+    sc = load_scenario(path)
+    warm = warm_starts(sc)
+    with build(sc, "alg1") as setup, threadpool_limits(limits=1, user_api="blas"):  # as fitted
+        oracle_for(setup, warm, REGIONS[1])  # compile or load the solver outside the timing
+        ours = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            for region in REGIONS:
+                oracle_for(setup, warm, region)
+            ours.append(time.perf_counter() - t0)
+        before = sum(scipy_fits(setup, warm, region) for region in REGIONS)
+    return statistics.median(ours), before
+
+
+def main() -> None:
+    repeat = 3
+    rows = []
+    paper = time_law(PAPER, "alg1", repeat)["loop"]
+    physics = floor(PAPER, repeat)
+    rows.append(("paper f1 circular, alg1, loop [s]", paper, physics, "physics", 2.8 * physics))
+    step_physics = physics / 1e4  # [s] per control step
+    for label, n, widths, rho, bar in (
+        ("step, N = 200, ρ = 182 [ms]", 200, [10, 10], 182, 1e-3),
+        ("step, N = 200, ρ = 562 [ms]", 200, [20, 20], 562, 10e-3),
+    ):
+        per_step(n, rho, widths, OFF)  # compile this network's size outside the timing
+        t = statistics.median(per_step(n, rho, widths, OFF) for _ in range(repeat))
+        rows.append((label, 1e3 * t, 1e3 * step_physics, "physics", 1e3 * bar))
+    panda = time_law(PANDA, "alg1", repeat)
+    panda_physics = floor(PANDA, repeat) / 1e4
+    rows.append(("Panda n = 7, ρ = 63, per step [ms]", 1e-3 * panda["us"], 1e3 * panda_physics,
+                 "physics", None))  # fmt: skip
+    ours, before = oracle_row(ARM, repeat)
+    rows.append(("oracle, both fits, arm circular [s]", ours, before, "scipy trf", 1.5))
+    print("issue 24's targets (one call, back to back; make bench)")
+    head = ("case", "time", "floor", "against", "ratio", "bar", "met")
+    print(f"{head[0]:<38}{head[1]:>10}{head[2]:>10}  {head[3]:<10}{head[4]:>7}{head[5]:>9}  met")
+    for label, t, ref, against, bar in rows:
+        met = "" if bar is None else ("yes" if t <= bar else "NO")
+        bar_s = "" if bar is None else f"{bar:.3f}"
+        print(f"{label:<38}{t:>10.3f}{ref:>10.3f}  {against:<10}{t / ref:>7.2f}{bar_s:>9}  {met}")
+
+
+if __name__ == "__main__":
+    main()
