@@ -38,13 +38,13 @@ SCENARIOS = sorted(
 )
 LAWS = ("alg1", "alg2", "baseline")
 REL = 1e-9  # issue 24: arithmetic may be reordered (Cholesky solves, a rank-k update, exp)
-ROUNDOFF = {
-    "stack_lambda_min_final": 1e-9,
-    "stack_lambda_min_max": 1e-9,
+ROUNDOFF = {  # absolute bounds; measured changes: ≤ 1.04e-12, ≤ 3.5e-13, ≤ 1.8e-14 rad/s²
+    "stack_lambda_min_final": 1e-10,
+    "stack_lambda_min_max": 1e-10,
     "truth_residual_max": 1e-12,
 }
 CHAOTIC = {"n_dof/puma3dof/alg1", "n_dof/puma3dof/alg2"}
-SENSITIVE = {"arm/vertical_circular/alg1": 1e-7}
+SENSITIVE = {"arm/vertical_circular/alg1": 1e-7}  # measured: 8.3e-11 here, 1.2e-9 across CPUs
 FLAGS = ("diverged", "divergence_reason", "interrupted", "truth_valid", "steps", "steps_planned")
 
 

@@ -81,7 +81,7 @@ def problem(net, X: Array, F: Array, sigma: float) -> Problem:
     )
 
 
-@jit
+@jit(inline="never")
 def _cost(pb: Problem, theta: Array) -> float:
     """½‖R(θ)‖², leaving Φ′ᵀ(θ) in ``pb.jt`` and F − Φ in ``pb.e``."""
     forward_jacobian_into(pb.X, theta, pb.net, pb.act, True, pb.work, pb.phi, pb.jt)
@@ -92,7 +92,7 @@ def _cost(pb: Problem, theta: Array) -> float:
     return 0.5 * (pb.e @ pb.e / M + pb.sigma * (theta @ theta))
 
 
-@jit
+@jit(inline="never")
 def _derivatives(pb: Problem, theta: Array, A: Array) -> Array:
     """JᵀR (returned) and JᵀJ = Φ′ᵀΦ′/M + σI (into A) at the θ of the last :func:`_cost`."""
     rho, n, M = pb.jt.shape
@@ -112,7 +112,7 @@ def _secular(s2: Array, suf: Array, alpha: float, delta: float):
     return norm - delta, -np.sum(suf**2 / denom**3) / norm
 
 
-@jit
+@jit(inline="never")
 def subproblem(s2: Array, Vd: Array, g_h: Array, delta: float, alpha: float, m: int):
     """argmin ‖J_h p + R‖ subject to ‖p‖ ≤ Δ, from J_h's squared singular values s2
     (descending) and right singular vectors Vd (columns in the same order), g_h = J_hᵀR and
