@@ -96,8 +96,8 @@ else:
         return int(info)
 
 
-@jit(inline="never", fastmath=True)  # its own function: fastmath applies to it alone
-def _gram_small(Jt: Array, C: Array, alpha: float, beta: float) -> None:
+def _gram_loops(Jt: Array, C: Array, alpha: float, beta: float) -> None:
+    """The small path of :func:`gram_update`: the lower triangle's dot products, mirrored."""
     rho, m = Jt.shape
     for a in range(rho):
         ra = Jt[a]
@@ -109,6 +109,15 @@ def _gram_small(Jt: Array, C: Array, alpha: float, beta: float) -> None:
             v = alpha * s if beta == 0.0 else beta * C[a, b] + alpha * s
             C[a, b] = v
             C[b, a] = v
+
+
+if ENABLED:  # its own function: fastmath applies to it alone
+    _gram_small = jit(_gram_loops, inline="never", fastmath=True)
+else:  # interpreted, the loops would take seconds per step: numpy's product instead
+
+    def _gram_small(Jt: Array, C: Array, alpha: float, beta: float) -> None:
+        G = Jt @ Jt.T
+        C[:, :] = alpha * G if beta == 0.0 else beta * C + alpha * G
 
 
 @jit
