@@ -23,48 +23,19 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-from scipy.optimize import least_squares
 from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_run import ARM, PAPER, floor, time_law
 from bench_scaling import OFF, per_step
+from compare_oracle_solvers import scipy_fits
 
-from lbcl_mj.identify.oracle import REGIONS, oracle_for, training_set
-from lbcl_mj.network.init import draw_theta
+from lbcl_mj.identify.oracle import REGIONS, oracle_for
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build
 from lbcl_mj.studies.oracle import warm_starts
 
 PANDA = PAPER.parents[1] / "n_dof" / "panda7dof.toml"
-
-
-def scipy_fits(setup, warm: list, region: str) -> float:
-    """Seconds of the fit of ``region`` by scipy's trf (the solver before), same starts."""
-    sc, net = setup.scenario, setup.net
-    o, init = sc.oracle, sc.initial
-    rng = np.random.default_rng(o.seed)
-    n_omega = o.omega_points if region == REGIONS[0] else 0
-    X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
-    scale, root = 1.0 / np.sqrt(len(X)), np.sqrt(o.sigma)
-
-    def fun(th):
-        return np.concatenate([((F - net.forward(X, th)) * scale).ravel(), root * th])
-
-    def jac(th):
-        return np.vstack(
-            [net.jacobian(X, th).reshape(-1, net.rho) * -scale, root * np.eye(net.rho)]
-        )
-
-    starts = [
-        draw_theta(net, rng, init.theta_init, init.theta_low, init.theta_high)
-        for _ in range(o.restarts)
-    ] + list(warm)  # as oracle_for draws them: after the sample, from the same generator
-    t0 = time.perf_counter()
-    for s in starts:
-        least_squares(fun, s, jac=jac, method="trf", max_nfev=2000, x_scale="jac")
-    return time.perf_counter() - t0
 
 
 def oracle_row(path: Path, repeat: int) -> tuple[float, float]:
@@ -79,7 +50,10 @@ def oracle_row(path: Path, repeat: int) -> tuple[float, float]:
             for region in REGIONS:
                 oracle_for(setup, warm, region)
             ours.append(time.perf_counter() - t0)
-        before = sum(scipy_fits(setup, warm, region) for region in REGIONS)
+        t0 = time.perf_counter()
+        for region in REGIONS:
+            scipy_fits(setup, warm, region)
+        before = time.perf_counter() - t0
     return statistics.median(ours), before
 
 

@@ -22,8 +22,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj.identify.oracle import REGIONS, fit_oracle, training_set
-from lbcl_mj.network.init import draw_theta
+from lbcl_mj.identify.oracle import REGIONS, draw_starts, fit_oracle, oracle_sample
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build
 from lbcl_mj.studies.oracle import warm_starts
@@ -31,9 +30,15 @@ from lbcl_mj.studies.oracle import warm_starts
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def scipy_best(net, X, F, sigma: float, starts: list) -> float:
-    """The best cost 2·½‖R‖² over ``starts`` by scipy's trf (max_nfev 2000, as before)."""
-    scale, root = 1.0 / np.sqrt(len(X)), np.sqrt(sigma)
+def scipy_fits(setup, warm: list, region: str) -> float:
+    """The best cost 2·½‖R‖² of ``region``'s fit by scipy's trf (max_nfev 2000, as before),
+    from oracle_for's sample and starts."""
+    net, o, init = setup.net, setup.scenario.oracle, setup.scenario.initial
+    X, F, rng = oracle_sample(setup, region)
+    starts = draw_starts(
+        net, rng, o.restarts, init.theta_low, init.theta_high, init.theta_init, warm
+    )
+    scale, root = 1.0 / np.sqrt(len(X)), np.sqrt(o.sigma)
 
     def fun(th):
         return np.concatenate([((F - net.forward(X, th)) * scale).ravel(), root * th])
@@ -48,35 +53,30 @@ def scipy_best(net, X, F, sigma: float, starts: list) -> float:
     return min(2.0 * f.cost for f in fits)
 
 
+def ours(setup, warm: list, region: str) -> float:
+    """The best cost of the same fit by ``fit_oracle``."""
+    net, o, init = setup.net, setup.scenario.oracle, setup.scenario.initial
+    X, F, rng = oracle_sample(setup, region)
+    fit = fit_oracle(
+        net, X, F, o.sigma, rng, o.restarts, init.theta_low, init.theta_high, warm,
+        init=init.theta_init,
+    )  # fmt: skip
+    return min(fit.costs)
+
+
 def one(path: str) -> tuple[str, dict]:
     sc = load_scenario(path)
     out = {}
     with threadpool_limits(limits=1, user_api="blas"):
         warm = warm_starts(sc)
         with build(sc, "alg1") as setup:
-            o, init, net = sc.oracle, sc.initial, setup.net
             for region in REGIONS:
-                rng = np.random.default_rng(o.seed)
-                n_omega = o.omega_points if region == REGIONS[0] else 0
-                X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
-                state = rng.bit_generator.state
                 t0 = time.perf_counter()
-                ours = fit_oracle(
-                    net, X, F, o.sigma, rng, o.restarts, init.theta_low, init.theta_high,
-                    warm, init=init.theta_init,
-                )  # fmt: skip
-                t_ours = time.perf_counter() - t0
-                rng.bit_generator.state = state  # the same random starts again
-                starts = [
-                    draw_theta(net, rng, init.theta_init, init.theta_low, init.theta_high)
-                    for _ in range(o.restarts)
-                ] + list(warm)
-                t0 = time.perf_counter()
-                theirs = scipy_best(net, X, F, o.sigma, starts)
-                t_scipy = time.perf_counter() - t0
-                out[region] = {
-                    "ours": min(ours.costs), "scipy": theirs, "s_ours": t_ours, "s_scipy": t_scipy
-                }  # fmt: skip
+                mine = ours(setup, warm, region)
+                t1 = time.perf_counter()
+                theirs = scipy_fits(setup, warm, region)
+                t2 = time.perf_counter()
+                out[region] = {"ours": mine, "scipy": theirs, "s_ours": t1 - t0, "s_scipy": t2 - t1}
     return str(Path(path).relative_to(ROOT)), out
 
 

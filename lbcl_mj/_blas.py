@@ -149,8 +149,7 @@ def cholesky_solve(L: Array, x: Array, out: Array) -> None:
     Forward, then backward substitution, by rows of L (BLAS's dtrsv measured 2× slower in the
     step, docs/speed.md)."""
     rho = L.shape[0]
-    if out is not x:
-        out[:] = x
+    out[:] = x
     for i in range(rho):
         s = out[i]
         for j in range(i):

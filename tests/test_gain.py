@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lbcl_mj.laws import GainState, eig_range, initial_gain, stack_information, step_gain
-from lbcl_mj.laws.gain import apply_gain, factor
+from lbcl_mj.laws.gain import apply_gain
 
 LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
 
@@ -97,7 +97,8 @@ def test_gain_applied_through_the_factor_equals_the_direct_inverse():
         x = rng.normal(size=rho)
         np.testing.assert_allclose(apply_gain(state.chol, x), direct @ x, rtol=1e-10)
         np.testing.assert_allclose(state.Gamma @ state.Gamma_inv, np.eye(rho), atol=1e-9)
-        np.testing.assert_allclose(factor(state.Gamma_inv), np.tril(state.chol), atol=1e-12)
+        L = np.linalg.cholesky(state.Gamma_inv)
+        np.testing.assert_allclose(L, np.tril(state.chol), atol=1e-12)
 
 
 def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test():

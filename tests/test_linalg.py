@@ -9,7 +9,7 @@ import pytest
 from lbcl_mj import DNN
 from lbcl_mj._blas import SMALL, SMALL_WORK, cholesky_lower, cholesky_solve, gram_update
 from lbcl_mj.laws.excitation import stack_information, stacked
-from lbcl_mj.network.kernel import _tanh, _tanh_row, forward_jacobian_t
+from lbcl_mj.network.kernel import _tanh, _tanh_row, forward_jacobian_into, work_size
 
 SHAPES = [(5, 7), (28, 400), (SMALL, SMALL_WORK // SMALL), (SMALL, 4000), (63, 1400), (90, 30)]
 
@@ -77,7 +77,10 @@ def test_transposed_kernel_is_the_jacobian_stacked(widths, act):
     net = DNN(4, list(widths), 2, act, "numpy")
     rng = np.random.default_rng(1)
     X, theta = rng.uniform(-1, 1, (37, 4)), rng.uniform(-1, 1, net.rho)
-    phi, Jt = forward_jacobian_t(X, theta, net.kernel_args(), net.act_id)
+    args, (N, n) = net.kernel_args(), (len(X), net.n_out)
+    phi, jt = np.full((N, n), np.nan), np.full((net.rho, n, N), np.nan)
+    work = np.full(work_size(args, N) + 5, np.nan)  # a longer work array than needed is fine
+    forward_jacobian_into(X, theta, args, net.act_id, True, work, phi, jt)
     ref_phi, ref_jac = net.forward_jacobian(X, theta)
     np.testing.assert_allclose(phi, ref_phi, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(Jt, stacked(ref_jac), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(jt.reshape(net.rho, n * N), stacked(ref_jac), rtol=0, atol=1e-12)

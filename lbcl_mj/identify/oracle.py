@@ -43,6 +43,21 @@ def fit_threads() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
 
 
+def draw_starts(
+    net,
+    rng: np.random.Generator,
+    restarts: int,
+    low: float,
+    high: float,
+    init: str,
+    warm_starts: list[Array] | None = None,
+) -> list[Array]:
+    """The fit's starts: ``restarts`` draws of θ̂(0)'s distribution from ``rng``, then the warm
+    starts."""
+    drawn = [draw_theta(net, rng, init, low, high) for _ in range(restarts)]
+    return drawn + list(warm_starts or [])
+
+
 def fit_oracle(
     net,
     X: Array,
@@ -62,8 +77,7 @@ def fit_oracle(
     if sigma < 0:
         raise ConfigError(f"oracle: sigma must be ≥ 0, got {sigma}")
     X, F = np.asarray(X, float), np.asarray(F, float)
-    starts = [draw_theta(net, rng, init, low, high) for _ in range(restarts)]
-    starts += list(warm_starts or [])
+    starts = draw_starts(net, rng, restarts, low, high, init, warm_starts)
     threads = min(len(starts), fit_threads())
     problems = queue.SimpleQueue()  # one problem (its work arrays) per thread
     for _ in range(threads):
@@ -103,6 +117,18 @@ def training_set(setup, n_omega: int, n_traj: int, rng: np.random.Generator) -> 
 REGIONS = ("omega+trajectory", "trajectory")  # what θ* is fitted on
 
 
+def oracle_sample(setup, region: str = "omega+trajectory"):
+    """(X, F, the generator the starts are then drawn from) of θ* on ``region`` (oracle.REGIONS),
+    with the scenario's ``[oracle]`` settings."""
+    o = setup.scenario.oracle
+    if region not in REGIONS:
+        raise ConfigError(f"oracle: region must be one of {REGIONS}, got {region!r}")
+    rng = np.random.default_rng(o.seed)
+    n_omega = o.omega_points if region == REGIONS[0] else 0
+    X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
+    return X, F, rng
+
+
 def oracle_for(
     setup, warm_starts: list[Array] | None = None, region: str = "omega+trajectory"
 ) -> OracleFit:
@@ -110,11 +136,7 @@ def oracle_for(
     reference (the default) or on the reference's states alone (``region = "trajectory"``:
     what any learner can know from data along the curve)."""
     o, init = setup.scenario.oracle, setup.scenario.initial
-    if region not in REGIONS:
-        raise ConfigError(f"oracle: region must be one of {REGIONS}, got {region!r}")
-    rng = np.random.default_rng(o.seed)
-    n_omega = o.omega_points if region == REGIONS[0] else 0
-    X, F = training_set(setup, n_omega, max(o.trajectory_points, 1), rng)
+    X, F, rng = oracle_sample(setup, region)
     return fit_oracle(
         setup.net,
         X,

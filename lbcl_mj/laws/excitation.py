@@ -20,8 +20,8 @@ Array = np.ndarray
 
 @jit
 def stacked(jac_i: Array) -> Array:
-    """Jt (ρ, n·N), column o·N + i = Φ′_o(X_i)ᵀ — the stack's layout in the step (the
-    kernel's ``forward_jacobian_t``) — from Φ′ᵢ in the (N, n, ρ) layout."""
+    """Jt (ρ, n·N), column o·N + i = Φ′_o(X_i)ᵀ — the stack's layout in the step (what the
+    kernel's ``forward_jacobian_into`` writes) — from Φ′ᵢ in the (N, n, ρ) layout."""
     N, n, rho = jac_i.shape
     return np.ascontiguousarray(jac_i.transpose((2, 1, 0))).reshape((rho, n * N))
 

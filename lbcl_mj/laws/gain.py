@@ -57,14 +57,6 @@ def initial_gain(rho: int, gamma0: float) -> GainState:
     return GainState(eye / gamma0, eye / math.sqrt(gamma0), np.array([1 / gamma0, 1 / gamma0, 1.0]))
 
 
-def factor(Gamma_inv: Array) -> Array:
-    """The Cholesky factor L (lower, L Lᵀ = Γ⁻¹) of a symmetric positive definite Γ⁻¹."""
-    L = np.array(Gamma_inv, dtype=float, order="C")
-    if cholesky_lower(L) != 0:
-        raise np.linalg.LinAlgError("Γ⁻¹ is not positive definite")
-    return np.tril(L)
-
-
 def apply_gain(chol: Array, x: Array) -> Array:
     """Γ x for Γ⁻¹ = L Lᵀ (x a vector, or a matrix column by column)."""
     x = np.asarray(x, dtype=float)
@@ -98,7 +90,7 @@ def spectrum_range(Gamma_inv: Array, bounds: Array):
 
 @jit
 def gain_inverse_rate(Gamma_inv: Array, S: Array, beta: float, gamma1: float) -> Array:
-    """Active branch of eq. (AdaptiveGamma); S = Σ_i Φ′ᵢᵀΦ′ᵢ."""
+    """Active branch of eq. (AdaptiveGamma); S = Σ_i Φ′ᵢᵀΦ′ᵢ (arrays, or one entry of each)."""
     return -beta * Gamma_inv + gamma1 * S
 
 
@@ -110,12 +102,13 @@ def _inside(lo: float, hi: float, lam_min: float, lam_max: float) -> bool:
 
 @jit
 def _euler(Gamma_inv: Array, S: Array, beta: float, gamma1: float, dt: float, out: Array) -> None:
-    """out ← Γ⁻¹ + dt·(−β Γ⁻¹ + γ1 S), element by element (``out`` may be Γ⁻¹)."""
+    """out ← Γ⁻¹ + dt·(−β Γ⁻¹ + γ1 S), the Euler step of eq. AdaptiveGamma, entry by entry
+    (``out`` may be Γ⁻¹: no temporary ρ × ρ array)."""
     rho = Gamma_inv.shape[0]
     for a in range(rho):
         for b in range(rho):
             g = Gamma_inv[a, b]
-            out[a, b] = g + dt * (-beta * g + gamma1 * S[a, b])
+            out[a, b] = g + dt * gain_inverse_rate(g, S[a, b], beta, gamma1)
 
 
 @jit

@@ -8,10 +8,10 @@ exp (:func:`_tanh`). A test keeps the two paths within 1e-12. Under ``LBCL_MJ_NO
 same source runs interpreted.
 
 Φ′ is written transposed, as Jt (ρ, n_out, N) — point index innermost, so every store of the
-backward pass is a contiguous run — which is also the layout ΣΦ′ᵀΦ′ = Jt Jtᵀ wants
-(:func:`forward_jacobian_t`, the control step's stack); :func:`forward_jacobian_kernel`
-returns the (N, n_out, ρ) layout of :class:`~lbcl_mj.network.dnn.DNN`. :func:`forward_jacobian_into`
-takes its work arrays from the caller, so the step allocates nothing per evaluation.
+backward pass is a contiguous run — which is also the layout ΣΦ′ᵀΦ′ = Jt Jtᵀ wants (the
+control step's stack, the oracle's sample). :func:`forward_jacobian_into` takes its work
+arrays from the caller, so neither allocates per evaluation; :func:`forward_jacobian_kernel`
+returns the (N, n_out, ρ) layout of :class:`~lbcl_mj.network.dnn.DNN`.
 """
 
 from __future__ import annotations
@@ -202,15 +202,6 @@ def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
         B = work[2 * a : 2 * a + b].reshape((n_out, width, N))
         Bn = work[2 * a + b : 2 * a + 2 * b].reshape((n_out, width, N))
         _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt)
-
-
-@jit
-def forward_jacobian_t(X, theta, net, act):
-    """Φ (N, n_out) and Jt = Φ′ᵀ (ρ, n_out·N), column o·N + i holding ∂Φ_o(X_i)/∂θ."""
-    N, n_out, rho = X.shape[0], net[1][len(net[1]) - 1], net[2][len(net[2]) - 1]
-    phi, jt = np.empty((N, n_out)), np.empty((rho, n_out, N))
-    forward_jacobian_into(X, theta, net, act, True, np.empty(work_size(net, N)), phi, jt)
-    return phi, jt.reshape((rho, n_out * N))
 
 
 @jit
