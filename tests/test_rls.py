@@ -9,7 +9,12 @@ from conftest import REPO
 
 from lbcl_mj.identify.rls import (
     predict_f,
+    predict_grid,
+    predict_many,
     regressor,
+    regressor_batch,
+    regressors,
+    rls_history,
     rls_init,
     rls_update,
     true_parameters,
@@ -60,8 +65,11 @@ def test_rls_on_an_exciting_trajectory_predicts_f_on_held_out_states(scene):
 
 @pytest.mark.parametrize("exact", [False, True], ids=["observer", "exact"])
 def test_batched_comparator_equals_the_pointwise_reference(exact):
-    """The comparator of compare.py (regressors once, batched predictions) against the
-    per-point definition, along a 4 s arm run, to 1e-12 relative."""
+    """The comparator of compare.py (regressors once, the compiled recursion, batched
+    predictions) against the per-point definition, along a 4 s arm run, to 1e-10 relative:
+    the recursion is ill-conditioned (P(0) = 10³ I) — one ulp of τ alone moves these metrics
+    by up to 3e-12 (measured) — and the compiled loop sums in another order than numpy
+    (measured: ≤ 1.05e-11)."""
     from conftest import arm_scenario
     from rls_reference import rls_comparator_pointwise
 
@@ -77,5 +85,48 @@ def test_batched_comparator_equals_the_pointwise_reference(exact):
     slow = rls_comparator_pointwise(*args, exact=exact)
     setup.plant.close()
     for key in ("rms_f", "rms_f_offtraj", "rms_f_late", "rms_f_offtraj_late"):
-        assert fast[key] == pytest.approx(slow[key], rel=1e-12, abs=0), key
-    np.testing.assert_allclose(fast["params"], slow["params"], rtol=1e-12, atol=1e-12)
+        assert fast[key] == pytest.approx(slow[key], rel=1e-10, abs=0), key
+    scale = np.abs(slow["params"]).max()  # small entries carry the same absolute round-off
+    np.testing.assert_allclose(fast["params"], slow["params"], rtol=0, atol=1e-10 * scale)
+
+
+def test_batched_regressors_are_the_per_point_ones_bit_for_bit():
+    truth = ArmTruth(SCENES[0])
+    rng = np.random.default_rng(2)
+    q, v, a = rng.uniform(-2, 2, (3, 7, 2))
+    batch = regressor_batch(truth, q, v, a)
+    for k in range(7):
+        np.testing.assert_array_equal(batch[k], regressor(truth, q[k], v[k], a[k]))
+
+
+def test_compiled_recursion_is_rls_update_step_by_step():
+    """rls_history against rls_update on a well-conditioned random problem (P(0) = I): every
+    estimate to 1e-12, and the inactive steps leave it unchanged."""
+    rng = np.random.default_rng(3)
+    K, n, m = 60, 2, 7
+    W, tau = rng.normal(size=(K, n, m)), rng.normal(size=(K, n))
+    active = rng.random(K) < 0.8
+    for forget in (1.0, 0.97):
+        out = rls_history(W, tau, active, forget, 1.0)
+        st = rls_init(m, 1.0)
+        for k in range(K):
+            np.testing.assert_allclose(out[k], st.p, rtol=1e-12, atol=1e-13)
+            if active[k]:
+                st = rls_update(st, W[k], tau[k], forget)
+        np.testing.assert_allclose(out[K], st.p, rtol=1e-12, atol=1e-13)
+        assert not np.array_equal(out[0], out[K])
+
+
+def test_grid_predictions_are_the_per_estimate_ones():
+    truth = ArmTruth(SCENES[1])
+    rng = np.random.default_rng(4)
+    X = rng.uniform(-1, 1, (9, 4))
+    R = regressors(truth, X[:, :2], X[:, 2:])
+    p = true_parameters(truth)
+    H = p * (1 + 0.3 * rng.normal(size=(5, p.size)))
+    H[0] = 0.0  # M̂ = 0: not positive definite, f̂ = 0
+    grid = predict_grid(R, H)
+    for a in range(5):
+        np.testing.assert_allclose(grid[a], predict_many(R, H[a]), rtol=1e-12, atol=1e-12)
+    assert np.all(grid[0] == 0.0)
+    np.testing.assert_allclose(predict_many(R, p), truth(X), rtol=0, atol=1e-10)

@@ -428,15 +428,17 @@ def cmd_compile(args: argparse.Namespace) -> int:
     law and arm (the network's sizes are values, not types)."""
     from lbcl_mj import shipped
     from lbcl_mj._jit import compiling
-    from lbcl_mj.identify import trust_region
+    from lbcl_mj.identify import rls, trust_region
     from lbcl_mj.runs import warm_up
     from lbcl_mj.scenario import load_scenario
 
     seconds = warm_up(load_scenario(shipped.scenarios() / "arm" / "circular.toml"))
     with compiling():
         seconds += trust_region.warm_up()  # the oracle's solver
+        seconds += rls.warm_up()  # the rigid-body comparator's recursion
     print(
-        f"lbcl-mj: the control step and the oracle's solver are compiled and cached "
+        f"lbcl-mj: the control step, the oracle's solver and the comparator's recursion are "
+        f"compiled and cached "
         f"({seconds:.1f} s)"
     )
     return 0

@@ -17,10 +17,13 @@ laws — (q, q̇, τ) measured and the observer's Δ̂ for q̈, from t_Δ on —
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+
+from lbcl_mj._jit import entry
 
 Array = np.ndarray
 
@@ -43,6 +46,26 @@ def regressor(truth, q: Array, v: Array, a: Array) -> Array:
     return np.hstack(cols)
 
 
+def regressor_batch(truth, q: Array, v: Array, a: Array) -> Array:
+    """:func:`regressor` at K states at once (the same numbers): ``q``, ``v``, ``a`` of shape
+    (K, n) → (K, n, P). One Pinocchio call per state; the diagonal columns for all together."""
+    K, n = q.shape
+    first = pin.computeJointTorqueRegressor(truth.model, truth.data, q[0], v[0], a[0])
+    Y = np.empty((K, n, first.shape[1]))
+    Y[0] = first
+    for k in range(1, K):
+        Y[k] = pin.computeJointTorqueRegressor(truth.model, truth.data, q[k], v[k], a[k])
+    diagonal = [a, v]  # armature, damping
+    if np.any(truth.stiffness):
+        diagonal.append(q - truth.spring_origin)
+    if truth.friction is not None:
+        diagonal.append(np.tanh(v / truth.friction.v_s))
+    cols = np.zeros((K, n, len(diagonal), n))
+    for c, values in enumerate(diagonal):
+        cols[:, np.arange(n), c, np.arange(n)] = values
+    return np.concatenate([Y, cols.reshape(K, n, len(diagonal) * n)], axis=2)
+
+
 def true_parameters(truth) -> Array:
     """p of the model itself (for tests): inertias, armature, damping, springs, Coulomb."""
     m = truth.model
@@ -55,7 +78,10 @@ def true_parameters(truth) -> Array:
     return np.concatenate(parts)
 
 
-def rls_init(n_params: int, p0: float = 1e3) -> RlsState:
+P0 = 1e3  # the initial covariance's scale, P(0) = P0·I
+
+
+def rls_init(n_params: int, p0: float = P0) -> RlsState:
     """p̂ = 0, P = p0·I."""
     return RlsState(np.zeros(n_params), p0 * np.eye(n_params))
 
@@ -94,11 +120,11 @@ class Regressors:
 def regressors(truth, q: Array, v: Array) -> Regressors:
     """The regressors at the states (q_k, q̇_k), n + 2 Pinocchio calls each."""
     n = q.shape[1]
-    zero, eye = np.zeros(n), np.eye(n)
-    W0 = np.array([regressor(truth, qk, vk, zero) for qk, vk in zip(q, v, strict=True)])
-    G = np.array([regressor(truth, qk, zero, zero) for qk in q])
-    We = np.array([[regressor(truth, qk, zero, e) for e in eye] for qk in q])
-    return Regressors(W0, G, We)
+    zero = np.zeros_like(q)
+    W0 = regressor_batch(truth, q, v, zero)
+    G = regressor_batch(truth, q, zero, zero)
+    We = np.stack([regressor_batch(truth, q, zero, np.broadcast_to(e, q.shape)) for e in np.eye(n)])
+    return Regressors(W0, G, We.transpose(1, 0, 2, 3))
 
 
 def _apply(W: Array, p: Array) -> Array:
@@ -111,13 +137,91 @@ def predict_many(R: Regressors, p: Array) -> Array:
     (P,) for all, or one per state (K, P); zero where M̂ is not positive definite."""
     g = _apply(R.G, p)
     M = np.stack([_apply(R.We[:, j], p) - g for j in range(R.We.shape[1])], axis=2)
-    b = _apply(R.W0, p)
-    M = 0.5 * (M + M.transpose(0, 2, 1))
-    scale = np.maximum(1.0, np.abs(M).max(axis=(1, 2)))
-    ok = np.linalg.eigvalsh(M)[:, 0] > 1e-9 * scale
+    return _drift(M, _apply(R.W0, p))
+
+
+def predict_grid(R: Regressors, H: Array) -> Array:
+    """f̂ of every estimate (rows of ``H``, (A, P)) at every state of ``R``: (A, K, n)."""
+    g = np.tensordot(H, R.G, axes=([1], [2]))  # (A, K, n)
+    M = np.tensordot(H, R.We, axes=([1], [3])).transpose(0, 1, 3, 2) - g[..., None]
+    return _drift(M, np.tensordot(H, R.W0, axes=([1], [2])))
+
+
+def _drift(M: Array, b: Array) -> Array:
+    """−M⁻¹ b over the leading axes, M symmetrised; zero where M is not positive definite."""
+    M = 0.5 * (M + np.swapaxes(M, -1, -2))
+    scale = np.maximum(1.0, np.abs(M).max(axis=(-2, -1)))
+    ok = np.linalg.eigvalsh(M)[..., 0] > 1e-9 * scale
     out = np.zeros_like(b)
     if ok.any():
         out[ok] = -np.linalg.solve(M[ok], b[ok][..., None])[..., 0]
+    return out
+
+
+@entry
+def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -> Array:
+    """:func:`rls_update` along a run, from :func:`rls_init`: W (K, n, P) the regressors,
+    τ (K, n), ``active`` (K,) which steps update; returns (K + 1, P): the estimate each step
+    predicts with (before its own update), and last the final one. Written as loops (the
+    n × n innovation covariance solved by its Cholesky factor): compiled, one step is ≈ 1 µs."""
+    K, n, m = W.shape
+    out = np.empty((K + 1, m))
+    p, P = np.zeros(m), p0 * np.eye(m)
+    PWt, gain, S, e = np.empty((m, n)), np.empty((m, n)), np.empty((n, n)), np.empty(n)
+    for k in range(K):
+        out[k] = p
+        if not active[k]:
+            continue
+        Wk = W[k]
+        for i in range(m):  # P Wᵀ
+            for r in range(n):
+                acc = 0.0
+                for j in range(m):
+                    acc += P[i, j] * Wk[r, j]
+                PWt[i, r] = acc
+        for r in range(n):  # S = λ I + W P Wᵀ, factorised in place (lower), and the innovation
+            for c in range(r + 1):
+                acc = forget if r == c else 0.0
+                for j in range(m):
+                    acc += Wk[r, j] * PWt[j, c]
+                S[r, c] = acc
+            acc = tau[k, r]
+            for j in range(m):
+                acc -= Wk[r, j] * p[j]
+            e[r] = acc
+        for c in range(n):
+            d = S[c, c]
+            for j in range(c):
+                d -= S[c, j] * S[c, j]
+            S[c, c] = np.sqrt(d)
+            for r in range(c + 1, n):
+                acc = S[r, c]
+                for j in range(c):
+                    acc -= S[r, j] * S[c, j]
+                S[r, c] = acc / S[c, c]
+        for i in range(m):  # gain = P Wᵀ S⁻¹: row i solves S x = (P Wᵀ)_i
+            for r in range(n):
+                acc = PWt[i, r]
+                for j in range(r):
+                    acc -= S[r, j] * gain[i, j]
+                gain[i, r] = acc / S[r, r]
+            for r in range(n - 1, -1, -1):
+                acc = gain[i, r]
+                for j in range(r + 1, n):
+                    acc -= S[j, r] * gain[i, j]
+                gain[i, r] = acc / S[r, r]
+        for i in range(m):
+            for r in range(n):
+                p[i] += gain[i, r] * e[r]
+        for i in range(m):  # P = (P − gain (P Wᵀ)ᵀ) / λ, kept symmetric
+            for j in range(i + 1):
+                acc = 0.0
+                for r in range(n):
+                    acc += gain[i, r] * PWt[j, r] + gain[j, r] * PWt[i, r]
+                value = (0.5 * (P[i, j] + P[j, i]) - 0.5 * acc) / forget
+                P[i, j] = value
+                P[j, i] = value
+    out[K] = p
     return out
 
 
@@ -150,12 +254,9 @@ def rls_comparator(
     offtraj = offtraj or regressors(truth, X_ot[:, :n], X_ot[:, n:])
     acc = series["f"] + series["u"] if exact else series["delta_hat"]
     qm, vm = series.get("q_meas", q), series.get("qd_meas", v)  # what a real RLS would read
-    st = rls_init(traj.W0.shape[2])
-    history = np.empty((len(t), traj.W0.shape[2]))  # the estimate each step predicts with
-    for k in range(len(t)):
-        history[k] = st.p
-        if t[k] >= t_delta - 1e-9:
-            st = rls_update(st, regressor(truth, qm[k], vm[k], acc[k]), tau[k], forget)
+    W = regressor_batch(truth, qm, vm, acc)
+    estimates = rls_history(W, tau, t >= t_delta - 1e-9, forget, P0)
+    history = estimates[:-1]  # the estimate each step predicts with
     on = np.linalg.norm(series["f"] - predict_many(traj, history), axis=1)
     off = _offtraj_errors(offtraj, f_ot, history, off_every)
     late = t >= 0.5 * t[-1]
@@ -165,14 +266,25 @@ def rls_comparator(
         "rms_f_offtraj": rms(off),
         "rms_f_late": rms(on[late]),
         "rms_f_offtraj_late": rms(off[late]),
-        "params": st.p,
+        "params": estimates[-1],
     }
 
 
 def _offtraj_errors(R: Regressors, f_ot: Array, history: Array, every: int) -> Array:
     """mean_j ‖f(X_OT,j) − f̂(X_OT,j)‖ every ``every`` steps, held in between."""
     at = np.arange(0, len(history), every)
-    errs = np.array(
-        [np.mean(np.linalg.norm(f_ot - predict_many(R, history[k]), axis=1)) for k in at]
+    errs = np.concatenate(
+        [
+            np.linalg.norm(f_ot - predict_grid(R, history[chunk]), axis=2).mean(axis=1)
+            for chunk in np.array_split(at, max(1, len(at) // 200))
+        ]
     )
     return np.repeat(errs, every)[: len(history)]
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) :func:`rls_history`; its seconds (``lbcl-mj
+    compile``)."""
+    t0 = time.perf_counter()
+    rls_history(np.ones((2, 1, 2)), np.ones((2, 1)), np.ones(2, dtype=np.bool_), 1.0, P0)
+    return time.perf_counter() - t0
