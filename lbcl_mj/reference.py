@@ -27,8 +27,9 @@ class SumOfSines:
     offset: Array  # [rad], shape (n,)
 
     def __call__(self, t: float) -> tuple[Array, Array, Array]:
-        """(x_d, ẋ_d, ẍ_d) at time t [s]."""
-        return sines(t, self.amplitude, self.omega, self.phase, self.offset)
+        """(x_d, ẋ_d, ẍ_d) at time t [s], in numpy: the compiled :func:`sines` is the control
+        step's (inlined there); called from Python it would compile on its own first (≈ 6 s)."""
+        return getattr(sines, "py_func", sines)(t, *self.arrays())
 
     def arrays(self) -> tuple[Array, Array, Array, Array]:
         """(amplitude, omega, phase, offset) for compiled code."""

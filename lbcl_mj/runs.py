@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.identify.bands import band_metrics, bands_of, coverage
+from lbcl_mj.identify.bands import BandSet, band_metrics, bands_of, coverage
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
 from lbcl_mj.metrics import recovery_metrics, run_metrics, tracking_metrics, validity_metrics
@@ -42,6 +42,7 @@ class RunResult:
     reason: str | None = None
     interrupted: bool = False
     extra: Any = None  # what run(..., after=) computed on the run's setup
+    bands: BandSet | None = None  # the run's banded test set (identify/bands.py)
 
 
 NPY_MAGIC = b"\x93NUMPY"  # the first bytes of every .npy file
@@ -163,7 +164,9 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
         wall_s=sim.wall_s,  # the loop alone [s]
         compile_s=sim.compile_s,  # compiling (or loading) the step and the scoring [s]
     )
-    return RunResult(metrics, series, sim.theta_final, reason is not None, reason, sim.interrupted)
+    return RunResult(
+        metrics, series, sim.theta_final, reason is not None, reason, sim.interrupted, bands=bands
+    )
 
 
 _warm = False  # whether this process has compiled (or loaded) the step already

@@ -14,7 +14,7 @@ from conftest import REPO
 
 from lbcl_mj.cli import main
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.studies.pool import JobError, map_ordered
+from lbcl_mj.studies.pool import JobError, in_background, map_ordered
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,48 @@ def test_results_come_back_in_job_order(workers):
     assert map_ordered(work, [Task(i) for i in range(5)], workers) == [0, 10, 20, 30, 40]
 
 
+def follow_ups(i: int, result: int) -> list[Task]:
+    """Task 1 allows two more; each of those (values 100, 101) allows one (1000, 1010)."""
+    if result == 10:
+        return [Task(100), Task(101)]
+    return [Task(result)] if result in (1000, 1010) else []
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_follow_ups_run_as_their_results_allow_and_come_back_in_index_order(workers):
+    """``then``: the jobs a result allows are appended and run; the results list follows the
+    grown job list; the progress total grows with it."""
+    jobs, seen = [Task(0), Task(1), Task(2)], []
+    out = map_ordered(work, jobs, workers, lambda d, n, j: seen.append((d, n)), follow_ups)
+    assert [j.value for j in jobs] == [0, 1, 2, 100, 101, 1000, 1010]
+    assert out == [0, 10, 20, 1000, 1010, 10000, 10100]
+    assert [d for d, _ in seen] == list(range(1, 8)) and seen[-1] == (7, 7)
+    assert all(n >= 3 for _, n in seen)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_background_jobs_run_once_each_while_the_caller_works(workers, tmp_path):
+    jobs, calls = [Task(i) for i in range(5)], []
+
+    def counted(task: Task) -> int:  # in this process (one worker) the calls can be counted
+        calls.append(task.value)
+        return work(task)
+
+    with in_background(work if workers > 1 else counted, jobs, workers) as results:
+        busy = sum(range(10_000))  # the caller's own work meanwhile
+        assert results() == [0, 10, 20, 30, 40] and busy == 49_995_000
+        assert results() == [0, 10, 20, 30, 40]  # asked again: the same, nothing run again
+    assert calls == ([] if workers > 1 else [0, 1, 2, 3, 4])
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_background_job_that_raises_is_reported_as_that_jobs_error(workers):
+    jobs = [Task(0), Task(1, "raise"), Task(2)]
+    with pytest.raises(JobError) as info, in_background(work, jobs, workers) as results:
+        results()
+    assert info.value.jobs == (jobs[1],) and isinstance(info.value.cause, ConfigError)
+
+
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_job_that_raises_is_reported_as_that_jobs_error(workers):
     jobs = [Task(0), Task(1), Task(2, "raise"), Task(3)]
@@ -68,6 +110,7 @@ def test_cli_reports_a_failing_run_as_that_run_in_one_line(tmp_path, capsys, mon
     import lbcl_mj.studies.jobs as study
 
     monkeypatch.setattr(study, "run_job", failing_run_job)
+    monkeypatch.setattr("lbcl_mj.studies.compare.run_job", failing_run_job)  # its pool's runs
     monkeypatch.setattr(study, "warm_up", lambda sc: 0.0)
     scenario = REPO / "scenarios" / "paper" / "f1_circular.toml"
     code = main(["compare", str(scenario), "--out", str(tmp_path / "c"), "--workers", "2"])

@@ -131,15 +131,11 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert "One seed is noisy" in md and "--seeds 10" in md
     assert "-0.0 %" not in md and not re.search(r"\bnan\b", md, re.IGNORECASE)
     assert "% improvement over baseline" not in md.split("wall time")[1].split("\n")[1]
-    assert list(phases.durations) == [
-        "start",
-        "runs",
-        "oracle",
-        "comparator",
-        "fair",
-        "figures",
-        "recording",
-    ]
+    assert list(phases.durations) == ["start", "runs", "scores", "figures"]  # recording inside
+    assert [p.stem for p in figures] == [
+        "tracking_error", "input", "f_vs_fhat", "function_error", "theta_norm", "excitation",
+        "band_errors",
+    ]  # fmt: skip
     assert "Truth residual" in md and "within the tolerance" in md
     assert "Sensing: exact" in md and "Actuation: ideal" in md
     assert "Oracle θ*" in md and "Finite excitation" in md

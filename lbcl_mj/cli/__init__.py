@@ -6,6 +6,8 @@ every error a user can cause to one line and exit status 2 (README, "Exit status
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import os
 import signal
 import sys
@@ -44,6 +46,19 @@ def main(argv: list[str] | None = None) -> int:
     return EXIT_FOR[stopped] if stopped is not None and code == 130 else code
 
 
+def command() -> None:
+    """The ``lbcl-mj`` executable (and ``python -m lbcl_mj``): :func:`main`, then the process
+    ends at once — the atexit handlers run and the streams flushed, Python's own teardown of
+    the native modules skipped (numba's LLVM, MuJoCo, Pinocchio, Rerun: ≈ 1 s measured), since
+    every file is already written, atomically, and closed. Callers in Python use :func:`main`."""
+    code = main()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(BrokenPipeError, ValueError):  # a reader left; stream closed
+            stream.flush()
+    os._exit(code)
+
+
 def _main(argv: list[str] | None = None) -> int:
     try:
         args = parser().parse_args(argv)
@@ -72,4 +87,4 @@ def _main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    command()

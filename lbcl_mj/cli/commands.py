@@ -45,7 +45,10 @@ class Progress:
 
 
 def _job_words(job) -> str:
-    """A job as the progress line names it: scenario, law, seed and its variant (≤ 90 chars)."""
+    """A job as the progress line names it: scenario, law, seed and its variant (≤ 90 chars);
+    a task that is no run (an oracle fit) by its own words."""
+    if not hasattr(job, "law"):
+        return job.describe()
     text = f"{Path(job.scenario).stem} {job.law} seed {job.seed}"
     text += "".join(f", {k.split('.')[-1]}={v}" for k, v in getattr(job, "changes", ()))
     return text if len(text) <= 90 else text[:89] + "…"
@@ -199,9 +202,17 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report_modules() -> None:
+    """Load what the comparison's report needs (matplotlib, Rerun: ≈ 1.8 s of imports here),
+    with the figures' fonts ready for the processes that will draw them: done while the
+    comparison's pool runs, on this otherwise waiting process."""
+    from lbcl_mj.report.compare import prepare
+
+    prepare()
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     from lbcl_mj.phases import Phases
-    from lbcl_mj.report.compare import write_comparison
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.studies.compare import compare
 
@@ -211,8 +222,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     out = make_output_dir(args.out or Path("out/compare") / sc.name, "--out")
     _notes(sc, args)
     phases = Phases(None if args.quiet else sys.stderr)
-    cmp = compare(args.scenario, args.seeds, args.workers, _quiet(args), phases, changes=changes)
-    figures = write_comparison(cmp, out, not args.no_rrd, phases)
+    cmp = compare(
+        args.scenario, args.seeds, args.workers, _quiet(args), phases, None, changes,
+        _report_modules,
+    )  # fmt: skip
+    from lbcl_mj.report.compare import write_comparison  # loaded meanwhile
+
+    figures = write_comparison(cmp, out, not args.no_rrd, phases, args.workers)
     if not args.quiet:
         print((out / "report.md").read_text(encoding="utf-8"))
     print(

@@ -288,3 +288,17 @@ def warm_up() -> float:
     t0 = time.perf_counter()
     rls_history(np.ones((2, 1, 2)), np.ones((2, 1)), np.ones(2, dtype=np.bool_), 1.0, P0)
     return time.perf_counter() - t0
+
+
+def rls_variants(truth, series: dict, t_delta: float, X_ot: Array, f_ot: Array) -> dict:
+    """The comparator fed the observer's q̈ ("observer") and the exact one ("exact"), on the
+    regressors of the run's states and of X_OT computed once."""
+    n = series["q"].shape[1]
+    traj = regressors(truth, series["q"], series["qd"])
+    off = regressors(truth, X_ot[:, :n], X_ot[:, n:])
+    return {
+        kind: rls_comparator(
+            truth, series, t_delta, X_ot, f_ot, exact=kind == "exact", traj=traj, offtraj=off
+        )
+        for kind in ("observer", "exact")
+    }

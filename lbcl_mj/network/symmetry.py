@@ -15,7 +15,6 @@ The identification measures of the reports are function-space distances
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 Array = np.ndarray
 ODD = ("tanh",)  # activations with σ(−y) = −σ(y): sign flips are symmetries too
@@ -44,6 +43,8 @@ def _assign(net, theta: Array, reference: Array, layer: int, outgoing: bool) -> 
         plus += ((a[:, None, :] - b[None, :, :]) ** 2).sum(2)
         minus += ((a[:, None, :] + b[None, :, :]) ** 2).sum(2)
     cost = np.minimum(plus, minus) if signed else plus
+    from scipy.optimize import linear_sum_assignment  # here: scipy.optimize takes 0.3 s to import
+
     rows, cols = linear_sum_assignment(cost)
     order = np.empty(len(cols), dtype=int)
     order[cols] = rows  # reference unit j gets θ's unit order[j]

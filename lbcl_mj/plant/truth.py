@@ -167,10 +167,16 @@ class ArmTruth:
         return np.array(pin.aba(self.model, self.data, q, qd, -self.passive_torque(q, qd)))
 
     def __call__(self, X: Array) -> Array:
-        """f(X) for X = [q; q̇] of shape (N, 2n); returns (N, n)."""
+        """f(X) for X = [q; q̇] of shape (N, 2n); returns (N, n): :meth:`f_one` per state, the
+        passive torques of all states at once."""
         X = np.asarray(X, dtype=float)
         n = self.n
-        return np.stack([self.f_one(x[:n], x[n:]) for x in X]) if len(X) else np.zeros((0, n))
+        q, qd = X[:, :n], X[:, n:]
+        tau = -self.passive_torque(q, qd)
+        out = np.empty((len(X), n))
+        for k in range(len(X)):
+            out[k] = pin.aba(self.model, self.data, q[k], qd[k], tau[k])
+        return out
 
     def force(self, q: Array, qd: Array) -> list[float]:
         """Generalized force lbcl-mj adds each physics step: −τ_c(q̇) (MuJoCo applies D and K)."""

@@ -10,6 +10,7 @@ Columns, labels and line styles come from the laws' records (``laws/family.py``)
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,11 +22,12 @@ from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
-from lbcl_mj.report.figures import write_band_figure, write_compare_figures
+from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel, warm_fonts
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.studies.compare import DITHER_OFF, MATCHED, Comparison
+from lbcl_mj.studies.jobs import default_workers
 from lbcl_mj.studies.stats import Stat, law_stats, median, paired_improvement
 
 # (metric, label, improvement row?). e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, the
@@ -116,8 +118,14 @@ def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
     return csv_text(header, rows)
 
 
-def write_figures(cmp: Comparison, out: Path) -> list[Path]:
-    """The comparison's seven figures (first seed) into ``out``; their paths."""
+def prepare() -> None:
+    """Ready the figures' fonts and mathtext in this process (report/figures.py), so that the
+    processes forked to draw them start warm."""
+    warm_fonts()
+
+
+def figure_makers(cmp: Comparison) -> dict[str, Callable]:
+    """What draws each of the comparison's seven figures (first seed), by file stem."""
     sc = cmp.scenario
     bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
     first = next(iter(cmp.oracle["per_law"].values()))
@@ -126,27 +134,40 @@ def write_figures(cmp: Comparison, out: Path) -> list[Path]:
         "off": first["oracle_rms_f_offtraj"],
         "off_zero": next(iter(cmp.runs.values()))[0]["offtraj_f_reference"],
     }
-    figures = write_compare_figures(cmp.series, out, sc.name, sc.metrics.lambda_e, bounds, floors)
-    figures.append(write_band_figure(cmp.runs, cmp.oracle, out, sc.name))
-    return figures
+    makers = compare_figure_makers(cmp.series, sc.name, sc.metrics.lambda_e, bounds, floors)
+    return {**makers, "band_errors": lambda: band_figure(cmp.runs, cmp.oracle, sc.name)}
+
+
+def write_figures(cmp: Comparison, out: Path, workers: int = 1) -> list[Path]:
+    """The comparison's seven figures (first seed) into ``out``; their paths."""
+    with in_parallel(figure_makers(cmp), out, workers) as paths:
+        return paths()
 
 
 def write_comparison(
-    cmp: Comparison, out: str | Path, record: bool = True, phases: Phases | None = None
+    cmp: Comparison,
+    out: str | Path,
+    record: bool = True,
+    phases: Phases | None = None,
+    workers: int | None = None,
 ) -> list[Path]:
-    """Write the comparison into ``out`` (figures and recording announced and timed on
-    ``phases``); the figures' paths."""
+    """Write the comparison into ``out``: the figures drawn on ``workers`` processes (default:
+    one per core) while this one writes the recording and the tables (announced and timed on
+    ``phases`` as one phase); the figures' paths."""
     sc, ph, out = cmp.scenario, phases or Phases(), Path(out)
-    with ph("figures", "drawing the figures"):
-        figures = write_figures(cmp, out)
-    if record:
-        with ph("recording", "writing recording.rrd"):
+    workers = default_workers() if workers is None else workers
+    what = f"drawing the figures ({workers} processes)" + (
+        ", writing recording.rrd meanwhile" if record else ""
+    )
+    with ph("figures", what), in_parallel(figure_makers(cmp), out, workers) as paths:
+        if record:
             model = load_model(sc.model_path())
             write_recording(
                 out / "recording.rrd",
                 {law: (model, s) for law, s in cmp.series.items()},
                 levels_of(sc),
             )
+        figures = paths()
     info = {
         "scenario": sc.to_dict(),
         "seeds": cmp.seeds,

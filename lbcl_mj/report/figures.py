@@ -8,6 +8,9 @@ in the reports alike (whose rows are its RMS over time, min and final value).
 
 from __future__ import annotations
 
+import io
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import matplotlib
@@ -21,6 +24,7 @@ from lbcl_mj.io import save_figure
 from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.report.plotting import E_OT, E_OT_DEF, F_ERR, F_HAT, figure, level, lines, style
 from lbcl_mj.studies.paper import DRIFTS, LAWS
+from lbcl_mj.studies.pool import in_background
 from lbcl_mj.studies.stats import median
 
 # (file stem, trajectory, series key, title)
@@ -232,29 +236,40 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
     return fig
 
 
-def compare_figures(
+def compare_figure_makers(
     runs: dict[str, dict],
     title: str,
     lambda_e: float,
     gamma_bounds: tuple[float, float],
     floors: dict[str, float] | None = None,
-) -> dict[str, plt.Figure]:
-    """The comparison figures of one scenario (``runs`` = {law: series}) by file stem;
-    ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the excitation figure,
-    ``floors`` ({"on", "off"}: the best fit θ*'s RMS errors; "off_zero": mean ‖f‖ over X_OT)
-    on the function errors."""
+) -> dict[str, Callable[[], plt.Figure]]:
+    """What draws each comparison figure of one scenario (``runs`` = {law: series}), by file
+    stem; ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the
+    excitation figure, ``floors`` ({"on", "off"}: the best fit θ*'s RMS errors; "off_zero":
+    mean ‖f‖ over X_OT) on the function errors."""
     return {
-        "tracking_error": _joint_grid(runs, f"{title}: tracking error", [("e", "$e$", "rad")]),
-        "input": _input_fig(runs, f"{title}: input, and each law's difference to the baseline"),
-        "f_vs_fhat": _function_fig(runs, f"{title}: true $f$ and learned {F_HAT} per joint"),
-        "function_error": _error_fig(
+        "tracking_error": lambda: _joint_grid(
+            runs, f"{title}: tracking error", [("e", "$e$", "rad")]
+        ),
+        "input": lambda: _input_fig(
+            runs, f"{title}: input, and each law's difference to the baseline"
+        ),
+        "f_vs_fhat": lambda: _function_fig(
+            runs, f"{title}: true $f$ and learned {F_HAT} per joint"
+        ),
+        "function_error": lambda: _error_fig(
             runs, f"{title}: function error along and off the run", floors
         ),
-        "theta_norm": _theta_fig(runs, rf"{title}: $\|\hat{{\theta}}\|$ per layer"),
-        "excitation": _excitation_fig(
+        "theta_norm": lambda: _theta_fig(runs, rf"{title}: $\|\hat{{\theta}}\|$ per layer"),
+        "excitation": lambda: _excitation_fig(
             runs, f"{title}: stack excitation and LS gain", lambda_e, gamma_bounds
         ),
     }
+
+
+def compare_figures(*args, **kwargs) -> dict[str, plt.Figure]:
+    """The comparison figures themselves (:func:`compare_figure_makers`' arguments)."""
+    return {stem: make() for stem, make in compare_figure_makers(*args, **kwargs).items()}
 
 
 def write_compare_figures(
@@ -266,8 +281,47 @@ def write_compare_figures(
     floors: dict[str, float] | None = None,
 ) -> list[Path]:
     """:func:`compare_figures` as PNG in ``out``; return their paths."""
-    made = compare_figures(runs, title, lambda_e, gamma_bounds, floors)
-    return [_save(fig, Path(out) / f"{stem}.png") for stem, fig in made.items()]
+    makers = compare_figure_makers(runs, title, lambda_e, gamma_bounds, floors)
+    return [_save(make(), Path(out) / f"{stem}.png") for stem, make in makers.items()]
+
+
+def warm_fonts() -> None:
+    """Draw one small figure with text and mathtext, off screen: matplotlib loads its fonts and
+    mathtext's on first use (≈ 0.3 s), and processes forked afterwards inherit them loaded."""
+    fig, ax = plt.subplots(figsize=(2, 2), layout="constrained")
+    ax.plot([0.0, 1.0], [0.0, 1.0], label=rf"{F_HAT} $\lambda_{{min}}$")
+    ax.set_ylabel(r"$\|\hat{\theta}\|$ [rad/s²]")
+    ax.legend(fontsize="small")
+    fig.suptitle("warm")
+    fig.savefig(io.BytesIO(), format="png", dpi=120)
+    plt.close(fig)
+
+
+_DRAWING: dict[str, tuple[Callable[[], plt.Figure], Path]] = {}  # what in_parallel's workers draw
+SLOWEST = ("input", "excitation", "theta_norm")  # drawn first (≈ 1 s each, the rest ≈ 0.4 s)
+
+
+def _draw(stem: str) -> Path:
+    make, path = _DRAWING[stem]
+    return _save(make(), path)
+
+
+@contextmanager
+def in_parallel(
+    makers: dict[str, Callable[[], plt.Figure]], out: str | Path, workers: int
+) -> Iterator[Callable[[], list[Path]]]:
+    """Draw ``makers`` into ``out`` as ``<stem>.png`` on ``workers`` forked processes (each
+    inherits the data the makers close over; nothing is pickled but the stems), the slowest
+    first, while the caller does its own work; yields ``paths()``, which waits for them and
+    returns them in ``makers``' order (studies/pool.py's :func:`in_background`)."""
+    _DRAWING.clear()
+    _DRAWING.update({stem: (make, Path(out) / f"{stem}.png") for stem, make in makers.items()})
+    order = sorted(makers, key=lambda stem: stem not in SLOWEST)
+    try:
+        with in_background(_draw, order, workers) as drawn:
+            yield lambda: [dict(zip(order, drawn(), strict=True)).get(stem) for stem in makers]
+    finally:
+        _DRAWING.clear()
 
 
 def band_figure(runs: dict[str, list[dict]], oracle: dict, title: str) -> plt.Figure:
@@ -307,9 +361,3 @@ def band_figure(runs: dict[str, list[dict]], oracle: dict, title: str) -> plt.Fi
     ax.legend(fontsize="small")
     ax.set_title(f"{title}: where f is learned")
     return fig
-
-
-def write_band_figure(
-    runs: dict[str, list[dict]], oracle: dict, out: str | Path, title: str
-) -> Path:
-    return _save(band_figure(runs, oracle, title), Path(out) / "band_errors.png")

@@ -1,5 +1,7 @@
 """The comparison study (``lbcl-mj compare``): every law on one scenario from the same θ̂(0)
-per seed, the oracles θ* and θ*_traj beside them, and the rigid-body comparator on an arm.
+per seed, the oracles θ* and θ*_traj beside them, and the rigid-body comparator on an arm —
+the runs, the fair-comparison variants, the comparator and the oracle fits on one pool, each
+started as soon as what it needs is in (:class:`Plan`).
 
 Returns a :class:`Comparison` — numbers only; ``report/compare.py`` writes it (report.md,
 results.json/csv, figures, recording). The laws are the registered ones
@@ -17,18 +19,18 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj.identify.bands import BandSet, band_metrics, bands_of, function_distance
-from lbcl_mj.identify.oracle import floors
-from lbcl_mj.identify.rls import regressors, rls_comparator
+from lbcl_mj.identify.bands import BandSet, band_metrics, function_distance
+from lbcl_mj.identify.oracle import REGIONS, floors
 from lbcl_mj.laws import BASELINE, law_names
 from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.phases import Phases
+from lbcl_mj.plant.kinds import get_kind
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
 from lbcl_mj.sim import Setup, build, initial_theta
-from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.jobs import Job, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
-from lbcl_mj.studies.oracle import scenario_oracle
+from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
 
 Array = np.ndarray
 
@@ -56,36 +58,42 @@ def compare(
     phases: Phases | None = None,
     laws: tuple[str, ...] | None = None,
     changes: Mapping[str, Any] | None = None,
+    meanwhile=None,
 ) -> Comparison:
     """Run the laws × seeds on one scenario (``changes``: dotted keys set as if the file said
-    so, ``--set``); every phase (start, runs, oracle, comparator) announced and timed on
-    ``phases``."""
+    so, ``--set``), the fair-comparison variants, the rigid-body comparator (inside Algorithm
+    1's first-seed run) and the oracle fits θ*, θ*_traj not yet cached — all on one pool, each
+    started as soon as what it needs is in (:class:`Plan`); every phase announced and timed on
+    ``phases``; ``meanwhile()``: the caller's own work, done while the pool runs (the CLI
+    loads its report's modules)."""
     sc, ph = load_scenario(scenario, changes), phases or Phases()
-    base = sc.changes
     laws = tuple(laws or law_names())
     if BASELINE not in laws:
         laws = (*laws, BASELINE)  # every improvement is against it
-    jobs = [
-        Job(str(scenario), law, s, keep_series=(s == seeds[0]), changes=base)
-        for s in seeds
-        for law in laws
-    ]
+    plan = Plan(str(scenario), sc, list(seeds), laws)
+    tasks = plan.first()
     with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see studies/oracle.py
         with ph("start", "loading the compiled control step (compiling it the first time)"):
             warm_up(sc)
-        plural = "s" * (len(seeds) > 1)
-        with ph("runs", f"{len(jobs)} runs ({len(laws)} laws × {len(seeds)} seed{plural})"):
-            results = run_jobs(jobs, workers, progress)
+        with ph("runs", plan.words()):
+            results = run_jobs(tasks, workers, progress, plan.then, perform, meanwhile)
+        if plan.fits:
+            ph.note("runs", "θ* fitted and cached")
+        later = dict(zip(tasks, results, strict=True))  # every task's result
+        jobs, results = tasks[: len(plan.runs)], results[: len(plan.runs)]
         runs = collect(jobs, results, _law)
         series = _one(jobs, results, lambda r: r["series"], lambda j, r: "series" in r)
+        bands = _one(jobs, results, lambda r: r["bands"], lambda j, r: "series" in r)
         first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
-        at_seed = _one(jobs, results, _theta, lambda j, r: j.seed == sc.seed)
         baseline = collect(jobs, results, _law, _theta, lambda j, r: j.law == BASELINE)[BASELINE]
-        with build(sc) as setup:  # the one setup the oracles and the alignment need
-            orc = oracle_summary(setup, series, first, at_seed, ph)
+        fits = {region: plan.cached.get(region) for region in REGIONS}
+        fits.update({t.region: later[t]["fit"] for t in plan.fits})
+        rls = next((r["rls"] for r in results if "rls" in r), None)
+        # the one setup the floors and the alignment need
+        with ph("scores", "the oracles' floors and distances per law"), build(sc) as setup:
+            orc = oracle_summary(setup, series, bands, first, fits, plan.cached, rls)
             alignment = dither_alignment(setup, seeds, baseline)
-        with ph("fair", "the fair-comparison variants (dither off; the baseline at Γ's scale)"):
-            fair = fair_variants(scenario, seeds, runs, workers, progress, base)
+    fair = plan.fair(later)
     every = [m for ms in runs.values() for m in ms]
     every += [m for variant in fair.values() for ms in variant.values() for m in ms]
     residual = max(m["truth_residual_max"] for m in every)
@@ -106,29 +114,101 @@ DITHER_OFF = "dither off (γ3 = 0)"
 MATCHED = "baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"
 
 
-def fair_variants(
-    scenario, seeds: list[int], runs, workers, progress, base: tuple = ()
-) -> dict[str, Any]:
-    """The variants a reader needs to judge the headline improvement: Algorithm 1 and the
-    baseline with the dither off (γ3 = 0); and the baseline with its gain held, Γ ≡ s·I
-    (Γ(0) = s·I, β = 0), s = √(λmin λmax) of Algorithm 1's Γ at the end of the same seed — the
-    gain scale Algorithm 1 ended with, so that the comparison is not one of step sizes."""
-    off = (*base, ("gains.gamma3", 0.0))
-    jobs = [Job(str(scenario), law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)]
-    labels = [DITHER_OFF] * len(jobs)
-    if "alg1" in runs:
-        for s, m in zip(seeds, runs["alg1"], strict=True):
+def perform(task: Job | OracleTask) -> dict[str, Any]:
+    """One task of the comparison's pool: a run, or an oracle fit."""
+    return fit_task(task) if isinstance(task, OracleTask) else run_job(task)
+
+
+class Plan:
+    """What a comparison runs, and when. First: every law × seed (Algorithm 1's first-seed run
+    also runs the rigid-body comparator, on an arm), and Algorithm 1 and the baseline with the
+    dither off (γ3 = 0). Then, as results come in: per seed, the baseline with its gain held,
+    Γ ≡ s·I (Γ(0) = s·I, β = 0), s = √(λmin λmax) of Algorithm 1's Γ at the end of the same
+    seed — the gain scale Algorithm 1 ended with, so that the comparison is not one of step
+    sizes; and the oracle fits not yet cached, warm-started from the paper laws' θ̂(T) at the
+    scenario's seed once those runs are in (at once, starting from runs of its own, when this
+    comparison does not run them)."""
+
+    def __init__(self, scenario: str, sc: Scenario, seeds: list[int], laws: tuple[str, ...]):
+        self.scenario, self.sc, self.seeds, self.base = scenario, sc, seeds, sc.changes
+        rigid = get_kind(sc.plant.kind).rigid_body
+        self.runs = [
+            Job(
+                scenario,
+                law,
+                s,
+                keep_series=(s == seeds[0]),
+                changes=self.base,
+                comparator=rigid and law == "alg1" and s == seeds[0],
+            )
+            for s in seeds
+            for law in laws
+        ]
+        off = (*self.base, ("gains.gamma3", 0.0))
+        self.dither_off = [
+            Job(scenario, law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)
+        ]
+        self.matched: list[Job] = []
+        self.cached = {r: fit for r in REGIONS if (fit := cached_oracle(sc, r)) is not None}
+        self.waiting = (
+            {law: None for law in WARM_LAWS}
+            if sc.seed in seeds and set(WARM_LAWS) <= set(laws)
+            else {}
+        )
+        self.fits: list[OracleTask] = []
+
+    def first(self) -> list:
+        """The tasks that need nothing: runs first, then the variants (and any oracle fit
+        that waits for no run)."""
+        return [*self.runs, *self.dither_off, *([] if self.waiting else self._fits(None))]
+
+    def _fits(self, warm) -> list[OracleTask]:
+        new = [
+            OracleTask(self.scenario, self.base, r, warm) for r in REGIONS if r not in self.cached
+        ]
+        self.fits += new
+        return new
+
+    def then(self, i: int, result: dict[str, Any]) -> list:
+        """The follow-ups task ``i``'s result allows (pool.imap_unordered's ``then``)."""
+        job = result.get("job")
+        if i >= len(self.runs) or job is None:
+            return []
+        new: list = []
+        if job.law == "alg1":
+            m = result["metrics"]
             scale = float(np.sqrt(m["gamma_eig_min_final"] * m["gamma_eig_max_final"]))
-            held = (*base, ("gains.Gamma0", scale), ("gains.beta", 0.0))
-            jobs.append(Job(str(scenario), BASELINE, s, changes=held))
-            labels.append(MATCHED)
-    results = run_jobs(jobs, workers, progress)
-    label_of = dict(zip(jobs, labels, strict=True))
-    grouped = collect(jobs, results, lambda j: (label_of[j], j.law))
-    out: dict[str, dict[str, list]] = {}
-    for (label, law), ms in grouped.items():
-        out.setdefault(label, {})[law] = ms
-    return out
+            held = (*self.base, ("gains.Gamma0", scale), ("gains.beta", 0.0))
+            self.matched.append(Job(self.scenario, BASELINE, job.seed, changes=held))
+            new.append(self.matched[-1])
+        if job.seed == self.sc.seed and job.law in self.waiting and self.waiting[job.law] is None:
+            self.waiting[job.law] = result["theta_final"]
+            if all(v is not None for v in self.waiting.values()):
+                new += self._fits(tuple(self.waiting.items()))
+        return new
+
+    def fair(self, results: dict) -> dict[str, dict[str, list[dict[str, Any]]]]:
+        """The variants' metrics: label → law → per seed, in seed order."""
+        out: dict[str, dict[str, list]] = {}
+        for label, jobs in ((DITHER_OFF, self.dither_off), (MATCHED, self.matched)):
+            for job in sorted(jobs, key=lambda j: self.seeds.index(j.seed)):
+                out.setdefault(label, {}).setdefault(job.law, []).append(results[job]["metrics"])
+        return out
+
+    def words(self) -> str:
+        laws = len({j.law for j in self.runs})
+        plural = "s" * (len(self.seeds) > 1)
+        parts = [
+            f"{len(self.runs)} runs ({laws} laws × {len(self.seeds)} seed{plural})",
+            f"{3 * len(self.seeds)} fair-comparison variants",
+        ]
+        if any(j.comparator for j in self.runs):
+            parts.append("the rigid-body comparator")
+        todo = [r for r in REGIONS if r not in self.cached]
+        parts.append(
+            f"{len(todo)} oracle fit{'s' * (len(todo) != 1)}" if todo else "θ* from the cache"
+        )
+        return ", ".join(parts)
 
 
 def dither_alignment(setup: Setup, seeds: list[int], finals: list[Array]) -> list[float]:
@@ -157,35 +237,32 @@ def _one(jobs, results, value, where) -> dict[str, Any]:
 
 
 def oracle_summary(
-    setup: Setup, series: dict, first: dict, at_seed: dict, ph: Phases
+    setup: Setup,
+    series: dict,
+    bands: dict[str, BandSet],
+    first: dict,
+    fits: dict,
+    cached: dict,
+    rls: dict | None,
 ) -> dict[str, Any]:
-    """θ* (studies/oracle.py: cached per scenario; warm-started from the paper laws' θ̂(T) at
-    the scenario's seed, ``at_seed`` when this comparison ran it) fitted on Ω and the curve,
-    and the trajectory-only θ* fitted on the curve alone; their floors; ``first``: the laws'
-    θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
-    sc = setup.scenario
-    warm = at_seed if set(WARM_LAWS) <= set(at_seed) else None
-    with ph("oracle", "θ*, the network fitted offline (on Ω and the curve; on the curve)"):
-        fit, hit = scenario_oracle(sc, setup, warm)
-        fit_t, hit_t = scenario_oracle(sc, setup, warm, "trajectory")
-        ph.note("oracle", "from the cache" if hit and hit_t else "fitted and cached")
-    bands = {law: bands_of(setup, s) for law, s in series.items()}
+    """θ* fitted on Ω and the curve and the trajectory-only θ*_traj fitted on the curve alone
+    (``fits``: region → OracleFit; studies/oracle.py), their floors per law on each law's
+    banded test set (``bands``, the runs' own), whether each came from the cache, and the
+    rigid-body comparator's scores (``rls``, None off an arm);
+    ``first``: the laws' θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
+    fit, fit_t = (fits[r] for r in REGIONS)
     per_law = {
         law: _floors(setup, fit.theta, s, first[law], bands[law]) for law, s in series.items()
     }
     per_traj = {
         law: _floors(setup, fit_t.theta, s, first[law], bands[law]) for law, s in series.items()
     }
-    rls = None
-    if setup.kind.rigid_body and "alg1" in series:
-        with ph("comparator", "rigid-body RLS on Algorithm 1's data"):
-            rls = rls_variants(setup, series["alg1"], sc.stack.t_delta)
     trajectory = {
         "theta": fit_t.theta,
         "cost": fit_t.cost,
         "rms_train": fit_t.rms_train,
         "per_law": per_traj,
-        "cached": hit_t,
+        "cached": REGIONS[1] in cached,
     }
     return {
         "rls": rls,
@@ -195,7 +272,7 @@ def oracle_summary(
         "costs": fit.costs,
         "sigma": fit.sigma,
         "per_law": per_law,
-        "cached": hit,
+        "cached": REGIONS[0] in cached,
         "trajectory": trajectory,
     }
 
@@ -216,23 +293,3 @@ def _floors(setup: Setup, theta, series: dict, theta_final, bands: BandSet) -> d
     out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
     out["theta_distance_aligned"] = aligned_distance(net, theta_final, theta)
     return out
-
-
-def rls_variants(setup: Setup, s: dict, t_delta: float) -> dict[str, dict]:
-    """The comparator fed the observer's q̈ and the exact one, on regressors computed once."""
-    n = s["q"].shape[1]
-    traj = regressors(setup.final_truth, s["q"], s["qd"])
-    off = regressors(setup.final_truth, setup.X_ot[:, :n], setup.X_ot[:, n:])
-    return {
-        kind: rls_comparator(
-            setup.final_truth,
-            s,
-            t_delta,
-            setup.X_ot,
-            setup.final_f_ot,
-            exact=kind == "exact",
-            traj=traj,
-            offtraj=off,
-        )
-        for kind in ("observer", "exact")
-    }

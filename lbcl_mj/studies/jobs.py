@@ -13,7 +13,7 @@ from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from lbcl_mj.identify.rls import rls_comparator
+from lbcl_mj.identify.rls import rls_variants
 from lbcl_mj.runs import run, warm_up
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.studies.pool import map_ordered
@@ -34,29 +34,27 @@ class Job:
 
 
 def run_job(job: Job) -> dict[str, Any]:
-    """Run one job; its metrics, θ̂(T) (and series, and the comparator's scores, if asked)."""
+    """Run one job; its metrics, θ̂(T) (and series with the banded test set, and the
+    comparator's scores, if asked)."""
     sc = load_scenario(job.scenario, dict(job.changes))
     result, _ = run(sc, job.law, job.seed, after=comparator_metrics if job.comparator else None)
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:
-        out["series"] = result.series
+        out["series"], out["bands"] = result.series, result.bands
     if job.comparator:
         out["rls"] = result.extra
     return out
 
 
-def comparator_metrics(setup, result) -> dict[str, float]:
-    """The rigid-body comparator fed the run's measured state, τ and Δ̂ (identify/rls.py), on
-    the run's own setup, scored like a law: RMS ‖f − f̂‖ on / off the trajectory, whole run and
-    second half."""
-    out = rls_comparator(
-        setup.final_truth,
-        result.series,
-        setup.scenario.stack.t_delta,
-        setup.X_ot,
-        setup.final_f_ot,
+def comparator_metrics(setup, result) -> dict[str, dict[str, float]]:
+    """The rigid-body comparator on the run's own setup (identify/rls.py), scored like a law —
+    RMS ‖f − f̂‖ on / off the trajectory, whole run and second half — fed the run's measured
+    state, τ and q̈ as the observer's Δ̂ ("observer") and as the exact f + u ("exact")."""
+    out = rls_variants(
+        setup.final_truth, result.series, setup.scenario.stack.t_delta, setup.X_ot, setup.final_f_ot
     )
-    out.pop("params")
+    for scores in out.values():
+        scores.pop("params")
     return out
 
 
@@ -64,13 +62,22 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def run_jobs(jobs: list[Job], workers: int | None = None, progress=None) -> list[dict[str, Any]]:
+def run_jobs(
+    jobs: list[Job],
+    workers: int | None = None,
+    progress=None,
+    then=None,
+    fn=None,
+    meanwhile=None,
+) -> list[dict[str, Any]]:
     """Run every job on ``workers`` processes (1 = in this process); results in job order.
-    Ctrl-C stops at once; a job's error is raised naming the job (studies/pool.py)."""
+    Ctrl-C stops at once; a job's error is raised naming the job (studies/pool.py). ``then``:
+    the follow-up jobs a result allows, appended to ``jobs``; ``fn``: what runs a job (a run,
+    by default); ``meanwhile``: the caller's own work while the pool runs."""
     workers = default_workers() if workers is None else workers
     if workers > 1 and len(jobs) > 1:
         warm_up(load_scenario(jobs[0].scenario))  # compile once, here, not in every worker
-    return map_ordered(run_job, jobs, workers, progress)
+    return map_ordered(fn or run_job, jobs, workers, progress, then, meanwhile)
 
 
 def collect(

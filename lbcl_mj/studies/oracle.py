@@ -20,7 +20,9 @@ from __future__ import annotations
 import os
 import sys
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -29,7 +31,11 @@ from lbcl_mj.identify.oracle import REGIONS, OracleFit, oracle_for
 from lbcl_mj.io import atomic_path
 from lbcl_mj.laws import paper_laws
 from lbcl_mj.runs import run
+from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
+from lbcl_mj.sim import build
+
+Array = np.ndarray
 
 Array = np.ndarray
 VERSION = 3  # of the fitting procedure (3: identify/trust_region.py); a change misses the cache
@@ -108,12 +114,39 @@ def scenario_oracle(
 ) -> tuple[OracleFit, bool]:
     """(θ* of ``sc`` fitted on ``region`` (oracle.REGIONS), whether it came from the cache);
     ``warm``: the laws' θ̂(T) at ``sc.seed`` if the caller has them."""
-    path = cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz"
-    cached = _load(path)
+    cached = cached_oracle(sc, region)
     if cached is not None:
         return cached, True
+    path = cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz"
     starts = [warm[law] for law in LAWS] if warm and set(LAWS) <= set(warm) else warm_starts(sc)
     with threadpool_limits(limits=1, user_api="blas"):
         fit = oracle_for(setup, starts, region)
     _save(path, fit)
     return fit, False
+
+
+def cached_oracle(sc, region: str = REGIONS[0]) -> OracleFit | None:
+    """θ* of ``sc`` on ``region`` from the cache, or None (not fitted yet, or damaged)."""
+    return _load(cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz")
+
+
+@dataclass(frozen=True, eq=False)
+class OracleTask:
+    """One oracle fit as a pool job (``lbcl-mj compare`` fits θ* and θ*_traj beside its runs);
+    compared and hashed by identity (its warm starts are arrays)."""
+
+    scenario: str  # path of the scenario file
+    changes: tuple[tuple[str, Any], ...]  # as the comparison's jobs
+    region: str
+    warm: tuple[tuple[str, Array], ...] | None  # (law, θ̂(T) at the scenario's seed), if run
+
+    def describe(self) -> str:
+        return f"oracle θ* on {self.region} of {Path(self.scenario).stem}"
+
+
+def fit_task(task: OracleTask) -> dict[str, Any]:
+    """Run an :class:`OracleTask`: {"fit": OracleFit, "cached": bool, "region": …}."""
+    sc = load_scenario(task.scenario, dict(task.changes))
+    with build(sc) as setup:
+        fit, hit = scenario_oracle(sc, setup, dict(task.warm) if task.warm else None, task.region)
+    return {"fit": fit, "cached": hit, "region": task.region}

@@ -26,6 +26,7 @@ import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from typing import Any
 
 from lbcl_mj.errors import LbclError
@@ -55,6 +56,7 @@ def describe(job: Any) -> str:
 
 PR_SET_PDEATHSIG = 1  # Linux prctl: the signal a process gets when its parent dies
 IN_FLIGHT = 2  # jobs queued per worker: submitted lazily, so queueing is never the work
+Then = Callable[[int, Any], Sequence[Any]]  # (index, result) → the follow-up jobs it allows
 
 
 def _worker_init() -> None:
@@ -89,57 +91,134 @@ def _in_flight(jobs: Sequence, pending: dict[Future, int], i: int, workers: int)
     return [jobs[j] for j in unfinished[: workers + 1]]
 
 
-def _pooled(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, Any]]:
+def _pooled(
+    fn: Callable, jobs: list, workers: int, then: Then | None, meanwhile: Callable | None
+) -> Iterator[tuple[int, Any]]:
     ctx = multiprocessing.get_context("fork")
-    workers = min(workers, len(jobs))
+    workers = min(workers, len(jobs)) if then is None else workers
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init)
     pending: dict[Future, int] = {}
-    queue = iter(enumerate(jobs))
+    cursor = [0]  # the next job to submit (``jobs`` may grow by follow-ups)
     try:
-        _fill(pool, fn, queue, pending, IN_FLIGHT * workers)
+        _fill(pool, fn, jobs, cursor, pending, IN_FLIGHT * workers)
+        if meanwhile is not None:
+            meanwhile()
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(done, key=pending.__getitem__):
                 i = pending.pop(fut)
                 try:
-                    yield i, fut.result()
+                    result = fut.result()
                 except BrokenProcessPool:
                     raise JobError(_in_flight(jobs, pending, i, workers), None) from None
                 except Exception as exc:
                     raise JobError([jobs[i]], exc) from exc
-            _fill(pool, fn, queue, pending, IN_FLIGHT * workers)
+                if then is not None:
+                    jobs.extend(then(i, result))
+                    _fill(pool, fn, jobs, cursor, pending, IN_FLIGHT * workers)
+                yield i, result
+            _fill(pool, fn, jobs, cursor, pending, IN_FLIGHT * workers)
         pool.shutdown(wait=True)
     except BaseException:  # Ctrl-C, SIGTERM, a job's error, or the caller stopped iterating
         _terminate(pool)
         raise
 
 
-def _fill(pool, fn: Callable, queue, pending: dict[Future, int], limit: int) -> None:
+def _fill(pool, fn: Callable, jobs: list, cursor: list[int], pending: dict, limit: int) -> None:
     """Submit jobs until ``limit`` are in flight (lazily: a 300 000-job sweep queues a few)."""
-    while len(pending) < limit:
-        item = next(queue, None)
-        if item is None:
-            return
-        pending[pool.submit(_call, fn, item[1])] = item[0]
+    while len(pending) < limit and cursor[0] < len(jobs):
+        pending[pool.submit(_call, fn, jobs[cursor[0]])] = cursor[0]
+        cursor[0] += 1
 
 
-def imap_unordered(fn: Callable, jobs: Sequence, workers: int) -> Iterator[tuple[int, Any]]:
+def imap_unordered(
+    fn: Callable,
+    jobs: Sequence,
+    workers: int,
+    then: Then | None = None,
+    meanwhile: Callable[[], Any] | None = None,
+) -> Iterator[tuple[int, Any]]:
     """(index, fn(job)) for every job, in the order they finish; ``fn`` must be picklable.
-    A job's exception (or its worker's death) is raised as :class:`JobError`."""
-    if workers <= 1 or len(jobs) <= 1:
-        for i, job in enumerate(jobs):
+    A job's exception (or its worker's death) is raised as :class:`JobError`. ``then(i,
+    result)``: the jobs that job ``i``'s result makes possible (follow-ups), appended to
+    ``jobs`` — a list, then — and run too, their indices continuing ``jobs``'.
+    ``meanwhile()``: the caller's own work, done here once the workers have their first jobs
+    (in this process: before them)."""
+    if then is not None and not isinstance(jobs, list):
+        raise TypeError("follow-up jobs are appended to `jobs`: pass a list")
+    if workers <= 1 or (len(jobs) <= 1 and then is None):
+        if meanwhile is not None:
+            meanwhile()
+        i = 0
+        while i < len(jobs):
             try:
-                yield i, fn(job)
+                result = fn(jobs[i])
+            except Exception as exc:
+                raise JobError([jobs[i]], exc) from exc
+            if then is not None:
+                jobs.extend(then(i, result))
+            yield i, result
+            i += 1
+        return
+    jobs = jobs if isinstance(jobs, list) else list(jobs)
+    yield from _pooled(fn, jobs, workers, then, meanwhile)
+
+
+@contextmanager
+def in_background(fn: Callable, jobs: Sequence, workers: int) -> Iterator[Callable[[], list]]:
+    """Start ``fn`` over ``jobs`` on ``workers`` forked processes — every worker forked and
+    every job submitted on entry, so the caller's own work meanwhile (even on threads) forks
+    nothing — and yield ``results()``, which waits and returns them in job order (a job's error
+    or a worker's death as :class:`JobError`). On leaving by an exception (Ctrl-C included)
+    the workers are stopped. With one worker the jobs run in ``results()``, in this process."""
+    if workers <= 1 or len(jobs) <= 1:
+        done: list[list] = []
+
+        def here() -> list:
+            if not done:
+                done.append([r for _, r in imap_unordered(fn, jobs, 1)])
+            return done[0]
+
+        yield here
+        return
+    ctx = multiprocessing.get_context("fork")
+    pool = ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_worker_init)
+    futures = [pool.submit(_call, fn, job) for job in jobs]
+
+    def results() -> list:
+        out = []
+        for job, fut in zip(jobs, futures, strict=True):
+            try:
+                out.append(fut.result())
+            except BrokenProcessPool:
+                raise JobError([job], None) from None
             except Exception as exc:
                 raise JobError([job], exc) from exc
-        return
-    yield from _pooled(fn, jobs, workers)
+        return out
+
+    try:
+        yield results
+        pool.shutdown(wait=True)
+    except BaseException:
+        _terminate(pool)
+        raise
 
 
-def map_ordered(fn: Callable, jobs: Sequence, workers: int, progress=None) -> list:
-    """fn(job) for every job, in job order; ``progress(done, total, job)`` as each finishes."""
-    out: list = [None] * len(jobs)
-    for done, (i, res) in enumerate(imap_unordered(fn, jobs, workers), start=1):
+def map_ordered(
+    fn: Callable,
+    jobs: Sequence,
+    workers: int,
+    progress=None,
+    then: Then | None = None,
+    meanwhile: Callable[[], Any] | None = None,
+) -> list:
+    """fn(job) for every job, in job order; ``progress(done, total, job)`` as each finishes
+    (the total grows with the follow-ups ``then`` adds; ``then``, ``meanwhile``: see
+    :func:`imap_unordered`)."""
+    out: list = []
+    results = imap_unordered(fn, jobs, workers, then, meanwhile)
+    for done, (i, res) in enumerate(results, start=1):
+        out.extend([None] * (len(jobs) - len(out)))
         out[i] = res
         if progress:
             progress(done, len(jobs), jobs[i])

@@ -129,7 +129,7 @@ def robustness_study(
         jobs,
         results,
         lambda j: key_of[j][0],
-        value=lambda r: r["rls"],
+        value=lambda r: r["rls"]["observer"],
         where=lambda j, r: j.comparator,
     )
     return Robustness(seeds=seeds, scenario=scenario, perturbations=rows, rows=table, rls=rls)
