@@ -5,7 +5,11 @@ Each measurement is a fresh ``lbcl-mj`` process, timed from outside:
 - the first compile: ``lbcl-mj compile`` with an empty numba cache (what ``make`` does once);
 - ``make run`` with the oracle's θ* not yet cached (the first run of a scenario), then again
   with it cached — the warm main job. Beside each: its phases (results.json ``phases_s``), the
-  sum of its three runs' loop times (``wall_s``) and the bar ``1.5 × loops + 5 s``.
+  sum of its three runs' loop times (``wall_s``) and the bar ``1.5 × loops + 5 s``; and the
+  bar from the same three loops run alone, one after the other, in this process (``alone``):
+  inside ``compare`` the loops share the cores with the other tasks of its pool and run
+  slower, which loosens the first bar — the second is the one that does not move with the
+  schedule.
 
 ``--load N`` keeps N busy processes running meanwhile (a loaded machine: N = 2 fills both
 cores). Run with ``make bench``; no test asserts a time.
@@ -47,11 +51,29 @@ def first_compile(env: dict[str, str]) -> float:
         return timed(["compile"], {**env, "NUMBA_CACHE_DIR": cache})
 
 
-def main_job(env: dict[str, str], out: Path) -> dict:
+def main_job(env: dict[str, str], out: Path, alone: float) -> dict:
     total = timed(["compare", str(SCENARIO), "--out", str(out)], env)
     res = json.loads((out / "results.json").read_text())
     loops = sum(m["wall_s"] for ms in res["runs"].values() for m in ms)
-    return {"total": total, "loops": loops, "bar": 1.5 * loops + 5, "phases": res["phases_s"]}
+    return {
+        "total": total,
+        "loops": loops,
+        "bar": 1.5 * loops + 5,
+        "alone": alone,
+        "bar_alone": 1.5 * alone + 5,
+        "phases": res["phases_s"],
+    }
+
+
+def loops_alone() -> float:
+    """The three laws' loops of the main job's scenario, one after the other, here [s]."""
+    from lbcl_mj.laws import law_names
+    from lbcl_mj.runs import run, warm_up
+    from lbcl_mj.scenario import load_scenario
+
+    sc = load_scenario(SCENARIO)
+    warm_up(sc)
+    return sum(run(sc, law, sc.seed)[0].metrics["wall_s"] for law in law_names())
 
 
 def _busy() -> None:
@@ -71,9 +93,10 @@ def main() -> None:
         with tempfile.TemporaryDirectory(prefix="bench_main_") as tmp:
             env = {**os.environ, "LBCL_MJ_CACHE": str(Path(tmp) / "oracle")}
             timed(["compile"], env)  # the control step compiled (or loaded) before timing
+            alone = loops_alone()
             rows = {
-                "oracle not cached": main_job(env, Path(tmp) / "a"),
-                "warm (make run)": main_job(env, Path(tmp) / "b"),
+                "oracle not cached": main_job(env, Path(tmp) / "a", alone),
+                "warm (make run)": main_job(env, Path(tmp) / "b", alone),
             }
             compile_s = None if args.no_compile else first_compile(env)
     finally:
@@ -85,11 +108,14 @@ def main() -> None:
 def report(rows: dict[str, dict], compile_s: float | None, load: int) -> None:
     print(f"make run = lbcl-mj compare {SCENARIO.relative_to(ROOT)}; {load} busy processes")
     phases = list(next(iter(rows.values()))["phases"])
-    head = ["", "total [s]", "loops [s]", "bar [s]", "within", *phases]
+    head = ["", "total [s]", "loops [s]", "bar [s]", "within", "alone [s]", "bar [s]", "within"]
+    head += phases
     print(f"{head[0]:<18}" + "".join(f"{h:>11}" for h in head[1:]))
     for name, r in rows.items():
         ok = "yes" if r["total"] <= r["bar"] else "NO"
+        ok_alone = "yes" if r["total"] <= r["bar_alone"] else "NO"
         cells = [f"{r['total']:.2f}", f"{r['loops']:.2f}", f"{r['bar']:.2f}", ok]
+        cells += [f"{r['alone']:.2f}", f"{r['bar_alone']:.2f}", ok_alone]
         cells += [f"{r['phases'][p]:.2f}" for p in phases]
         print(f"{name:<18}" + "".join(f"{c:>11}" for c in cells))
     if compile_s is not None:

@@ -9,12 +9,13 @@ end of ``mj_passive`` (in every ``mj_step`` and ``mj_forward``); it adds the for
 compiled — their one home stays there.
 
 ``mjcb_passive`` is global to the process, so the callback keeps a registry: a fixed table
-(its address compiled in) with one slot per registered ``MjData`` — the address of the
-``mjData`` struct, of its ``qpos``, ``qvel`` and ``qfrc_passive``, the force kind and its
-parameters. An ``MjData`` without a slot gets nothing from the callback. :func:`register`
-returns a handle whose ``release()`` (or garbage collection of the plant) frees the slot.
-The cfunc is compiled once per process, on first use (not cached, because the table
-address is part of it).
+with one slot per registered ``MjData`` — the address of the ``mjData`` struct, of its
+``qpos``, ``qvel`` and ``qfrc_passive``, the force kind and its parameters. An ``MjData``
+without a slot gets nothing from the callback. :func:`register` returns a handle whose
+``release()`` (or garbage collection of the plant) frees the slot. The cfunc reads the
+table's addresses through symbols this process registers (``pointers.register_address``), so
+it is compiled once and cached like the rest (compiled per process it took ≈ 1.3 s of every
+command's start).
 
 Hardening: installing refuses to replace a passive callback that someone else set (a clear
 :class:`~lbcl_mj.errors.NativeCallbackError`, never a silent skip); and the first install in a
@@ -39,7 +40,7 @@ from lbcl_mj._jit import ENABLED
 from lbcl_mj.errors import ConfigError, NativeCallbackError
 from lbcl_mj.plant.friction import coulomb_torque
 from lbcl_mj.plant.paper_dynamics import DRIFT_IDS, DRIFTS, drift_by_id
-from lbcl_mj.plant.pointers import address, f64_at, i64_at
+from lbcl_mj.plant.pointers import address, f64_at, i64_at, register_address, registered
 
 KINDS = {**DRIFT_IDS, "coulomb": len(DRIFT_IDS)}  # force kind → id in the callback's table
 COULOMB = KINDS["coulomb"]
@@ -77,14 +78,23 @@ def available() -> bool:
     return ENABLED
 
 
-def _build_callback():
-    _coulomb = numba.njit(inline="always")(coulomb_torque)
-    table_at, params_at = _TABLE.ctypes.data, _PARAMS.ctypes.data
+register_address("lbcl_mj_native_table", _TABLE.ctypes.data)
+register_address("lbcl_mj_native_params", _PARAMS.ctypes.data)
+_table_at = registered("lbcl_mj_native_table")
+_params_at = registered("lbcl_mj_native_params")
 
-    @numba.cfunc(types.void(types.voidptr, types.voidptr), nopython=True)
+
+_coulomb = numba.njit(inline="always")(coulomb_torque)
+
+
+def _build_callback():
+    """The callback as a C function (compiled on first use, then loaded from numba's cache:
+    it reads only module globals, no closure, so its cache entry is the same in every
+    process)."""
+    @numba.cfunc(types.void(types.voidptr, types.voidptr), nopython=True, cache=True)
     def passive(m, d):  # pragma: no cover - runs inside MuJoCo, compiled
-        table = numba.carray(i64_at(table_at), (SLOTS, _COLS))
-        params = numba.carray(f64_at(params_at), (SLOTS, NPARAM))
+        table = numba.carray(i64_at(_table_at()), (SLOTS, _COLS))
+        params = numba.carray(f64_at(_params_at()), (SLOTS, NPARAM))
         me = address(d)
         for s in range(SLOTS):
             if table[s, 0] != me:
