@@ -91,6 +91,7 @@ def _build_callback():
     """The callback as a C function (compiled on first use, then loaded from numba's cache:
     it reads only module globals, no closure, so its cache entry is the same in every
     process)."""
+
     @numba.cfunc(types.void(types.voidptr, types.voidptr), nopython=True, cache=True)
     def passive(m, d):  # pragma: no cover - runs inside MuJoCo, compiled
         table = numba.carray(i64_at(_table_at()), (SLOTS, _COLS))
