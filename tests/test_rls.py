@@ -12,10 +12,9 @@ from lbcl_mj.identify.rls import (
     predict_grid,
     predict_many,
     regressor,
-    regressor_batch,
     regressors,
-    rls_history,
     rls_init,
+    rls_steps,
     rls_update,
     true_parameters,
 )
@@ -65,11 +64,8 @@ def test_rls_on_an_exciting_trajectory_predicts_f_on_held_out_states(scene):
 
 @pytest.mark.parametrize("exact", [False, True], ids=["observer", "exact"])
 def test_batched_comparator_equals_the_pointwise_reference(exact):
-    """The comparator of compare.py (regressors once, the compiled recursion, batched
-    predictions) against the per-point definition, along a 4 s arm run, to 1e-10 relative:
-    the recursion is ill-conditioned (P(0) = 10³ I) — one ulp of τ alone moves these metrics
-    by up to 3e-12 (measured) — and the compiled loop sums in another order than numpy
-    (measured: ≤ 1.05e-11)."""
+    """The comparator of compare.py (regressors once, the recursion in one call, batched
+    predictions) against the per-point definition, along a 4 s arm run, to 1e-12 relative."""
     from conftest import arm_scenario
     from rls_reference import rls_comparator_pointwise
 
@@ -85,36 +81,41 @@ def test_batched_comparator_equals_the_pointwise_reference(exact):
     slow = rls_comparator_pointwise(*args, exact=exact)
     setup.plant.close()
     for key in ("rms_f", "rms_f_offtraj", "rms_f_late", "rms_f_offtraj_late"):
-        assert fast[key] == pytest.approx(slow[key], rel=1e-10, abs=0), key
-    scale = np.abs(slow["params"]).max()  # small entries carry the same absolute round-off
-    np.testing.assert_allclose(fast["params"], slow["params"], rtol=0, atol=1e-10 * scale)
+        assert fast[key] == pytest.approx(slow[key], rel=1e-12, abs=0), key
+    np.testing.assert_allclose(fast["params"], slow["params"], rtol=1e-12, atol=1e-12)
 
 
-def test_batched_regressors_are_the_per_point_ones_bit_for_bit():
-    truth = ArmTruth(SCENES[0])
-    rng = np.random.default_rng(2)
-    q, v, a = rng.uniform(-2, 2, (3, 7, 2))
-    batch = regressor_batch(truth, q, v, a)
-    for k in range(7):
-        np.testing.assert_array_equal(batch[k], regressor(truth, q[k], v[k], a[k]))
+def textbook_rls(p, P, W, tau, forget):
+    """One RLS step in matrix form, with numpy's solve: the independent reference."""
+    PWt = P @ W.T
+    K = np.linalg.solve(forget * np.eye(len(tau)) + W @ PWt, PWt.T).T
+    P = (P - K @ PWt.T) / forget
+    return p + K @ (tau - W @ p), 0.5 * (P + P.T)
 
 
-def test_compiled_recursion_is_rls_update_step_by_step():
-    """rls_history against rls_update on a well-conditioned random problem (P(0) = I): every
-    estimate to 1e-12, and the inactive steps leave it unchanged."""
+def test_compiled_recursion_is_the_textbook_step_by_step():
+    """rls_steps against the matrix form on a well-conditioned random problem (P(0) = I):
+    every estimate and the final covariance to 1e-12; inactive steps leave them unchanged;
+    rls_update is one such step."""
     rng = np.random.default_rng(3)
     K, n, m = 60, 2, 7
     W, tau = rng.normal(size=(K, n, m)), rng.normal(size=(K, n))
     active = rng.random(K) < 0.8
     for forget in (1.0, 0.97):
-        out = rls_history(W, tau, active, forget, 1.0)
         st = rls_init(m, 1.0)
+        history = rls_steps(W, tau, active, forget, st.p, st.P)
+        p, P = np.zeros(m), np.eye(m)
         for k in range(K):
-            np.testing.assert_allclose(out[k], st.p, rtol=1e-12, atol=1e-13)
+            np.testing.assert_allclose(history[k], p, rtol=1e-12, atol=1e-13)
             if active[k]:
-                st = rls_update(st, W[k], tau[k], forget)
-        np.testing.assert_allclose(out[K], st.p, rtol=1e-12, atol=1e-13)
-        assert not np.array_equal(out[0], out[K])
+                p, P = textbook_rls(p, P, W[k], tau[k], forget)
+        np.testing.assert_allclose(st.p, p, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(st.P, P, rtol=1e-12, atol=1e-13)
+        assert not np.array_equal(history[0], st.p)
+    one = rls_update(rls_init(m, 1.0), W[0], tau[0], 0.97)
+    expected = textbook_rls(np.zeros(m), np.eye(m), W[0], tau[0], 0.97)
+    np.testing.assert_allclose(one.p, expected[0], rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(one.P, expected[1], rtol=1e-12, atol=1e-13)
 
 
 def test_grid_predictions_are_the_per_estimate_ones():

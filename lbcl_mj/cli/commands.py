@@ -206,9 +206,10 @@ def _report_modules() -> None:
     """Load what the comparison's report needs (matplotlib, Rerun: ≈ 1.8 s of imports here),
     with the figures' fonts ready for the processes that will draw them: done while the
     comparison's pool runs, on this otherwise waiting process."""
-    from lbcl_mj.report.compare import prepare
+    import lbcl_mj.report.compare  # noqa: F401  (what write_comparison needs, loaded)
+    from lbcl_mj.report.figures import warm_fonts
 
-    prepare()
+    warm_fonts()
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -223,9 +224,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
     _notes(sc, args)
     phases = Phases(None if args.quiet else sys.stderr)
     cmp = compare(
-        args.scenario, args.seeds, args.workers, _quiet(args), phases, None, changes,
-        _report_modules,
-    )  # fmt: skip
+        args.scenario,
+        args.seeds,
+        args.workers,
+        _quiet(args),
+        phases,
+        changes=changes,
+        meanwhile=_report_modules,
+    )
     from lbcl_mj.report.compare import write_comparison  # loaded meanwhile
 
     figures = write_comparison(cmp, out, not args.no_rrd, phases, args.workers)

@@ -37,18 +37,12 @@ class RlsState:
 def regressor(truth, q: Array, v: Array, a: Array) -> Array:
     """W(q, q̇, q̈) of shape (n, 10·n_bodies + 2n (+ n springs) (+ n Coulomb)): the spring
     columns diag(q − q_s) when the model has springs, the Coulomb ones when it has friction."""
-    Y = pin.computeJointTorqueRegressor(truth.model, truth.data, q, v, a)
-    cols = [Y, np.diag(a), np.diag(v)]
-    if np.any(truth.stiffness):
-        cols.append(np.diag(q - truth.spring_origin))
-    if truth.friction is not None:
-        cols.append(np.diag(np.tanh(v / truth.friction.v_s)))
-    return np.hstack(cols)
+    return regressor_batch(truth, q[None], v[None], a[None])[0]
 
 
 def regressor_batch(truth, q: Array, v: Array, a: Array) -> Array:
-    """:func:`regressor` at K states at once (the same numbers): ``q``, ``v``, ``a`` of shape
-    (K, n) → (K, n, P). One Pinocchio call per state; the diagonal columns for all together."""
+    """:func:`regressor` at K states: ``q``, ``v``, ``a`` of shape (K, n) → (K, n, P). One
+    Pinocchio call per state; the diagonal columns for all states together."""
     K, n = q.shape
     first = pin.computeJointTorqueRegressor(truth.model, truth.data, q[0], v[0], a[0])
     Y = np.empty((K, n, first.shape[1]))
@@ -78,21 +72,17 @@ def true_parameters(truth) -> Array:
     return np.concatenate(parts)
 
 
-P0 = 1e3  # the initial covariance's scale, P(0) = P0·I
-
-
-def rls_init(n_params: int, p0: float = P0) -> RlsState:
+def rls_init(n_params: int, p0: float = 1e3) -> RlsState:
     """p̂ = 0, P = p0·I."""
     return RlsState(np.zeros(n_params), p0 * np.eye(n_params))
 
 
 def rls_update(st: RlsState, W: Array, tau: Array, forget: float = 1.0) -> RlsState:
-    """One RLS step with forgetting factor ``forget`` ∈ (0, 1] on the sample (W, τ)."""
-    PWt = st.P @ W.T
-    K = np.linalg.solve(forget * np.eye(len(tau)) + W @ PWt, PWt.T).T
-    p = st.p + K @ (tau - W @ st.p)
-    P = (st.P - K @ PWt.T) / forget
-    return RlsState(p, 0.5 * (P + P.T))
+    """One RLS step with forgetting factor ``forget`` ∈ (0, 1] on the sample (W, τ):
+    :func:`rls_steps` on a copy of the state."""
+    p, P = st.p.copy(), np.array(st.P, dtype=float)
+    rls_steps(W[None], np.asarray(tau, dtype=float)[None], np.ones(1, np.bool_), forget, p, P)
+    return RlsState(p, P)
 
 
 def predict_f(truth, p: Array, q: Array, v: Array) -> Array:
@@ -159,14 +149,14 @@ def _drift(M: Array, b: Array) -> Array:
 
 
 @entry
-def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -> Array:
-    """:func:`rls_update` along a run, from :func:`rls_init`: W (K, n, P) the regressors,
-    τ (K, n), ``active`` (K,) which steps update; returns (K + 1, P): the estimate each step
-    predicts with (before its own update), and last the final one. Written as loops (the
-    n × n innovation covariance solved by its Cholesky factor): compiled, one step is ≈ 1 µs."""
+def rls_steps(W: Array, tau: Array, active: Array, forget: float, p: Array, P: Array) -> Array:
+    """RLS with forgetting factor ``forget`` ∈ (0, 1] along K samples, on (p̂, P) in place:
+    at each ``active`` step, with the innovation covariance S = λ I + W P Wᵀ,
+    K = P Wᵀ S⁻¹, p̂ ← p̂ + K (τ − W p̂), P ← (P − K W P) / λ (kept symmetric); W (K, n, P),
+    τ (K, n). Returns (K, P): the estimate each step predicts with, before its own update.
+    Written as loops, S solved by its Cholesky factor: compiled, a step is ≈ 1 µs."""
     K, n, m = W.shape
-    out = np.empty((K + 1, m))
-    p, P = np.zeros(m), p0 * np.eye(m)
+    out = np.empty((K, m))
     PWt, gain, S, e = np.empty((m, n)), np.empty((m, n)), np.empty((n, n)), np.empty(n)
     for k in range(K):
         out[k] = p
@@ -179,7 +169,7 @@ def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -
                 for j in range(m):
                     acc += P[i, j] * Wk[r, j]
                 PWt[i, r] = acc
-        for r in range(n):  # S = λ I + W P Wᵀ, factorised in place (lower), and the innovation
+        for r in range(n):  # S (lower triangle) and the innovation e = τ − W p̂
             for c in range(r + 1):
                 acc = forget if r == c else 0.0
                 for j in range(m):
@@ -189,7 +179,7 @@ def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -
             for j in range(m):
                 acc -= Wk[r, j] * p[j]
             e[r] = acc
-        for c in range(n):
+        for c in range(n):  # S ← its Cholesky factor, in place
             d = S[c, c]
             for j in range(c):
                 d -= S[c, j] * S[c, j]
@@ -199,7 +189,7 @@ def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -
                 for j in range(c):
                     acc -= S[r, j] * S[c, j]
                 S[r, c] = acc / S[c, c]
-        for i in range(m):  # gain = P Wᵀ S⁻¹: row i solves S x = (P Wᵀ)_i
+        for i in range(m):  # K = P Wᵀ S⁻¹: row i solves S x = (P Wᵀ)_i
             for r in range(n):
                 acc = PWt[i, r]
                 for j in range(r):
@@ -213,7 +203,7 @@ def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -
         for i in range(m):
             for r in range(n):
                 p[i] += gain[i, r] * e[r]
-        for i in range(m):  # P = (P − gain (P Wᵀ)ᵀ) / λ, kept symmetric
+        for i in range(m):  # P ← (P − K (P Wᵀ)ᵀ) / λ, symmetrised
             for j in range(i + 1):
                 acc = 0.0
                 for r in range(n):
@@ -221,7 +211,6 @@ def rls_history(W: Array, tau: Array, active: Array, forget: float, p0: float) -
                 value = (0.5 * (P[i, j] + P[j, i]) - 0.5 * acc) / forget
                 P[i, j] = value
                 P[j, i] = value
-    out[K] = p
     return out
 
 
@@ -254,9 +243,9 @@ def rls_comparator(
     offtraj = offtraj or regressors(truth, X_ot[:, :n], X_ot[:, n:])
     acc = series["f"] + series["u"] if exact else series["delta_hat"]
     qm, vm = series.get("q_meas", q), series.get("qd_meas", v)  # what a real RLS would read
+    st = rls_init(traj.W0.shape[2])
     W = regressor_batch(truth, qm, vm, acc)
-    estimates = rls_history(W, tau, t >= t_delta - 1e-9, forget, P0)
-    history = estimates[:-1]  # the estimate each step predicts with
+    history = rls_steps(W, tau, t >= t_delta - 1e-9, forget, st.p, st.P)  # st: the final one
     on = np.linalg.norm(series["f"] - predict_many(traj, history), axis=1)
     off = _offtraj_errors(offtraj, f_ot, history, off_every)
     late = t >= 0.5 * t[-1]
@@ -266,7 +255,7 @@ def rls_comparator(
         "rms_f_offtraj": rms(off),
         "rms_f_late": rms(on[late]),
         "rms_f_offtraj_late": rms(off[late]),
-        "params": estimates[-1],
+        "params": st.p,
     }
 
 
@@ -283,10 +272,10 @@ def _offtraj_errors(R: Regressors, f_ot: Array, history: Array, every: int) -> A
 
 
 def warm_up() -> float:
-    """Compile (or load from numba's cache) :func:`rls_history`; its seconds (``lbcl-mj
+    """Compile (or load from numba's cache) :func:`rls_steps`; its seconds (``lbcl-mj
     compile``)."""
     t0 = time.perf_counter()
-    rls_history(np.ones((2, 1, 2)), np.ones((2, 1)), np.ones(2, dtype=np.bool_), 1.0, P0)
+    rls_update(rls_init(2), np.ones((1, 2)), np.ones(1))
     return time.perf_counter() - t0
 
 

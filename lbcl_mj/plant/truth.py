@@ -163,12 +163,12 @@ class ArmTruth:
         return tau if self.friction is None else tau + self.friction.torque(qd)
 
     def f_one(self, q: Array, qd: Array) -> Array:
-        """f(q, q̇) = ABA(q, q̇, −(D q̇ + K (q − q_s) + τ_c(q̇)))."""
-        return np.array(pin.aba(self.model, self.data, q, qd, -self.passive_torque(q, qd)))
+        """f(q, q̇) at one state (:meth:`__call__`)."""
+        return self(np.concatenate((q, qd))[None])[0]
 
     def __call__(self, X: Array) -> Array:
-        """f(X) for X = [q; q̇] of shape (N, 2n); returns (N, n): :meth:`f_one` per state, the
-        passive torques of all states at once."""
+        """f(X) = ABA(q, q̇, −(D q̇ + K (q − q_s) + τ_c(q̇))) for X = [q; q̇] of shape (N, 2n);
+        returns (N, n). One Pinocchio call per state, the passive torques of all at once."""
         X = np.asarray(X, dtype=float)
         n = self.n
         q, qd = X[:, :n], X[:, n:]

@@ -22,7 +22,7 @@ from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
-from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel, warm_fonts
+from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import worse_than_zero
 from lbcl_mj.runs import environment
@@ -116,12 +116,6 @@ def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
             imp = (i.median, i.q25, i.q75) if i else ("", "", "")
             rows.append([law, metric, o.median, o.q25, o.q75, o.n, *imp])
     return csv_text(header, rows)
-
-
-def prepare() -> None:
-    """Ready the figures' fonts and mathtext in this process (report/figures.py), so that the
-    processes forked to draw them start warm."""
-    warm_fonts()
 
 
 def figure_makers(cmp: Comparison) -> dict[str, Callable]:

@@ -319,7 +319,12 @@ def in_parallel(
     order = sorted(makers, key=lambda stem: stem not in SLOWEST)
     try:
         with in_background(_draw, order, workers) as drawn:
-            yield lambda: [dict(zip(order, drawn(), strict=True)).get(stem) for stem in makers]
+
+            def paths() -> list[Path]:
+                by_stem = dict(zip(order, drawn(), strict=True))
+                return [by_stem[stem] for stem in makers]
+
+            yield paths
     finally:
         _DRAWING.clear()
 

@@ -87,7 +87,7 @@ def compare(
         first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
         baseline = collect(jobs, results, _law, _theta, lambda j, r: j.law == BASELINE)[BASELINE]
         fits = {region: plan.cached.get(region) for region in REGIONS}
-        fits.update({t.region: later[t]["fit"] for t in plan.fits})
+        fits.update({t.region: later[t] for t in plan.fits})
         rls = next((r["rls"] for r in results if "rls" in r), None)
         # the one setup the floors and the alignment need
         with ph("scores", "the oracles' floors and distances per law"), build(sc) as setup:
@@ -114,7 +114,7 @@ DITHER_OFF = "dither off (γ3 = 0)"
 MATCHED = "baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"
 
 
-def perform(task: Job | OracleTask) -> dict[str, Any]:
+def perform(task: Job | OracleTask) -> Any:
     """One task of the comparison's pool: a run, or an oracle fit."""
     return fit_task(task) if isinstance(task, OracleTask) else run_job(task)
 
@@ -148,7 +148,8 @@ class Plan:
         self.dither_off = [
             Job(scenario, law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)
         ]
-        self.matched: list[Job] = []
+        self.matched: list[Job] = []  # the baseline at Algorithm 1's final Γ scale, per seed
+        self.held = "alg1" in laws  # whether there is a final Γ scale to hold it at
         self.cached = {r: fit for r in REGIONS if (fit := cached_oracle(sc, r)) is not None}
         self.waiting = (
             {law: None for law in WARM_LAWS}
@@ -170,16 +171,16 @@ class Plan:
         return new
 
     def then(self, i: int, result: dict[str, Any]) -> list:
-        """The follow-ups task ``i``'s result allows (pool.imap_unordered's ``then``)."""
-        job = result.get("job")
-        if i >= len(self.runs) or job is None:
+        """The follow-ups task ``i``'s result allows (pool.imap_unordered's ``then``): only the
+        first tasks, the laws × seeds, allow any."""
+        if i >= len(self.runs):
             return []
-        new: list = []
+        job, new = self.runs[i], []
         if job.law == "alg1":
             m = result["metrics"]
             scale = float(np.sqrt(m["gamma_eig_min_final"] * m["gamma_eig_max_final"]))
-            held = (*self.base, ("gains.Gamma0", scale), ("gains.beta", 0.0))
-            self.matched.append(Job(self.scenario, BASELINE, job.seed, changes=held))
+            gain = (*self.base, ("gains.Gamma0", scale), ("gains.beta", 0.0))
+            self.matched.append(Job(self.scenario, BASELINE, job.seed, changes=gain))
             new.append(self.matched[-1])
         if job.seed == self.sc.seed and job.law in self.waiting and self.waiting[job.law] is None:
             self.waiting[job.law] = result["theta_final"]
@@ -200,7 +201,7 @@ class Plan:
         plural = "s" * (len(self.seeds) > 1)
         parts = [
             f"{len(self.runs)} runs ({laws} laws × {len(self.seeds)} seed{plural})",
-            f"{3 * len(self.seeds)} fair-comparison variants",
+            f"{len(self.dither_off) + len(self.seeds) * self.held} fair-comparison variants",
         ]
         if any(j.comparator for j in self.runs):
             parts.append("the rigid-body comparator")

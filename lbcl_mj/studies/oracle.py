@@ -36,8 +36,6 @@ from lbcl_mj.scenario.fingerprint import fingerprint
 from lbcl_mj.sim import build
 
 Array = np.ndarray
-
-Array = np.ndarray
 VERSION = 3  # of the fitting procedure (3: identify/trust_region.py); a change misses the cache
 LAWS = paper_laws()  # whose θ̂(T) at the scenario's seed warm-start the fit
 
@@ -114,10 +112,10 @@ def scenario_oracle(
 ) -> tuple[OracleFit, bool]:
     """(θ* of ``sc`` fitted on ``region`` (oracle.REGIONS), whether it came from the cache);
     ``warm``: the laws' θ̂(T) at ``sc.seed`` if the caller has them."""
-    cached = cached_oracle(sc, region)
+    path = _path(sc, region)
+    cached = _load(path)
     if cached is not None:
         return cached, True
-    path = cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz"
     starts = [warm[law] for law in LAWS] if warm and set(LAWS) <= set(warm) else warm_starts(sc)
     with threadpool_limits(limits=1, user_api="blas"):
         fit = oracle_for(setup, starts, region)
@@ -125,9 +123,13 @@ def scenario_oracle(
     return fit, False
 
 
+def _path(sc, region: str) -> Path:
+    return cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz"
+
+
 def cached_oracle(sc, region: str = REGIONS[0]) -> OracleFit | None:
     """θ* of ``sc`` on ``region`` from the cache, or None (not fitted yet, or damaged)."""
-    return _load(cache_root() / "oracle" / f"{oracle_key(sc, region)}.npz")
+    return _load(_path(sc, region))
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,9 +146,8 @@ class OracleTask:
         return f"oracle θ* on {self.region} of {Path(self.scenario).stem}"
 
 
-def fit_task(task: OracleTask) -> dict[str, Any]:
-    """Run an :class:`OracleTask`: {"fit": OracleFit, "cached": bool, "region": …}."""
+def fit_task(task: OracleTask) -> OracleFit:
+    """Run an :class:`OracleTask` (from the cache if another process has fitted it since)."""
     sc = load_scenario(task.scenario, dict(task.changes))
     with build(sc) as setup:
-        fit, hit = scenario_oracle(sc, setup, dict(task.warm) if task.warm else None, task.region)
-    return {"fit": fit, "cached": hit, "region": task.region}
+        return scenario_oracle(sc, setup, dict(task.warm) if task.warm else None, task.region)[0]

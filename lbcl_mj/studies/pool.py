@@ -84,6 +84,23 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _fork_pool(workers: int) -> ProcessPoolExecutor:
+    """A pool of ``workers`` forked processes (:func:`_worker_init` in each)."""
+    ctx = multiprocessing.get_context("fork")
+    return ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init)
+
+
+def _outcome(fut: Future, job: Any, if_died: Callable[[], Sequence[Any]]) -> Any:
+    """A finished future's result; its job's exception, or its worker's death (naming the
+    jobs ``if_died()`` gives), as :class:`JobError`."""
+    try:
+        return fut.result()
+    except BrokenProcessPool:
+        raise JobError(if_died(), None) from None
+    except Exception as exc:
+        raise JobError([job], exc) from exc
+
+
 def _in_flight(jobs: Sequence, pending: dict[Future, int], i: int, workers: int) -> list:
     """The jobs a dead worker may have been running: the first unfinished ones in submission
     order, as many as the pool had handed out (one per worker, and one queued)."""
@@ -94,9 +111,8 @@ def _in_flight(jobs: Sequence, pending: dict[Future, int], i: int, workers: int)
 def _pooled(
     fn: Callable, jobs: list, workers: int, then: Then | None, meanwhile: Callable | None
 ) -> Iterator[tuple[int, Any]]:
-    ctx = multiprocessing.get_context("fork")
     workers = min(workers, len(jobs)) if then is None else workers
-    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init)
+    pool = _fork_pool(workers)
     pending: dict[Future, int] = {}
     cursor = [0]  # the next job to submit (``jobs`` may grow by follow-ups)
     try:
@@ -107,12 +123,7 @@ def _pooled(
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in sorted(done, key=pending.__getitem__):
                 i = pending.pop(fut)
-                try:
-                    result = fut.result()
-                except BrokenProcessPool:
-                    raise JobError(_in_flight(jobs, pending, i, workers), None) from None
-                except Exception as exc:
-                    raise JobError([jobs[i]], exc) from exc
+                result = _outcome(fut, jobs[i], lambda i=i: _in_flight(jobs, pending, i, workers))
                 if then is not None:
                     jobs.extend(then(i, result))
                     _fill(pool, fn, jobs, cursor, pending, IN_FLIGHT * workers)
@@ -181,20 +192,14 @@ def in_background(fn: Callable, jobs: Sequence, workers: int) -> Iterator[Callab
 
         yield here
         return
-    ctx = multiprocessing.get_context("fork")
-    pool = ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx, initializer=_worker_init)
+    pool = _fork_pool(min(workers, len(jobs)))
     futures = [pool.submit(_call, fn, job) for job in jobs]
 
     def results() -> list:
-        out = []
-        for job, fut in zip(jobs, futures, strict=True):
-            try:
-                out.append(fut.result())
-            except BrokenProcessPool:
-                raise JobError([job], None) from None
-            except Exception as exc:
-                raise JobError([job], exc) from exc
-        return out
+        return [
+            _outcome(fut, job, lambda job=job: [job])
+            for job, fut in zip(jobs, futures, strict=True)
+        ]
 
     try:
         yield results
