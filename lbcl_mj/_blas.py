@@ -10,6 +10,8 @@ Both work on C-ordered arrays, stated in their terms:
   products are computed here instead (vectorised, summed in the order the compiler chooses):
   OpenBLAS's dsyrk is no faster than a full product there, and this is 10–25 % faster; for
   larger Jt (the oracle's thousands of points) dsyrk's cache blocking wins (docs/speed.md).
+- :func:`product_nt` — T ← G Hᵀ for G (P, K), H (Q, K) (dgemm): the Kronecker Gram's one
+  product per pair of layers (network/gram.py);
 - :func:`cholesky_lower` — A's lower triangle ← L with L Lᵀ = A (dpotrf, in place; the strict
   upper triangle is left as it was); returns LAPACK's info (0, or k > 0: A is not positive
   definite, its leading k × k minor is not);
@@ -33,6 +35,7 @@ UPPER = ord("U")  # Fortran's upper triangle is C's lower one
 SMALL = 40  # ρ up to which gram_update sums its dot products itself (docs/speed.md) …
 SMALL_WORK = 32768  # … while Jt holds at most this many numbers (256 kB)
 TRANS = ord("T")
+NOTRANS = ord("N")
 
 if ENABLED:
     import llvmlite.binding as llvm
@@ -43,6 +46,7 @@ if ENABLED:
 
     _SOURCES = {
         "dsyrk": "scipy.linalg.cython_blas",
+        "dgemm": "scipy.linalg.cython_blas",
         "dpotrf": "scipy.linalg.cython_lapack",
     }
     for _name, _module in _SOURCES.items():
@@ -79,6 +83,11 @@ if ENABLED:
         return sig, _codegen("lbcl_mj_dsyrk", "cciidaidai", False)
 
     @intrinsic
+    def _dgemm(typingctx, transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc):
+        sig = types.int64(transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc)
+        return sig, _codegen("lbcl_mj_dgemm", "cciiidaiaidai", False)
+
+    @intrinsic
     def _dpotrf(typingctx, uplo, n, a, lda):
         return types.int64(uplo, n, a, lda), _codegen("lbcl_mj_dpotrf", "ciai", True)
 
@@ -88,6 +97,11 @@ else:
     def _dsyrk(uplo, trans, n, k, alpha, a, lda, beta, c, ldc):
         # Fortran's view of C-ordered a (ρ, m) is aᵀ; c is symmetric, so its view is c
         c.T[:, :] = blas.dsyrk(alpha, a.T, beta=beta, c=c.T, trans=1, lower=0)
+        return 0
+
+    def _dgemm(transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc):
+        # only the call product_nt makes: c (n, m) ← b (n, k) · a (m, k)ᵀ, all C-ordered
+        c[:, :] = b @ a.T
         return 0
 
     def _dpotrf(uplo, n, a, lda):
@@ -134,6 +148,15 @@ def gram_update(Jt: Array, C: Array, alpha: float, beta: float) -> None:
     for a in range(rho):  # dsyrk wrote C's lower triangle: mirror it
         for b in range(a + 1, rho):
             C[a, b] = C[b, a]
+
+
+@jit
+def product_nt(G: Array, H: Array, T: Array) -> None:
+    """T ← G Hᵀ (G (P, K), H (Q, K), T (P, Q), C-contiguous). Fortran sees C-ordered arrays
+    transposed, so this is its Tᵀ = (Hᵀ)ᵀ Gᵀ: dgemm("T", "N") with T's rows of Q numbers."""
+    P, K = G.shape
+    Q = H.shape[0]
+    _dgemm(TRANS, NOTRANS, Q, P, K, 1.0, H, K, G, K, 0.0, T, Q)
 
 
 @jit

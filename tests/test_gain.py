@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -101,19 +102,24 @@ def test_gain_applied_through_the_factor_equals_the_direct_inverse():
         np.testing.assert_allclose(L, np.tril(state.chol), atol=1e-12)
 
 
-def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test():
-    """Near the bounds the cheap certificate must defer to the exact test, never override it."""
+@pytest.mark.parametrize(
+    ("beta", "scale", "lam_min", "lam_max"),
+    [(0.01, 4.0, 0.05, LAM_MAX), (5.0, 0.05, LAM_MIN, 1.5)],
+)  # a tight λ_Γ,min that the stack pushes Γ down onto; a tight λ_Γ,max that forgetting lifts Γ to
+def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test(beta, scale, lam_min, lam_max):
+    """Near the bounds the cheap certificate must defer to the exact test (a Cholesky
+    factorisation per open side), and that test decides as the candidate's eigenvalues do."""
     rng = np.random.default_rng(5)
-    rho, dt, lam_min = 6, 0.01, 0.05  # a tight λ_Γ,min: the stack pushes Γ down onto it
+    rho, dt = 6, 0.01
     state = initial_gain(rho, 1.0)
     held = 0
     for _ in range(400):
-        J = rng.normal(size=(8, rho)) * 4.0
+        J = rng.normal(size=(8, rho)) * scale
         S = J.T @ J
-        cand = state.Gamma_inv + dt * (-0.01 * state.Gamma_inv + 0.12 * S)
+        cand = state.Gamma_inv + dt * (-beta * state.Gamma_inv + 0.12 * S)
         w = np.linalg.eigvalsh(0.5 * (cand + cand.T))
-        exact_ok = w[0] > 1 / LAM_MAX and w[-1] < 1 / lam_min
-        new = step_gain(state, S, 0.01, 0.12, dt, lam_min, LAM_MAX)
+        exact_ok = w[0] > 1 / lam_max and w[-1] < 1 / lam_min
+        new = step_gain(state, S, beta, 0.12, dt, lam_min, lam_max)
         assert (new is not state) == exact_ok
         held += new is state
         lo, hi, _ = new.bounds

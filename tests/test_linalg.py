@@ -1,5 +1,6 @@
 """The step's in-place linear algebra (lbcl_mj/_blas.py) and the network kernel's exp/tanh and
-transposed Jacobian (network/kernel.py), against numpy."""
+transposed Jacobian (network/kernel.py) and the Kronecker Gram (network/gram.py), against
+numpy."""
 
 from __future__ import annotations
 
@@ -9,7 +10,9 @@ import pytest
 from lbcl_mj import DNN
 from lbcl_mj._blas import SMALL, SMALL_WORK, cholesky_lower, cholesky_solve, gram_update
 from lbcl_mj.laws.excitation import stack_information, stacked
-from lbcl_mj.network.kernel import _tanh, _tanh_row, forward_jacobian_into, work_size
+from lbcl_mj.network.gram import _kron_gram_numpy, kron_gram
+from lbcl_mj.network.gram import work_size as gram_work_size
+from lbcl_mj.network.kernel import _tanh, _tanh_row, activations, forward_jacobian_into, work_size
 
 SHAPES = [(5, 7), (28, 400), (SMALL, SMALL_WORK // SMALL), (SMALL, 4000), (63, 1400), (90, 30)]
 
@@ -84,3 +87,27 @@ def test_transposed_kernel_is_the_jacobian_stacked(widths, act):
     ref_phi, ref_jac = net.forward_jacobian(X, theta)
     np.testing.assert_allclose(phi, ref_phi, rtol=0, atol=1e-12)
     np.testing.assert_allclose(jt.reshape(net.rho, n * N), stacked(ref_jac), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("n_in", "widths", "n_out", "act"),
+    [(4, [10, 10], 2, "tanh"), (2, [8, 5, 7], 1, "sigmoid"), (6, [6, 4], 3, "swish"),
+     (14, [3, 3], 7, "tanh")],
+)  # fmt: skip
+def test_kronecker_gram_is_the_sum_of_jtj(n_in, widths, n_out, act):
+    """network/gram.py: S from the layers' factors = Σ_i Φ′ᵢᵀΦ′ᵢ of the reference Jacobian, every
+    entry written and symmetric to the bit — compiled, and by its numpy path (LBCL_MJ_NO_JIT)."""
+    net = DNN(n_in, widths, n_out, act, "numpy")
+    rng = np.random.default_rng(len(widths) + n_out)
+    N = 23  # fewer points than the work arrays hold, as in a stack that is still filling
+    X, theta = rng.uniform(-1, 1, (N, n_in)), rng.uniform(-1, 1, net.rho)
+    args = net.kernel_args()
+    phi, jt = np.empty((N, n_out)), np.empty((net.rho, n_out, N))
+    work = np.full(work_size(args, N + 7), np.nan)
+    forward_jacobian_into(X, theta, args, net.act_id, True, work, phi, jt)
+    expected = sum(J.T @ J for J in net.jacobian(X, theta))
+    for gram in (kron_gram, _kron_gram_numpy):
+        S = np.full((net.rho, net.rho), np.nan)
+        gram(args, activations(args, N, work), jt, np.full(gram_work_size(args, N), np.nan), S)
+        np.testing.assert_allclose(S, expected, rtol=0, atol=1e-13 * np.abs(expected).max())
+        assert np.array_equal(S, S.T)

@@ -16,8 +16,13 @@ O(Nρ² + N²ρ)). Cost per step, with S = Σ_i Φ′ᵢᵀΦ′ᵢ formed by th
   c = 1 − β dt and S ⪰ 0, Weyl's inequality gives λmin(cand) ≥ c·lo and
   λmax(cand) ≤ c·hi + γ1 dt tr(S): when that interval is inside the bounds (with a 1e-9
   relative margin for round-off) the step is accepted with no eigenvalues computed, and
-  written into Γ⁻¹ in place. Otherwise the candidate's eigenvalues are computed exactly
-  (O(ρ³)); they decide and refresh lo, hi. Only a Γ that sits at a bound pays that.
+  written into Γ⁻¹ in place. Otherwise each side the certificate leaves open is decided
+  exactly by a Cholesky factorisation: λmax(cand) < 1/λ_Γ,min ⟺ I/λ_Γ,min − cand ≻ 0, and
+  λmin(cand) > 1/λ_Γ,max ⟺ cand − I/λ_Γ,max ≻ 0 (ρ³/3 flops each, where an eigen-decomposition
+  costs several times that: 1.3 ms against 0.2 ms at ρ = 182). The same decision as the
+  candidate's eigenvalues in exact arithmetic; in floating point both are backward stable to
+  ≈ ρ·eps·‖cand‖ (a test holds the decisions to eigvalsh's). A side so decided keeps its
+  threshold as its bound. Only a Γ that sits at a bound pays that.
 - While only forgetting acts (before t_Δ, or γ1 = 0): Γ⁻¹ ← c Γ⁻¹ and L ← √c L.
 Everything is exact algebra; only round-off differs from inverting Γ⁻¹ (tested).
 """
@@ -122,10 +127,22 @@ def _refactor(Gamma_inv: Array, chol: Array) -> bool:
 
 
 @jit
-def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work) -> bool:
+def _definite(A: Array, shift: float, sign: float, scratch: Array) -> bool:
+    """sign·(A − shift·I) ≻ 0, by whether its Cholesky factorisation (into ``scratch``'s lower
+    triangle) succeeds: λmin(A) > shift for sign = +1, λmax(A) < shift for sign = −1."""
+    rho = A.shape[0]
+    for a in range(rho):
+        for b in range(a):
+            scratch[a, b] = sign * A[a, b]
+        scratch[a, a] = sign * (A[a, a] - shift)
+    return cholesky_lower(scratch) == 0
+
+
+@jit
+def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch):
     """One step of Γ⁻¹ in place (see the module docstring): Γ⁻¹, its factor and the bounds
     change only if the step is accepted; returns whether it was. S (ρ, ρ) = Σ_i Φ′ᵢᵀΦ′ᵢ, or
-    no stack term when γ1 = 0 or S has no rows; ``work``: a (ρ, ρ) array."""
+    no stack term when γ1 = 0 or S has no rows; ``work``, ``scratch``: (ρ, ρ) arrays."""
     c = 1.0 - beta * dt
     lo, hi, exact = bounds[0], bounds[1], bounds[2]
     if gamma1 == 0.0 or S.shape[0] == 0:  # forgetting only: exact closed form
@@ -150,11 +167,17 @@ def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, 
         bounds[0], bounds[1], bounds[2] = cert_lo, cert_hi, 0.0
     else:
         _euler(Gamma_inv, S, beta, gamma1, dt, work)
-        w = np.linalg.eigvalsh(work)
-        if not _inside(w[0], w[-1], lam_min, lam_max):
-            return False
+        floor, ceiling = 1.0 / lam_max, 1.0 / lam_min  # the bounds on Γ⁻¹'s spectrum
+        if cert_lo <= floor:
+            if not _definite(work, floor, 1.0, scratch):
+                return False
+            cert_lo = floor
+        if cert_hi >= ceiling:
+            if not _definite(work, ceiling, -1.0, scratch):
+                return False
+            cert_hi = ceiling
         Gamma_inv[:, :] = work
-        bounds[0], bounds[1], bounds[2] = w[0], w[-1], 1.0
+        bounds[0], bounds[1], bounds[2] = cert_lo, cert_hi, 0.0
     if not _refactor(Gamma_inv, chol):  # positive definite by the bounds: never in practice
         raise FloatingPointError("gain: Γ⁻¹ inside its bounds failed to factorise")
     return True
@@ -174,7 +197,8 @@ def step_gain(
     rho = len(state.Gamma_inv)
     S = np.zeros((0, 0)) if S is None else np.ascontiguousarray(S, dtype=float)
     G_inv, chol, bounds = state.Gamma_inv.copy(), state.chol.copy(), state.bounds.copy()
+    work, scratch = np.empty((rho, rho)), np.empty((rho, rho))
     accepted = gain_update(
-        G_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, np.empty((rho, rho))
+        G_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch
     )
     return GainState(G_inv, chol, bounds) if accepted else state

@@ -182,6 +182,16 @@ def work_size(net, N: int) -> int:
 
 
 @jit
+def activations(net, N: int, work: Array) -> Array:
+    """The augmented activations φ_j (L, width, N) — A of :func:`_forward`, rows past R_j
+    unused — as the last :func:`forward_jacobian_into` over N points left them in ``work``
+    (the Kronecker Gram's factors, network/gram.py)."""
+    rows, cols = net[0], net[1]
+    L, width = len(rows), max(rows.max(), cols.max())
+    return work[: L * width * N].reshape((L, width, N))
+
+
+@jit
 def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
     """Φ into ``phi`` (N, n_out) and, if ``want_jac``, Φ′ transposed into ``jt``
     (ρ, n_out, N); ``work``: a flat array of at least :func:`work_size` numbers. ``net`` =
@@ -191,7 +201,7 @@ def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
     N, L = X.shape[0], len(rows)
     n_out, width = cols[L - 1], max(rows.max(), cols.max())
     a, b = L * width * N, n_out * width * N
-    A = work[:a].reshape((L, width, N))
+    A = activations(net, N, work)
     P = work[a : 2 * a].reshape((L, width, N))
     two = work[2 * a + 2 * b : 2 * a + 2 * b + N]
     _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two)

@@ -38,7 +38,7 @@ def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
     return {
         "sim.duration": K * (2 * per_step + scored) * F64,  # the record and its copy
         "stack.window": (2 * W * sample + W * n * rho + 4 * layers * width * W) * F64,
-        "network.widths": 5 * rho * rho * F64,  # Γ, Γ⁻¹, the candidate, its inverse, S
+        "network.widths": 7 * rho * rho * F64,  # Γ⁻¹, L, candidate, test, S, gram.py, inverse
         "metrics.offtraj_points": (3 * n + 2 * layers * width) * P * F64,
     }
 

@@ -77,7 +77,8 @@ from lbcl_mj.layout import (
     sample_u,
     sample_x,
 )
-from lbcl_mj.network.kernel import forward_jacobian_into
+from lbcl_mj.network.gram import KRONECKER_MIN, kron_gram
+from lbcl_mj.network.kernel import activations, forward_jacobian_into
 from lbcl_mj.observer import (
     DELTA0,
     INTEGRAL,
@@ -143,7 +144,9 @@ class Work(NamedTuple):
     of N_max = stack.window samples)."""
 
     S: Array  # Σ_i Φ′ᵢᵀΦ′ᵢ (ρ, ρ)
+    gram: Array  # flat: the Kronecker Gram's work (network/gram.work_size; empty below its ρ)
     cand: Array  # a candidate Γ⁻¹ (ρ, ρ)
+    test: Array  # the exact bound test's factorisation (ρ, ρ) (laws/gain.py)
     kernel: Array  # flat: the network kernel's work at N_max points (kernel.work_size)
     phi: Array  # flat: Φ̃ at the stack points (N_max·n)
     jt: Array  # flat: Φ̃′ᵀ at the stack points (ρ·n·N_max), as excitation.stacked
@@ -200,6 +203,19 @@ def stack_points(
 
 
 @jit
+def stack_gram(p: StepParams, net, Jt: Array, N: int, work: Work) -> None:
+    """S = Σ_i Φ̃′ᵢᵀΦ̃′ᵢ into ``work.S``: by the layers' Kronecker structure (network/gram.py)
+    when the kernel has just evaluated the stack's N points at θ̂ (D5) and ρ ≥ KRONECKER_MIN,
+    else as one rank-k update of Jt (ρ, n·N)."""
+    rho = Jt.shape[0]
+    if p.reevaluate and not p.at_current_state and rho >= KRONECKER_MIN:
+        A = activations(net, N, work.kernel)
+        kron_gram(net, A, Jt.reshape((rho, Jt.shape[1] // N, N)), work.gram, work.S)
+    else:
+        information(Jt, work.S)
+
+
+@jit
 def _monitor_gain(k: int, p: StepParams, st: LoopState, rec: Record) -> None:
     if _hold(k, p.monitor_every):
         rec.sca[k, GAMMA_MIN : GAMMA_MAX + 1] = rec.sca[k - 1, GAMMA_MIN : GAMMA_MAX + 1]
@@ -216,14 +232,14 @@ def _monitor_stack(k: int, p: StepParams, S: Array, rec: Record) -> None:
 
 
 @jit
-def _adapt(k, t, p: StepParams, r, jt_x, phi_i, Jt, u_i, d_i, st: LoopState, work, rec):
+def _adapt(k, t, p: StepParams, net, r, jt_x, phi_i, Jt, u_i, d_i, st: LoopState, work, rec):
     """θ̂ and Γ⁻¹ Euler steps (eqs. Implementable_Update(2), AdaptiveGamma), in place; the
     θ̂ step uses Γ before this step's update (its factor ``st.chol``); ``jt_x`` = Φ̃′ᵀ at
     X (ρ, n), ``Jt`` the stack's (ρ, n·N)."""
     n, stacked_term = r.shape[0], Jt.shape[1] > 0
     if stacked_term:
         resid = residuals(u_i, d_i, phi_i, Jt, st.theta, p.residual)
-        information(Jt, work.S)
+        stack_gram(p, net, Jt, phi_i.shape[0], work)
         _monitor_stack(k, p, work.S, rec)
     else:
         resid = np.zeros((n, 0))
@@ -233,7 +249,7 @@ def _adapt(k, t, p: StepParams, r, jt_x, phi_i, Jt, u_i, d_i, st: LoopState, wor
     gamma1 = p.gamma1 if stacked_term else 0.0  # no stack yet: forgetting alone
     gain_update(
         st.Gamma_inv, st.chol, st.bounds, work.S, p.beta, gamma1, p.dt, p.lam_min, p.lam_max,
-        work.cand,
+        work.cand, work.test,
     )  # fmt: skip
     st.theta[:] = new_theta
 
@@ -313,7 +329,7 @@ def control_step(
     v[DELTA_HAT], v[R_TILDE] = delta_hat, r_tilde
     rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
     _monitor_gain(k, p, st, rec)
-    _adapt(k, t, p, r / scale, jt_x, phi_i, Jt, u_i / scale, d_i / scale, st, work, rec)
+    _adapt(k, t, p, net, r / scale, jt_x, phi_i, Jt, u_i / scale, d_i / scale, st, work, rec)
     st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(
         st.obs[R_HAT], st.obs[INTEGRAL], r_tilde, delta_hat, xdd_d, edot, p.alpha1, p.alpha2, p.dt
     )
