@@ -122,7 +122,11 @@ def _dact(y: float, a: float, act: int) -> float:
     return s + y * s * (1.0 - s)
 
 
-@jit(inline="never")  # called from three compiled sites: compiled once (lbcl_mj/_jit.py)
+# The network's two loops are called from three compiled sites: compiled once (lbcl_mj/_jit.py).
+# error_model="numpy": a float division by zero would give ±inf, as IEEE 754 says, instead of
+# numba's check and exception — none can happen here (tanh divides by e + 1 ≥ 2), and without
+# the check the tanh's loop over the points vectorises (the same results, bit for bit).
+@jit(inline="never", error_model="numpy")
 def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
     """A[j, r, i] = φ_j[r] (φ_0 = X_a, scaled; last row the bias 1), P[j, c, i] = Φ̃_j[c];
     ``two``: scratch of N numbers."""
@@ -144,7 +148,7 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
                     P[j, c, i] += w * A[j, r, i]
 
 
-@jit(inline="never")
+@jit(inline="never", error_model="numpy")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
     """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
