@@ -117,19 +117,10 @@ def _euler(Gamma_inv: Array, S: Array, beta: float, gamma1: float, dt: float, ou
 
 
 @jit
-def _refactor(Gamma_inv: Array, chol: Array) -> bool:
-    """chol ← the Cholesky factor of Γ⁻¹ (only the lower triangle is copied and factorised)."""
-    rho = Gamma_inv.shape[0]
-    for a in range(rho):
-        for b in range(a + 1):
-            chol[a, b] = Gamma_inv[a, b]
-    return cholesky_lower(chol) == 0
-
-
-@jit
 def _definite(A: Array, shift: float, sign: float, scratch: Array) -> bool:
-    """sign·(A − shift·I) ≻ 0, by whether its Cholesky factorisation (into ``scratch``'s lower
-    triangle) succeeds: λmin(A) > shift for sign = +1, λmax(A) < shift for sign = −1."""
+    """sign·(A − shift·I) ≻ 0, by whether its Cholesky factorisation (of A's lower triangle,
+    into ``scratch``'s) succeeds: λmin(A) > shift for sign = +1, λmax(A) < shift for sign = −1;
+    with shift = 0, sign = +1 it is A's own factor (Γ⁻¹'s, exactly as copied)."""
     rho = A.shape[0]
     for a in range(rho):
         for b in range(a):
@@ -178,7 +169,7 @@ def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, 
             cert_hi = ceiling
         Gamma_inv[:, :] = work
         bounds[0], bounds[1], bounds[2] = cert_lo, cert_hi, 0.0
-    if not _refactor(Gamma_inv, chol):  # positive definite by the bounds: never in practice
+    if not _definite(Gamma_inv, 0.0, 1.0, chol):  # ≻ 0 by the bounds: never fails in practice
         raise FloatingPointError("gain: Γ⁻¹ inside its bounds failed to factorise")
     return True
 

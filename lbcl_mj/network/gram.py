@@ -108,6 +108,9 @@ def _place(rows, cols, offsets, j, k, T, S) -> None:
 
 
 def _kron_gram_loops(net, A: Array, jt: Array, work: Array, S: Array) -> None:
+    """S ← Σ_i Φ′ᵢᵀΦ′ᵢ (ρ, ρ), symmetric, in place, from the kernel's factors over N points:
+    ``A`` (L, width, N) its augmented activations, ``jt`` (ρ, n, N) Φ′ transposed; ``work``: a
+    flat array of at least :func:`work_size` numbers. ``net`` as the kernel's."""
     rows, cols, offsets = net[0], net[1], net[2]
     N = jt.shape[2]
     for j in range(len(rows)):
@@ -141,12 +144,4 @@ def _kron_gram_numpy(net, A: Array, jt: Array, work: Array, S: Array) -> None:
             S[sk, sj] = block.T
 
 
-_kron_gram_impl = jit(_kron_gram_loops) if ENABLED else _kron_gram_numpy
-
-
-@jit
-def kron_gram(net, A: Array, jt: Array, work: Array, S: Array) -> None:
-    """S ← Σ_i Φ′ᵢᵀΦ′ᵢ (ρ, ρ), symmetric, in place, from the kernel's factors over N points:
-    ``A`` (L, width, N) its augmented activations, ``jt`` (ρ, n, N) Φ′ transposed; ``work``: a
-    flat array of at least :func:`work_size` numbers. ``net`` as the kernel's."""
-    _kron_gram_impl(net, A, jt, work, S)
+kron_gram = jit(_kron_gram_loops) if ENABLED else _kron_gram_numpy  # S (see _kron_gram_loops)

@@ -28,7 +28,6 @@ from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
 from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.maxmin import maxmin_refresh
-from lbcl_mj.network.gram import KRONECKER_MIN
 from lbcl_mj.network.gram import work_size as gram_work_size
 from lbcl_mj.network.kernel import work_size
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
@@ -118,7 +117,7 @@ def _work(setup: Setup, net_args) -> step.Work:
     N, n, rho = setup.scenario.stack.window, setup.net.n_out, setup.net.rho
     return step.Work(
         S=np.zeros((rho, rho)),
-        gram=np.zeros(gram_work_size(net_args, N) if rho >= KRONECKER_MIN else 0),
+        gram=np.zeros(gram_work_size(net_args, N)),
         cand=np.zeros((rho, rho)),
         test=np.zeros((rho, rho)),
         kernel=np.zeros(work_size(net_args, N)),

@@ -144,7 +144,7 @@ class Work(NamedTuple):
     of N_max = stack.window samples)."""
 
     S: Array  # Σ_i Φ′ᵢᵀΦ′ᵢ (ρ, ρ)
-    gram: Array  # flat: the Kronecker Gram's work (network/gram.work_size; empty below its ρ)
+    gram: Array  # flat: the Kronecker Gram's work (network/gram.work_size)
     cand: Array  # a candidate Γ⁻¹ (ρ, ρ)
     test: Array  # the exact bound test's factorisation (ρ, ρ) (laws/gain.py)
     kernel: Array  # flat: the network kernel's work at N_max points (kernel.work_size)
@@ -165,6 +165,13 @@ class Record(NamedTuple):
 def _hold(k: int, every: int) -> bool:
     """Sample-and-hold monitors: compute at multiples of ``every``, else keep the last value."""
     return k % every != 0
+
+
+@jit
+def _kernel_evaluates_stack(p: StepParams) -> bool:
+    """The stack's Φ̃, Φ̃′ come from the kernel at θ̂ now (D5), which leaves its factors in
+    ``work.kernel`` (:func:`stack_points`' own branch; :func:`stack_gram` reads them)."""
+    return p.reevaluate and not p.at_current_state
 
 
 @jit
@@ -194,7 +201,7 @@ def stack_points(
         for i in range(N):
             phi_i[i], jt[:, :, i] = phi_x[0], jt_x
         return ui, di, phi_i, jt.reshape((rho, n * N))
-    if p.reevaluate:
+    if _kernel_evaluates_stack(p):
         phi_i = work.phi[: N * n].reshape((N, n))
         jt = work.jt[: rho * n * N].reshape((rho, n, N))
         forward_jacobian_into(sample_x(rows, n), theta, net, p.act, True, work.kernel, phi_i, jt)
@@ -208,7 +215,7 @@ def stack_gram(p: StepParams, net, Jt: Array, N: int, work: Work) -> None:
     when the kernel has just evaluated the stack's N points at θ̂ (D5) and ρ ≥ KRONECKER_MIN,
     else as one rank-k update of Jt (ρ, n·N)."""
     rho = Jt.shape[0]
-    if p.reevaluate and not p.at_current_state and rho >= KRONECKER_MIN:
+    if _kernel_evaluates_stack(p) and rho >= KRONECKER_MIN:
         A = activations(net, N, work.kernel)
         kron_gram(net, A, Jt.reshape((rho, Jt.shape[1] // N, N)), work.gram, work.S)
     else:
