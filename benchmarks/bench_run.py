@@ -29,6 +29,7 @@ from lbcl_mj.report.recording import write_recording
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build, build_network
+from lbcl_mj.sim.loop import collector_paused
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper" / "f1_circular.toml"
@@ -60,7 +61,8 @@ def time_law(path: Path, law: str, repeat: int, changes: dict | None = None) -> 
 
 
 def floor(path: Path, repeat: int) -> float:
-    """Wall time of the scenario's physics alone: K control periods of ``advance``, τ = 0."""
+    """Wall time of the scenario's physics alone: K control periods of ``advance``, τ = 0,
+    stepped as the loop steps them (the garbage collector paused)."""
     sc = load_scenario(path)
     walls = []
     with build(sc, "baseline") as setup:
@@ -68,10 +70,11 @@ def floor(path: Path, repeat: int) -> float:
         for _ in range(repeat):
             plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd))
             plant.apply(np.zeros(plant.n))
-            t0 = time.perf_counter()
-            for _ in range(setup.steps):
-                plant.advance(setup.substeps, qacc)
-            walls.append(time.perf_counter() - t0)
+            with collector_paused():  # as the loop steps them
+                t0 = time.perf_counter()
+                for _ in range(setup.steps):
+                    plant.advance(setup.substeps, qacc)
+                walls.append(time.perf_counter() - t0)
     return statistics.median(walls)
 
 

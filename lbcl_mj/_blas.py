@@ -7,15 +7,21 @@ Both work on C-ordered arrays, stated in their terms:
 - :func:`gram_update` — C ← β C + α Jt Jtᵀ for Jt (ρ, m) (dsyrk: half the flops of Jt @ Jtᵀ);
   the full symmetric C is written. While ρ ≤ :data:`SMALL` and Jt fits in a core's cache
   (ρ·m ≤ :data:`SMALL_WORK`: the control step's stack) the lower triangle's ρ(ρ+1)/2 dot
-  products are computed here instead (vectorised, summed in the order the compiler chooses):
-  OpenBLAS's dsyrk is no faster than a full product there, and this is 10–25 % faster; for
-  larger Jt (the oracle's thousands of points) dsyrk's cache blocking wins (docs/speed.md).
+  products are computed here instead, eight at a time (vectorised, summed in the order the
+  compiler chooses): OpenBLAS's dsyrk is no faster than a full product there, and this is
+  1.5–2 × faster; for larger Jt (the oracle's thousands of points) dsyrk's cache blocking
+  wins (docs/speed.md).
 - :func:`product_nt` — T ← G Hᵀ for G (P, K), H (Q, K) (dgemm): the Kronecker Gram's one
   product per pair of layers (network/gram.py);
 - :func:`cholesky_lower` — A's lower triangle ← L with L Lᵀ = A (dpotrf, in place; the strict
   upper triangle is left as it was); returns LAPACK's info (0, or k > 0: A is not positive
   definite, its leading k × k minor is not);
-- :func:`cholesky_solve` — (L Lᵀ)⁻¹ x by two triangular solves, in place.
+- :func:`cholesky_solve` — (L Lᵀ)⁻¹ x by two triangular solves, in place;
+- :func:`eigenvalues` — a symmetric matrix's eigenvalues, ascending, for the monitors: for
+  ρ ≤ :data:`SMALL` a Householder reduction to tridiagonal form here (LAPACK's unblocked
+  reduction makes two BLAS calls per column, whose overhead dominates at these sizes), then
+  LAPACK's dsterf — the routine numpy's eigvalsh ends in — on the tridiagonal matrix; above,
+  numpy's eigvalsh.
 
 Compiled, they call scipy's BLAS/LAPACK (the library numba's own linear algebra uses) by
 symbol: the routines' addresses are registered with LLVM under names of ours when this
@@ -25,6 +31,8 @@ cacheable. Under ``LBCL_MJ_NO_JIT=1`` the same routines are called through
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -48,6 +56,7 @@ if ENABLED:
         "dsyrk": "scipy.linalg.cython_blas",
         "dgemm": "scipy.linalg.cython_blas",
         "dpotrf": "scipy.linalg.cython_lapack",
+        "dsterf": "scipy.linalg.cython_lapack",
     }
     for _name, _module in _SOURCES.items():
         llvm.add_symbol(f"lbcl_mj_{_name}", get_cython_function_address(_module, _name))
@@ -91,6 +100,10 @@ if ENABLED:
     def _dpotrf(typingctx, uplo, n, a, lda):
         return types.int64(uplo, n, a, lda), _codegen("lbcl_mj_dpotrf", "ciai", True)
 
+    @intrinsic
+    def _dsterf(typingctx, n, d, e):
+        return types.int64(n, d, e), _codegen("lbcl_mj_dsterf", "iaa", True)
+
 else:
     from scipy.linalg import blas, lapack
 
@@ -109,20 +122,69 @@ else:
         a.T[:, :] = factor
         return int(info)
 
+    def _dsterf(n, d, e):
+        w, info = lapack.dsterf(d[:n], e[: max(n - 1, 1)])
+        d[:n] = w
+        return int(info)
+
+
+@jit
+def _put(C: Array, a: int, b: int, s: float, alpha: float, beta: float) -> None:
+    """C[a, b] = C[b, a] ← β C[a, b] + α s (b ≤ a: C's lower triangle is the one read)."""
+    v = alpha * s if beta == 0.0 else beta * C[a, b] + alpha * s
+    C[a, b] = v
+    C[b, a] = v
+
+
+@jit
+def _dot(x: Array, y: Array) -> float:
+    s = 0.0
+    for i in range(x.shape[0]):
+        s += x[i] * y[i]
+    return s
+
 
 def _gram_loops(Jt: Array, C: Array, alpha: float, beta: float) -> None:
-    """The small path of :func:`gram_update`: the lower triangle's dot products, mirrored."""
+    """The small path of :func:`gram_update`: the lower triangle's dot products, by blocks of
+    two rows × four rows of Jt — eight running sums, each number loaded serving four or two
+    of them (one dot product at a time loads two numbers per multiply-add, and the loads
+    bound it) — the few left at the diagonal one by one; mirrored."""
     rho, m = Jt.shape
-    for a in range(rho):
-        ra = Jt[a]
-        for b in range(a + 1):
-            rb = Jt[b]
-            s = 0.0
+    for a in range(0, rho - 1, 2):  # rows a, a + 1: columns 0 … a + 1
+        r0, r1 = Jt[a], Jt[a + 1]
+        b = 0
+        while b + 4 <= a + 2:
+            q0, q1, q2, q3 = Jt[b], Jt[b + 1], Jt[b + 2], Jt[b + 3]
+            s00 = s01 = s02 = s03 = s10 = s11 = s12 = s13 = 0.0
             for i in range(m):
-                s += ra[i] * rb[i]
-            v = alpha * s if beta == 0.0 else beta * C[a, b] + alpha * s
-            C[a, b] = v
-            C[b, a] = v
+                x0, x1 = r0[i], r1[i]
+                y0, y1, y2, y3 = q0[i], q1[i], q2[i], q3[i]
+                s00 += x0 * y0
+                s01 += x0 * y1
+                s02 += x0 * y2
+                s03 += x0 * y3
+                s10 += x1 * y0
+                s11 += x1 * y1
+                s12 += x1 * y2
+                s13 += x1 * y3
+            _put(C, a, b, s00, alpha, beta)
+            _put(C, a, b + 1, s01, alpha, beta)
+            _put(C, a, b + 2, s02, alpha, beta)
+            if b + 3 <= a:
+                _put(C, a, b + 3, s03, alpha, beta)
+            _put(C, a + 1, b, s10, alpha, beta)
+            _put(C, a + 1, b + 1, s11, alpha, beta)
+            _put(C, a + 1, b + 2, s12, alpha, beta)
+            _put(C, a + 1, b + 3, s13, alpha, beta)
+            b += 4
+        for c in range(b, a + 2):
+            if c <= a:
+                _put(C, a, c, _dot(r0, Jt[c]), alpha, beta)
+            _put(C, a + 1, c, _dot(r1, Jt[c]), alpha, beta)
+    if rho % 2:  # the last row of an odd ρ
+        a = rho - 1
+        for c in range(rho):
+            _put(C, a, c, _dot(Jt[a], Jt[c]), alpha, beta)
 
 
 if ENABLED:  # its own function: fastmath applies to it alone
@@ -183,3 +245,67 @@ def cholesky_solve(L: Array, x: Array, out: Array) -> None:
         zi = out[i]
         for j in range(i):
             out[j] -= L[i, j] * zi
+
+
+def _tridiagonal_loops(T: Array, d: Array, e: Array, v: Array, q: Array) -> None:
+    """Householder reduction of the symmetric T (ρ, ρ, overwritten; all of it read) to the
+    tridiagonal matrix with diagonal ``d`` (ρ) and off-diagonal ``e`` (ρ − 1): at column k,
+    H = I − β v vᵀ zeroes T[k + 2:, k], and the trailing block becomes H T H = T − v qᵀ − q vᵀ
+    with p = β T v, q = p − (β vᵀp / 2) v (Golub & Van Loan, Algorithm 8.3.1, on full
+    storage: every loop over a row, so it vectorises)."""
+    n = T.shape[0]
+    for k in range(n - 2):
+        m = n - k - 1
+        x0, xx = T[k + 1, k], 0.0
+        for a in range(m):
+            xx += T[k + 1 + a, k] * T[k + 1 + a, k]
+        d[k] = T[k, k]
+        alpha = -math.copysign(math.sqrt(xx), x0)
+        vv = xx - x0 * x0 + (x0 - alpha) * (x0 - alpha)
+        if not vv > 0.0:  # the column is already zero below the subdiagonal
+            e[k] = x0
+            continue
+        e[k] = alpha
+        for a in range(m):
+            v[a] = T[k + 1 + a, k]
+        v[0] = x0 - alpha
+        beta = 2.0 / vv
+        vp = 0.0
+        for a in range(m):
+            s = 0.0
+            row = T[k + 1 + a]
+            for b in range(m):
+                s += row[k + 1 + b] * v[b]
+            q[a] = beta * s
+            vp += v[a] * q[a]
+        half = 0.5 * beta * vp
+        for a in range(m):
+            q[a] -= half * v[a]
+        for a in range(m):
+            row, va, qa = T[k + 1 + a], v[a], q[a]
+            for b in range(m):
+                row[k + 1 + b] -= va * q[b] + qa * v[b]
+    if n >= 2:
+        d[n - 2], e[n - 2] = T[n - 2, n - 2], T[n - 1, n - 2]
+    d[n - 1] = T[n - 1, n - 1]
+
+
+# its own function, its sums reassociated (fastmath: they vectorise); interpreted, as it is
+_tridiagonal = jit(_tridiagonal_loops, inline="never", fastmath=True)
+
+
+@jit
+def eigenvalues(A: Array, scratch: Array) -> Array:
+    """The eigenvalues of the symmetric A (ρ, ρ), ascending (a new ρ-vector); ``scratch``
+    (ρ, ρ) is overwritten (A is not). Backward stable like eigvalsh: each within ≈ ρ·eps·‖A‖
+    of the exact one (tested against it)."""
+    n = A.shape[0]
+    if n > SMALL:
+        return np.linalg.eigvalsh(A)
+    scratch[:, :] = A
+    d, e = np.empty(n), np.zeros(max(n, 1))
+    v, q = np.empty(n), np.empty(n)
+    _tridiagonal(scratch, d, e, v, q)
+    if n > 0 and _dsterf(n, d, e) != 0:
+        raise FloatingPointError("eigenvalues: dsterf did not converge")
+    return d

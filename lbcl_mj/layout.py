@@ -107,14 +107,14 @@ def sample_x(rows: Array, n: int) -> Array:
 
 @jit
 def sample_u(rows: Array, n: int) -> Array:
-    """u_i of every row, (N, n)."""
-    return np.ascontiguousarray(rows[:, 2 * n : 3 * n])
+    """u_i of every row, (N, n) (a view)."""
+    return rows[:, 2 * n : 3 * n]
 
 
 @jit
 def sample_delta(rows: Array, n: int) -> Array:
-    """Δ̂_i of every row, (N, n)."""
-    return np.ascontiguousarray(rows[:, 3 * n : 4 * n])
+    """Δ̂_i of every row, (N, n) (a view)."""
+    return rows[:, 3 * n : 4 * n]
 
 
 @jit

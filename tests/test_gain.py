@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lbcl_mj.laws import GainState, eig_range, initial_gain, stack_information, step_gain
-from lbcl_mj.laws.gain import apply_gain
+from lbcl_mj.laws.gain import SLACK, apply_gain
 
 LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
 
@@ -127,3 +127,31 @@ def test_certified_acceptance_agrees_with_the_exact_eigenvalue_test(beta, scale,
         assert lo <= w_new[0] * (1 + 1e-12) and w_new[-1] <= hi * (1 + 1e-12)  # valid bounds
         state = new
     assert held > 10  # the bound was really reached
+
+
+@pytest.mark.parametrize("top", [True, False])
+def test_a_side_decided_far_inside_its_bound_gets_slack(top):
+    """A bound left at its threshold (hi = 1/λ_Γ,min, or lo = 1/λ_Γ,max) with the spectrum far
+    inside: the step is decided by the slack-making test, which leaves a valid bound within
+    SLACK of the true extreme eigenvalue, so the next steps' certificate suffices again."""
+    rng = np.random.default_rng(11)
+    rho, dt, beta, gamma1 = 6, 0.01, 0.01, 0.12
+    lam_min, lam_max = 1e-4, 1e4  # thresholds 1e4 and 1e-4 on Γ⁻¹'s spectrum
+    J = rng.normal(size=(8, rho)) * 5.0  # γ1 dt tr S > β dt / λ_Γ,min: hi's certificate fails
+    S = J.T @ J
+    state = initial_gain(rho, 1.0)
+    for _ in range(50):
+        state = step_gain(state, S, beta, gamma1, dt, lam_min, lam_max)
+    lo, hi, _ = state.bounds
+    pinned = np.array([1 / lam_max, hi, 0.0]) if not top else np.array([lo, 1 / lam_min, 0.0])
+    new = step_gain(GainState(state.Gamma_inv, state.chol, pinned), S, beta, gamma1, dt,
+                    lam_min, lam_max)  # fmt: skip
+    w = np.linalg.eigvalsh(new.Gamma_inv)
+    lo, hi, _ = new.bounds
+    assert lo <= w[0] * (1 + 1e-12) and w[-1] <= hi * (1 + 1e-12)  # valid
+    if top:
+        assert hi < 1 / lam_min and hi <= (1 + SLACK) * w[-1] * (1 + 1e-9)
+    else:
+        assert lo > 1 / lam_max and lo >= w[0] / (1 + SLACK) * (1 - 1e-9)
+    np.testing.assert_allclose(new.Gamma_inv, state.Gamma_inv + dt * (-beta * state.Gamma_inv
+                               + gamma1 * S), rtol=1e-14)  # fmt: skip

@@ -8,13 +8,21 @@ import numpy as np
 import pytest
 
 from lbcl_mj import DNN
-from lbcl_mj._blas import SMALL, SMALL_WORK, cholesky_lower, cholesky_solve, gram_update
+from lbcl_mj._blas import (
+    SMALL,
+    SMALL_WORK,
+    cholesky_lower,
+    cholesky_solve,
+    eigenvalues,
+    gram_update,
+)
 from lbcl_mj.laws.excitation import stack_information, stacked
 from lbcl_mj.network.gram import _kron_gram_numpy, kron_gram
 from lbcl_mj.network.gram import work_size as gram_work_size
 from lbcl_mj.network.kernel import _tanh, _tanh_row, activations, forward_jacobian_into, work_size
 
-SHAPES = [(5, 7), (28, 400), (SMALL, SMALL_WORK // SMALL), (SMALL, 4000), (63, 1400), (90, 30)]
+SHAPES = [(1, 3), (5, 7), (27, 400), (28, 400), (SMALL, SMALL_WORK // SMALL), (SMALL, 4000)]
+SHAPES += [(63, 1400), (90, 30)]
 
 
 @pytest.mark.parametrize(("rho", "m"), SHAPES)  # both of gram_update's paths, thin and thick
@@ -111,3 +119,36 @@ def test_kronecker_gram_is_the_sum_of_jtj(n_in, widths, n_out, act):
         gram(args, activations(args, N, work), jt, np.full(gram_work_size(args, N), np.nan), S)
         np.testing.assert_allclose(S, expected, rtol=0, atol=1e-13 * np.abs(expected).max())
         assert np.array_equal(S, S.T)
+
+
+def _symmetric_cases(rng: np.random.Generator):
+    for rho in (1, 2, 3, 6, 28, SMALL, SMALL + 7):
+        A = rng.normal(size=(rho, rho))
+        yield f"indefinite {rho}", A + A.T
+        J = rng.normal(size=(max(rho // 3, 1), rho))
+        yield f"rank-deficient PSD {rho}", J.T @ J
+        yield f"graded {rho}", np.diag(10.0 ** rng.uniform(-8, 8, rho)) + 1e-3 * (A + A.T)
+    yield "identity", np.eye(9)
+    yield "zero", np.zeros((5, 5))
+    yield (
+        "already tridiagonal",
+        np.diag(np.arange(7.0)) + np.diag(np.ones(6), 1) + np.diag(np.ones(6), -1),
+    )
+    D = np.diag([3.0, 3.0, 3.0, -1.0, 2.0])
+    Q, _ = np.linalg.qr(rng.normal(size=(5, 5)))
+    yield "repeated", Q @ D @ Q.T
+
+
+def test_eigenvalues_of_a_symmetric_matrix_match_eigvalsh():
+    """The monitors' eigenvalues (Householder tridiagonalisation + dsterf for ρ ≤ SMALL):
+    ascending and within 20·ρ·eps·‖A‖ of eigvalsh's, A left unchanged."""
+    rng = np.random.default_rng(8)
+    for name, A in _symmetric_cases(rng):
+        A = np.ascontiguousarray(A)
+        kept = A.copy()
+        w = eigenvalues(A, np.empty_like(A))
+        expected = np.linalg.eigvalsh(A)
+        tol = 20 * len(A) * np.finfo(float).eps * max(np.abs(expected).max(), 1e-300)
+        np.testing.assert_allclose(w, expected, rtol=0, atol=tol, err_msg=name)
+        assert np.all(np.diff(w) >= 0), name
+        assert np.array_equal(A, kept), name

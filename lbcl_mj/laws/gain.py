@@ -21,8 +21,18 @@ O(Nρ² + N²ρ)). Cost per step, with S = Σ_i Φ′ᵢᵀΦ′ᵢ formed by th
   λmin(cand) > 1/λ_Γ,max ⟺ cand − I/λ_Γ,max ≻ 0 (ρ³/3 flops each, where an eigen-decomposition
   costs several times that: 1.3 ms against 0.2 ms at ρ = 182). The same decision as the
   candidate's eigenvalues in exact arithmetic; in floating point both are backward stable to
-  ≈ ρ·eps·‖cand‖ (a test holds the decisions to eigvalsh's). A side so decided keeps its
-  threshold as its bound. Only a Γ that sits at a bound pays that.
+  ≈ ρ·eps·‖cand‖ (a test holds the decisions to eigvalsh's).
+- *Slack.* A side decided at its threshold would keep the threshold as its bound, and the
+  certificate, whose increment γ1 dt tr(S) can outgrow the forgetting's β dt·hi, would then
+  fail at every later step although the spectrum may be far inside (the paper's f1 run:
+  λmax(Γ⁻¹) ≈ 4 700 under a ceiling of 10⁴, an exact test per step). So the side is first
+  tested at a threshold just beyond an estimate of the extreme eigenvalue — a few power
+  iterations (:data:`POWER_STEPS`) with the candidate for λmax, with Γ through the previous
+  factor for λmin (a Rayleigh quotient, so on the inner side of the truth), widened by
+  :data:`SLACK` — when that is inside the bound: passing it proves the bound holds and leaves
+  the tested threshold as the new, tighter bound; failing it (rare: the estimate was poor)
+  falls back to the test at the bound itself. The decision is the bound's either way; only
+  how often the certificate suffices changes. Only a Γ that sits at a bound pays the tests.
 - While only forgetting acts (before t_Δ, or γ1 = 0): Γ⁻¹ ← c Γ⁻¹ and L ← √c L.
 Everything is exact algebra; only round-off differs from inverting Γ⁻¹ (tested).
 """
@@ -34,11 +44,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lbcl_mj._blas import cholesky_lower, cholesky_solve
+from lbcl_mj._blas import cholesky_lower, cholesky_solve, eigenvalues
 from lbcl_mj._jit import jit
 
 Array = np.ndarray
 MARGIN = 1e-9  # relative safety margin of the certified bound test
+POWER_STEPS = 8  # power iterations of an extreme eigenvalue's estimate (the slack)
+SLACK = 0.25  # relative: the slack-making test's threshold beyond that estimate
 
 
 @dataclass(frozen=True)
@@ -80,16 +92,17 @@ def gain_times(chol: Array, x: Array) -> Array:
 
 def eig_range(state: GainState) -> tuple[float, float]:
     """(λmin(Γ), λmax(Γ)), for monitoring (an eigen-decomposition unless known exactly)."""
-    lo, hi = spectrum_range(state.Gamma_inv, state.bounds)
+    lo, hi = spectrum_range(state.Gamma_inv, state.bounds, np.empty_like(state.Gamma_inv))
     return float(lo), float(hi)
 
 
 @jit
-def spectrum_range(Gamma_inv: Array, bounds: Array):
-    """(λmin(Γ), λmax(Γ)) from exact bounds on Γ⁻¹'s spectrum, else by eigvalsh(Γ⁻¹)."""
+def spectrum_range(Gamma_inv: Array, bounds: Array, scratch: Array):
+    """(λmin(Γ), λmax(Γ)) from exact bounds on Γ⁻¹'s spectrum, else from Γ⁻¹'s eigenvalues
+    (``_blas.eigenvalues``; ``scratch`` (ρ, ρ) its work array)."""
     if bounds[2]:
         return 1.0 / bounds[1], 1.0 / bounds[0]
-    w = np.linalg.eigvalsh(Gamma_inv)
+    w = eigenvalues(Gamma_inv, scratch)
     return 1.0 / w[-1], 1.0 / w[0]
 
 
@@ -130,6 +143,48 @@ def _definite(A: Array, shift: float, sign: float, scratch: Array) -> bool:
 
 
 @jit
+def _extreme_estimate(cand: Array, chol: Array, top: bool, scratch: Array) -> float:
+    """A Rayleigh quotient of ``cand`` after :data:`POWER_STEPS` power iterations from
+    1_ρ/√ρ: of cand (≤ λmax(cand), ``top``), or of Γ = (L Lᵀ)⁻¹ through the previous factor
+    ``chol`` (≥ λmin(cand)); two rows of ``scratch`` hold the vectors."""
+    rho = cand.shape[0]
+    v, w = scratch[0], scratch[1]
+    v[:] = 1.0 / math.sqrt(rho)
+    for _ in range(POWER_STEPS):
+        if top:
+            _times(cand, v, w)
+        else:
+            cholesky_solve(chol, v, w)
+        norm = math.sqrt(np.dot(w, w))
+        if not norm > 0.0:
+            break
+        for a in range(rho):
+            v[a] = w[a] / norm
+    _times(cand, v, w)
+    return np.dot(v, w)
+
+
+@jit
+def _times(A: Array, v: Array, out: Array) -> None:
+    """out ← A v (no temporary)."""
+    for a in range(A.shape[0]):
+        out[a] = np.dot(A[a], v)
+
+
+@jit
+def _side_holds(cand, chol, bound, top, scratch) -> float:
+    """Whether λmax(cand) < bound (``top``) or λmin(cand) > bound: the bound a passed test
+    proves — a threshold with slack when the estimate allows one — or NaN if it fails."""
+    sign = -1.0 if top else 1.0
+    est = _extreme_estimate(cand, chol, top, scratch)
+    slack = est * (1.0 + SLACK) if top else est / (1.0 + SLACK)
+    inside = slack < bound if top else slack > bound
+    if inside and _definite(cand, slack, sign, scratch):
+        return slack
+    return bound if _definite(cand, bound, sign, scratch) else math.nan
+
+
+@jit
 def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch):
     """One step of Γ⁻¹ in place (see the module docstring): Γ⁻¹, its factor and the bounds
     change only if the step is accepted; returns whether it was. S (ρ, ρ) = Σ_i Φ′ᵢᵀΦ′ᵢ, or
@@ -160,13 +215,13 @@ def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, 
         _euler(Gamma_inv, S, beta, gamma1, dt, work)
         floor, ceiling = 1.0 / lam_max, 1.0 / lam_min  # the bounds on Γ⁻¹'s spectrum
         if cert_lo <= floor:
-            if not _definite(work, floor, 1.0, scratch):
+            cert_lo = _side_holds(work, chol, floor, False, scratch)
+            if math.isnan(cert_lo):
                 return False
-            cert_lo = floor
         if cert_hi >= ceiling:
-            if not _definite(work, ceiling, -1.0, scratch):
+            cert_hi = _side_holds(work, chol, ceiling, True, scratch)
+            if math.isnan(cert_hi):
                 return False
-            cert_hi = ceiling
         Gamma_inv[:, :] = work
         bounds[0], bounds[1], bounds[2] = cert_lo, cert_hi, 0.0
     if not _definite(Gamma_inv, 0.0, 1.0, chol):  # ≻ 0 by the bounds: never fails in practice

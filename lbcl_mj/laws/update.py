@@ -26,19 +26,21 @@ def stack_residuals(
     law: Law, u_i: Array, delta_i: Array, phi_i: Array, jac_i: Array, theta: Array
 ) -> Array:
     """ε_i of ``law`` for every stack point, shape (N, n); ``jac_i`` (N, n, ρ)."""
-    return residuals(u_i, delta_i, phi_i, stacked(jac_i), theta, law.residual).T
+    ones = np.ones(u_i.shape[1])
+    return residuals(u_i, delta_i, ones, phi_i, stacked(jac_i), theta, law.residual).T
 
 
 @jit
-def residuals(u_i, delta_i, phi_i, Jt, theta, residual: int):
-    """ε_i = u_i − Δ̂_i + Φ(X_i, θ̂) (``OUTPUT``, Algorithm 1), or u_i − Δ̂_i + Φ′(X_i, θ̂) θ̂
-    (``LINEARIZED``, Algorithm 2), returned transposed, (n, N) — the order of Jt's columns
-    (ρ, n·N, ``excitation.stacked``); u_i, Δ̂_i, Φ(X_i) (N, n)."""
+def residuals(u_i, delta_i, scale, phi_i, Jt, theta, residual: int):
+    """ε_i = u_i/s − Δ̂_i/s + Φ(X_i, θ̂) (``OUTPUT``, Algorithm 1), or u_i/s − Δ̂_i/s +
+    Φ′(X_i, θ̂) θ̂ (``LINEARIZED``, Algorithm 2), returned transposed, (n, N) — the order of
+    Jt's columns (ρ, n·N, ``excitation.stacked``); u_i, Δ̂_i, Φ(X_i) (N, n); ``scale`` the
+    f-scale s (n,) the laws divide the problem by (sim/step.py; ones: none)."""
     N, n = u_i.shape
     out = (theta @ Jt).reshape((n, N)) if residual == LINEARIZED else phi_i.T.copy()
     for o in range(n):
         for i in range(N):
-            out[o, i] += u_i[i, o] - delta_i[i, o]
+            out[o, i] += u_i[i, o] / scale[o] - delta_i[i, o] / scale[o]
     return out
 
 

@@ -29,6 +29,8 @@ class PlantIO(NamedTuple):
     act_joint: Array  # (n_u,) joint of each actuator
     gear: Array  # (n_u,)
     external: Array  # (n,) external joint torque for the next physics steps [N m]
+    warnings: Array  # MuJoCo's warning counters (a view), indexed by mjtWarning
+    watched: Array  # int: the warnings that mean the physics diverged (DIVERGENCE_WARNINGS)
 
 
 @jit

@@ -198,6 +198,8 @@ class MujocoPlant:
             self._act_joint,
             self._gear,
             self.external,
+            self.warnings(),
+            self.watched,
         )
 
     def load_inertia(self, model: mujoco.MjModel | dict[str, Array]) -> None:

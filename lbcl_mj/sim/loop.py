@@ -3,11 +3,13 @@
 Per control step k: the plant prepares the input map (M(q) for an arm), the compiled control
 step (:func:`lbcl_mj.sim.step.control_step`) measures, controls, observes, records and adapts
 and writes τ to the motors; MuJoCo then integrates the plant with τ held for ``control_dt``
-(``mj_step`` with ``nstep``), handing back its q̈ at the step's state for the truth check; a
-divergence check closes the step. The loop only records: the truth scores the record after it
-(``scoring.py``, called by ``runs.py``).
+(``mj_step`` with ``nstep``), handing back its q̈ at the step's state for the truth check; the
+divergence check of what it left opens the next step. The loop only records: the truth
+scores the record after it (``scoring.py``, called by ``runs.py``).
 
-Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step.
+Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step;
+the compiled step begins by checking what the physics step before it left (the divergence
+check: one compiled call fewer per step), and one more check follows the last physics step.
 A run that produces a non-finite value, leaves ‖X‖ ≤ max_state, or trips a MuJoCo divergence
 warning stops there with ``code`` ≠ OK and the record of the steps it completed; Ctrl-C stops
 it cleanly after the current step (``interrupted = True``).
@@ -15,8 +17,10 @@ it cleanly after the current step (``interrupted = True``).
 
 from __future__ import annotations
 
+import gc
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,6 +56,22 @@ class Simulated:
     mujoco_warnings: list[str]
     wall_s: float  # the loop alone [s]
     compile_s: float  # compiling the step, or loading it from numba's cache [s]
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off for the block (as it was, after): the loop
+    creates no reference cycles — what it allocates is freed by reference counting — but its
+    few thousand small objects per run set off collections that traverse the process's heap
+    (2–4 µs per control step measured, docs/speed.md). The physics floor of the benchmarks is
+    stepped under it too."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def divergence_reason(code: int, max_state: float) -> str | None:
@@ -97,6 +117,7 @@ def step_params(setup: Setup) -> step.StepParams:
         monitor_every=sc.metrics.monitor_every,
         rank_rtol=sc.metrics.rank_rtol,
         act=setup.net.act_id,
+        max_state=sc.sim.max_state,
     )
 
 
@@ -164,13 +185,13 @@ def simulate(
         width = sample_width(net.n_out, net.rho, sc.stack.reevaluate)
         stack = new_stack(sc.stack.window, sc.stack.refresh, width)
         raw_net = net.kernel_args(raw=True)  # Φ̃: the laws work on f / s (step.py)
-        params = step_params(setup)
+        params, io = step_params(setup), plant.io()
         args = (
             params,
             raw_net,
             net.out_scale,
             setup.reference.arrays(),
-            plant.io(),
+            io,
             sensing or identity(net.n_out),
             actuation or exact(net.n_out),
             events or no_events(net.n_out),
@@ -178,14 +199,6 @@ def simulate(
             stack,
             _work(setup, raw_net),
             rec,
-        )
-        watch = (
-            plant.data.qpos,
-            plant.data.qvel,
-            st.theta,
-            sc.sim.max_state,
-            plant.warnings(),
-            plant.watched,
         )
         refresh = (
             stack,
@@ -198,7 +211,8 @@ def simulate(
         )
         with compiling() as compile_time:  # before the clock: wall_s never includes it
             control = specialized(step.control_step, 0, *args)
-            diverged = specialized(step.divergence_code, *watch)
+            last_check = (io, st.theta, params.max_state)
+            diverged = specialized(step.final_divergence_code, *last_check)
             maxmin = sc.stack.policy == "maxmin"
             policy = specialized(maxmin_refresh, *refresh) if maxmin else None
             if compile_also is not None:
@@ -207,25 +221,29 @@ def simulate(
         qvel1 = np.full((K, net.n_out), np.nan)  # q̇ after each control step's first physics step
         code, k_done, interrupted = step.OK, 0, False
         change = setup.change.k if setup.change is not None else -1
-        clock[0] = time.perf_counter()
-        try:
-            for k in range(K):
-                if k == change:
-                    plant.load_inertia(setup.change.model)  # the payload (sim/events.py)
-                plant.prepare()
-                code = control(k, *args)
-                if policy is not None and stack.counters[DUE]:
-                    policy(*refresh)  # the stack policy's refresh, marked due by the step
-                k_done = k + 1
-                if code == step.OK:
-                    plant.advance(setup.substeps, qacc[k], qvel1[k])
-                    code = diverged(*watch)
-                clock[k + 1] = time.perf_counter()
-                if code != step.OK:
-                    break
-        except KeyboardInterrupt:
-            interrupted = True
-        wall = time.perf_counter() - clock[0]
+        with collector_paused():
+            clock[0] = time.perf_counter()
+            try:
+                for k in range(K):
+                    if k == change:
+                        plant.load_inertia(setup.change.model)  # the payload (sim/events.py)
+                    plant.prepare()
+                    code = control(k, *args)  # first the divergence check of the last physics
+                    if code >= step.NONFINITE_X:  # it diverged: step k did not run
+                        break
+                    if policy is not None and stack.counters[DUE]:
+                        policy(*refresh)  # the stack policy's refresh, marked due by the step
+                    k_done = k + 1
+                    if code == step.OK:
+                        plant.advance(setup.substeps, qacc[k], qvel1[k])
+                    clock[k + 1] = time.perf_counter()
+                    if code != step.OK:
+                        break
+                else:
+                    code = diverged(*last_check)  # the last physics step (no step follows)
+            except KeyboardInterrupt:
+                interrupted = True
+            wall = time.perf_counter() - clock[0]
         return Simulated(
             series=_series(rec, qacc, qvel1, clock, k_done),
             theta_final=st.theta.copy(),

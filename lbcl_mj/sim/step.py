@@ -30,6 +30,7 @@ run every ``monitor_every`` steps.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -128,6 +129,7 @@ class StepParams(NamedTuple):
     monitor_every: int  # [steps]
     rank_rtol: float
     act: int  # activation id (network/kernel.py)
+    max_state: float  # ‖X‖ above which the run has diverged (sim.max_state)
 
 
 class LoopState(NamedTuple):
@@ -195,7 +197,7 @@ def stack_points(
     if p.gamma1 == 0.0 or N == 0:  # the stack term is off: nothing to evaluate
         none = np.zeros((0, n))
         return none, none, none, np.zeros((rho, 0))
-    ui, di = sample_u(rows, n), sample_delta(rows, n)
+    ui, di = sample_u(rows, n), sample_delta(rows, n)  # views
     if p.at_current_state:
         phi_i, jt = np.empty((N, n)), np.empty((rho, n, N))
         for i in range(N):
@@ -223,31 +225,36 @@ def stack_gram(p: StepParams, net, Jt: Array, N: int, work: Work) -> None:
 
 
 @jit
-def _monitor_gain(k: int, p: StepParams, st: LoopState, rec: Record) -> None:
+def _monitor_gain(k: int, p: StepParams, st: LoopState, work: Work, rec: Record) -> None:
     if _hold(k, p.monitor_every):
         rec.sca[k, GAMMA_MIN : GAMMA_MAX + 1] = rec.sca[k - 1, GAMMA_MIN : GAMMA_MAX + 1]
     else:
-        rec.sca[k, GAMMA_MIN], rec.sca[k, GAMMA_MAX] = spectrum_range(st.Gamma_inv, st.bounds)
+        rec.sca[k, GAMMA_MIN], rec.sca[k, GAMMA_MAX] = spectrum_range(
+            st.Gamma_inv, st.bounds, work.test
+        )
 
 
 @jit
-def _monitor_stack(k: int, p: StepParams, S: Array, rec: Record) -> None:
+def _monitor_stack(k: int, p: StepParams, work: Work, rec: Record) -> None:
     if _hold(k, p.monitor_every):
         rec.sca[k, STACK_LAMBDA : STACK_RANK + 1] = rec.sca[k - 1, STACK_LAMBDA : STACK_RANK + 1]
     else:
-        rec.sca[k, STACK_LAMBDA], rec.sca[k, STACK_RANK] = fe_monitor(S, p.rank_rtol)
+        rec.sca[k, STACK_LAMBDA], rec.sca[k, STACK_RANK] = fe_monitor(
+            work.S, p.rank_rtol, work.test
+        )
 
 
 @jit
-def _adapt(k, t, p: StepParams, net, r, jt_x, phi_i, Jt, u_i, d_i, st: LoopState, work, rec):
+def _adapt(k, t, p: StepParams, net, scale, r, jt_x, phi_i, Jt, u_i, d_i, st: LoopState, work, rec):
     """θ̂ and Γ⁻¹ Euler steps (eqs. Implementable_Update(2), AdaptiveGamma), in place; the
     θ̂ step uses Γ before this step's update (its factor ``st.chol``); ``jt_x`` = Φ̃′ᵀ at
-    X (ρ, n), ``Jt`` the stack's (ρ, n·N)."""
+    X (ρ, n), ``Jt`` the stack's (ρ, n·N); r already divided by the f-scale, u_i and Δ̂_i
+    divided by it in the residuals."""
     n, stacked_term = r.shape[0], Jt.shape[1] > 0
     if stacked_term:
-        resid = residuals(u_i, d_i, phi_i, Jt, st.theta, p.residual)
+        resid = residuals(u_i, d_i, scale, phi_i, Jt, st.theta, p.residual)
         stack_gram(p, net, Jt, phi_i.shape[0], work)
-        _monitor_stack(k, p, work.S, rec)
+        _monitor_stack(k, p, work, rec)
     else:
         resid = np.zeros((n, 0))
     direction = update_direction(jt_x, r, Jt, resid, st.theta, p.gamma1, p.gamma2)
@@ -310,8 +317,14 @@ def control_step(
     work: Work,
     rec: Record,
 ) -> int:
-    """One control step (module docstring); OK, or NONFINITE_U when τ is not finite.
-    ``net``: the raw network's kernel arguments (Φ̃); ``scale``: s, per joint."""
+    """One control step (module docstring); OK, or NONFINITE_U when τ is not finite — or,
+    before anything else, the divergence code of the physics step before (k > 0; then
+    nothing of step k is done or recorded). ``net``: the raw network's kernel arguments (Φ̃);
+    ``scale``: s, per joint."""
+    if k > 0:
+        code = divergence_code(io, st.theta, p.max_state)
+        if code != OK:
+            return code
     n, t = io.qpos.shape[0], k * p.dt
     X_true = np.concatenate((io.qpos, io.qvel))
     X = measure(k, X_true, sensing)  # what the controller knows
@@ -335,8 +348,8 @@ def control_step(
     v[X_D], v[E], v[U], v[TAU], v[F_HAT] = x_d, e, u, tau, f_hat
     v[DELTA_HAT], v[R_TILDE] = delta_hat, r_tilde
     rec.sca[k, T], rec.sca[k, STACK_N], rec.theta[k] = t, stack.counters[N_SNAP], st.theta
-    _monitor_gain(k, p, st, rec)
-    _adapt(k, t, p, net, r / scale, jt_x, phi_i, Jt, u_i / scale, d_i / scale, st, work, rec)
+    _monitor_gain(k, p, st, work, rec)
+    _adapt(k, t, p, net, scale, r / scale, jt_x, phi_i, Jt, u_i, d_i, st, work, rec)
     st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(
         st.obs[R_HAT], st.obs[INTEGRAL], r_tilde, delta_hat, xdd_d, edot, p.alpha1, p.alpha2, p.dt
     )
@@ -356,16 +369,24 @@ def control_step(
     return OK
 
 
-@entry
-def divergence_code(qpos, qvel, theta, max_state: float, warnings: Array, watched: Array) -> int:
-    """After the physics: NONFINITE_X, MAX_STATE, WARNING + i for MuJoCo warning watched[i]
-    (MuJoCo resets the state on those), else OK."""
-    X = np.concatenate((qpos, qvel))
-    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(theta))):
+@jit
+def divergence_code(io: PlantIO, theta: Array, max_state: float) -> int:
+    """After the physics: NONFINITE_X, MAX_STATE, WARNING + i for MuJoCo warning
+    io.watched[i] (MuJoCo resets the state on those), else OK."""
+    qpos, qvel = io.qpos, io.qvel
+    if not (np.all(np.isfinite(qpos)) and np.all(np.isfinite(qvel))):
         return NONFINITE_X
-    if np.linalg.norm(X) > max_state:
+    if not np.all(np.isfinite(theta)):
+        return NONFINITE_X
+    if math.sqrt(np.dot(qpos, qpos) + np.dot(qvel, qvel)) > max_state:
         return MAX_STATE
-    for i in range(watched.shape[0]):
-        if warnings[watched[i]] > 0:
+    for i in range(io.watched.shape[0]):
+        if io.warnings[io.watched[i]] > 0:
             return WARNING + i
     return OK
+
+
+@entry
+def final_divergence_code(io: PlantIO, theta: Array, max_state: float) -> int:
+    """:func:`divergence_code` after the last physics step (the loop's; no step follows)."""
+    return divergence_code(io, theta, max_state)
