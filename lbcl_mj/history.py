@@ -74,8 +74,10 @@ def window_snapshot(stack: Stack) -> None:
     """The window policy (the paper's): the snapshot is the window, oldest first."""
     ring, snap, c = stack.ring, stack.snap, stack.counters
     W, n = ring.shape[0], c[COUNT]
-    for j in range(n):
-        snap[j] = ring[(c[NEXT] - n + j) % W]
+    start = (c[NEXT] - n) % W  # the oldest row; the rows wrap around the ring's end at most once
+    first = min(n, W - start)
+    snap[:first] = ring[start : start + first]
+    snap[first:n] = ring[: n - first]
     c[N_SNAP] = n
 
 

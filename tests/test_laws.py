@@ -7,7 +7,7 @@ from conftest import paper_scenario
 
 from lbcl_mj import DNN
 from lbcl_mj.laws import LAWS, stack_residuals, update_direction
-from lbcl_mj.laws.excitation import stacked
+from lbcl_mj.laws.excitation import information_and_sum, stacked
 from lbcl_mj.runs import run
 
 
@@ -43,7 +43,12 @@ def test_update_direction_matches_the_printed_sum():
     resid = stack_residuals(LAWS["alg1"], u_i, d_i, phi_i, jac_i, theta)
     g1, g2 = 0.12, 0.005
     expected = J.T @ r - g1 * sum(jac_i[i].T @ resid[i] for i in range(len(resid))) - g2 * theta
-    got = update_direction(J.T.copy(), r, stacked(jac_i), resid.T.copy(), theta, g1, g2)
+    G = np.vstack([stacked(jac_i), resid.T.reshape(1, -1)])  # [Jt; εᵀ], ε in Jt's column order
+    rho = len(theta)
+    S, stack_sum = np.empty((rho, rho)), np.empty(rho)
+    information_and_sum(G, np.empty((rho + 1, rho + 1)), S, stack_sum)
+    np.testing.assert_allclose(S, sum(Ji.T @ Ji for Ji in jac_i), atol=1e-12)
+    got = update_direction(J.T.copy(), r, stack_sum, theta, g1, g2)
     np.testing.assert_allclose(got, expected, atol=1e-13)
 
 

@@ -34,6 +34,18 @@ def information(Jt: Array, S: Array) -> None:
 
 
 @jit
+def information_and_sum(G: Array, S_ext: Array, S: Array, g: Array) -> None:
+    """S ← Σ_i Φ′ᵢᵀΦ′ᵢ = Jt Jtᵀ and g ← Σ_i Φ′ᵢᵀ εᵢ = Jt ε from one symmetric rank-k update of
+    G = [Jt; εᵀ] ((ρ + 1), n·N; ε in Jt's column order): its (ρ + 1) × (ρ + 1) result
+    ``S_ext`` holds S as its leading block and g as its last column — one pass over Jt for
+    both products the laws take of the stack (eqs. AdaptiveGamma, Implementable_Update)."""
+    rho = S.shape[0]
+    gram_update(G, S_ext, 1.0, 0.0)
+    S[:, :] = S_ext[:rho, :rho]
+    g[:] = S_ext[:rho, rho]
+
+
+@jit
 def stack_information(jac_i: Array) -> Array:
     """S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) (ρ × ρ) for ``jac_i`` (N, n, ρ)."""
     rho = jac_i.shape[2]

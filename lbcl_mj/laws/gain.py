@@ -49,7 +49,8 @@ from lbcl_mj._jit import jit
 
 Array = np.ndarray
 MARGIN = 1e-9  # relative safety margin of the certified bound test
-POWER_STEPS = 8  # power iterations of an extreme eigenvalue's estimate (the slack)
+POWER_STEPS = 2  # power iterations per estimate of an extreme eigenvalue (the slack) …
+POWER_STEPS_FIRST = 8  # … and from 1_ρ/√ρ, the first time
 SLACK = 0.25  # relative: the slack-making test's threshold beyond that estimate
 
 
@@ -61,6 +62,7 @@ class GainState:
     Gamma_inv: Array
     chol: Array
     bounds: Array
+    power: Array | None = None  # (2, ρ): the bound tests' power vectors (gain_update)
 
     @property
     def Gamma(self) -> Array:  # noqa: N802  (the paper's symbol)
@@ -143,14 +145,18 @@ def _definite(A: Array, shift: float, sign: float, scratch: Array) -> bool:
 
 
 @jit
-def _extreme_estimate(cand: Array, chol: Array, top: bool, scratch: Array) -> float:
-    """A Rayleigh quotient of ``cand`` after :data:`POWER_STEPS` power iterations from
-    1_ρ/√ρ: of cand (≤ λmax(cand), ``top``), or of Γ = (L Lᵀ)⁻¹ through the previous factor
-    ``chol`` (≥ λmin(cand)); two rows of ``scratch`` hold the vectors."""
-    rho = cand.shape[0]
-    v, w = scratch[0], scratch[1]
-    v[:] = 1.0 / math.sqrt(rho)
-    for _ in range(POWER_STEPS):
+def _extreme_estimate(cand: Array, chol: Array, top: bool, v: Array, w: Array) -> float:
+    """A Rayleigh quotient of ``cand`` after :data:`POWER_STEPS` power iterations of cand
+    (≤ λmax(cand), ``top``) or of Γ = (L Lᵀ)⁻¹ through the previous factor ``chol``
+    (≥ λmin(cand)), from ``v`` — the last such estimate's vector, kept from step to step (Γ⁻¹
+    changes little per step, so two iterations follow its extreme eigenvector), or 1_ρ/√ρ the
+    first time (:data:`POWER_STEPS_FIRST` iterations then) — which it leaves there; ``w``:
+    scratch."""
+    rho, steps = cand.shape[0], POWER_STEPS
+    if not np.dot(v, v) > 0.0:
+        v[:] = 1.0 / math.sqrt(rho)
+        steps = POWER_STEPS_FIRST
+    for _ in range(steps):
         if top:
             _times(cand, v, w)
         else:
@@ -166,17 +172,21 @@ def _extreme_estimate(cand: Array, chol: Array, top: bool, scratch: Array) -> fl
 
 @jit
 def _times(A: Array, v: Array, out: Array) -> None:
-    """out ← A v (no temporary)."""
-    for a in range(A.shape[0]):
-        out[a] = np.dot(A[a], v)
+    """out ← A v for a symmetric A, as Σ_b v_b A[b] (rows added: it vectorises; no temporary)."""
+    out[:] = 0.0
+    for b in range(A.shape[0]):
+        vb, row = v[b], A[b]
+        for a in range(A.shape[0]):
+            out[a] += vb * row[a]
 
 
 @jit
-def _side_holds(cand, chol, bound, top, scratch) -> float:
+def _side_holds(cand, chol, bound, top, scratch, v) -> float:
     """Whether λmax(cand) < bound (``top``) or λmin(cand) > bound: the bound a passed test
-    proves — a threshold with slack when the estimate allows one — or NaN if it fails."""
+    proves — a threshold with slack when the estimate allows one — or NaN if it fails; ``v``
+    the side's power-iteration vector (:func:`_extreme_estimate`)."""
     sign = -1.0 if top else 1.0
-    est = _extreme_estimate(cand, chol, top, scratch)
+    est = _extreme_estimate(cand, chol, top, v, scratch[0])
     slack = est * (1.0 + SLACK) if top else est / (1.0 + SLACK)
     inside = slack < bound if top else slack > bound
     if inside and _definite(cand, slack, sign, scratch):
@@ -185,10 +195,14 @@ def _side_holds(cand, chol, bound, top, scratch) -> float:
 
 
 @jit
-def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch):
+def gain_update(
+    Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch, vectors
+):
     """One step of Γ⁻¹ in place (see the module docstring): Γ⁻¹, its factor and the bounds
     change only if the step is accepted; returns whether it was. S (ρ, ρ) = Σ_i Φ′ᵢᵀΦ′ᵢ, or
-    no stack term when γ1 = 0 or S has no rows; ``work``, ``scratch``: (ρ, ρ) arrays."""
+    no stack term when γ1 = 0 or S has no rows; ``work``, ``scratch``: (ρ, ρ) arrays;
+    ``vectors`` (2, ρ): the slack estimates' power vectors (top, bottom), kept by the caller
+    from step to step (zeros: none yet)."""
     c = 1.0 - beta * dt
     lo, hi, exact = bounds[0], bounds[1], bounds[2]
     if gamma1 == 0.0 or S.shape[0] == 0:  # forgetting only: exact closed form
@@ -215,11 +229,11 @@ def gain_update(Gamma_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, 
         _euler(Gamma_inv, S, beta, gamma1, dt, work)
         floor, ceiling = 1.0 / lam_max, 1.0 / lam_min  # the bounds on Γ⁻¹'s spectrum
         if cert_lo <= floor:
-            cert_lo = _side_holds(work, chol, floor, False, scratch)
+            cert_lo = _side_holds(work, chol, floor, False, scratch, vectors[1])
             if math.isnan(cert_lo):
                 return False
         if cert_hi >= ceiling:
-            cert_hi = _side_holds(work, chol, ceiling, True, scratch)
+            cert_hi = _side_holds(work, chol, ceiling, True, scratch, vectors[0])
             if math.isnan(cert_hi):
                 return False
         Gamma_inv[:, :] = work
@@ -243,8 +257,9 @@ def step_gain(
     rho = len(state.Gamma_inv)
     S = np.zeros((0, 0)) if S is None else np.ascontiguousarray(S, dtype=float)
     G_inv, chol, bounds = state.Gamma_inv.copy(), state.chol.copy(), state.bounds.copy()
+    power = np.zeros((2, rho)) if state.power is None else state.power.copy()
     work, scratch = np.empty((rho, rho)), np.empty((rho, rho))
     accepted = gain_update(
-        G_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch
+        G_inv, chol, bounds, S, beta, gamma1, dt, lam_min, lam_max, work, scratch, power
     )
-    return GainState(G_inv, chol, bounds) if accepted else state
+    return GainState(G_inv, chol, bounds, power) if accepted else state

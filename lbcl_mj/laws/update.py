@@ -46,13 +46,14 @@ def residuals(u_i, delta_i, scale, phi_i, Jt, theta, residual: int):
 
 @jit
 def update_direction(
-    jt: Array, r: Array, Jt: Array, resid_t: Array, theta: Array, gamma1: float, gamma2: float
+    jt: Array, r: Array, stack_sum: Array, theta: Array, gamma1: float, gamma2: float
 ) -> Array:
     """τ = Φ′ᵀ r − γ1 Σ_i Φ′ᵢᵀ ε_i − γ2 θ̂ (the bracket inside Γ(·)); jt = Φ′ᵀ at X (ρ, n),
-    Jt (ρ, n·N) the stack's, as ``excitation.stacked``, and ε transposed (n, N)."""
+    ``stack_sum`` = Σ_i Φ′ᵢᵀ ε_i (ρ,) — Jt ε, formed with the stack's S
+    (``excitation.information_and_sum``) — or empty without a stack."""
     tau = jt @ r - gamma2 * theta
-    if gamma1 != 0.0 and resid_t.size:
-        tau -= gamma1 * (Jt @ resid_t.reshape(resid_t.size))
+    if gamma1 != 0.0 and stack_sum.size:
+        tau -= gamma1 * stack_sum
     return tau
 
 

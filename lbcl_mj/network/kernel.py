@@ -141,8 +141,10 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
                 _act_row(P[j - 1, r, :N], A[j, r, :N], act, two)
         A[j, R - 1, :] = 1.0
         for c in range(cols[j]):
-            P[j, c, :] = 0.0
-            for r in range(R):
+            w = theta[off + c * R]
+            for i in range(N):
+                P[j, c, i] = w * A[j, 0, i]
+            for r in range(1, R):
                 w = theta[off + r + c * R]
                 for i in range(N):
                     P[j, c, i] += w * A[j, r, i]
@@ -150,9 +152,10 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
 
 @jit(inline="never", error_model="numpy")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
-    """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front)."""
+    """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front; B and Bn
+    trade places at each layer)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
-    B[:, :, :] = 0.0
+    B[:, :n_out, :] = 0.0
     for o in range(n_out):
         B[o, o, :] = out_scale[o]
     for j in range(L - 1, -1, -1):
@@ -167,14 +170,16 @@ def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
             break
         for o in range(n_out):  # B ← (B v_jᵀ[:, :w]) ⊙ σ′(Φ_{j-1}); the bias row has none
             for r in range(R - 1):
-                Bn[o, r, :] = 0.0
-                for c in range(C):
+                w = theta[off + r]
+                for i in range(N):
+                    Bn[o, r, i] = B[o, 0, i] * w
+                for c in range(1, C):
                     w = theta[off + r + c * R]
                     for i in range(N):
                         Bn[o, r, i] += B[o, c, i] * w
                 for i in range(N):
                     Bn[o, r, i] *= _dact(P[j - 1, r, i], A[j, r, i], act)
-        B[:, : R - 1, :] = Bn[:, : R - 1, :]
+        B, Bn = Bn, B
 
 
 @jit

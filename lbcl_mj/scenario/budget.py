@@ -37,8 +37,9 @@ def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
     sample = sample_width(n, rho, sc.stack.reevaluate)
     return {
         "sim.duration": K * (2 * per_step + scored) * F64,  # the record and its copy
-        "stack.window": (2 * W * sample + W * n * rho + 4 * layers * width * W) * F64,
-        "network.widths": 7 * rho * rho * F64,  # Γ⁻¹, L, candidate, test, S, gram.py, inverse
+        "stack.window": (2 * W * sample + W * n * (rho + 1) + 4 * layers * width * W) * F64,
+        "network.widths": 8 * (rho + 1) ** 2 * F64,  # Γ⁻¹, L, candidate, test, S, [S, Jt ε],
+        # gram.py's, an inverse
         "metrics.offtraj_points": (3 * n + 2 * layers * width) * P * F64,
     }
 

@@ -138,12 +138,14 @@ def _work(setup: Setup, net_args) -> step.Work:
     N, n, rho = setup.scenario.stack.window, setup.net.n_out, setup.net.rho
     return step.Work(
         S=np.zeros((rho, rho)),
+        S_ext=np.zeros((rho + 1, rho + 1)),
         gram=np.zeros(gram_work_size(net_args, N)),
         cand=np.zeros((rho, rho)),
         test=np.zeros((rho, rho)),
+        power=np.zeros((2, rho)),
         kernel=np.zeros(work_size(net_args, N)),
         phi=np.zeros(N * n),
-        jt=np.zeros(rho * n * N),
+        jt=np.zeros((rho + 1) * n * N),
         kernel_x=np.zeros(work_size(net_args, 1)),
         phi_x=np.zeros((1, n)),
         jt_x=np.zeros((rho, n, 1)),
@@ -221,29 +223,36 @@ def simulate(
         qvel1 = np.full((K, net.n_out), np.nan)  # q̇ after each control step's first physics step
         code, k_done, interrupted = step.OK, 0, False
         change = setup.change.k if setup.change is not None else -1
+        prepare, advance, substeps, now = (
+            plant.prepare,
+            plant.advance,
+            setup.substeps,
+            time.perf_counter,
+        )
+        OK, DIVERGED = step.OK, step.NONFINITE_X  # codes ≥ DIVERGED: the physics diverged
         with collector_paused():
-            clock[0] = time.perf_counter()
+            clock[0] = now()
             try:
                 for k in range(K):
                     if k == change:
                         plant.load_inertia(setup.change.model)  # the payload (sim/events.py)
-                    plant.prepare()
+                    prepare()
                     code = control(k, *args)  # first the divergence check of the last physics
-                    if code >= step.NONFINITE_X:  # it diverged: step k did not run
+                    if code >= DIVERGED:  # it diverged: step k did not run
                         break
                     if policy is not None and stack.counters[DUE]:
                         policy(*refresh)  # the stack policy's refresh, marked due by the step
                     k_done = k + 1
-                    if code == step.OK:
-                        plant.advance(setup.substeps, qacc[k], qvel1[k])
-                    clock[k + 1] = time.perf_counter()
-                    if code != step.OK:
+                    if code == OK:
+                        advance(substeps, qacc[k], qvel1[k])
+                    clock[k + 1] = now()
+                    if code != OK:
                         break
                 else:
                     code = diverged(*last_check)  # the last physics step (no step follows)
             except KeyboardInterrupt:
                 interrupted = True
-            wall = time.perf_counter() - clock[0]
+            wall = now() - clock[0]
         return Simulated(
             series=_series(rec, qacc, qvel1, clock, k_done),
             theta_final=st.theta.copy(),

@@ -47,7 +47,7 @@ from lbcl_mj.history import (
     window_snapshot,
 )
 from lbcl_mj.laws.dither import dither
-from lbcl_mj.laws.excitation import fe_monitor, information, stacked
+from lbcl_mj.laws.excitation import fe_monitor, information_and_sum, stacked
 from lbcl_mj.laws.gain import gain_update, spectrum_range
 from lbcl_mj.laws.update import residuals, theta_step, update_direction
 from lbcl_mj.layout import (
@@ -146,12 +146,14 @@ class Work(NamedTuple):
     of N_max = stack.window samples)."""
 
     S: Array  # Σ_i Φ′ᵢᵀΦ′ᵢ (ρ, ρ)
+    S_ext: Array  # [S, Jt ε; ·, εᵀε] (ρ + 1, ρ + 1): the fused rank-k update's result
     gram: Array  # flat: the Kronecker Gram's work (network/gram.work_size)
     cand: Array  # a candidate Γ⁻¹ (ρ, ρ)
     test: Array  # the exact bound test's factorisation (ρ, ρ) (laws/gain.py)
+    power: Array  # (2, ρ): the bound tests' power vectors, kept from step to step (gain.py)
     kernel: Array  # flat: the network kernel's work at N_max points (kernel.work_size)
     phi: Array  # flat: Φ̃ at the stack points (N_max·n)
-    jt: Array  # flat: Φ̃′ᵀ at the stack points (ρ·n·N_max), as excitation.stacked
+    jt: Array  # flat: Φ̃′ᵀ at the stack points ((ρ + 1)·n·N_max: ε's row after Jt's), as stacked
     kernel_x: Array  # flat: the kernel's work at the current state (kernel.work_size, N = 1)
     phi_x: Array  # Φ̃ at the current state (1, n)
     jt_x: Array  # Φ̃′ᵀ at the current state (ρ, n, 1)
@@ -172,7 +174,7 @@ def _hold(k: int, every: int) -> bool:
 @jit
 def _kernel_evaluates_stack(p: StepParams) -> bool:
     """The stack's Φ̃, Φ̃′ come from the kernel at θ̂ now (D5), which leaves its factors in
-    ``work.kernel`` (:func:`stack_points`' own branch; :func:`stack_gram` reads them)."""
+    ``work.kernel`` (:func:`stack_points`' own branch; :func:`stack_products` reads them)."""
     return p.reevaluate and not p.at_current_state
 
 
@@ -212,16 +214,24 @@ def stack_points(
 
 
 @jit
-def stack_gram(p: StepParams, net, Jt: Array, N: int, work: Work) -> None:
-    """S = Σ_i Φ̃′ᵢᵀΦ̃′ᵢ into ``work.S``: by the layers' Kronecker structure (network/gram.py)
-    when the kernel has just evaluated the stack's N points at θ̂ (D5) and ρ ≥ KRONECKER_MIN,
-    else as one rank-k update of Jt (ρ, n·N)."""
-    rho = Jt.shape[0]
+def stack_products(p: StepParams, net, Jt: Array, resid: Array, N: int, work: Work) -> Array:
+    """S = Σ_i Φ̃′ᵢᵀΦ̃′ᵢ into ``work.S``, and Σ_i Φ̃′ᵢᵀ εᵢ (ρ,) returned, for Jt (ρ, n·N) and
+    ε (n, N) in its column order: by the layers' Kronecker structure (network/gram.py) and one
+    product when the kernel has just evaluated the stack's N points at θ̂ (D5) and
+    ρ ≥ KRONECKER_MIN; else both from one rank-k update of [Jt; εᵀ]
+    (excitation.information_and_sum), Jt's rows followed by ε's in ``work.jt``."""
+    rho, m = Jt.shape
     if _kernel_evaluates_stack(p) and rho >= KRONECKER_MIN:
         A = activations(net, N, work.kernel)
-        kron_gram(net, A, Jt.reshape((rho, Jt.shape[1] // N, N)), work.gram, work.S)
-    else:
-        information(Jt, work.S)
+        kron_gram(net, A, Jt.reshape((rho, m // N, N)), work.gram, work.S)
+        return Jt @ resid.reshape(m)
+    G = work.jt[: (rho + 1) * m].reshape((rho + 1, m))
+    if not _kernel_evaluates_stack(p):  # Jt was gathered elsewhere (D5 off, diagnostic)
+        G[:rho] = Jt
+    G[rho] = resid.reshape(m)
+    g = np.empty(rho)
+    information_and_sum(G, work.S_ext, work.S, g)
+    return g
 
 
 @jit
@@ -250,20 +260,20 @@ def _adapt(k, t, p: StepParams, net, scale, r, jt_x, phi_i, Jt, u_i, d_i, st: Lo
     θ̂ step uses Γ before this step's update (its factor ``st.chol``); ``jt_x`` = Φ̃′ᵀ at
     X (ρ, n), ``Jt`` the stack's (ρ, n·N); r already divided by the f-scale, u_i and Δ̂_i
     divided by it in the residuals."""
-    n, stacked_term = r.shape[0], Jt.shape[1] > 0
+    stacked_term = Jt.shape[1] > 0
     if stacked_term:
         resid = residuals(u_i, d_i, scale, phi_i, Jt, st.theta, p.residual)
-        stack_gram(p, net, Jt, phi_i.shape[0], work)
+        stack_sum = stack_products(p, net, Jt, resid, phi_i.shape[0], work)
         _monitor_stack(k, p, work, rec)
     else:
-        resid = np.zeros((n, 0))
-    direction = update_direction(jt_x, r, Jt, resid, st.theta, p.gamma1, p.gamma2)
+        stack_sum = np.zeros(0)
+    direction = update_direction(jt_x, r, stack_sum, st.theta, p.gamma1, p.gamma2)
     d = p.gamma3 * dither(t, p.dither_shape)
     new_theta = theta_step(st.theta, direction, st.chol, d, p.placement, p.theta_bar, p.eps, p.dt)
     gamma1 = p.gamma1 if stacked_term else 0.0  # no stack yet: forgetting alone
     gain_update(
         st.Gamma_inv, st.chol, st.bounds, work.S, p.beta, gamma1, p.dt, p.lam_min, p.lam_max,
-        work.cand, work.test,
+        work.cand, work.test, work.power,
     )  # fmt: skip
     st.theta[:] = new_theta
 
