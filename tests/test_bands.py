@@ -16,6 +16,18 @@ def test_distance_is_to_the_nearest_visited_state_in_half_widths():
     np.testing.assert_allclose(d, [0.2, 0.2, np.hypot(1.0, 0.5)])  # (0.1 / 0.5, 0 / 1) …
 
 
+def test_distance_equals_the_brute_force_minimum_and_skips_states_that_are_not_finite():
+    rng = np.random.default_rng(4)
+    points, visited = rng.uniform(-1, 1, (300, 4)), rng.uniform(-0.5, 0.5, (900, 4))
+    center, half = rng.uniform(-0.1, 0.1, 4), rng.uniform(0.5, 2.0, 4)
+    scaled = lambda x: (x - center) / half  # noqa: E731
+    brute = np.linalg.norm(scaled(points)[:, None, :] - scaled(visited)[None], axis=2).min(1)
+    np.testing.assert_allclose(distances(points, visited, center, half), brute, rtol=1e-12)
+    broken = np.vstack([visited, [np.nan, 0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(distances(points, broken, center, half), brute, rtol=1e-12)
+    assert np.all(np.isinf(distances(points, broken[-1:], center, half)))
+
+
 def test_points_fall_in_their_band_and_the_means_are_per_band():
     rng = np.random.default_rng(0)
     lo, hi = -np.ones(2), np.ones(2)

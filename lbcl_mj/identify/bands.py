@@ -27,13 +27,13 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from lbcl_mj.scenario.fit import box
 
 Array = np.ndarray
 NEAR_REACH = 0.3  # the near points lie within this distance of a visited state [half-widths]
 STREAM = 7  # the test set's seed is metrics.offtraj_seed + STREAM
-CHUNK = 512  # test points per distance block (memory: CHUNK × visited states)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -56,16 +56,15 @@ def labels(edges: tuple[float, ...]) -> list[str]:
 
 
 def distances(points: Array, visited: Array, center: Array, halfwidth: Array) -> Array:
-    """min_k ‖(x − X_k) ⊘ h‖ for every point x: (P,) from points (P, m), visited (K, m)."""
-    a = (points - center) / halfwidth
+    """min_k ‖(x − X_k) ⊘ h‖ for every point x: (P,) from points (P, m), visited (K, m) — by a
+    k-d tree of the visited states (exact nearest neighbours: ≈ 20 × faster than all P × K
+    distances at 3 000 × 10 000, and free of their expansion's cancellation); states that are
+    not finite are no states (inf when none is)."""
     b = (visited - center) / halfwidth
-    bb = np.sum(b * b, axis=1)
-    out = np.empty(len(a))
-    for i in range(0, len(a), CHUNK):
-        block = a[i : i + CHUNK]
-        d2 = np.sum(block * block, axis=1)[:, None] + bb[None, :] - 2.0 * block @ b.T
-        out[i : i + CHUNK] = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
-    return out
+    b = b[np.all(np.isfinite(b), axis=1)]
+    if not len(b):
+        return np.full(len(points), np.inf)
+    return cKDTree(b).query((points - center) / halfwidth, k=1)[0]
 
 
 def band_set(
