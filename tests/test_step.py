@@ -1,10 +1,5 @@
 """One control step, two runtimes: compiled by numba = interpreted (LBCL_MJ_NO_JIT=1), 1e-12.
 
-To 1e-12 absolute, and relative where a run's values are large: the compiled network kernel
-fuses a·b + c into one rounding (network/kernel.py), which Python cannot, and a diverging run
-grows the difference with its values (|θ̂| ≈ 100 at the end of the MuJoCo-warning case: 2.2e-12
-absolute, 4.5e-14 relative, measured).
-
 The interpreted run executes the very same source as plain Python on numpy, and the plant's
 forces are written from Python into ``qfrc_applied`` instead of by the native callback; the
 cases cover the paper plant and the arm (M(q) input map), each activation and law, the frozen
@@ -56,10 +51,9 @@ def test_compiled_step_equals_the_interpreted_step(name, interpreted, compiled):
     assert fast.metrics["steps"] == metrics[name]["steps"] > 0
     for key in fast.series.keys() - SKIP:
         np.testing.assert_allclose(
-            fast.series[key], arrays[f"{name}/{key}"], rtol=1e-12, atol=1e-12, err_msg=key
+            fast.series[key], arrays[f"{name}/{key}"], rtol=0, atol=1e-12, err_msg=key
         )
-    theta_interpreted = arrays[f"{name}/theta_final"]
-    np.testing.assert_allclose(fast.theta_final, theta_interpreted, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(fast.theta_final, arrays[f"{name}/theta_final"], rtol=0, atol=1e-12)
     for key in ("saturated_steps", "diverged", "divergence_reason", "stack_rank_max"):
         assert fast.metrics[key] == metrics[name][key], key
 

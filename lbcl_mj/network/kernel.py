@@ -32,12 +32,6 @@ LN2_LO = 1.90821492927058770002e-10  # ln 2 − LN2_HI
 MAGIC = 6755399441055744.0  # 1.5·2⁵²: v + MAGIC rounds v to an integer kept in the low bits
 MAGIC_BITS = 0x4338000000000000  # the bit pattern of MAGIC
 TANH_CAP = 20.0  # |y| at and above which tanh y rounds to ±1 (tanh 20 = 1 − 8e-18)
-# The kernel's arithmetic may fuse a·b + c into one rounding (an FMA; the exp's polynomial is a
-# chain of them): ≈ 7 µs of the paper's ≈ 95 µs control step (docs/speed.md). The functions
-# compiled on their own (the tanh's two forms, the network's two loops) carry it; the helpers
-# inline into them. Interpreted (LBCL_MJ_NO_JIT=1), Python rounds twice: the two runtimes
-# agree to round-off, not to the bit (tests/test_step.py).
-FUSED = {"contract"}
 
 
 @jit
@@ -80,7 +74,7 @@ def _capped(y: float) -> float:
     return 2.0 * (a if a < TANH_CAP else TANH_CAP)
 
 
-@jit(fastmath=FUSED)
+@jit
 def _tanh(y: float) -> float:
     """tanh(y) = 1 − 2/(e^{2|y|} + 1), odd, with the exp of :func:`_exp_split` (docs/speed.md).
 
@@ -91,7 +85,7 @@ def _tanh(y: float) -> float:
     return _tanh_of(y, math.ldexp(p, int(t - MAGIC)))
 
 
-@jit(fastmath=FUSED)
+@jit
 def _tanh_row(y: Array, c: float, out: Array, two: Array) -> None:
     """out[i] = tanh(c·y[i]) over a row, in three vectorising passes; ``two``: scratch of the
     row's length (it ends holding 2^k)."""
@@ -132,7 +126,7 @@ def _dact(y: float, a: float, act: int) -> float:
 # error_model="numpy": a float division by zero would give ±inf, as IEEE 754 says, instead of
 # numba's check and exception — none can happen here (tanh divides by e + 1 ≥ 2), and without
 # the check the tanh's loop over the points vectorises (the same results, bit for bit).
-@jit(inline="never", error_model="numpy", fastmath=FUSED)
+@jit(inline="never", error_model="numpy")
 def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
     """A[j, r, i] = φ_j[r] (φ_0 = X_a, scaled; last row the bias 1), P[j, c, i] = Φ̃_j[c];
     ``two``: scratch of N numbers."""
@@ -156,7 +150,7 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
                     P[j, c, i] += w * A[j, r, i]
 
 
-@jit(inline="never", error_model="numpy", fastmath=FUSED)
+@jit(inline="never", error_model="numpy")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
     """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front; B and Bn
     trade places at each layer)."""

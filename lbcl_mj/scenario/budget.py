@@ -38,8 +38,9 @@ def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
     return {
         "sim.duration": K * (2 * per_step + scored) * F64,  # the record and its copy
         "stack.window": (2 * W * sample + W * n * (rho + 1) + 4 * layers * width * W) * F64,
-        "network.widths": 8 * (rho + 1) ** 2 * F64,  # Γ⁻¹, L, candidate, test, S, [S, Jt ε],
-        # gram.py's, an inverse
+        # Γ⁻¹, L, the candidate, the bound test, S, [S, Jt ε], the Kronecker Gram's work (≈ ρ²
+        # at N = 200), one to spare
+        "network.widths": 8 * (rho + 1) ** 2 * F64,
         "metrics.offtraj_points": (3 * n + 2 * layers * width) * P * F64,
     }
 

@@ -7,9 +7,8 @@ and writes τ to the motors; MuJoCo then integrates the plant with τ held for `
 divergence check of what it left opens the next step. The loop only records: the truth
 scores the record after it (``scoring.py``, called by ``runs.py``).
 
-Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step;
-the compiled step begins by checking what the physics step before it left (the divergence
-check: one compiled call fewer per step), and one more check follows the last physics step.
+Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step
+(and one divergence check after the last).
 A run that produces a non-finite value, leaves ‖X‖ ≤ max_state, or trips a MuJoCo divergence
 warning stops there with ``code`` ≠ OK and the record of the steps it completed; Ctrl-C stops
 it cleanly after the current step (``interrupted = True``).
@@ -213,8 +212,9 @@ def simulate(
         )
         with compiling() as compile_time:  # before the clock: wall_s never includes it
             control = specialized(step.control_step, 0, *args)
-            last_check = (io, st.theta, params.max_state)
-            diverged = specialized(step.final_divergence_code, *last_check)
+            watch = (io.warnings, io.watched)  # MuJoCo's warnings; the divergent ones
+            X = np.concatenate((io.qpos, io.qvel))
+            diverged = specialized(step.divergence_code, X, st.theta, params.max_state, *watch)
             maxmin = sc.stack.policy == "maxmin"
             policy = specialized(maxmin_refresh, *refresh) if maxmin else None
             if compile_also is not None:
@@ -223,36 +223,30 @@ def simulate(
         qvel1 = np.full((K, net.n_out), np.nan)  # q̇ after each control step's first physics step
         code, k_done, interrupted = step.OK, 0, False
         change = setup.change.k if setup.change is not None else -1
-        prepare, advance, substeps, now = (
-            plant.prepare,
-            plant.advance,
-            setup.substeps,
-            time.perf_counter,
-        )
-        OK, DIVERGED = step.OK, step.NONFINITE_X  # codes ≥ DIVERGED: the physics diverged
         with collector_paused():
-            clock[0] = now()
+            clock[0] = time.perf_counter()
             try:
                 for k in range(K):
                     if k == change:
                         plant.load_inertia(setup.change.model)  # the payload (sim/events.py)
-                    prepare()
+                    plant.prepare()
                     code = control(k, *args)  # first the divergence check of the last physics
-                    if code >= DIVERGED:  # it diverged: step k did not run
+                    if code >= step.DIVERGED:  # step k did not run
                         break
                     if policy is not None and stack.counters[DUE]:
                         policy(*refresh)  # the stack policy's refresh, marked due by the step
                     k_done = k + 1
-                    if code == OK:
-                        advance(substeps, qacc[k], qvel1[k])
-                    clock[k + 1] = now()
-                    if code != OK:
+                    if code == step.OK:
+                        plant.advance(setup.substeps, qacc[k], qvel1[k])
+                    clock[k + 1] = time.perf_counter()
+                    if code != step.OK:
                         break
-                else:
-                    code = diverged(*last_check)  # the last physics step (no step follows)
+                else:  # the last physics step: no step follows to check it
+                    X = np.concatenate((io.qpos, io.qvel))
+                    code = diverged(X, st.theta, params.max_state, *watch)
             except KeyboardInterrupt:
                 interrupted = True
-            wall = now() - clock[0]
+            wall = time.perf_counter() - clock[0]
         return Simulated(
             series=_series(rec, qacc, qvel1, clock, k_done),
             theta_final=st.theta.copy(),

@@ -1,6 +1,7 @@
 """The control step at t_k = k·dt — written once, compiled by numba (interpreted under
 ``LBCL_MJ_NO_JIT=1``), run for every plant by :mod:`lbcl_mj.sim.loop`.
 
+  0. (k > 0) the divergence check of what the physics step before left (divergence_code);
   1. read the true X = [q; q̇] from MuJoCo and the controller's X̂ = measure(X) (sim/measure.py;
      X̂ = X unless ``[sensing]`` says otherwise); reference x_d, ẋ_d, ẍ_d; errors e, ė, r of
      X̂ (eqs. error, resError);
@@ -30,7 +31,6 @@ run every ``monitor_every`` steps.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -99,6 +99,7 @@ from lbcl_mj.sim.measure import Sensing, measure
 Array = np.ndarray
 STARTED, SATURATED = range(2)  # LoopState.flags
 OK, NONFINITE_U, NONFINITE_X, MAX_STATE, WARNING = 0, 1, 2, 3, 10  # step / divergence codes
+DIVERGED = NONFINITE_X  # codes from this one on: the physics step before diverged
 
 
 class StepParams(NamedTuple):
@@ -331,12 +332,12 @@ def control_step(
     before anything else, the divergence code of the physics step before (k > 0; then
     nothing of step k is done or recorded). ``net``: the raw network's kernel arguments (Φ̃);
     ``scale``: s, per joint."""
+    X_true = np.concatenate((io.qpos, io.qvel))
     if k > 0:
-        code = divergence_code(io, st.theta, p.max_state)
+        code = divergence_code(X_true, st.theta, p.max_state, io.warnings, io.watched)
         if code != OK:
             return code
     n, t = io.qpos.shape[0], k * p.dt
-    X_true = np.concatenate((io.qpos, io.qvel))
     X = measure(k, X_true, sensing)  # what the controller knows
     q, qd = X[:n], X[n:]
     x_d, xdot_d, xdd_d = sines(t, ref[0], ref[1], ref[2], ref[3])
@@ -379,24 +380,16 @@ def control_step(
     return OK
 
 
-@jit
-def divergence_code(io: PlantIO, theta: Array, max_state: float) -> int:
-    """After the physics: NONFINITE_X, MAX_STATE, WARNING + i for MuJoCo warning
-    io.watched[i] (MuJoCo resets the state on those), else OK."""
-    qpos, qvel = io.qpos, io.qvel
-    if not (np.all(np.isfinite(qpos)) and np.all(np.isfinite(qvel))):
+@entry
+def divergence_code(X, theta, max_state: float, warnings: Array, watched: Array) -> int:
+    """After the physics, at its state X = [q; q̇]: NONFINITE_X, MAX_STATE, WARNING + i for
+    MuJoCo warning watched[i] (MuJoCo resets the state on those), else OK. The control step
+    calls it first (on what the step before left); the loop once more after the last step."""
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(theta))):
         return NONFINITE_X
-    if not np.all(np.isfinite(theta)):
-        return NONFINITE_X
-    if math.sqrt(np.dot(qpos, qpos) + np.dot(qvel, qvel)) > max_state:
+    if np.linalg.norm(X) > max_state:
         return MAX_STATE
-    for i in range(io.watched.shape[0]):
-        if io.warnings[io.watched[i]] > 0:
+    for i in range(watched.shape[0]):
+        if warnings[watched[i]] > 0:
             return WARNING + i
     return OK
-
-
-@entry
-def final_divergence_code(io: PlantIO, theta: Array, max_state: float) -> int:
-    """:func:`divergence_code` after the last physics step (the loop's; no step follows)."""
-    return divergence_code(io, theta, max_state)
