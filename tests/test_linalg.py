@@ -4,6 +4,9 @@ numpy."""
 
 from __future__ import annotations
 
+from fractions import Fraction
+
+import numba
 import numpy as np
 import pytest
 
@@ -17,6 +20,7 @@ from lbcl_mj._blas import (
     gram_update,
 )
 from lbcl_mj.laws.excitation import stack_information, stacked
+from lbcl_mj.network import kernel
 from lbcl_mj.network.gram import _kron_gram_numpy, kron_gram
 from lbcl_mj.network.gram import work_size as gram_work_size
 from lbcl_mj.network.kernel import _tanh, _tanh_row, activations, forward_jacobian_into, work_size
@@ -81,6 +85,21 @@ def test_tanh_from_one_polynomial_exp_is_accurate_and_one_function():
     assert np.array_equal(scalar, out, equal_nan=True)  # the step's scalar and row paths agree
     _tanh_row(y, 0.5, out, two)
     np.testing.assert_allclose(out[finite], np.tanh(0.5 * y[finite]), rtol=0, atol=3e-16)
+
+
+def test_the_exps_fused_multiply_add_rounds_once():
+    """kernel.fma = the exact rational a·b + c, rounded to nearest once (Fraction → float is
+    correctly rounded), over random triples of mixed magnitudes and sign — and it is fused:
+    (1 + 2⁻²⁷)² − 1 keeps the 2⁻⁵⁴ that a rounded product loses."""
+    fma = numba.njit(kernel._fma_call) if kernel.ENABLED else kernel.fma
+    rng = np.random.default_rng(7)
+    triples = rng.normal(size=(20000, 3)) * 10.0 ** rng.integers(-30, 30, size=(20000, 3))
+    triples[:5000, 2] = -triples[:5000, 0] * triples[:5000, 1]  # cancellation
+    for a, b, c in triples:
+        exact = float(Fraction(float(a)) * Fraction(float(b)) + Fraction(float(c)))
+        assert fma(a, b, c) == exact, (a, b, c)
+    a = 1.0 + 2.0**-27
+    assert fma(a, a, -1.0) == 2.0**-26 + 2.0**-54 != a * a - 1.0
 
 
 @pytest.mark.parametrize(("widths", "act"), [((2, 2, 2), "tanh"), ((4, 3), "swish")])
