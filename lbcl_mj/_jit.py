@@ -93,6 +93,15 @@ def jit(fn=None, **options):
     return wrap(fn) if fn is not None else wrap
 
 
+def primitive(fn):
+    """An elementary function of floats, compiled in both runtimes — numba's IEEE arithmetic
+    as numpy's ufuncs are compiled C: the interpreted run (``LBCL_MJ_NO_JIT=1``) calls it as it
+    calls ``np.exp``, and compiled code inlines it. For the network kernel's exp, whose fused
+    multiply-adds plain Python has no operator for (network/kernel.py); its accuracy and
+    rounding are tested on their own (tests/test_linalg.py)."""
+    return numba.njit(cache=True, nogil=True, inline="always")(fn)
+
+
 def entry(fn):
     """A compiled function called from Python (compiled, optimised and cached on its own)."""
     return jit(fn, inline="never")

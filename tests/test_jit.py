@@ -3,7 +3,10 @@ and always keyed by the hash of every source file, so no edit ever runs a stale 
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+import sys
 
 from lbcl_mj._jit import PACKAGE_DIR, cache_dir, source_hash
 
@@ -31,3 +34,22 @@ def test_editing_any_module_changes_the_cache_folder(tmp_path):
     helper = pkg / "maxmin.py"
     helper.write_text(helper.read_text() + "\n# an edit\n")
     assert source_hash(pkg) != before
+
+
+def test_numba_caches_in_the_folder_chosen_before_it_is_imported():
+    """Whatever ``lbcl_mj`` module a process imports first, numba reads NUMBA_CACHE_DIR after
+    ``_jit`` has chosen it (a module importing numba before ``_jit`` would cache beside the
+    sources, where an edit of another module does not invalidate the compiled step)."""
+    code = (
+        "import os, lbcl_mj, numba\n"
+        "from lbcl_mj.sim import step\n"
+        "from lbcl_mj.network import kernel\n"
+        "print(numba.config.CACHE_DIR == os.environ['NUMBA_CACHE_DIR'])\n"
+        "print(step.control_step._cache._cache_path.startswith(numba.config.CACHE_DIR))\n"
+        "print(kernel._exp_split._cache._cache_path.startswith(numba.config.CACHE_DIR))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    assert out.stdout.split() == ["True", "True", "True"]

@@ -91,7 +91,7 @@ def test_the_exps_fused_multiply_add_rounds_once():
     """kernel.fma = the exact rational a·b + c, rounded to nearest once (Fraction → float is
     correctly rounded), over random triples of mixed magnitudes and sign — and it is fused:
     (1 + 2⁻²⁷)² − 1 keeps the 2⁻⁵⁴ that a rounded product loses."""
-    fma = numba.njit(kernel._fma_call) if kernel.ENABLED else kernel.fma
+    fma = numba.njit(lambda a, b, c: kernel.fma(a, b, c))
     rng = np.random.default_rng(7)
     triples = rng.normal(size=(20000, 3)) * 10.0 ** rng.integers(-30, 30, size=(20000, 3))
     triples[:5000, 2] = -triples[:5000, 0] * triples[:5000, 1]  # cancellation

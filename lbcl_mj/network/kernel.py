@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from lbcl_mj._jit import ENABLED, jit, primitive  # first: it sets numba's cache folder
+
+# isort: split
 from numba import types
 from numba.extending import intrinsic
-
-from lbcl_mj._jit import ENABLED, jit
 
 Array = np.ndarray
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
@@ -38,7 +39,7 @@ TANH_CAP = 20.0  # |y| at and above which tanh y rounds to ±1 (tanh 20 = 1 − 
 
 
 @intrinsic
-def _llvm_fma(typingctx, a, b, c):
+def fma(typingctx, a, b, c):
     """a·b + c rounded once (IEEE 754's fusedMultiplyAdd): LLVM's ``llvm.fma``, one
     instruction on a CPU with FMA, which vectorises in a loop over points."""
     if not (a == b == c == types.float64):
@@ -50,25 +51,14 @@ def _llvm_fma(typingctx, a, b, c):
     return types.float64(types.float64, types.float64, types.float64), codegen
 
 
-def _fma_call(a: float, b: float, c: float) -> float:
-    return _llvm_fma(a, b, c)
-
-
-# The exp's polynomial is a chain of a·b + c: fused, one rounding each (≈ 7 µs of the paper's
-# control step, docs/speed.md). Compiled code inlines the instruction; the interpreted run
-# (LBCL_MJ_NO_JIT=1) calls the same IEEE operation compiled on its own — an elementary
-# operation like numpy's, exactly defined, so the two runtimes agree to the bit
-# (tests/test_linalg.py holds it to the exact rational a·b + c, rounded).
-fma = _llvm_fma if ENABLED else numba.njit(cache=True, nogil=True)(_fma_call)
-
-
-@jit
+@primitive
 def _exp_split(x: float):
     """exp(x) = p·2^k for 0 ≤ x ≤ 2·TANH_CAP: (the rounding sum t = x log2 e + MAGIC, from
     whose bits k is read, and p). Cody–Waite reduction r = x − k ln 2 (|r| ≤ ln2/2), then
     exp(r) by its degree-13 Taylor polynomial (truncation < 5e-18 relative) in Horner's form,
-    each step one fused multiply-add (:func:`fma`: one rounding, in both runtimes). Only
-    arithmetic, no branch and no libm call: a loop over points of it vectorises."""
+    each step one fused multiply-add (:func:`fma`, one rounding: ≈ 7 µs of the paper's control
+    step, docs/speed.md). Only arithmetic, no branch and no libm call: a loop over points of
+    it vectorises. An elementary function, compiled in both runtimes (``_jit.primitive``)."""
     t = x * LOG2E + MAGIC
     k = t - MAGIC  # round(x log2 e), exactly
     r = (x - k * LN2_HI) - k * LN2_LO
