@@ -112,7 +112,7 @@ def test_nonpositive_lambda_min_is_said_not_dropped_silently():
     runs = {law: series(rng, law) for law in ("alg1", "baseline")}
     runs["alg1"]["stack_lambda_min"][:100] = 0.0
     fig = compare_figures(runs, "t", 0.05, (0.1, 10.0))["excitation"]
-    assert "λmin ≤ 0 (rank-deficient stack) in 50 %" in fig.axes[0].get_title("right")
+    assert "λmin ≤ 0 (rank-deficient stack) in 50 %" in fig.axes[0].get_title("left")
     assert fig.axes[0].get_yscale() == "log" and fig.axes[1].get_yscale() == "log"
     plt.close("all")
 

@@ -199,7 +199,9 @@ def _input_fig(runs, title: str) -> plt.Figure:
 
 def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, float]) -> plt.Figure:
     """λmin of the stack against λ_e, and Γ's extreme eigenvalues between its bounds (D3), on
-    log axes; values ≤ 0 (a rank-deficient stack) cannot be drawn there, and the panel says so."""
+    log axes; values ≤ 0 (a rank-deficient stack) cannot be drawn there, and the panel says so.
+    Each legend right of its panel, never over a curve (matplotlib's loc="best" searched the
+    10 000-point curves for a place: ≈ 0.3 s of the figure's ≈ 1.5 s, docs/speed.md)."""
     fig, axes = figure(2, 1, title)
     stacked = {law: s for law, s in runs.items() if get_law(law).has_stack}
     lines(
@@ -223,7 +225,7 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
             "drawn on the log axis"
         )
     if notes:
-        axes[0, 0].set_title("; ".join(notes), loc="right", fontsize="x-small", color="0.3")
+        axes[0, 0].set_title("\n".join(notes), loc="left", fontsize="x-small", color="0.3")
     lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min (thick), max (thin)")
     for law, s in runs.items():
         axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=style(law)["color"], lw=0.5)
@@ -232,7 +234,7 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
     axes[1, 0].plot([], [], color="k", lw=0.5, label="max eig(Γ) (thin, colour of its law)")
     for ax in axes[:, 0]:
         ax.set_yscale("log")
-        ax.legend(loc="best", fontsize="small")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize="small")
     return fig
 
 
