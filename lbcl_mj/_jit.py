@@ -3,7 +3,9 @@
 Functions decorated with :func:`jit` are written in the subset of numpy that numba compiles.
 They are compiled (and cached on disk) by default; with ``LBCL_MJ_NO_JIT=1`` in the
 environment they run as plain Python on numpy — the interpreted reference the compiled run is
-tested against (``tests/test_step.py``). numba is a required dependency either way.
+tested against (``tests/test_step.py``) — all but the elementary functions of
+:func:`primitive`, compiled in both runtimes as numpy's own are. numba is a required dependency
+either way.
 
 Cache folder, chosen here before numba is imported: ``NUMBA_CACHE_DIR`` if set, else
 ``lbcl_mj/__pycache__/numba`` beside the sources, or, when the package folder is not writable
