@@ -56,9 +56,10 @@ def _exp_split(x: float):
     """exp(x) = p·2^k for 0 ≤ x ≤ 2·TANH_CAP: (the rounding sum t = x log2 e + MAGIC, from
     whose bits k is read, and p). Cody–Waite reduction r = x − k ln 2 (|r| ≤ ln2/2), then
     exp(r) by its degree-13 Taylor polynomial (truncation < 5e-18 relative) in Horner's form,
-    each step one fused multiply-add (:func:`fma`, one rounding: ≈ 7 µs of the paper's control
-    step, docs/speed.md). Only arithmetic, no branch and no libm call: a loop over points of
-    it vectorises. An elementary function, compiled in both runtimes (``_jit.primitive``)."""
+    each step one fused multiply-add (:func:`fma`, one rounding: the tanh of the paper's stack,
+    6 rows × 200 points, 5.1 → 3.7 µs, docs/speed.md). Only arithmetic, no branch and no libm
+    call: a loop over points of it vectorises. An elementary function, compiled in both
+    runtimes (``_jit.primitive``)."""
     t = x * LOG2E + MAGIC
     k = t - MAGIC  # round(x log2 e), exactly
     r = (x - k * LN2_HI) - k * LN2_LO
