@@ -172,8 +172,9 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
 
 @jit(inline="never", error_model="numpy")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
-    """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front; B and Bn
-    trade places at each layer)."""
+    """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front; Bn copied
+    into B at each layer — swapping the two names instead kept LLVM from vectorising the loops
+    that read them: 10.7 against 5.0 µs at the paper's stack, docs/speed.md)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
     B[:, :n_out, :] = 0.0
     for o in range(n_out):
@@ -199,7 +200,10 @@ def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
                         Bn[o, r, i] += B[o, c, i] * w
                 for i in range(N):
                     Bn[o, r, i] *= _dact(P[j - 1, r, i], A[j, r, i], act)
-        B, Bn = Bn, B
+        for o in range(n_out):
+            for r in range(R - 1):
+                for i in range(N):
+                    B[o, r, i] = Bn[o, r, i]
 
 
 @jit
