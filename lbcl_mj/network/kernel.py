@@ -5,7 +5,8 @@ over the whole batch (the loops over the points are innermost, so they vectorise
 through the layers keeping the augmented activations φ_j, then B = ∂Φ/∂Φ_j from the output
 back, writing Φ′_j = B (I ⊗ φ_jᵀ) into the column-major θ layout. tanh is computed from one
 exp (:func:`_tanh`). A test keeps the two paths within 1e-12. Under ``LBCL_MJ_NO_JIT=1`` the
-same source runs interpreted.
+same source runs interpreted, but for that exp: an elementary function of fused multiply-adds,
+compiled in both runtimes (``_jit.primitive``).
 
 Φ′ is written transposed, as Jt (ρ, n_out, N) — point index innermost, so every store of the
 backward pass is a contiguous run — which is also the layout ΣΦ′ᵀΦ′ = Jt Jtᵀ wants (the
@@ -173,8 +174,9 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
 @jit(inline="never", error_model="numpy")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
     """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front; Bn copied
-    into B at each layer — swapping the two names instead kept LLVM from vectorising the loops
-    that read them: 10.7 against 5.0 µs at the paper's stack, docs/speed.md)."""
+    into B at each layer by a loop — at the paper's stack 4.8 µs, against 6.2 µs by a slice
+    assignment and 10.7 µs with the two names swapped, which kept LLVM from vectorising the
+    loops that read them; docs/speed.md)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
     B[:, :n_out, :] = 0.0
     for o in range(n_out):
