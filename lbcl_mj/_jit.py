@@ -63,6 +63,8 @@ os.environ["NUMBA_CACHE_DIR"] = cache_dir(
 )
 
 import numba  # noqa: E402  (after the cache folder is chosen)
+import numba.experimental.structref  # noqa: E402
+import numba.extending  # noqa: E402
 
 ENABLED = os.environ.get("LBCL_MJ_NO_JIT", "") != "1"
 
@@ -107,6 +109,54 @@ def primitive(fn):
 def entry(fn):
     """A compiled function called from Python (compiled, optimised and cached on its own)."""
     return jit(fn, inline="never")
+
+
+class Bundle(numba.experimental.structref.StructRefProxy):
+    """A NamedTuple's fields as one numba structref (:func:`bundle`)."""
+
+
+@numba.experimental.structref.register
+class BundleType(numba.types.StructRef):
+    """The numba type of a :class:`Bundle`: its fields' names and types, those of the
+    NamedTuple it was made from."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, numba.types.unliteral(typ)) for name, typ in fields)
+
+
+numba.experimental.structref.define_boxing(BundleType, Bundle)
+
+
+def _pack(t):
+    """The NamedTuple ``t`` as a :class:`Bundle` (compiled code only: :func:`bundle`)."""
+    raise NotImplementedError
+
+
+@numba.extending.overload(_pack)
+def _pack_overload(t):
+    bundle_type = BundleType(list(zip(t.fields, t.types, strict=True)))
+    lines = ["def impl(t):", "    b = new(bundle_type)"]
+    lines += [f"    b.{name} = t.{name}" for name in t.fields] + ["    return b"]
+    scope = {"new": numba.experimental.structref.new, "bundle_type": bundle_type}
+    exec("\n".join(lines), scope)
+    return scope["impl"]
+
+
+@numba.njit(cache=True)
+def _packed(t):
+    return _pack(t)
+
+
+def bundle(args):
+    """The NamedTuple ``args`` — the arguments of a compiled entry point called once per step —
+    as one object: a numba structref holding the same arrays (no copy: compiled code writes
+    them, Python reads them as before). numba unboxes an argument at every call, ≈ 70 ns an
+    array; a structref is one object however many arrays it holds. The control step's 50-odd
+    arrays cost ≈ 4 µs a step unboxed one by one (docs/speed.md). Compiled once for the
+    types of ``args`` (one small cached function); fields read in compiled code as
+    ``args.name``, as they are on the NamedTuple itself — ``args`` unchanged when not
+    compiled."""
+    return _packed(args) if ENABLED else args
 
 
 def specialized(fn, *args):

@@ -53,3 +53,52 @@ def test_numba_caches_in_the_folder_chosen_before_it_is_imported():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     )
     assert out.stdout.split() == ["True", "True", "True"]
+
+
+BUNDLE_MODULE = """
+from typing import NamedTuple
+import numpy as np
+from lbcl_mj._jit import bundle, entry
+
+class Args(NamedTuple):
+    gain: float
+    x: np.ndarray
+    pair: tuple
+
+@entry
+def step(k, a):
+    a.x[k] += a.gain * a.pair[1][0]
+    return a.x.shape[0]
+"""
+
+
+def test_a_bundle_is_the_same_arrays_and_its_callers_load_from_the_cache(tmp_path):
+    """``_jit.bundle``: compiled code writes the NamedTuple's own arrays through it, and a
+    function taking one is cached like any other — a second process compiles nothing."""
+    (tmp_path / "bundled_mod.py").write_text(BUNDLE_MODULE)
+    code = (
+        "import sys, numpy as np\n"
+        f"sys.path.insert(0, {str(tmp_path)!r})\n"
+        "import bundled_mod as b\n"
+        "from lbcl_mj._jit import bundle\n"
+        "x, y = np.zeros(3), np.array([2.0])\n"
+        "a = bundle(b.Args(0.5, x, (np.zeros(1), y)))\n"
+        "print(b.step(1, a), b.step(2, a), x.tolist())\n"
+        "y[0] = 4.0\n"
+        "b.step(0, a)\n"
+        "print(x.tolist(), sum(b.step.stats.cache_hits.values()),"
+        " sum(b.step.stats.cache_misses.values()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("LBCL_MJ_NO_JIT", None)
+    outs = [
+        subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        ).stdout.splitlines()
+        for _ in range(2)
+    ]
+    for out in outs:
+        assert out[0] == "3 3 [0.0, 1.0, 1.0]"  # written where Python holds x
+        assert out[1].split(maxsplit=3)[:3] == ["[2.0,", "1.0,", "1.0]"]  # y read live
+    assert outs[0][1].split()[-2:] == ["0", "1"]  # compiled in the first process
+    assert outs[1][1].split()[-2:] == ["1", "0"]  # loaded from the cache in the second

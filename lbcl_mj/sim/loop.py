@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lbcl_mj._jit import compiling, specialized
+from lbcl_mj._jit import bundle, compiling, specialized
 from lbcl_mj.history import DUE, POLICIES, new_stack
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
@@ -187,7 +187,7 @@ def simulate(
         stack = new_stack(sc.stack.window, sc.stack.refresh, width)
         raw_net = net.kernel_args(raw=True)  # Φ̃: the laws work on f / s (step.py)
         params, io = step_params(setup), plant.io()
-        args = (
+        args = step.StepArgs(
             params,
             raw_net,
             net.out_scale,
@@ -211,7 +211,8 @@ def simulate(
             sc.metrics.rank_rtol,
         )
         with compiling() as compile_time:  # before the clock: wall_s never includes it
-            control = specialized(step.control_step, 0, *args)
+            args = bundle(args)  # one object for the compiled step (_jit.bundle)
+            control = specialized(step.control_step, 0, args)
             watch = (io.warnings, io.watched)  # MuJoCo's warnings; the divergent ones
             X = np.concatenate((io.qpos, io.qvel))
             diverged = specialized(step.divergence_code, X, st.theta, params.max_state, *watch)
@@ -230,7 +231,7 @@ def simulate(
                     if k == change:
                         plant.load_inertia(setup.change.model)  # the payload (sim/events.py)
                     plant.prepare()
-                    code = control(k, *args)  # first the divergence check of the last physics
+                    code = control(k, args)  # first the divergence check of the last physics
                     if code >= step.DIVERGED:  # step k did not run
                         break
                     if policy is not None and stack.counters[DUE]:

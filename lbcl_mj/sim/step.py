@@ -312,26 +312,33 @@ def _record_sample(p: StepParams, stack: Stack, row: Array) -> None:
             window_snapshot(stack)
 
 
+class StepArgs(NamedTuple):
+    """What the control step reads and writes but k — passed as one object, ``_jit.bundle``
+    of it (its arrays unboxed once per run, not once per step)."""
+
+    p: StepParams
+    net: tuple  # the raw network's kernel arguments (Φ̃; network/dnn.py)
+    scale: Array  # s, per joint (n,)
+    ref: tuple  # the reference's arrays (reference.py)
+    io: PlantIO
+    sensing: Sensing
+    actuation: Actuation
+    events: Events
+    st: LoopState
+    stack: Stack
+    work: Work
+    rec: Record
+
+
 @entry
-def control_step(
-    k,
-    p: StepParams,
-    net,
-    scale,
-    ref,
-    io: PlantIO,
-    sensing: Sensing,
-    actuation: Actuation,
-    events: Events,
-    st: LoopState,
-    stack: Stack,
-    work: Work,
-    rec: Record,
-) -> int:
+def control_step(k, a: StepArgs) -> int:
     """One control step (module docstring); OK, or NONFINITE_U when τ is not finite — or,
     before anything else, the divergence code of the physics step before (k > 0; then
-    nothing of step k is done or recorded). ``net``: the raw network's kernel arguments (Φ̃);
-    ``scale``: s, per joint."""
+    nothing of step k is done or recorded)."""
+    p, net, scale, ref, io, st, stack, work, rec = (
+        a.p, a.net, a.scale, a.ref, a.io, a.st, a.stack, a.work, a.rec
+    )  # fmt: skip
+    sensing, actuation, events = a.sensing, a.actuation, a.events
     X_true = np.concatenate((io.qpos, io.qvel))
     if k > 0:
         code = divergence_code(X_true, st.theta, p.max_state, io.warnings, io.watched)
