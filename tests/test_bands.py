@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import paper_scenario
 
 from lbcl_mj.identify.bands import band_metrics, band_set, distances, labels
@@ -16,9 +17,19 @@ def test_distance_is_to_the_nearest_visited_state_in_half_widths():
     np.testing.assert_allclose(d, [0.2, 0.2, np.hypot(1.0, 0.5)])  # (0.1 / 0.5, 0 / 1) …
 
 
-def test_distance_equals_the_brute_force_minimum_and_skips_states_that_are_not_finite():
+def _curve(rng) -> np.ndarray:
+    """10 000 states along a closed curve, as a run visits them (the tree's many leaves)."""
+    t = np.linspace(0.0, 100.0, 10_000)[:, None]
+    return np.hstack([np.sin(t), np.cos(1.3 * t), 0.5 * np.sin(2 * t), np.cos(t)]) + rng.normal(
+        scale=0.01, size=(len(t), 4)
+    )
+
+
+@pytest.mark.parametrize("kind", ["cloud", "curve"])
+def test_distance_equals_the_brute_force_minimum_and_skips_states_that_are_not_finite(kind):
     rng = np.random.default_rng(4)
-    points, visited = rng.uniform(-1, 1, (300, 4)), rng.uniform(-0.5, 0.5, (900, 4))
+    points = rng.uniform(-1, 1, (300, 4))
+    visited = rng.uniform(-0.5, 0.5, (900, 4)) if kind == "cloud" else _curve(rng)
     center, half = rng.uniform(-0.1, 0.1, 4), rng.uniform(0.5, 2.0, 4)
     scaled = lambda x: (x - center) / half  # noqa: E731
     brute = np.linalg.norm(scaled(points)[:, None, :] - scaled(visited)[None], axis=2).min(1)

@@ -34,6 +34,7 @@ from lbcl_mj.scenario.fit import box
 Array = np.ndarray
 NEAR_REACH = 0.3  # the near points lie within this distance of a visited state [half-widths]
 STREAM = 7  # the test set's seed is metrics.offtraj_seed + STREAM
+LEAF = 128  # points per leaf of the k-d tree of the visited states (distances)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -59,12 +60,17 @@ def distances(points: Array, visited: Array, center: Array, halfwidth: Array) ->
     """min_k ‖(x − X_k) ⊘ h‖ for every point x: (P,) from points (P, m), visited (K, m) — by a
     k-d tree of the visited states (exact nearest neighbours: ≈ 20 × faster than all P × K
     distances at 3 000 × 10 000, and free of their expansion's cancellation); states that are
-    not finite are no states (inf when none is)."""
+    not finite are no states (inf when none is). The tree split at the middle of each cell
+    (``balanced_tree=False``) with cells that keep their box (``compact_nodes=False``) and
+    :data:`LEAF` points a leaf: a run's states lie along a curve, and the query of 2 500
+    points of Ω takes 22 ms instead of 112 ms on the arm (n = 7: 150 ms, not 331 ms), the
+    same distances to the bit (docs/speed.md)."""
     b = (visited - center) / halfwidth
     b = b[np.all(np.isfinite(b), axis=1)]
     if not len(b):
         return np.full(len(points), np.inf)
-    return cKDTree(b).query((points - center) / halfwidth, k=1)[0]
+    tree = cKDTree(b, leafsize=LEAF, balanced_tree=False, compact_nodes=False)
+    return tree.query((points - center) / halfwidth, k=1)[0]
 
 
 def band_set(
