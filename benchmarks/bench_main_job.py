@@ -12,7 +12,9 @@ Each measurement is a fresh ``lbcl-mj`` process, timed from outside:
   schedule.
 
 ``--load N`` keeps N busy processes running meanwhile (a loaded machine: N = 2 fills both
-cores). Run with ``make bench``; no test asserts a time.
+cores); ``--rounds N`` repeats (loops alone, first run, warm run), each round against the bar
+of its own loops alone, and counts the rounds whose first run is within it. Run with
+``make bench``; no test asserts a time.
 """
 
 from __future__ import annotations
@@ -85,27 +87,40 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--load", type=int, default=0, help="busy processes meanwhile")
     ap.add_argument("--no-compile", action="store_true", help="skip the first-compile timing")
+    ap.add_argument("--rounds", type=int, default=1, help="rounds of (alone, first, warm)")
     args = ap.parse_args()
     busy = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
     for p in busy:
         p.start()
+    rounds = []
     try:
         with tempfile.TemporaryDirectory(prefix="bench_main_") as tmp:
-            env = {**os.environ, "LBCL_MJ_CACHE": str(Path(tmp) / "oracle")}
-            timed(["compile"], env)  # the control step compiled (or loaded) before timing
-            alone = loops_alone()
-            rows = {
-                "oracle not cached": main_job(env, Path(tmp) / "a", alone),
-                "warm (make run)": main_job(env, Path(tmp) / "b", alone),
-            }
-            compile_s = None if args.no_compile else first_compile(env)
+            base = {**os.environ, "LBCL_MJ_CACHE": str(Path(tmp) / "oracle")}
+            timed(["compile"], base)  # the control step compiled (or loaded) before timing
+            for i in range(args.rounds):  # each round's bars from its own loops alone
+                env = {**os.environ, "LBCL_MJ_CACHE": str(Path(tmp) / f"oracle{i}")}
+                alone = loops_alone()
+                rounds.append(
+                    {
+                        "oracle not cached": main_job(env, Path(tmp) / f"a{i}", alone),
+                        "warm (make run)": main_job(env, Path(tmp) / f"b{i}", alone),
+                    }
+                )
+            compile_s = None if args.no_compile else first_compile(base)
     finally:
         for p in busy:
             p.terminate()
-    report(rows, compile_s, args.load)
+    for rows in rounds:
+        report(rows, args.load)
+    if len(rounds) > 1:
+        first = [r["oracle not cached"] for r in rounds]
+        met = sum(r["total"] <= r["bar_alone"] for r in first)
+        print(f"first run within its round's alone bar in {met} of {len(rounds)} rounds")
+    if compile_s is not None:
+        print(f"first compile (lbcl-mj compile, empty numba cache): {compile_s:.1f} s")
 
 
-def report(rows: dict[str, dict], compile_s: float | None, load: int) -> None:
+def report(rows: dict[str, dict], load: int) -> None:
     print(f"make run = lbcl-mj compare {SCENARIO.relative_to(ROOT)}; {load} busy processes")
     phases = list(next(iter(rows.values()))["phases"])
     head = ["", "total [s]", "loops [s]", "bar [s]", "within", "alone [s]", "bar [s]", "within"]
@@ -118,8 +133,6 @@ def report(rows: dict[str, dict], compile_s: float | None, load: int) -> None:
         cells += [f"{r['alone']:.2f}", f"{r['bar_alone']:.2f}", ok_alone]
         cells += [f"{r['phases'][p]:.2f}" for p in phases]
         print(f"{name:<18}" + "".join(f"{c:>11}" for c in cells))
-    if compile_s is not None:
-        print(f"first compile (lbcl-mj compile, empty numba cache): {compile_s:.1f} s")
 
 
 if __name__ == "__main__":
