@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -50,3 +51,23 @@ def paper_scenario(
 def arm_scenario(name: str = "circular", duration: float | None = None, **sections) -> Scenario:
     """An arm scenario (scenarios/arm/NAME.toml), optionally shortened or changed."""
     return changed(load_scenario(ARM / f"{name}.toml"), duration, **sections)
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """When the installed-wheel test is selected, start its wheel build and first run now
+    (tests/test_installed.py, ``Early``): that run compiles on one core for ≈ 100 s, beside
+    the tests collected before it instead of after them."""
+    if session.config.option.collectonly:
+        return
+    for item in session.items:
+        module = getattr(item, "module", None)
+        if module is not None and module.__name__ == "test_installed":
+            if not module.STARTED:
+                module.STARTED.append(module.Early())
+            return
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    module = sys.modules.get("test_installed")
+    for early in getattr(module, "STARTED", []):
+        early.stop()

@@ -5,7 +5,11 @@ loop's wall time.
 
 The fresh environment borrows the test environment's third-party packages (numpy, mujoco, pin
 …) through a ``.pth`` line instead of downloading them again; lbcl-mj itself comes only from
-the wheel (the checkout's editable hook is not a site folder there, so it is not run)."""
+the wheel (the checkout's editable hook is not a site folder there, so it is not run).
+
+The build and the first run start when pytest has collected the test (:class:`Early`, from
+``conftest.py``): the compile takes one core for ≈ 100 s, and the suite's other tests run on
+the other meanwhile."""
 
 from __future__ import annotations
 
@@ -15,6 +19,8 @@ import shutil
 import subprocess
 import sys
 import sysconfig
+import tempfile
+import threading
 import venv
 from pathlib import Path
 
@@ -39,10 +45,50 @@ def _purelib(prefix: Path) -> Path:
     return Path(sysconfig.get_path("purelib", vars={"base": str(prefix), "platbase": str(prefix)}))
 
 
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory) -> tuple[Path, dict[str, str]]:
-    """(bin folder of the fresh environment, its environment variables)."""
-    tmp = tmp_path_factory.mktemp("installed")
+class Early:
+    """The wheel built and installed, and its first run — the compile, ≈ 100 s of one core —
+    started on a thread when pytest has collected this module's test (``conftest.py``), so
+    that the rest of the suite runs beside it instead of after it; the fixture waits for it."""
+
+    def __init__(self) -> None:
+        self.folder = Path(tempfile.mkdtemp(prefix="lbcl_mj_wheel_"))
+        self.proc: subprocess.Popen | None = None
+        self.result: tuple | BaseException | None = None
+        self.thread = threading.Thread(target=self._prepare, daemon=True)
+        self.thread.start()
+
+    def _prepare(self) -> None:
+        try:
+            bin_dir, env = _install(self.folder)
+            cold = self.folder / "run"
+            cold.mkdir()
+            self.proc = _start(bin_dir, env, cold, *RUN, "--out", "cold")
+            out, err = self.proc.communicate(timeout=600)
+            done = subprocess.CompletedProcess(self.proc.args, self.proc.returncode, out, err)
+            self.result = (bin_dir, env, cold, done)
+        except BaseException as exc:  # handed to the fixture, which raises it in the test
+            self.result = exc
+
+    def wait(self) -> tuple[Path, dict[str, str], Path, subprocess.CompletedProcess]:
+        self.thread.join()
+        if isinstance(self.result, BaseException):
+            raise self.result
+        return self.result
+
+    def stop(self) -> None:
+        """At the session's end: a first run still going (the test was never reached) is
+        killed, and the folder removed."""
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+        self.thread.join(timeout=30)
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+STARTED: list[Early] = []  # conftest.py appends the one it starts
+
+
+def _install(tmp: Path) -> tuple[Path, dict[str, str]]:
+    """(bin folder of a fresh environment with the wheel installed, its environment)."""
     src = tmp / "src"
     shutil.copytree(REPO, src, ignore=IGNORE)
     wheels = tmp / "wheels"
@@ -61,6 +107,7 @@ def installed(tmp_path_factory) -> tuple[Path, dict[str, str]]:
         ],
         check=True,
         cwd=tmp,
+        capture_output=True,
     )
     env_dir = tmp / "env"
     venv.create(env_dir, with_pip=False)
@@ -72,27 +119,49 @@ def installed(tmp_path_factory) -> tuple[Path, dict[str, str]]:
             shutil.copy(pth, site / pth.name)
     (wheel,) = wheels.glob("lbcl_mj-*.whl")
     py = env_dir / "bin" / "python"
-    subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], check=True)
+    subprocess.run(
+        [str(py), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
+        check=True,
+        capture_output=True,
+    )
     env = {**os.environ, "HOME": str(tmp / "home"), "LBCL_MJ_CACHE": str(tmp / "cache")}
     env.pop("PYTHONPATH", None)
     env.pop("NUMBA_CACHE_DIR", None)  # numba's cache: beside the installed package, empty
     return env_dir / "bin", env
 
 
-def lbcl(installed, folder: Path, *args: str) -> subprocess.CompletedProcess:
-    bin_dir, env = installed
-    return subprocess.run(
+def _start(bin_dir: Path, env: dict[str, str], folder: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
         [str(bin_dir / "lbcl-mj"), *args],
         cwd=folder,
         env=env,
-        capture_output=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
         text=True,
-        timeout=600,
     )
 
 
-def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed, tmp_path):
-    bin_dir, env = installed
+RUN = ("run", "scenarios/arm/circular.toml", "--duration", DURATION)
+
+
+@pytest.fixture(scope="module")
+def installed() -> tuple[Path, dict[str, str], Path, subprocess.CompletedProcess]:
+    """(bin folder of the fresh environment, its environment variables, the folder of the
+    first run, that run's process) — started early by conftest.py, or here."""
+    if not STARTED:
+        STARTED.append(Early())
+    return STARTED[0].wait()
+
+
+def lbcl(installed, folder: Path, *args: str) -> subprocess.CompletedProcess:
+    bin_dir, env = installed[:2]
+    proc = _start(bin_dir, env, folder, *args)
+    out, err = proc.communicate(timeout=600)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed):
+    bin_dir, env, tmp_path, cold_proc = installed
     code = "import lbcl_mj, lbcl_mj.shipped as s; print(lbcl_mj.__file__); print(s.root())"
     where = subprocess.run(
         [str(bin_dir / "python"), "-c", code],
@@ -106,17 +175,8 @@ def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed, 
     assert str(REPO) not in package and root.endswith("lbcl_mj/_shipped")
     assert len(list(Path(root, "scenarios", "paper").glob("*.toml"))) == 4
     runs = []
-    for name in ("cold", "warm1", "warm2", "warm3"):
-        proc = lbcl(
-            installed,
-            tmp_path,
-            "run",
-            "scenarios/arm/circular.toml",
-            "--duration",
-            DURATION,
-            "--out",
-            name,
-        )
+    for name in ("cold", "warm1", "warm2", "warm3"):  # the cold one ran first (Early)
+        proc = cold_proc if name == "cold" else lbcl(installed, tmp_path, *RUN, "--out", name)
         assert proc.returncode == 0, proc.stderr
         runs.append((proc, json.loads((tmp_path / name / "results.json").read_text())))
     (first, cold), (second, warm) = runs[:2]
