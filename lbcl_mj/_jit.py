@@ -134,6 +134,9 @@ def _pack(t):
 
 @numba.extending.overload(_pack)
 def _pack_overload(t):
+    """At compile time, for the NamedTuple type of ``t``: the structref type of its fields and
+    a function that sets them one by one — written out as source, since compiled code has no
+    loop over a tuple's named fields."""
     bundle_type = BundleType(list(zip(t.fields, t.types, strict=True)))
     lines = ["def impl(t):", "    b = new(bundle_type)"]
     lines += [f"    b.{name} = t.{name}" for name in t.fields] + ["    return b"]
