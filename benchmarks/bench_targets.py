@@ -3,8 +3,8 @@
 One table, each row measured here, back to back, with the floor it is compared with:
 - the paper's f1 circular run (Algorithm 1, 100 s, 10 000 control steps): the loop against
   the physics floor (the same 100 000 MuJoCo steps with τ = 0, ``bench_run.floor``), the two
-  timed back to back in each of :data:`ROUNDS` rounds, the least of each taken — bar 2.8 ×
-  the floor (each round's pair printed below the table);
+  timed back to back in each of :data:`ROUNDS` rounds — bar 2.8 on the median of the rounds'
+  ratios (each round's pair printed below the table);
 - one control step at a full stack of N = 200 samples for the networks [10, 10] (ρ = 182)
   and [20, 20] (ρ = 562) and the Panda's n = 7 (ρ = 63): the median step without the
   eigenvalue monitors (``bench_scaling.per_step``) against the physics share of a step — bars
@@ -60,10 +60,12 @@ def oracle_row(path: Path, repeat: int) -> tuple[float, float]:
 
 
 def paper_pairs(rounds: int) -> list[tuple[float, float]]:
-    """(the paper loop, its physics floor) [s] per round, the two back to back. The table
-    takes the least of each over the rounds: a busy machine only ever adds time, and its load
-    drifts within seconds — the medians of three loops and then of three floors once read
-    2.51 and, in the next call on the same code, 3.05."""
+    """(the paper loop, its physics floor) [s] per round, the two back to back; the bar is
+    judged on the median of the rounds' ratios. The machine's load drifts over minutes: the
+    medians of three loops and then of three floors once read 2.51 and, in the next call on
+    the same code, 3.05; the least loop over the least floor, 2.67 and then 3.23 (a busy
+    machine slows the loop more than the floor, so the least of each need not be one
+    moment's)."""
     return [(time_law(PAPER, "alg1", 1)["loop"], floor(PAPER, 1)) for _ in range(rounds)]
 
 
@@ -71,8 +73,10 @@ def main() -> None:
     repeat = 3
     rows = []
     pairs = paper_pairs(ROUNDS)
-    paper, physics = min(loop for loop, _ in pairs), min(f for _, f in pairs)
-    rows.append(("paper f1 circular, alg1, loop [s]", paper, physics, "physics", 2.8, True))
+    paper = statistics.median(loop for loop, _ in pairs)
+    physics = statistics.median(f for _, f in pairs)
+    ratio = statistics.median(loop / f for loop, f in pairs)  # the bar's measure
+    rows.append(("paper f1 circular, alg1, loop [s]", paper, physics, "physics", 2.8, ratio))
     step_physics = physics / 1e4  # [s] per control step
     for label, n, widths, rho, bar in (
         ("step, N = 200, ρ = 182 [ms]", 200, [10, 10], 182, 1e-3),
@@ -80,29 +84,28 @@ def main() -> None:
     ):
         per_step(n, rho, widths, OFF)  # compile this network's size outside the timing
         t = statistics.median(per_step(n, rho, widths, OFF) for _ in range(repeat))
-        rows.append((label, 1e3 * t, 1e3 * step_physics, "physics", 1e3 * bar, False))
+        rows.append((label, 1e3 * t, 1e3 * step_physics, "physics", 1e3 * bar, None))
     panda = time_law(PANDA, "alg1", repeat)
     panda_physics = floor(PANDA, repeat) / 1e4
     rows.append(("Panda n = 7, ρ = 63, per step [ms]", 1e-3 * panda["us"], 1e3 * panda_physics,
-                 "physics", None, False))  # fmt: skip
+                 "physics", None, None))  # fmt: skip
     ours, before = oracle_row(ARM, repeat)
-    rows.append(("oracle, both fits, arm circular [s]", ours, before, "scipy trf", 1.5, False))
+    rows.append(("oracle, both fits, arm circular [s]", ours, before, "scipy trf", 1.5, None))
     print("issue 24's targets (one call, back to back; make bench)")
     head = ("case", "time", "floor", "against", "ratio", "bar", "met")
     print(f"{head[0]:<38}{head[1]:>10}{head[2]:>10}  {head[3]:<10}{head[4]:>7}{head[5]:>9}  met")
-    for label, t, ref, against, bar, on_ratio in rows:
-        ratio = t / ref
+    for label, t, ref, against, bar, ratio in rows:
         if bar is None:
             met, bar_s = "", ""
-        elif on_ratio:
+        elif ratio is not None:  # a bar on the ratio
             met, bar_s = ("yes" if ratio <= bar else "NO"), f"{bar:.2f} ×"
         else:
             met, bar_s = ("yes" if t <= bar else "NO"), f"{bar:.3f}"
+        ratio = t / ref if ratio is None else ratio
         print(f"{label:<38}{t:>10.3f}{ref:>10.3f}  {against:<10}{ratio:>7.2f}{bar_s:>9}  {met}")
     loops = ", ".join(f"{loop:.3f}/{f:.3f}" for loop, f in pairs)
-    med = statistics.median(loop / f for loop, f in pairs)
-    print(f"paper loop / floor in each round [s]: {loops} (the table: the least of each;")
-    print(f"  the median of the rounds' ratios: {med:.2f})")
+    print(f"paper loop / floor in each round [s]: {loops}")
+    print("  (the table: the medians of the loops, of the floors, and of the rounds' ratios)")
 
 
 if __name__ == "__main__":
