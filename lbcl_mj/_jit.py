@@ -145,7 +145,7 @@ def _pack_overload(t):
     return scope["impl"]
 
 
-@numba.njit(cache=True)
+@entry
 def _packed(t):
     return _pack(t)
 

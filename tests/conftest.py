@@ -62,8 +62,7 @@ def pytest_collection_finish(session: pytest.Session) -> None:
     for item in session.items:
         module = getattr(item, "module", None)
         if module is not None and module.__name__ == "test_installed":
-            if not module.STARTED:
-                module.STARTED.append(module.Early())
+            module.start()
             return
 
 

@@ -63,9 +63,7 @@ class Early:
             cold = self.folder / "run"
             cold.mkdir()
             self.proc = _start(bin_dir, env, cold, *RUN, "--out", "cold")
-            out, err = self.proc.communicate(timeout=600)
-            done = subprocess.CompletedProcess(self.proc.args, self.proc.returncode, out, err)
-            self.result = (bin_dir, env, cold, done)
+            self.result = (bin_dir, env, cold, _finish(self.proc))
         except BaseException as exc:  # handed to the fixture, which raises it in the test
             self.result = exc
 
@@ -84,7 +82,14 @@ class Early:
         shutil.rmtree(self.folder, ignore_errors=True)
 
 
-STARTED: list[Early] = []  # conftest.py appends the one it starts
+STARTED: list[Early] = []  # the one started, by conftest.py or by the fixture
+
+
+def start() -> Early:
+    """The session's :class:`Early`, started on the first call."""
+    if not STARTED:
+        STARTED.append(Early())
+    return STARTED[0]
 
 
 def _install(tmp: Path) -> tuple[Path, dict[str, str]]:
@@ -141,6 +146,11 @@ def _start(bin_dir: Path, env: dict[str, str], folder: Path, *args: str) -> subp
     )
 
 
+def _finish(proc: subprocess.Popen) -> subprocess.CompletedProcess:
+    out, err = proc.communicate(timeout=600)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
 RUN = ("run", "scenarios/arm/circular.toml", "--duration", DURATION)
 
 
@@ -148,16 +158,12 @@ RUN = ("run", "scenarios/arm/circular.toml", "--duration", DURATION)
 def installed() -> tuple[Path, dict[str, str], Path, subprocess.CompletedProcess]:
     """(bin folder of the fresh environment, its environment variables, the folder of the
     first run, that run's process) — started early by conftest.py, or here."""
-    if not STARTED:
-        STARTED.append(Early())
-    return STARTED[0].wait()
+    return start().wait()
 
 
 def lbcl(installed, folder: Path, *args: str) -> subprocess.CompletedProcess:
     bin_dir, env = installed[:2]
-    proc = _start(bin_dir, env, folder, *args)
-    out, err = proc.communicate(timeout=600)
-    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+    return _finish(_start(bin_dir, env, folder, *args))
 
 
 def test_wheel_runs_from_an_empty_folder_and_times_the_compile_apart(installed):
