@@ -252,22 +252,33 @@ def _tridiagonal_loops(T: Array, d: Array, e: Array, v: Array, q: Array) -> None
     tridiagonal matrix with diagonal ``d`` (ρ) and off-diagonal ``e`` (ρ − 1): at column k,
     H = I − β v vᵀ zeroes T[k + 2:, k], and the trailing block becomes H T H = T − v qᵀ − q vᵀ
     with p = β T v, q = p − (β vᵀp / 2) v (Golub & Van Loan, Algorithm 8.3.1, on full
-    storage: every loop over a row, so it vectorises)."""
+    storage: every loop over a row, so it vectorises). The column is scaled by the power of
+    two s that brings its largest entry into [1/2, 1) before it is squared, as LAPACK's
+    dlarfg does, so that entries near 1e±154 neither underflow nor overflow; H is the same
+    for v and s·v, and scaling by a power of two is exact, so for columns of ordinary size
+    the arithmetic is the unscaled one's, bit for bit."""
     n = T.shape[0]
     for k in range(n - 2):
         m = n - k - 1
-        x0, xx = T[k + 1, k], 0.0
-        for a in range(m):
-            xx += T[k + 1 + a, k] * T[k + 1 + a, k]
         d[k] = T[k, k]
+        big = 0.0
+        for a in range(m):
+            big = max(big, abs(T[k + 1 + a, k]))
+        if not big > 0.0:  # the column is already zero below the diagonal
+            e[k] = T[k + 1, k]
+            continue
+        s = math.ldexp(1.0, -math.frexp(big)[1])
+        xx = 0.0
+        for a in range(m):
+            v[a] = T[k + 1 + a, k] * s
+            xx += v[a] * v[a]
+        x0 = v[0]
         alpha = -math.copysign(math.sqrt(xx), x0)
         vv = xx - x0 * x0 + (x0 - alpha) * (x0 - alpha)
-        if not vv > 0.0:  # the column is already zero below the subdiagonal
-            e[k] = x0
+        if not vv > 0.0:  # not a number in the column: left as it is
+            e[k] = T[k + 1, k]
             continue
-        e[k] = alpha
-        for a in range(m):
-            v[a] = T[k + 1 + a, k]
+        e[k] = alpha / s
         v[0] = x0 - alpha
         beta = 2.0 / vv
         vp = 0.0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from lbcl_mj.laws import GainState, eig_range, initial_gain, stack_information, step_gain
@@ -20,6 +20,7 @@ LAM_MIN, LAM_MAX = 1e-4, 1e4  # D3
     beta=st.floats(0.0, 5.0),
     gamma1=st.floats(0.0, 10.0),
 )
+@example(seed=0, scale=1.0, beta=0.0, gamma1=2.4499865792039447e-154)  # Γ⁻¹ = I + 1e-156·…
 def test_gain_stays_spd_within_bounds(seed, scale, beta, gamma1):
     """Every step is either held or exactly the Euler step of eq. AdaptiveGamma; the factor
     is Γ⁻¹'s Cholesky factor, Γ (applied through it) is the inverse of Γ⁻¹, positive definite

@@ -147,6 +147,12 @@ def _symmetric_cases(rng: np.random.Generator):
         J = rng.normal(size=(max(rho // 3, 1), rho))
         yield f"rank-deficient PSD {rho}", J.T @ J
         yield f"graded {rho}", np.diag(10.0 ** rng.uniform(-8, 8, rho)) + 1e-3 * (A + A.T)
+    B = rng.normal(size=(8, 8))
+    # entries whose squares leave the floating-point range: a column-norm underflow once
+    # turned a Householder vector infinite (a hypothesis case of test_gain: Γ⁻¹ = I + 1e-156·…)
+    yield "tiny off-diagonal", np.eye(8) + 1e-156 * (B + B.T)
+    yield "tiny", 1e-170 * (B + B.T)
+    yield "huge", 1e160 * (B + B.T)
     yield "identity", np.eye(9)
     yield "zero", np.zeros((5, 5))
     yield (
