@@ -9,8 +9,17 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from lbcl_mj.scenario import Scenario, load_scenario
+
+# Property tests draw the same examples on every run, so that a commit's verdict does not
+# depend on luck (a random draw once found Γ⁻¹ = I + 1e-156·… breaking the monitors'
+# eigenvalues, now an explicit @example); LBCL_MJ_HYPOTHESIS=explore draws fresh, random
+# examples on each run, to hunt for new ones.
+settings.register_profile("gate", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("LBCL_MJ_HYPOTHESIS", "gate"))
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = REPO / "scenarios" / "paper"
