@@ -447,7 +447,8 @@ def cmd_adapt(args: argparse.Namespace) -> int:
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
-    law and arm (the network's sizes are values, not types)."""
+    law and arm (the network's sizes are values, not types); the maxmin stack's refresh is
+    compiled on its first use instead (≈ 25 s, once, cached: docs/speed.md)."""
     from lbcl_mj import shipped
     from lbcl_mj._jit import compiling
     from lbcl_mj.identify import rls, trust_region
