@@ -264,10 +264,7 @@ def _tridiagonal_loops(T: Array, d: Array, e: Array, v: Array, q: Array) -> None
         big = 0.0
         for a in range(m):
             big = max(big, abs(T[k + 1 + a, k]))
-        if not big > 0.0:  # the column is already zero below the diagonal
-            e[k] = T[k + 1, k]
-            continue
-        s = math.ldexp(1.0, -math.frexp(big)[1])
+        s = math.ldexp(1.0, -math.frexp(big)[1])  # 1 for a zero column
         xx = 0.0
         for a in range(m):
             v[a] = T[k + 1 + a, k] * s
@@ -275,7 +272,7 @@ def _tridiagonal_loops(T: Array, d: Array, e: Array, v: Array, q: Array) -> None
         x0 = v[0]
         alpha = -math.copysign(math.sqrt(xx), x0)
         vv = xx - x0 * x0 + (x0 - alpha) * (x0 - alpha)
-        if not vv > 0.0:  # not a number in the column: left as it is
+        if not vv > 0.0:  # the column is zero (or not finite) below the diagonal: left as is
             e[k] = T[k + 1, k]
             continue
         e[k] = alpha / s

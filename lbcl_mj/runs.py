@@ -176,8 +176,7 @@ def warm_up(sc: Scenario) -> float:
     """One control step of ``sc`` in this process: compiles (or loads from numba's cache)
     everything a run runs compiled — one compile serves every scenario and law, and a maxmin
     stack adds its refresh — so that forked pool workers inherit it instead of each compiling
-    it. Returns its seconds (0 when
-    this process has done it before)."""
+    it. Returns its seconds (0 when this process has done it before)."""
     global _warm
     if _warm:
         return 0.0
