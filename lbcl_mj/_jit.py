@@ -10,10 +10,13 @@ either way.
 Cache folder, chosen here before numba is imported: ``NUMBA_CACHE_DIR`` if set, else
 ``lbcl_mj/__pycache__/numba`` beside the sources, or, when the package folder is not writable
 (a system-wide install), ``$XDG_CACHE_HOME/lbcl_mj/numba`` (default ``~/.cache/lbcl_mj/numba``)
-— and in it a subfolder ``src-<hash>`` named by the SHA-256 of every source file of the
-package. numba keys a cached function on its own file only; the control step inlines helpers
-from a dozen modules, so an edit of one of them would otherwise run the stale compiled step.
-Any edit of the sources now means one new compile; old ``src-*`` folders can be deleted.
+— and in it a subfolder ``src-<hash>`` named by the SHA-256 of the compiled code's sources
+(:func:`compiled_modules`): every module that defines a compiled function, and every module of
+the package those import, transitively. numba keys a cached function on its own file only;
+the control step inlines helpers from a dozen modules, so an edit of one of them would
+otherwise run the stale compiled step. An edit of a compiled module (or of one it imports)
+means one new compile; an edit anywhere else — a report, a study, the CLI — compiles nothing.
+Old ``src-*`` folders can be deleted.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
+import re
 import sys
 import threading
 import time
@@ -31,13 +35,72 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def source_hash(package: Path = PACKAGE_DIR) -> str:
-    """SHA-256 (16 hex digits) of every ``.py`` file of the package, by relative path."""
-    h = hashlib.sha256()
+# a decorator that compiles what follows (numba's own, or ours below)
+_COMPILES = re.compile(
+    r"^\s*@(?:\w+\.)*(?:jit|entry|primitive|njit|cfunc|intrinsic|overload|register)\b", re.M
+)
+_FROM = re.compile(r"^\s*from\s+(\.*)([\w.]*)\s+import\s+(\([^)]*\)|[^\n]*)", re.M)
+_IMPORT = re.compile(r"^\s*import\s+([\w., ]+)", re.M)
+
+
+def _module_name(rel: Path) -> str:
+    parts = list(rel.with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(["lbcl_mj", *parts])
+
+
+def _imports(name: str, rel: Path, text: str, known) -> set[str]:
+    """The package's modules that ``text`` (module ``name``) imports by name: ``from X import
+    a`` names X and, when it is a module, X.a — not the packages on the way, whose code sets
+    no global of X (a line that only looks like an import, in a docstring, errs on the safe
+    side)."""
+    pkg = name if rel.name == "__init__.py" else name.rpartition(".")[0]
+    out: set[str] = set()
+    for dots, module, names in _FROM.findall(text):
+        if dots:
+            parts = pkg.split(".")
+            parts = parts[: len(parts) - len(dots) + 1]
+            module = ".".join([*parts, module] if module else parts)
+        out.add(module)
+        out.update(f"{module}.{n}" for n in re.findall(r"\b(\w+)\b(?:\s+as\s+\w+)?", names))
+    for names in _IMPORT.findall(text):
+        out.update(n.split()[0] for n in names.split(",") if n.strip())
+    return out & known
+
+
+def compiled_modules(package: Path = PACKAGE_DIR) -> dict[str, tuple[Path, bytes]]:
+    """The compiled code's sources: module name → (path relative to ``package``, bytes) of
+    every module with a compiled function (a decorator of :data:`_COMPILES`) and of every
+    package module those import, transitively — the globals numba freezes into compiled code
+    and the helpers it inlines can come from nowhere else."""
+    texts = {}
     for path in sorted(package.rglob("*.py")):
         rel = path.relative_to(package)
         if rel.parts[0] != "_shipped":
-            h.update(str(rel).encode() + b"\0" + path.read_bytes() + b"\0")
+            texts[_module_name(rel)] = (rel, path.read_bytes())
+    known = texts.keys()
+    graph, todo = {}, []
+    for name, (rel, raw) in texts.items():
+        text = raw.decode("utf-8", "replace")
+        graph[name] = _imports(name, rel, text, known)
+        if _COMPILES.search(text):
+            todo.append(name)
+    closure: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if name not in closure:
+            closure.add(name)
+            todo += graph[name]
+    return {name: texts[name] for name in sorted(closure)}
+
+
+def source_hash(package: Path = PACKAGE_DIR) -> str:
+    """SHA-256 (16 hex digits) of the compiled code's sources (:func:`compiled_modules`), by
+    relative path."""
+    h = hashlib.sha256()
+    for rel, raw in compiled_modules(package).values():
+        h.update(str(rel).encode() + b"\0" + raw + b"\0")
     return h.hexdigest()[:16]
 
 

@@ -1,5 +1,6 @@
 """The numba cache folder: beside the sources, or per user when the package is read-only —
-and always keyed by the hash of every source file, so no edit ever runs a stale compile."""
+and keyed by the hash of the compiled code's sources, so no edit ever runs a stale compile and
+an edit elsewhere compiles nothing."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import shutil
 import subprocess
 import sys
 
-from lbcl_mj._jit import PACKAGE_DIR, cache_dir, source_hash
+from lbcl_mj._jit import PACKAGE_DIR, cache_dir, compiled_modules, source_hash
 
 
 def test_cache_stays_beside_a_writable_package():
@@ -24,16 +25,69 @@ def test_read_only_package_caches_per_user_unless_the_user_chose():
     assert cache_dir(True, {"NUMBA_CACHE_DIR": "/mine/src-1"}, "1") == "/mine/src-1"  # a child
 
 
-def test_editing_any_module_changes_the_cache_folder(tmp_path):
-    """numba keys a cache on the decorated function's own file; the control step inlines
-    helpers from other modules, so the folder must change when any of them changes."""
+def _copy(tmp_path):
     pkg = tmp_path / "lbcl_mj"
     shutil.copytree(PACKAGE_DIR, pkg, ignore=shutil.ignore_patterns("__pycache__", "_shipped"))
+    return pkg
+
+
+def _edit_docstring(path):
+    text = path.read_text()
+    assert text.startswith('"""')
+    path.write_text('"""An edited docstring. ' + text[3:])
+
+
+def test_editing_compiled_code_or_what_it_imports_changes_the_cache_folder(tmp_path):
+    """numba keys a cache on the decorated function's own file; the control step inlines
+    helpers from other modules, so the folder must change when any of them changes — and
+    when a module they import their constants from changes (layout.py, laws/family.py)."""
+    pkg = _copy(tmp_path)
     before = source_hash(pkg)
     assert before == source_hash(PACKAGE_DIR)
-    helper = pkg / "maxmin.py"
-    helper.write_text(helper.read_text() + "\n# an edit\n")
-    assert source_hash(pkg) != before
+    for rel in ("maxmin.py", "layout.py", "laws/family.py", "sim/step.py"):
+        helper = pkg / rel
+        original = helper.read_text()
+        helper.write_text(original + "\n# an edit\n")
+        assert source_hash(pkg) != before, rel
+        helper.write_text(original)
+    assert source_hash(pkg) == before
+
+
+def test_the_compiled_code_is_what_its_decorators_and_imports_say():
+    names = set(compiled_modules())
+    assert {"lbcl_mj.sim.step", "lbcl_mj.network.kernel", "lbcl_mj.layout"} <= names
+    assert {"lbcl_mj.laws.family", "lbcl_mj.errors"} <= names  # imported by compiled modules
+    for outside in ("report", "studies", "cli", "scenario"):
+        assert not any(n.startswith(f"lbcl_mj.{outside}") for n in names), outside
+
+
+def test_editing_a_report_docstring_compiles_nothing(tmp_path):
+    """A docstring of report/compare.py edited in a copy of the package: the same cache
+    folder, and a process that imports the edited copy loads the compiled code it already
+    had — numba's own record (the dispatcher's cache hits), not a time."""
+    pkg = _copy(tmp_path)
+    before = source_hash(pkg)
+    _edit_docstring(pkg / "report" / "compare.py")
+    _edit_docstring(pkg / "studies" / "compare.py")
+    assert source_hash(pkg) == before
+    code = (
+        "import sys\n"
+        f"sys.path.insert(0, {str(tmp_path)!r})\n"
+        "import numpy as np\n"
+        "import lbcl_mj.report.compare\n"
+        "from lbcl_mj.sim.step import divergence_code as d\n"
+        "assert lbcl_mj.report.compare.__doc__.startswith('An edited')\n"
+        "d(np.zeros(4), np.zeros(3), 1.0, np.zeros(2, np.int64), np.zeros(1, np.int64))\n"
+        "print(sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("LBCL_MJ_NO_JIT", None)
+    run = lambda: subprocess.run(  # noqa: E731
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert run() == ["0", "1"]  # compiled once, in the copy
+    _edit_docstring(pkg / "report" / "compare.py")  # and edited again
+    assert run() == ["1", "0"]  # loaded from the cache
 
 
 def test_numba_caches_in_the_folder_chosen_before_it_is_imported():
