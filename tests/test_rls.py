@@ -8,6 +8,8 @@ import pytest
 from conftest import REPO
 
 from lbcl_mj.identify.rls import (
+    DIVERGED_FACTOR,
+    FORGET,
     predict_f,
     predict_grid,
     predict_many,
@@ -77,8 +79,9 @@ def test_batched_comparator_equals_the_pointwise_reference(exact):
     result, _ = run(sc, "alg1", 0)
     setup = build(sc)
     args = (setup.truth, result.series, sc.stack.t_delta, setup.X_ot[:20], setup.f_ot[:20])
-    fast = rls_comparator(*args, exact=exact)
-    slow = rls_comparator_pointwise(*args, exact=exact)
+    fast = rls_comparator(*args, forget=FORGET, exact=exact)
+    slow = rls_comparator_pointwise(*args, forget=FORGET, exact=exact)
+    assert fast["forget"] == FORGET < 1.0 and fast["diverged"] is False
     setup.plant.close()
     for key in ("rms_f", "rms_f_offtraj", "rms_f_late", "rms_f_offtraj_late"):
         assert fast[key] == pytest.approx(slow[key], rel=1e-12, abs=0), key
@@ -131,3 +134,32 @@ def test_grid_predictions_are_the_per_estimate_ones():
         np.testing.assert_allclose(grid[a], predict_many(R, H[a]), rtol=1e-12, atol=1e-12)
     assert np.all(grid[0] == 0.0)
     np.testing.assert_allclose(predict_many(R, p), truth(X), rtol=0, atol=1e-10)
+
+
+def test_a_step_whose_innovation_covariance_is_not_definite_is_skipped():
+    """S = λ I + W P Wᵀ not positive definite (P has lost its definiteness): the step leaves
+    p̂ and P as they were instead of taking the square root of a negative pivot (NaN)."""
+    m = 3
+    p, P = np.ones(m), -10.0 * np.eye(m)
+    W, tau = np.eye(2, m)[None], np.array([[1.0, 2.0]])
+    rls_steps(W, tau, np.ones(1, np.bool_), 0.999, p, P)
+    assert np.array_equal(p, np.ones(m)) and np.array_equal(P, -10.0 * np.eye(m))
+    good = np.eye(m)
+    rls_steps(W, tau, np.ones(1, np.bool_), 0.999, p, good)
+    assert np.all(np.isfinite(p)) and not np.array_equal(p, np.ones(m))
+
+
+def test_the_comparator_that_blows_up_under_realistic_sensing_is_flagged_diverged():
+    """scenarios/realistic/arm_payload.toml (encoder, filtered velocity differences, a +2 kg
+    payload at 50 s): RLS's f̂ ends far worse than f̂ ≡ 0 — flagged, not a silent score; the
+    nominal arm's is not."""
+    from lbcl_mj.runs import run
+    from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.studies.jobs import comparator_metrics
+
+    sc = load_scenario(REPO / "scenarios" / "realistic" / "arm_payload.toml")
+    bad = run(sc, "alg1", 0, after=comparator_metrics)[0].extra["observer"]
+    assert bad["rms_f"] > DIVERGED_FACTOR * bad["rms_f_reference"] and bad["diverged"] is True
+    sc = load_scenario(REPO / "scenarios" / "realistic" / "arm_multisine.toml")
+    good = run(sc, "alg1", 0, after=comparator_metrics)[0].extra["observer"]
+    assert good["rms_f"] < 0.5 * good["rms_f_reference"] and good["diverged"] is False

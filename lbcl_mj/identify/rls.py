@@ -9,6 +9,12 @@ velocity scale, is taken as known from the model: the structure, not the values)
 base parameters are identifiable; RLS copes (its covariance stays large along unexcited
 directions) and the comparison is on predictions, never on raw parameters.
 
+Forgetting: the recursion forgets with factor :data:`FORGET` per sample (a memory of
+1/(1 − λ) = 1000 samples, 10 s at 100 Hz), so that it can follow a plant that changes (a
+payload); without it the covariance shrinks for ever and the estimate cannot move
+(docs/diagnostics.md, "The rigid-body comparator", has the measured choice). A run whose f̂ is
+worse than :data:`DIVERGED_FACTOR` × f̂ ≡ 0 along the run is reported as diverged.
+
 Prediction: τ is affine in q̈, τ = M̂(q) q̈ + b̂(q, q̇) with b̂ = W(q, q̇, 0) p̂ and
 M̂ e_j = W(q, 0, e_j) p̂ − W(q, 0, 0) p̂; the learned drift is f̂ = −M̂⁻¹ b̂ (f̂ = 0 while M̂ is
 not positive definite, i.e. before enough data). Fed in closed loop the same data as the DNN
@@ -26,6 +32,8 @@ import pinocchio as pin
 from lbcl_mj._jit import entry
 
 Array = np.ndarray
+FORGET = 0.999  # forgetting factor per sample [-]
+DIVERGED_FACTOR = 10.0  # diverged: RMS ‖f − f̂‖ above this × f̂ ≡ 0's along the run [-]
 
 
 @dataclass(frozen=True)
@@ -154,7 +162,9 @@ def rls_steps(W: Array, tau: Array, active: Array, forget: float, p: Array, P: A
     at each ``active`` step, with the innovation covariance S = λ I + W P Wᵀ,
     K = P Wᵀ S⁻¹, p̂ ← p̂ + K (τ − W p̂), P ← (P − K W P) / λ (kept symmetric); W (K, n, P),
     τ (K, n). Returns (K, P): the estimate each step predicts with, before its own update.
-    Written as loops, S solved by its Cholesky factor: compiled, a step is ≈ 1 µs."""
+    Written as loops, S solved by its Cholesky factor; a step whose S is not numerically
+    positive definite (a pivot ≤ 0 or not finite: P has lost its definiteness) is skipped —
+    p̂ and P stay as they were."""
     K, n, m = W.shape
     out = np.empty((K, m))
     PWt, gain, S, e = np.empty((m, n)), np.empty((m, n)), np.empty((n, n)), np.empty(n)
@@ -179,16 +189,22 @@ def rls_steps(W: Array, tau: Array, active: Array, forget: float, p: Array, P: A
             for j in range(m):
                 acc -= Wk[r, j] * p[j]
             e[r] = acc
+        definite = True
         for c in range(n):  # S ← its Cholesky factor, in place
             d = S[c, c]
             for j in range(c):
                 d -= S[c, j] * S[c, j]
+            if not d > 0.0 or not np.isfinite(d):
+                definite = False
+                break
             S[c, c] = np.sqrt(d)
             for r in range(c + 1, n):
                 acc = S[r, c]
                 for j in range(c):
                     acc -= S[r, j] * S[c, j]
                 S[r, c] = acc / S[c, c]
+        if not definite:
+            continue
         for i in range(m):  # K = P Wᵀ S⁻¹: row i solves S x = (P Wᵀ)_i
             for r in range(n):
                 acc = PWt[i, r]
@@ -220,7 +236,7 @@ def rls_comparator(
     t_delta: float,
     X_ot: Array,
     f_ot: Array,
-    forget: float = 1.0,
+    forget: float = FORGET,
     off_every: int = 10,
     exact: bool = False,
     traj: Regressors | None = None,
@@ -250,11 +266,15 @@ def rls_comparator(
     off = _offtraj_errors(offtraj, f_ot, history, off_every)
     late = t >= 0.5 * t[-1]
     rms = lambda a: float(np.sqrt(np.mean(a**2)))  # noqa: E731
+    zero = rms(np.linalg.norm(series["f"], axis=1))  # f̂ ≡ 0 along the run
     return {
         "rms_f": rms(on),
         "rms_f_offtraj": rms(off),
         "rms_f_late": rms(on[late]),
         "rms_f_offtraj_late": rms(off[late]),
+        "rms_f_reference": zero,
+        "forget": forget,
+        "diverged": not rms(on) <= DIVERGED_FACTOR * zero,  # NaN counts as diverged
         "params": st.p,
     }
 

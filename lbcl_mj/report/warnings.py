@@ -23,3 +23,13 @@ def invalid_truth(count: int, total: int, worst: float) -> str:
         f"{count} of {total} runs have a truth residual above their tolerance (worst "
         f"{worst:.3g} rad/s²): their f-errors are not a valid score"
     )
+
+
+def comparator_divergence(scores: dict) -> str:
+    """Why the rigid-body comparator's run counts as diverged (identify/rls.py)."""
+    from lbcl_mj.identify.rls import DIVERGED_FACTOR
+
+    return (
+        f"RMS ‖f − f̂‖ = {scores['rms_f']:.4g} rad/s² along the run, above {DIVERGED_FACTOR:g} × "
+        f"f̂ ≡ 0's {scores['rms_f_reference']:.4g}"
+    )
