@@ -16,6 +16,7 @@ from lbcl_mj.cli import main
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import MujocoPlant
 from lbcl_mj.report.compare import ROWS, write_comparison
+from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.studies.compare import compare
 
@@ -155,8 +156,16 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
     assert set(data["runs"]) == {"alg1", "alg2", "baseline"} and data["truth_residual_max"] <= 1e-9
-    held = data["fair"]["baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"]["baseline"]
-    assert len(held) == 1 and set(data["fair"]["dither off (γ3 = 0)"]) == {"alg1", "baseline"}
+    assert set(data["fair"]) == {"dither off (γ3 = 0)"}  # the matched-gain variant is gone
+    assert set(data["fair"]["dither off (γ3 = 0)"]) == {"alg1", "baseline"}
+    tuning = data["tuning"]  # from the file's [tuned]: no scan on a first comparison
+    assert tuning["source"] == "scenario" and "## Each law as published and tuned" in md
+    assert "each law tuned (its own Γ(0) scale" in md
+    for law in ("alg2", "baseline"):  # each tuned row is the law's run at its tuned Γ(0)
+        c = tuning["scale"][law]
+        direct = run(load_scenario(short(tmp_path, 3.0), {"gains.Gamma0": c}), law, 0)[0]
+        assert data["tuned"][law][0]["rms_f"] == direct.metrics["rms_f"]
+        assert data["tuned"][law][0]["f_band0"] == direct.metrics["f_band0"]
     assert (out / "results.csv").read_text().count("\n") == 1 + 3 * len(ROWS)
     assert len(figures) == 7 and all(p.stat().st_size > 10_000 for p in figures)
     rows, _ = rows_by_entity(out / "recording.rrd")

@@ -320,6 +320,31 @@ def _adapt(sub) -> None:
     )
 
 
+def _tune(sub) -> None:
+    t = sub.add_parser(
+        "tune",
+        help="the tuning protocol: each law's Γ(0) scale by one scan on seeds 1000–1002",
+        description="Every law's adaptation gain Γ(0) = c·gains.Gamma0 chosen by the same scan "
+        "(c = 0.1 … 316, half-decade steps) on the tuning seeds 1000–1002, minimising the "
+        "end-of-run near-data error relative to f̂ ≡ 0 (studies/tune.py). Cached per "
+        "scenario; --write stores it in the scenario file's [tuned] section. On this 2-core "
+        "machine ≈ 1 min for an arm scenario's three laws (72 runs of 100 s).",
+    )
+    t.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
+    t.add_argument(
+        "--laws", type=law_list, default=None, help="comma-separated laws (default: every one)"
+    )
+    t.add_argument("--out", type=Path, help="output folder (default: out/tune/NAME)")
+    t.add_argument(
+        "--write", action="store_true", help="store the result in the scenario file's [tuned]"
+    )
+    t.add_argument("--rescan", action="store_true", help="scan again even when cached")
+    t.add_argument(
+        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
+    )
+    _scenario_options(t)
+
+
 def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
@@ -349,6 +374,7 @@ EXAMPLES = {
     "robustness-study": "lbcl-mj robustness-study --seeds 10",
     "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --torque-limit 87",
     "compile": "lbcl-mj compile",
+    "tune": "lbcl-mj tune arm/circular",
 }
 
 
@@ -372,7 +398,7 @@ def parser() -> Parser:
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
         "check-truth, ablation, stack-study, excitation-study, robustness-study, "
-        "adapt, compile",
+        "adapt, tune, compile",
         epilog="`lbcl-mj COMMAND --help` for a command's options, defaults and an example; "
         "`python -m lbcl_mj` is the same command",
     )
@@ -386,6 +412,7 @@ def parser() -> Parser:
     _excitation(sub)
     _robustness(sub)
     _adapt(sub)
+    _tune(sub)
     _compile(sub)
     _habits(sub)
     return p

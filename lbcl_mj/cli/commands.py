@@ -242,7 +242,26 @@ def cmd_compare(args: argparse.Namespace) -> int:
         + ("" if args.no_rrd else ", recording.rrd")
     )
     print(phases.summary())
-    return _invalid_exit([m for ms in cmp.runs.values() for m in ms])
+    return _comparator_exit(cmp.oracle.get("rls")) or _invalid_exit(
+        [m for ms in cmp.runs.values() for m in ms]
+    )
+
+
+DIVERGED = 3
+
+
+def _comparator_exit(rls: dict | None) -> int:
+    """3 (and one line each) when the rigid-body comparator diverged (identify/rls.py)."""
+    from lbcl_mj.report.warnings import comparator_divergence
+
+    bad = [kind for kind in ("observer", "exact") if rls and rls[kind].get("diverged")]
+    for kind in bad:
+        print(
+            f"lbcl-mj: the rigid-body comparator diverged ({kind} q̈): "
+            f"{comparator_divergence(rls[kind])}",
+            file=sys.stderr,
+        )
+    return DIVERGED if bad else 0
 
 
 def _invalid_exit(metrics: list[dict]) -> int:
@@ -444,6 +463,35 @@ def cmd_adapt(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_tune(args: argparse.Namespace) -> int:
+    from lbcl_mj.report.tuning import write_tuning
+    from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.studies.tune import tune, write_tuned
+
+    changes = _changes(args)
+    sc = load_scenario(args.scenario, changes)
+    if args.write and changes:
+        from lbcl_mj.errors import ConfigError
+
+        raise ConfigError(
+            "--write stores the tuning of the file as it is: drop --set/--duration, or copy "
+            "the file and change it there"
+        )
+    out = make_output_dir(args.out or Path("out/tune") / sc.name, "--out")
+    _notes(sc, args)
+    tuning = tune(args.scenario, args.laws, args.workers, _quiet(args), changes, not args.rescan)
+    text = write_tuning(tuning, out, sc.name)
+    if not args.quiet:
+        print(text)
+    chosen = ", ".join(f"{law} c = {tuning.scale[law]:g}" for law in tuning.laws)
+    print(f"{sc.name}: {chosen} ({'from the cache' if tuning.source == 'cache' else 'scanned'})")
+    if args.write:
+        write_tuned(Path(args.scenario), tuning)
+        print(f"wrote [tuned] into {args.scenario}")
+    print(f"wrote {out}/tuning.md, tuning.json, tuning.csv")
+    return 0
+
+
 def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
@@ -479,5 +527,6 @@ COMMANDS = {
     "excitation-study": cmd_excitation_study,
     "robustness-study": cmd_robustness_study,
     "adapt": cmd_adapt,
+    "tune": cmd_tune,
     "compile": cmd_compile,
 }

@@ -24,9 +24,9 @@ from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
 from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel
 from lbcl_mj.report.recording import levels_of, write_recording
-from lbcl_mj.report.warnings import worse_than_zero
+from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
-from lbcl_mj.studies.compare import DITHER_OFF, MATCHED, Comparison
+from lbcl_mj.studies.compare import DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
 from lbcl_mj.studies.stats import Stat, law_stats, median, paired_improvement
 
@@ -170,6 +170,8 @@ def write_comparison(
         "environment": environment(),
         "oracle": cmp.oracle,
         "fair": cmp.fair,
+        "tuned": cmp.tuned,
+        "tuning": cmp.tuning,
         "dither_alignment": cmp.dither_alignment,
         "phases_s": ph.durations,
     }
@@ -276,8 +278,8 @@ def _distances(per_law: dict[str, dict[str, Any]]) -> str:
 
 
 def _fair_lines(cmp: Comparison) -> list[str]:
-    """The headline beside the variants that judge it: dither off, the baseline's gain held at
-    Algorithm 1's final scale; and how much of the baseline's weight change is the dither's."""
+    """The headline beside the variants that judge it: dither off, and every law tuned; and
+    how much of the baseline's weight change is the dither's."""
     runs, fair = cmp.runs, cmp.fair
     if "alg1" not in runs:
         return []
@@ -285,14 +287,13 @@ def _fair_lines(cmp: Comparison) -> list[str]:
     off = fair.get(DITHER_OFF, {})
     if off:
         rows.append((DITHER_OFF, off["alg1"], off[BASELINE]))
-    if MATCHED in fair:
-        rows.append((MATCHED, runs["alg1"], fair[MATCHED][BASELINE]))
+    if cmp.tuned:
+        rows.append((TUNED, cmp.tuned["alg1"], cmp.tuned[BASELINE]))
     out = [
         "## Fair comparisons",
         "",
-        "Algorithm 1 against the baseline as run, with the dither off for both, and against a "
-        "baseline whose gain is held at the scale Algorithm 1's Γ ended with (Γ ≡ √(λmin λmax) "
-        "of Algorithm 1's Γ(T), same seed, β = 0). RMS ‖f − f̂‖ on / off the trajectory "
+        "Algorithm 1 against the baseline as run, with the dither off for both, and with each "
+        "law at its own tuned Γ(0) scale (the section above). RMS ‖f − f̂‖ on / off the trajectory "
         "[rad/s²] (median over seeds); improvement: paired by seed, median and bootstrap 95 % "
         "interval.",
         "",
@@ -324,6 +325,68 @@ def _fair_lines(cmp: Comparison) -> list[str]:
         f"dither's direction 1_ρ (|cos|, median over seeds): {verdict}."
     )
     return [*out, "", sentence, ""]
+
+
+TUNED_ROWS = (  # (metric, words): what the tuned section compares
+    ("f_band0", "near the data (band ≤ 0.1) at T"),
+    ("f_band_omega", "over Ω at T"),
+    ("rms_f", "RMS ‖f − f̂‖ along the run"),
+)
+
+
+def _tuned_lines(cmp: Comparison) -> list[str]:
+    """Each law as published and tuned (studies/tune.py): its chosen Γ(0) scale, its errors
+    both ways, and every law's improvement over the baseline when both are tuned."""
+    if not cmp.tuned or cmp.tuning is None:
+        return []
+    tu, runs, tuned = cmp.tuning, cmp.runs, cmp.tuned
+    where = {
+        "scenario": "the scenario file's [tuned] section",
+        "cache": "the tuning cache",
+        "scan": "a scan run now (cached)",
+    }[tu["source"]]
+    out = [
+        "## Each law as published and tuned",
+        "",
+        f"Every law's Γ(0) = c·Gamma0 chosen by the same protocol (studies/tune.py, protocol "
+        f"{tu['protocol']}: c on {number(min(tu['grid']), '.3g')} … "
+        f"{number(max(tu['grid']), '.3g')} in half-decade steps, tuning seeds "
+        f"{', '.join(map(str, tu['seeds']))}, criterion {tu['criterion']}); from {where}. The "
+        "feedback gains stay the scenario's. Errors of f̂ [rad/s²], published → tuned, median "
+        "over seeds.",
+        "",
+        "| law | tuned c | " + " | ".join(w for _, w in TUNED_ROWS) + " |",
+        "|---|---|" + "---|" * len(TUNED_ROWS),
+    ]
+    for law in runs:
+        c = tu["scale"][law]
+        edge = " (grid edge)" if c in (min(tu["grid"]), max(tu["grid"])) else ""
+        cells = [
+            f"{number(median([m[k] for m in runs[law]]), '.3g')} → "
+            f"{number(median([m[k] for m in tuned[law]]), '.3g')}"
+            for k, _ in TUNED_ROWS
+        ]
+        out.append(f"| {_label(law)} | {c:g}{edge} | " + " | ".join(cells) + " |")
+    out += [
+        "",
+        "Improvement over the tuned baseline, both tuned (paired by seed, median and bootstrap "
+        "95 % interval):",
+        "",
+        "| law | " + " | ".join(w for _, w in TUNED_ROWS) + " |",
+        "|---|" + "---|" * len(TUNED_ROWS),
+    ]
+    for law in [law for law in runs if law != BASELINE]:
+        cells = []
+        for key, _ in TUNED_ROWS:
+            g = paired_improvement(
+                [m[key] for m in tuned[law]],
+                [m[key] for m in tuned[BASELINE]],
+                np.random.default_rng(0),
+            )
+            ci = f" ({percent(g['lo'], 0)}–{percent(g['hi'], 0)})" if g["n"] > 1 else ""
+            cells.append(percent(g["median"]) + ci)
+        out.append(f"| {_label(law)} | " + " | ".join(cells) + " |")
+    return [*out, ""]
 
 
 def _band_lines(cmp: Comparison) -> list[str]:
@@ -414,7 +477,14 @@ def _rls_lines(orc: dict[str, Any]) -> list[str]:
         f"second half (rad/s²). The same with the exact q̈ = f + u instead of the observer's: "
         f"{_pair(rls['exact'])}, second half {_pair(rls['exact'], '_late')} — the regressor "
         "multiplies q̈ by the inertial parameters, so the observer's error biases RLS, and the "
-        "first estimates after t_Δ (few samples, M̂ barely positive definite) can be far off.",
+        "first estimates after t_Δ (few samples, M̂ barely positive definite) can be far off. "
+        f"Forgetting factor {rls['observer'].get('forget', 1.0):g} per sample.",
+        *[
+            f"\n**The comparator DIVERGED** ({kind} q̈): {comparator_divergence(rls[kind])} — "
+            "its numbers are not a fit."
+            for kind in ("observer", "exact")
+            if rls[kind].get("diverged")
+        ],
     ]
 
 
@@ -624,6 +694,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         "",
         *_event_lines(sc, runs),
         *_band_lines(cmp),
+        *_tuned_lines(cmp),
         *_fair_lines(cmp),
     ]
     if figures:

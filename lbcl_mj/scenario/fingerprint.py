@@ -17,7 +17,9 @@ from lbcl_mj.plant.mjcf import flatten
 from lbcl_mj.scenario.parse import load_scenario
 from lbcl_mj.scenario.schema import Scenario
 
-IGNORED = ("source", "notes", "changes")  # where it came from (the values hold the changes)
+# where it came from (the values hold the changes), and the tuned gains, which change no run
+# of the file (schema.TunedConfig): writing them keeps every cache and sweep result valid
+IGNORED = ("source", "notes", "changes", "tuned")
 
 
 def fingerprint(scenario: str | Path | Scenario, ignore: Iterable[str] = ()) -> str:

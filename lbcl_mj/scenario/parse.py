@@ -20,6 +20,7 @@ from typing import Any
 
 from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError, ScenarioError, one_line
+from lbcl_mj.laws.family import law_names
 from lbcl_mj.observer import settling_time
 from lbcl_mj.scenario.fit import fit_to_model
 from lbcl_mj.scenario.schema import NOT_FROM_TOML, RENAMED, Scenario
@@ -244,6 +245,24 @@ def _check_events(sc: Scenario, path: str) -> None:
         )
 
 
+def _check_tuned(sc: Scenario, path: str) -> None:
+    """[tuned] as ``lbcl-mj tune --write`` writes it: one positive scale per registered law."""
+    tu = sc.tuned
+    if len(tu.scale) != len(tu.laws):
+        raise ScenarioError(
+            path,
+            "tuned.scale",
+            f"expected one scale per law of tuned.laws ({len(tu.laws)}), got {len(tu.scale)}",
+        )
+    unknown = [law for law in tu.laws if law not in law_names()]
+    if unknown:
+        raise ScenarioError(
+            path, "tuned.laws", f"unknown law {unknown[0]!r}; expected some of {law_names()}"
+        )
+    if any(not v > 0 for v in tu.scale):
+        raise ScenarioError(path, "tuned.scale", f"every scale must be > 0, got {tu.scale}")
+
+
 def _check_consistency(sc: Scenario, path: str) -> None:
     """The name (it becomes part of output paths), and rules that tie two keys together."""
     if not NAME.fullmatch(sc.name) or ".." in sc.name:
@@ -282,6 +301,7 @@ def _check_consistency(sc: Scenario, path: str) -> None:
             f"shorter than the run ({sc.sim.duration:g} s)",
         )
     _check_events(sc, path)
+    _check_tuned(sc, path)
     edges = sc.metrics.band_edges
     if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
         raise ScenarioError(

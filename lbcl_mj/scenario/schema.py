@@ -222,6 +222,20 @@ class RegressionConfig:  # the regression setting of Sec. II (lbcl_mj/regression
 
 
 @dataclass(frozen=True)
+class TunedConfig:
+    """Each law's adaptation gain as the tuning protocol chose it (``lbcl-mj tune --write``,
+    studies/tune.py): Γ(0) = scale·gains.Gamma0 for ``laws[i]``. Written by the tool, not by
+    hand; it changes no run of the file — only the "tuned" rows of a comparison read it.
+    ``protocol = 0``: not tuned (the comparison tunes on first use and caches the result)."""
+
+    protocol: int = _opt(0, ge=0)  # the protocol's version that wrote it (0: not tuned)
+    criterion: str = ""  # what the scan minimised (studies/tune.py, CRITERION)
+    seeds: list[int] = _opt([], item_ge=0)  # the tuning seeds (never the reporting ones)
+    laws: list[str] = _opt([])  # the laws tuned, in order
+    scale: list[float] = _opt([], item_ge=0)  # Γ(0) / gains.Gamma0 chosen for laws[i] [-]
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str = "scenario"
     description: str = ""
@@ -243,6 +257,7 @@ class Scenario:
     metrics: MetricsConfig = field(default_factory=MetricsConfig)
     oracle: OracleConfig = field(default_factory=OracleConfig)
     regression: RegressionConfig = field(default_factory=RegressionConfig)
+    tuned: TunedConfig = field(default_factory=TunedConfig)
     source: str = field(default="<defaults>", compare=False)  # the file it came from
     base_dir: str = field(default=".", compare=False)  # resolves relative paths
     notes: tuple[str, ...] = field(default=(), compare=False)  # what loading decided

@@ -1,7 +1,9 @@
 """The comparison study (``lbcl-mj compare``): every law on one scenario from the same θ̂(0)
-per seed, the oracles θ* and θ*_traj beside them, and the rigid-body comparator on an arm —
-the runs, the fair-comparison variants, the comparator and the oracle fits on one pool, each
-started as soon as what it needs is in (:class:`Plan`).
+per seed, each also tuned (its Γ(0) scale chosen by the tuning protocol, studies/tune.py),
+the oracles θ* and θ*_traj beside them, and the rigid-body comparator on an arm — the runs,
+the fair-comparison variants, the comparator and the oracle fits on one pool, each started as
+soon as what it needs is in (:class:`Plan`). The tuning comes from the scenario's [tuned]
+section or the cache; a scenario with neither is tuned first, once (then cached).
 
 Returns a :class:`Comparison` — numbers only; ``report/compare.py`` writes it (report.md,
 results.json/csv, figures, recording). The laws are the registered ones
@@ -12,7 +14,7 @@ median [IQR] over seeds and improvements are medians of per-seed paired improvem
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +33,8 @@ from lbcl_mj.sim import Setup, build, initial_theta
 from lbcl_mj.studies.jobs import Job, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
+from lbcl_mj.studies.tune import plan as tune_plan
+from lbcl_mj.studies.tune import tune, tuned_for
 
 Array = np.ndarray
 
@@ -48,6 +52,8 @@ class Comparison:
     truth_residual_max: float  # over every step of every run [rad/s²]
     fair: dict[str, dict[str, list[dict[str, Any]]]]  # variant → law → metrics per seed
     dither_alignment: list[float]  # per seed: the baseline's Δθ̂ against the dither's 1_ρ
+    tuned: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # law → per seed
+    tuning: dict[str, Any] | None = None  # the tuning used (studies/tune.Tuning.to_dict)
 
 
 def compare(
@@ -59,22 +65,32 @@ def compare(
     laws: tuple[str, ...] | None = None,
     changes: Mapping[str, Any] | None = None,
     meanwhile=None,
+    tuned: bool = True,
 ) -> Comparison:
     """Run the laws × seeds on one scenario (``changes``: dotted keys set as if the file said
     so, ``--set``), the fair-comparison variants, the rigid-body comparator (inside Algorithm
     1's first-seed run) and the oracle fits θ*, θ*_traj not yet cached — all on one pool, each
     started as soon as what it needs is in (:class:`Plan`); every phase announced and timed on
     ``phases``; ``meanwhile()``: the caller's own work, done while the pool runs (the CLI
-    loads its report's modules)."""
+    loads its report's modules); ``tuned``: also every law tuned (studies/tune.py), tuning
+    the scenario first when neither its file nor the cache has the tuning."""
     sc, ph = load_scenario(scenario, changes), phases or Phases()
     laws = tuple(laws or law_names())
     if BASELINE not in laws:
         laws = (*laws, BASELINE)  # every improvement is against it
-    plan = Plan(str(scenario), sc, list(seeds), laws)
-    tasks = plan.first()
     with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see studies/oracle.py
         with ph("start", "loading the compiled control step (compiling it the first time)"):
             warm_up(sc)
+        tuning = tuned_for(sc, laws) if tuned else None
+        if tuned and tuning is None:
+            runs = len(tune_plan(str(scenario), sc, laws))
+            with ph("tuning", f"the scenario is not tuned yet: {runs} runs, once (then cached)"):
+                tuning = tune(scenario, laws, workers, progress, changes)
+        overlap = sorted(set(seeds) & set(tuning.seeds)) if tuning else []
+        if overlap:
+            ph.note("start", f"seeds {overlap} are tuning seeds: their tuned rows are not fair")
+        plan = Plan(str(scenario), sc, list(seeds), laws, tuning)
+        tasks = plan.first()
         with ph("runs", plan.words()):
             results = run_jobs(tasks, workers, progress, plan.then, perform, meanwhile)
         if plan.fits:
@@ -94,8 +110,10 @@ def compare(
             orc = oracle_summary(setup, series, bands, first, fits, plan.cached, rls)
             alignment = dither_alignment(setup, seeds, baseline)
     fair = plan.fair(later)
+    tuned_runs = plan.tuned_metrics(later, runs)
     every = [m for ms in runs.values() for m in ms]
     every += [m for variant in fair.values() for ms in variant.values() for m in ms]
+    every += [m for ms in tuned_runs.values() for m in ms]
     residual = max(m["truth_residual_max"] for m in every)
     return Comparison(
         scenario=sc,
@@ -107,11 +125,13 @@ def compare(
         truth_residual_max=residual,
         fair=fair,
         dither_alignment=alignment,
+        tuned=tuned_runs,
+        tuning=None if tuning is None else tuning.to_dict(),
     )
 
 
 DITHER_OFF = "dither off (γ3 = 0)"
-MATCHED = "baseline with Γ ≡ Algorithm 1's final Γ scale (β = 0)"
+TUNED = "each law tuned (its own Γ(0) scale, studies/tune.py)"
 
 
 def perform(task: Job | OracleTask) -> Any:
@@ -121,15 +141,16 @@ def perform(task: Job | OracleTask) -> Any:
 
 class Plan:
     """What a comparison runs, and when. First: every law × seed (Algorithm 1's first-seed run
-    also runs the rigid-body comparator, on an arm), and Algorithm 1 and the baseline with the
-    dither off (γ3 = 0). Then, as results come in: per seed, the baseline with its gain held,
-    Γ ≡ s·I (Γ(0) = s·I, β = 0), s = √(λmin λmax) of Algorithm 1's Γ at the end of the same
-    seed — the gain scale Algorithm 1 ended with, so that the comparison is not one of step
-    sizes; and the oracle fits not yet cached, warm-started from the paper laws' θ̂(T) at the
+    also runs the rigid-body comparator, on an arm), Algorithm 1 and the baseline with the
+    dither off (γ3 = 0), and every law × seed tuned (Γ(0) at the scale the tuning chose; a
+    law whose tuned scale is the published one reuses its published run). Then, as results
+    come in: the oracle fits not yet cached, warm-started from the paper laws' θ̂(T) at the
     scenario's seed once those runs are in (at once, starting from runs of its own, when this
     comparison does not run them)."""
 
-    def __init__(self, scenario: str, sc: Scenario, seeds: list[int], laws: tuple[str, ...]):
+    def __init__(
+        self, scenario: str, sc: Scenario, seeds: list[int], laws: tuple[str, ...], tuning=None
+    ):
         self.scenario, self.sc, self.seeds, self.base = scenario, sc, seeds, sc.changes
         rigid = get_kind(sc.plant.kind).rigid_body
         self.runs = [
@@ -148,8 +169,13 @@ class Plan:
         self.dither_off = [
             Job(scenario, law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)
         ]
-        self.matched: list[Job] = []  # the baseline at Algorithm 1's final Γ scale, per seed
-        self.held = "alg1" in laws  # whether there is a final Γ scale to hold it at
+        self.tuning = tuning
+        self.tuned = [
+            Job(scenario, law, s, changes=(*self.base, *tuning.changes(law)))
+            for s in seeds
+            for law in laws
+            if tuning is not None and tuning.scale[law] != 1.0
+        ]
         self.cached = {r: fit for r in REGIONS if (fit := cached_oracle(sc, r)) is not None}
         self.waiting = (
             {law: None for law in WARM_LAWS}
@@ -161,7 +187,12 @@ class Plan:
     def first(self) -> list:
         """The tasks that need nothing: runs first, then the variants (and any oracle fit
         that waits for no run)."""
-        return [*self.runs, *self.dither_off, *([] if self.waiting else self._fits(None))]
+        return [
+            *self.runs,
+            *self.dither_off,
+            *self.tuned,
+            *([] if self.waiting else self._fits(None)),
+        ]
 
     def _fits(self, warm) -> list[OracleTask]:
         new = [
@@ -176,12 +207,6 @@ class Plan:
         if i >= len(self.runs):
             return []
         job, new = self.runs[i], []
-        if job.law == "alg1":
-            m = result["metrics"]
-            scale = float(np.sqrt(m["gamma_eig_min_final"] * m["gamma_eig_max_final"]))
-            gain = (*self.base, ("gains.Gamma0", scale), ("gains.beta", 0.0))
-            self.matched.append(Job(self.scenario, BASELINE, job.seed, changes=gain))
-            new.append(self.matched[-1])
         if job.seed == self.sc.seed and job.law in self.waiting and self.waiting[job.law] is None:
             self.waiting[job.law] = result["theta_final"]
             if all(v is not None for v in self.waiting.values()):
@@ -191,17 +216,29 @@ class Plan:
     def fair(self, results: dict) -> dict[str, dict[str, list[dict[str, Any]]]]:
         """The variants' metrics: label → law → per seed, in seed order."""
         out: dict[str, dict[str, list]] = {}
-        for label, jobs in ((DITHER_OFF, self.dither_off), (MATCHED, self.matched)):
-            for job in sorted(jobs, key=lambda j: self.seeds.index(j.seed)):
-                out.setdefault(label, {}).setdefault(job.law, []).append(results[job]["metrics"])
+        for job in sorted(self.dither_off, key=lambda j: self.seeds.index(j.seed)):
+            out.setdefault(DITHER_OFF, {}).setdefault(job.law, []).append(results[job]["metrics"])
         return out
+
+    def tuned_metrics(self, results: dict, published: dict) -> dict[str, list[dict[str, Any]]]:
+        """Every law tuned: law → metrics per seed, in seed order (the published run's where
+        the tuned scale is the published one); empty without a tuning."""
+        if self.tuning is None:
+            return {}
+        ran = {(j.law, j.seed): results[j]["metrics"] for j in self.tuned}
+        laws = dict.fromkeys(j.law for j in self.runs)
+        return {
+            law: [ran.get((law, s)) or published[law][k] for k, s in enumerate(self.seeds)]
+            for law in laws
+        }
 
     def words(self) -> str:
         laws = len({j.law for j in self.runs})
         plural = "s" * (len(self.seeds) > 1)
         parts = [
             f"{len(self.runs)} runs ({laws} laws × {len(self.seeds)} seed{plural})",
-            f"{len(self.dither_off) + len(self.seeds) * self.held} fair-comparison variants",
+            f"{len(self.dither_off)} dither-off variants",
+            f"{len(self.tuned)} tuned runs",
         ]
         if any(j.comparator for j in self.runs):
             parts.append("the rigid-body comparator")
