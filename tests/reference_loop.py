@@ -1,17 +1,21 @@
 """An independent reference loop: the paper's equations in plain NumPy, written from the paper
 (Secs. III–IV, VI) and docs/decisions.md — not from sim/step.py — as MuJoCo's ``rollout`` tests
 keep a Python ``py_rollout``. Only the plant (MuJoCo, with its truth's force) and the
-network's numpy path (``DNN(backend="numpy")``) are shared with the package."""
+models' numpy paths (``DNN(backend="numpy")``, ``RBF.reference``) are shared with the package.
+``stack.acceleration = "exact"`` (the oracle): each step's sample enters the stack one step
+later, with the q̈ MuJoCo reported for its physics step."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import types
 
 import numpy as np
 
 from lbcl_mj.laws import LINEARIZED, get_law
 from lbcl_mj.network import DNN
+from lbcl_mj.network.rbf import RBF
 from lbcl_mj.sim import build
 
 
@@ -45,15 +49,19 @@ def reference_loop(sc, law_name: str, theta0):
     k = law.gains(dataclasses.asdict(g))  # β, γ1, γ2, γ3 as the law uses them
     with build(sc, law_name) as setup:
         plant, fast = setup.plant, setup.net
-        net = DNN(
-            fast.n_in,
-            fast.widths,
-            fast.n_out,
-            sc.network.activation,
-            backend="numpy",
-            input_center=fast.in_center,
-            input_halfwidth=1 / fast.in_scale,
-        )  # Φ̃, raw
+        if law.model == "rbf":  # the same features, its NumPy path, raw (no output scale)
+            rbf = RBF(fast.centres, fast.halfwidth, fast.sigma, fast.n_out)
+            net = types.SimpleNamespace(forward_jacobian=rbf.reference)
+        else:
+            net = DNN(
+                fast.n_in,
+                fast.widths,
+                fast.n_out,
+                sc.network.activation,
+                backend="numpy",
+                input_center=fast.in_center,
+                input_halfwidth=1 / fast.in_scale,
+            )  # Φ̃, raw
         s, n, rho = fast.out_scale, fast.n_out, fast.rho
         dt, K = sc.sim.control_dt, setup.steps
         bar, eps = sc.projection.theta_bar, sc.projection.epsilon_frac * sc.projection.theta_bar**2
@@ -61,6 +69,7 @@ def reference_loop(sc, law_name: str, theta0):
         theta, G_inv = np.array(theta0, dtype=float), np.eye(rho) / g.Gamma0
         Gamma = np.linalg.inv(G_inv)
         samples, stack, since = [], [], 0
+        exact, last, qacc = sc.stack.acceleration == "exact", None, np.empty(n)
         rec = {key: [] for key in ("q", "u", "delta_hat", "theta")}
         for step in range(K):
             t = step * dt
@@ -109,11 +118,13 @@ def reference_loop(sc, law_name: str, theta0):
             theta = new
             r_hat = r_hat + dt * (delta - xd_dd + g.alpha1 * edot + g.alpha2 * r_tilde)
             integral = integral + dt * r_tilde  # r_obs_update, ∫r̃ by Euler (D4)
-            if t >= sc.stack.t_delta - 1e-9:  # the sample (X, u, Δ̂) after t_Δ
-                samples.append((X, u, delta))
+            sample = (X, u, delta) if not exact else last
+            if sample is not None and (t if not exact else t - dt) >= sc.stack.t_delta - 1e-9:
+                samples.append(sample)  # the sample (X, u, Δ̂) after t_Δ
                 since += 1
                 if since == sc.stack.refresh:
                     stack, since = samples[-sc.stack.window :], 0
             plant.apply(tau)
-            plant.advance(setup.substeps, np.empty(n))
+            plant.advance(setup.substeps, qacc)
+            last = (X, u, qacc.copy())  # this step's sample with MuJoCo's q̈ (the oracle)
     return {key: np.array(v) for key, v in rec.items()}

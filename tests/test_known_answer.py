@@ -85,3 +85,16 @@ def test_the_plant_is_the_network_and_algorithm_1_learns_it_near_the_data(networ
     assert gap.mean() < 0.2 * zero.mean()  # measured 0.096 against 0.78: near Φ(·, θ_true)
     base = run(sc, "baseline", 0)[0].metrics
     assert m["f_band0"] < base["f_band0"]  # and nearer than the baseline (0.074 vs 0.175)
+
+
+def test_with_the_exact_acceleration_the_law_alone_meets_the_target(network_kind):
+    """Where the error comes from: the same plant with the exact q̈ in the stack (the oracle
+    of ``stack.acceleration = "exact"``) — Algorithm 1's near-data error falls below 0.05 of
+    ‖f‖ (measured 0.024 at seed 0; 0.010 without σ-modification and dither), against the
+    whole system's 0.074 with the observer's Δ̂: the floor is the observer's, not the law's."""
+    sc = load_scenario(PAPER / "f1_circular.toml", {**MULTISINE, "stack.acceleration": "exact"})
+    assert any("DIAGNOSTIC (an oracle)" in note for note in sc.notes)
+    exact = run(sc, "alg1", 0)[0].metrics
+    observed = run(load_scenario(PAPER / "f1_circular.toml", MULTISINE), "alg1", 0)[0].metrics
+    rel = {k: m["f_band0"] / m["f_band0_zero"] for k, m in (("exact", exact), ("obs", observed))}
+    assert rel["exact"] < 0.05 and rel["exact"] < 0.5 * rel["obs"], rel

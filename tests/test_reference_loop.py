@@ -15,6 +15,12 @@ CASES = {
     "paper_alg1": (lambda: paper_scenario("f1_circular", 6.0), "alg1"),
     "paper_alg2": (lambda: paper_scenario("f2_sinusoid", 6.0), "alg2"),
     "arm_alg1": (lambda: arm_scenario("circular", 6.0), "alg1"),
+    "paper_rbf_cl": (lambda: paper_scenario("f1_circular", 6.0), "rbf_cl"),
+    "arm_rbf_cl": (lambda: arm_scenario("circular", 6.0), "rbf_cl"),
+    "paper_alg1_exact_acceleration": (
+        lambda: paper_scenario("f1_circular", 6.0, stack={"acceleration": "exact"}),
+        "alg1",
+    ),
 }
 TOL = 1e-9  # accumulated round-off of 600 steps (a different Γ inverse, tanh from one exp)
 

@@ -24,6 +24,7 @@ from lbcl_mj.errors import ConfigError
 RESIDUALS = ("output", "linearized")  # ε_i's prediction: Φ(X_i, θ̂), or Φ′(X_i, θ̂) θ̂
 OUTPUT, LINEARIZED = range(len(RESIDUALS))  # the compiled ids (laws/update.residuals)
 GAINS = ("beta", "gamma1", "gamma2", "gamma3")  # the gains a law may set itself
+MODELS = ("dnn", "rbf")  # the function approximator a law adapts: the DNN, or network/rbf.py
 BASELINE = "baseline"  # the law every improvement is measured against (D6)
 
 
@@ -39,13 +40,15 @@ class Law:
     color: str = "#000000"  # figures and recordings (hex RGB)
     dash: str = "-"  # matplotlib line style
     paper: bool = False  # one of the paper's three (Tables I and II; the oracle's warm starts)
+    model: str = "dnn"  # of MODELS: the DNN Φ, or the Gaussian RBF network (linear in θ)
 
     def __post_init__(self) -> None:
         unknown = sorted(set(dict(self.overrides)) - set(GAINS))
-        if unknown or not 0 <= self.residual < len(RESIDUALS):
+        if unknown or not 0 <= self.residual < len(RESIDUALS) or self.model not in MODELS:
             raise ConfigError(
-                f"law {self.name!r}: overrides must name gains of {GAINS} (got {unknown}) and "
-                f"residual must index {RESIDUALS} (got {self.residual})"
+                f"law {self.name!r}: overrides must name gains of {GAINS} (got {unknown}), "
+                f"residual must index {RESIDUALS} (got {self.residual}) and model be one of "
+                f"{MODELS} (got {self.model!r})"
             )
 
     @property
@@ -100,6 +103,12 @@ def paper_laws() -> tuple[str, ...]:
     return tuple(name for name, law in LAWS.items() if law.paper)
 
 
+def dnn_laws() -> tuple[str, ...]:
+    """The laws that adapt the DNN (whose θ̂ the oracle θ*, the symmetries and the weight
+    distances are about)."""
+    return tuple(name for name, law in LAWS.items() if law.model == "dnn")
+
+
 register(
     Law(
         name="alg1",
@@ -132,5 +141,16 @@ register(
         color="#7f7f7f",
         dash=":",
         paper=True,
+    )
+)
+register(
+    Law(
+        name="rbf_cl",
+        label="RBF-CL",
+        equation="Implementable_Update on a Gaussian RBF network (linear in θ; network/rbf.py)",
+        residual=OUTPUT,  # Φ linear in θ: Φ(X_i, θ̂) = Φ′(X_i) θ̂, so OUTPUT = LINEARIZED
+        color="#2ca02c",
+        dash="-.",
+        model="rbf",
     )
 )

@@ -29,6 +29,7 @@ from numba.extending import intrinsic
 
 Array = np.ndarray
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
+RBF_ID = 3  # in the activation slot: the Gaussian RBF network's branch (network/rbf.py)
 
 
 LOG2E = 1.4426950408889634  # log2(e)
@@ -226,12 +227,50 @@ def activations(net, N: int, work: Array) -> Array:
     return work[: L * width * N].reshape((L, width, N))
 
 
+@jit(inline="never", error_model="numpy")
+def _rbf_into(X, theta, net, want_jac, work, phi, jt):
+    """The Gaussian RBF network of network/rbf.py: ψ_m(X_i) into ``work`` (M, N), Φ =
+    Wᵀψ ⊙ out_scale into ``phi`` and Φ′ = I_n ⊗ ψᵀ (scaled) into ``jt`` (ρ, n_out, N); ``net``
+    as ``RBF.kernel_args`` packs it (rows = [M], center the centres row by row, scale =
+    [1/h; 1/(2σ²)])."""
+    rows, cols, _, center, scale, out_scale = net
+    M, n_out, N, d = rows[0], cols[0], X.shape[0], X.shape[1]
+    half = scale[d]
+    psi = work[: M * N].reshape((M, N))
+    for m in range(M):
+        for i in range(N):
+            acc = 0.0
+            for k in range(d):
+                z = (X[i, k] - center[m * d + k]) * scale[k]
+                acc += z * z
+            psi[m, i] = np.exp(-half * acc)
+    for o in range(n_out):
+        for i in range(N):
+            acc = 0.0
+            for m in range(M):
+                acc += theta[o * M + m] * psi[m, i]
+            phi[i, o] = acc * out_scale[o]
+    if want_jac:
+        for r in range(M * n_out):
+            for o in range(n_out):
+                for i in range(N):
+                    jt[r, o, i] = 0.0
+        for o in range(n_out):
+            for m in range(M):
+                for i in range(N):
+                    jt[o * M + m, o, i] = psi[m, i] * out_scale[o]
+
+
 @jit
 def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
     """Φ into ``phi`` (N, n_out) and, if ``want_jac``, Φ′ transposed into ``jt``
     (ρ, n_out, N); ``work``: a flat array of at least :func:`work_size` numbers. ``net`` =
     (rows, cols, offsets, center, scale, out_scale) (``DNN.kernel_args``): the layer shapes
-    and the fixed scaling of dnn.py (c, s_in, s_out)."""
+    and the fixed scaling of dnn.py (c, s_in, s_out) — or, with ``act`` = :data:`RBF_ID`, the
+    RBF network's arrays in the same slots (:func:`_rbf_into`)."""
+    if act == RBF_ID:
+        _rbf_into(X, theta, net, want_jac, work, phi, jt)
+        return
     rows, cols, offsets, center, scale, out_scale = net
     N, L = X.shape[0], len(rows)
     n_out, width = cols[L - 1], max(rows.max(), cols.max())

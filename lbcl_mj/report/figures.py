@@ -137,8 +137,10 @@ def _error_fig(runs, title: str, floors: dict | None = None) -> plt.Figure:
 
 
 def _theta_fig(runs, title: str) -> plt.Figure:
-    """‖θ̂‖ and each layer's; the legend in the spare panel, never over a curve."""
-    layers = next(iter(runs.values()))["theta_layer_norm"].shape[1]
+    """‖θ̂‖ and each layer's (the DNN's laws; a model of one block, the RBF comparator, in
+    the ‖θ̂‖ panel only); the legend in the spare panel, never over a curve."""
+    layers = max(s["theta_layer_norm"].shape[1] for s in runs.values())
+    layered = {law: s for law, s in runs.items() if s["theta_layer_norm"].shape[1] == layers}
     cols = 2
     rows = (layers + 1) // cols + 1  # one panel more than the curves: the legend's
     fig, axes = figure(rows, cols, title)
@@ -147,7 +149,7 @@ def _theta_fig(runs, title: str) -> plt.Figure:
     for layer in range(layers):
         lines(
             flat[layer + 1],
-            runs,
+            layered,
             lambda s, i=layer: s["theta_layer_norm"][:, i],
             "-",
             rf"$\|\mathrm{{vec}}(\hat{{V}}_{layer})\|$",

@@ -102,14 +102,19 @@ def _refuse_renamed(raw: dict[str, Any], path: str) -> None:
 
 def _label_diagnostics(sc: Scenario) -> Scenario:
     """Settings that are diagnostics, not the method, say so in the scenario's notes."""
-    if sc.stack.evaluate_at != "current_state":
-        return sc
-    note = (
-        "DIAGNOSTIC: stack.evaluate_at = 'current_state' evaluates every stack point at "
-        "the current state (the bug of the authors' group's later code), not the paper's "
-        "law"
-    )
-    return dataclasses.replace(sc, notes=(*sc.notes, note))
+    notes = []
+    if sc.stack.evaluate_at == "current_state":
+        notes.append(
+            "DIAGNOSTIC: stack.evaluate_at = 'current_state' evaluates every stack point at "
+            "the current state (the bug of the authors' group's later code), not the paper's "
+            "law"
+        )
+    if sc.stack.acceleration == "exact":
+        notes.append(
+            "DIAGNOSTIC (an oracle): stack.acceleration = 'exact' gives the history stack "
+            "MuJoCo's true q̈ instead of the observer's estimate — never a headline"
+        )
+    return dataclasses.replace(sc, notes=(*sc.notes, *notes)) if notes else sc
 
 
 def _set_dotted(raw: dict[str, Any], key: str, value: Any) -> None:
@@ -302,6 +307,12 @@ def _check_consistency(sc: Scenario, path: str) -> None:
         )
     _check_events(sc, path)
     _check_tuned(sc, path)
+    if sc.stack.acceleration == "exact" and not sc.stack.reevaluate:
+        raise ScenarioError(
+            path,
+            "stack.acceleration",
+            "'exact' needs stack.reevaluate = true (the late sample has no stored Φ′)",
+        )
     edges = sc.metrics.band_edges
     if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
         raise ScenarioError(

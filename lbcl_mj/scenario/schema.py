@@ -132,6 +132,10 @@ class StackConfig:
     evaluate_at: str = _opt("samples", choices=("samples", "current_state"))
     refresh: int = _opt(5, ge=1)  # snapshot refresh period [samples]
     reevaluate: bool = True  # D5: Φ, Φ′ of the stack at the current θ̂
+    # the stack's acceleration: the observer's Δ̂ (the method), or "exact" — MuJoCo's true q̈
+    # of the sample's step, the sample entering one control step late: an oracle that splits
+    # the law's error from the observer's (docs/diagnostics.md), a labelled diagnostic
+    acceleration: str = _opt("observer", choices=("observer", "exact"))
 
 
 @dataclass(frozen=True)

@@ -113,6 +113,7 @@ def step_params(setup: Setup) -> step.StepParams:
         refresh=sc.stack.refresh,
         policy=POLICIES.index(sc.stack.policy),
         at_current_state=sc.stack.evaluate_at == "current_state",
+        exact_acc=sc.stack.acceleration == "exact",
         monitor_every=sc.metrics.monitor_every,
         rank_rtol=sc.metrics.rank_rtol,
         act=setup.net.act_id,
@@ -187,6 +188,7 @@ def simulate(
         stack = new_stack(sc.stack.window, sc.stack.refresh, width)
         raw_net = net.kernel_args(raw=True)  # Φ̃: the laws work on f / s (step.py)
         params, io = step_params(setup), plant.io()
+        qacc = np.full((K, net.n_out), np.nan)  # MuJoCo's q̈, per control step
         args = step.StepArgs(
             params,
             raw_net,
@@ -200,6 +202,7 @@ def simulate(
             stack,
             _work(setup, raw_net),
             rec,
+            qacc,
         )
         refresh = (
             stack,
@@ -220,7 +223,7 @@ def simulate(
             policy = specialized(maxmin_refresh, *refresh) if maxmin else None
             if compile_also is not None:
                 compile_also(setup)
-        qacc, clock = np.full((K, net.n_out), np.nan), np.full(K + 1, np.nan)
+        clock = np.full(K + 1, np.nan)
         qvel1 = np.full((K, net.n_out), np.nan)  # q̇ after each control step's first physics step
         code, k_done, interrupted = step.OK, 0, False
         change = setup.change.k if setup.change is not None else -1

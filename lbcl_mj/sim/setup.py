@@ -14,6 +14,7 @@ import numpy as np
 from lbcl_mj.laws import Law, get_law
 from lbcl_mj.network import DNN
 from lbcl_mj.network.init import draw_theta
+from lbcl_mj.network.rbf import RBF, RBF_POINTS, RBF_STREAM, rbf_for
 from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import MujocoPlant, PlantKind, open_plant
 from lbcl_mj.plant.kinds import Truth
@@ -30,7 +31,7 @@ F_SCALE_POINTS = 2000  # samples of Ω for output_scaling = "model"
 class Setup:
     scenario: Scenario
     law: Law
-    net: DNN
+    net: DNN | RBF  # the law's model (laws/family.py, Law.model)
     kind: PlantKind
     plant: MujocoPlant
     truth: Truth  # f(X), batched, for scoring
@@ -81,9 +82,12 @@ def offtraj_points(sc: Scenario, n_in: int, count: int | None = None, stream: in
     return rng.uniform(lo, hi, size=(count or m.offtraj_points, n_in))
 
 
-def initial_theta(sc: Scenario, net: DNN, seed: int) -> Array:
+def initial_theta(sc: Scenario, net: DNN | RBF, seed: int) -> Array:
     """θ̂(0) from ``default_rng(seed)`` as ``initial.theta_init`` says (network/init.py; shared
-    across laws)."""
+    across the DNN's laws); 0 for a model linear in θ (the RBF comparator starts at f̂ ≡ 0:
+    a random start of a linear model only adds error)."""
+    if getattr(net, "linear", False):
+        return np.zeros(net.rho)
     init = sc.initial
     return draw_theta(
         net, np.random.default_rng(seed), init.theta_init, init.theta_low, init.theta_high
@@ -106,10 +110,17 @@ def network_scaling(sc: Scenario, n: int, truth=None) -> dict[str, Array | None]
     return out
 
 
-def build_network(sc: Scenario, n: int = 2, truth=None) -> DNN:
-    """Φ of the scenario: 2n inputs, n outputs (``truth`` only for output_scaling = "model")."""
+def build_network(sc: Scenario, n: int = 2, truth=None, model: str = "dnn") -> DNN | RBF:
+    """Φ of the scenario: 2n inputs, n outputs (``truth`` only for output_scaling = "model");
+    ``model`` "rbf": the RBF comparator with as many weights as the DNN (network/rbf.py),
+    its centres fitted to Ω."""
     scaling = network_scaling(sc, n, truth) if truth is not None else {}
-    return DNN(2 * n, sc.network.widths, n, sc.network.activation, **scaling)
+    dnn = DNN(2 * n, sc.network.widths, n, sc.network.activation, **scaling)
+    if model == "dnn":
+        return dnn
+    lo, hi = box(sc, 2 * n)
+    points = offtraj_points(sc, 2 * n, RBF_POINTS, stream=RBF_STREAM)
+    return rbf_for(points, lo, hi, dnn.rho, n, scaling.get("output_scale"))
 
 
 def build(sc: Scenario, law_name: str | None = None) -> Setup:
@@ -130,7 +141,7 @@ def build(sc: Scenario, law_name: str | None = None) -> Setup:
 
 
 def _assemble(sc: Scenario, law: Law, plant) -> Setup:
-    net = build_network(sc, plant.sim.n, plant.truth)
+    net = build_network(sc, plant.sim.n, plant.truth, law.model)
     ref = sc.reference
     X_ot = offtraj_points(sc, net.n_in)
     ev, change = sc.events, None

@@ -9,7 +9,9 @@
   3. u (eq. u) and the input map τ = M(q)·u, clipped to the motors (plant/input_map.py);
   4. observer output r̃, Δ̂ (E1); the step's record (layout.py: true and measured state apart);
   5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
-     observer ← Euler step; the sample (X̂, u, Δ̂) enters the history stack once t ≥ t_Δ;
+     observer ← Euler step; the sample (X̂, u, Δ̂) enters the history stack once t ≥ t_Δ
+     (with ``stack.acceleration = "exact"``, an oracle: step k − 1's (X̂, u) with MuJoCo's q̈
+     of its physics step);
   6. τ to the motors (ctrl) as the drive applies it (sim/actuate.py; by default the command)
      and the events' disturbance torque (sim/events.py; by default none), held by the loop for
      control_dt (ZOH, D4).
@@ -79,7 +81,7 @@ from lbcl_mj.layout import (
     sample_x,
 )
 from lbcl_mj.network.gram import KRONECKER_MIN, kron_gram
-from lbcl_mj.network.kernel import activations, forward_jacobian_into
+from lbcl_mj.network.kernel import RBF_ID, activations, forward_jacobian_into
 from lbcl_mj.observer import (
     DELTA0,
     INTEGRAL,
@@ -127,6 +129,7 @@ class StepParams(NamedTuple):
     refresh: int  # stack snapshot period [samples]
     policy: int  # stack: index into history.POLICIES (window, maxmin)
     at_current_state: bool  # stack.evaluate_at = "current_state": the group's bug (diagnostic)
+    exact_acc: bool  # stack.acceleration = "exact": MuJoCo's q̈ in the stack (an oracle)
     monitor_every: int  # [steps]
     rank_rtol: float
     act: int  # activation id (network/kernel.py)
@@ -218,11 +221,11 @@ def stack_points(
 def stack_products(p: StepParams, net, Jt: Array, resid: Array, N: int, work: Work) -> Array:
     """S = Σ_i Φ̃′ᵢᵀΦ̃′ᵢ into ``work.S``, and Σ_i Φ̃′ᵢᵀ εᵢ (ρ,) returned, for Jt (ρ, n·N) and
     ε (n, N) in its column order: by the layers' Kronecker structure (network/gram.py) and one
-    product when the kernel has just evaluated the stack's N points at θ̂ (D5) and
-    ρ ≥ KRONECKER_MIN; else both from one rank-k update of [Jt; εᵀ]
+    product when the kernel has just evaluated the stack's N points at θ̂ (D5), ρ ≥
+    KRONECKER_MIN and the model is the DNN; else both from one rank-k update of [Jt; εᵀ]
     (excitation.information_and_sum), Jt's rows followed by ε's in ``work.jt``."""
     rho, m = Jt.shape
-    if _kernel_evaluates_stack(p) and rho >= KRONECKER_MIN:
+    if _kernel_evaluates_stack(p) and rho >= KRONECKER_MIN and p.act != RBF_ID:
         A = activations(net, N, work.kernel)
         kron_gram(net, A, Jt.reshape((rho, m // N, N)), work.gram, work.S)
         return Jt @ resid.reshape(m)
@@ -328,6 +331,7 @@ class StepArgs(NamedTuple):
     stack: Stack
     work: Work
     rec: Record
+    qacc: Array  # MuJoCo's q̈ per control step (K, n), written by the loop after each physics
 
 
 @entry
@@ -371,7 +375,13 @@ def control_step(k, a: StepArgs) -> int:
     st.obs[R_HAT], st.obs[INTEGRAL] = advance_form(
         st.obs[R_HAT], st.obs[INTEGRAL], r_tilde, delta_hat, xdd_d, edot, p.alpha1, p.alpha2, p.dt
     )
-    if after_t_delta(t, p.t_delta):
+    if p.exact_acc:  # the oracle: step k − 1's sample, with the q̈ its physics step had
+        if k > 0 and after_t_delta(t - p.dt, p.t_delta):
+            prev = rec.vec[k - 1]
+            X_prev = np.concatenate((prev[Q_MEAS], prev[QD_MEAS]))
+            row = sample_row(X_prev, prev[U], a.qacc[k - 1], phi_x[0], jt_x.T, p.reevaluate)
+            _record_sample(p, stack, row)
+    elif after_t_delta(t, p.t_delta):
         _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jt_x.T, p.reevaluate))
     if not np.all(np.isfinite(tau)):
         return NONFINITE_U

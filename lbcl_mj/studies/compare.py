@@ -23,13 +23,13 @@ from threadpoolctl import threadpool_limits
 
 from lbcl_mj.identify.bands import BandSet, band_metrics, function_distance
 from lbcl_mj.identify.oracle import REGIONS, floors
-from lbcl_mj.laws import BASELINE, law_names
+from lbcl_mj.laws import BASELINE, get_law, law_names
 from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant.kinds import get_kind
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
-from lbcl_mj.sim import Setup, build, initial_theta
+from lbcl_mj.sim import Setup, build, build_network, initial_theta
 from lbcl_mj.studies.jobs import Job, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
@@ -141,9 +141,10 @@ def perform(task: Job | OracleTask) -> Any:
 
 class Plan:
     """What a comparison runs, and when. First: every law × seed (Algorithm 1's first-seed run
-    also runs the rigid-body comparator, on an arm), Algorithm 1 and the baseline with the
-    dither off (γ3 = 0), and every law × seed tuned (Γ(0) at the scale the tuning chose; a
-    law whose tuned scale is the published one reuses its published run). Then, as results
+    also runs the rigid-body comparator, on an arm), Algorithm 1, the baseline and every
+    comparator (a law not of the paper's three) with the dither off (γ3 = 0), and every
+    law × seed tuned (Γ(0) at the scale the tuning chose; a law whose tuned scale is the
+    published one reuses its published run). Then, as results
     come in: the oracle fits not yet cached, warm-started from the paper laws' θ̂(T) at the
     scenario's seed once those runs are in (at once, starting from runs of its own, when this
     comparison does not run them)."""
@@ -166,9 +167,8 @@ class Plan:
             for law in laws
         ]
         off = (*self.base, ("gains.gamma3", 0.0))
-        self.dither_off = [
-            Job(scenario, law, s, changes=off) for s in seeds for law in ("alg1", BASELINE)
-        ]
+        judged = [law for law in laws if law in ("alg1", BASELINE) or not get_law(law).paper]
+        self.dither_off = [Job(scenario, law, s, changes=off) for s in seeds for law in judged]
         self.tuning = tuning
         self.tuned = [
             Job(scenario, law, s, changes=(*self.base, *tuning.changes(law)))
@@ -289,11 +289,14 @@ def oracle_summary(
     rigid-body comparator's scores (``rls``, None off an arm);
     ``first``: the laws' θ̂(T) at the first seed, for the distances ‖θ̂(T) − θ*‖."""
     fit, fit_t = (fits[r] for r in REGIONS)
+    models = {law: _model(setup, law) for law in series}
     per_law = {
-        law: _floors(setup, fit.theta, s, first[law], bands[law]) for law, s in series.items()
+        law: _floors(setup, fit.theta, s, first[law], bands[law], models[law])
+        for law, s in series.items()
     }
     per_traj = {
-        law: _floors(setup, fit_t.theta, s, first[law], bands[law]) for law, s in series.items()
+        law: _floors(setup, fit_t.theta, s, first[law], bands[law], models[law])
+        for law, s in series.items()
     }
     trajectory = {
         "theta": fit_t.theta,
@@ -315,19 +318,35 @@ def oracle_summary(
     }
 
 
-def _floors(setup: Setup, theta, series: dict, theta_final, bands: BandSet) -> dict[str, Any]:
+def _model(setup: Setup, law: str):
+    """The model ``law`` adapts when it is not the DNN (None for the DNN's laws)."""
+    model = get_law(law).model
+    if model == "dnn":
+        return None
+    n = setup.net.n_out
+    return build_network(setup.scenario, n, setup.truth, model)
+
+
+def _floors(
+    setup: Setup, theta, series: dict, theta_final, bands: BandSet, model=None
+) -> dict[str, Any]:
     """Φ(·, θ*)'s errors on the run's states, off the trajectory and by distance from the
     run's data (identify/bands.py); the function distance ‖Φ(·, θ̂(T)) − Φ(·, θ*)‖ per band
-    and over Ω (the identification measure); the weight distances ‖θ̂(T) − θ*‖, raw and
-    aligned over the network's symmetries (network/symmetry.py)."""
+    and over Ω (the identification measure) — f̂ of ``model`` when the law adapts another
+    model than the DNN (the RBF comparator); the weight distances ‖θ̂(T) − θ*‖, raw and
+    aligned over the network's symmetries (network/symmetry.py), for the DNN's laws only."""
     net = setup.net
     out: dict[str, Any] = floors(net, theta, series, setup.X_ot, setup.final_f_ot)
-    phi_star, phi_hat = net.forward(bands.X, theta), net.forward(bands.X, theta_final)
+    phi_star = net.forward(bands.X, theta)
+    phi_hat = (model or net).forward(bands.X, theta_final)
     out.update(band_metrics(bands, phi_star, prefix="oracle_band"))
     out["function_distance"], out["function_distance_omega"] = function_distance(
         bands, phi_hat, phi_star
     )
     out["band_edges"] = list(bands.edges)
+    if model is not None:  # another model's weights: no distance to θ* to speak of
+        out["theta_distance"] = out["theta_distance_aligned"] = None
+        return out
     out["theta_distance"] = float(np.linalg.norm(theta_final - theta))
     out["theta_distance_aligned"] = aligned_distance(net, theta_final, theta)
     return out

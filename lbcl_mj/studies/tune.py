@@ -27,6 +27,7 @@ tunes on its first run.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import re
@@ -169,11 +170,11 @@ def _save(sc: Scenario, tuning: Tuning) -> None:
         )
 
 
-def from_scenario(sc: Scenario, laws: Sequence[str]) -> Tuning | None:
+def from_scenario(sc: Scenario, laws: Sequence[str] = ()) -> Tuning | None:
     """The tuning the scenario file carries ([tuned], written by ``tune --write``), if it is of
     this protocol and covers ``laws``."""
     tu = sc.tuned
-    if tu.protocol != PROTOCOL or not set(laws) <= set(tu.laws):
+    if tu.protocol != PROTOCOL or not tu.laws or not set(laws) <= set(tu.laws):
         return None
     scale = dict(zip(tu.laws, tu.scale, strict=True))
     return Tuning(
@@ -239,26 +240,45 @@ def tune(
     sc = load_scenario(scenario, changes)
     laws = tuple(laws or law_names())
     protocol = tuple(seeds) == SEEDS and tuple(grid) == GRID
-    hit = cached_tuning(sc) if protocol and use_cache else None
+    hit = known(sc) if protocol and use_cache else None
     if hit is not None and set(laws) <= set(hit.laws):
         return hit
-    jobs = plan(str(scenario), sc, laws, seeds, grid)
+    todo = tuple(law for law in laws if hit is None or law not in hit.laws)
+    jobs = plan(str(scenario), sc, todo, seeds, grid)
     results = run_jobs(jobs, workers, progress)
-    tuning = gather(jobs, results, sc, laws, seeds, grid)
+    tuning = gather(jobs, results, sc, todo, seeds, grid)
+    if hit is not None:  # the laws the cache had, and the ones scanned now
+        tuning = merged(hit, tuning)
     if protocol:
         _save(sc, tuning)
     return tuning
 
 
+def merged(old: Tuning, new: Tuning) -> Tuning:
+    """``old``'s laws and ``new``'s in one tuning (same protocol, grid and seeds)."""
+    laws = (*old.laws, *(law for law in new.laws if law not in old.laws))
+    return dataclasses.replace(
+        new,
+        laws=laws,
+        per_seed={**old.per_seed, **new.per_seed},
+        scale={**old.scale, **new.scale},
+    )
+
+
+def known(sc: Scenario) -> Tuning | None:
+    """What is known of the tuning of ``sc`` without a scan: the file's [tuned] and the
+    cache's, merged (the file's choice wins for a law both have); None when neither has one."""
+    mine, cached = from_scenario(sc), cached_tuning(sc)
+    if mine is None or cached is None:
+        return mine or cached
+    return merged(cached, mine)
+
+
 def tuned_for(sc: Scenario, laws: Sequence[str]) -> Tuning | None:
-    """The tuning a comparison uses without running the scan: the file's [tuned], else the
-    cache's; None when neither covers ``laws``."""
-    found = from_scenario(sc, laws)
-    if found is None:
-        found = cached_tuning(sc)
-        if found is not None and not set(laws) <= set(found.laws):
-            found = None
-    return found
+    """The tuning a comparison uses without running the scan (:func:`known`); None when it
+    does not cover ``laws``."""
+    found = known(sc)
+    return found if found is not None and set(laws) <= set(found.laws) else None
 
 
 SECTION = re.compile(r"^\[tuned\][^\n]*\n(?:(?!\[)[^\n]*\n?)*", re.M)
