@@ -106,15 +106,19 @@ def run_metrics(series: dict[str, Array], t_delta: float, f_ot: Array) -> dict[s
     late = series["t"] >= 0.5 * (series["t"][-1] if len(f_err) else 0.0)
     out["rms_f_late"] = rms_norm(f_err[late])
     out["rms_f_offtraj_late"] = rms(series["f_off_err"][late])
+    out["rms_e_late"] = rms_norm(series["e"][late])  # tracking without the start's transient
+    out["rms_e_settled"] = rms_norm(series["e"][series["t"] >= SETTLED])
     out.update(_offtraj_extremes(series["t"], series["f_off_err"]))
     out["rel_f"] = ratio(out["rms_f"], out["rms_f_reference"])  # undefined for f ≡ 0
     out["rel_f_offtraj"] = ratio(out["rms_f_offtraj"], out["offtraj_f_reference"])
     return out
 
 
+SETTLED = 5.0  # [s]: rms_e_settled is RMS ‖e‖ from here on, after the initial transient
 RECOVERY_WINDOW = 1.0  # trailing RMS window of the recovery test [s]
 RECOVERY_SPAN = 5.0  # the spans "before" (just before the event) and "after" (the run's end) [s]
 RECOVERY_BAND = 1.2  # recovered: back within 20 % of the level before the event [-]
+NOTHING_TO_RECOVER = 0.9  # before the event at ≥ this × f̂ ≡ 0's error: nothing learned [-]
 
 
 def trailing_rms(t: Array, v: Array, window: float) -> Array:
@@ -128,10 +132,17 @@ def trailing_rms(t: Array, v: Array, window: float) -> Array:
 def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, float | None]:
     """Before and after an event at ``t_event`` (a payload, a disturbance's start): RMS of
     ‖f − f̂‖ (f of the moment) and of ‖e‖ over the 5 s before it and the run's last 5 s, the
-    peak of the 1-s trailing RMS of ‖f − f̂‖ after it, and the time to recover — from the event
-    to the first step whose 1-s window lies after it and whose RMS is within 20 % of the level
-    before (None: not recovered within the run; the shortest time it can report is the 1 s
-    window). The run reaches t_event (runs.finish checks)."""
+    peak of the 1-s trailing RMS of ‖f − f̂‖ after it, and two times, from the event:
+
+    - ``event_settled_s``: until the 1-s trailing RMS stays within 20 % of the level before to
+      the end of the run (None: not settled) — recovery;
+    - ``event_first_dip_s``: to the first step whose 1-s window lies after the event and is
+      within 20 % (None: never) — a first dip, which may not last (``event_recovery_s``, its
+      earlier name, kept with the same value for earlier results).
+
+    ``event_nothing_to_recover``: the error before the event was within 10 % of f̂ ≡ 0's
+    (RMS ‖f‖ there): the law had learned nothing to recover. The shortest time either can
+    report is the 1-s window. The run reaches t_event (runs.finish checks)."""
     t = series["t"]
     f_err = series["f"] - series["f_hat"]
     before = (t >= t_event - RECOVERY_SPAN) & (t < t_event)
@@ -139,7 +150,13 @@ def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, floa
     level = trailing_rms(t, f_err, RECOVERY_WINDOW)
     past = t >= t_event + RECOVERY_WINDOW - 1e-9
     pre = rms_norm(f_err[before])
-    back = np.flatnonzero(past & (level <= RECOVERY_BAND * pre))
+    within = past & (level <= RECOVERY_BAND * pre)
+    back = np.flatnonzero(within)
+    outside = np.flatnonzero(past & ~within)
+    first_in = outside[-1] + 1 if len(outside) else (np.flatnonzero(past)[0] if past.any() else 0)
+    settled = float(t[first_in] - t_event) if first_in < len(t) and within[-1] else None
+    dip = float(t[back[0]] - t_event) if len(back) else None
+    zero = rms_norm(series["f"][before])
     return {
         "event_t": float(t_event),
         "event_f_before": pre,
@@ -147,7 +164,10 @@ def recovery_metrics(series: dict[str, Array], t_event: float) -> dict[str, floa
         "event_f_peak": float(np.max(level[t >= t_event])) if np.any(t >= t_event) else math.nan,
         "event_e_before": rms_norm(series["e"][before]),
         "event_e_after": rms_norm(series["e"][after]),
-        "event_recovery_s": float(t[back[0]] - t_event) if len(back) else None,
+        "event_recovery_s": dip,
+        "event_first_dip_s": dip,
+        "event_settled_s": settled,
+        "event_nothing_to_recover": bool(pre >= NOTHING_TO_RECOVER * zero) if zero else True,
     }
 
 

@@ -138,6 +138,25 @@ def test_recovery_is_the_first_window_after_the_event_back_within_20_percent():
     never = dict(series, f=np.where(t < 10, 0.1, 0.5)[:, None])
     assert recovery_metrics(never, 10.0)["event_recovery_s"] is None
     np.testing.assert_allclose(trailing_rms(t, np.ones((len(t), 1)), 1.0), 1.0)
+    assert m["event_first_dip_s"] == m["event_recovery_s"] == m["event_settled_s"]
+    assert m["event_nothing_to_recover"]  # f̂ ≡ 0 here: the error before is f̂ ≡ 0's
+
+
+def test_settling_is_staying_within_20_percent_to_the_end_not_the_first_dip():
+    """A dip back at 13 s, a relapse from 15 to 17 s, back for good from 18 s: the first dip
+    is 3 s after the event, settling 8 s; a run that ends outside never settled."""
+    t = np.arange(0, 30, 0.01)
+    err = np.where((t >= 10) & (t < 12) | (t >= 15) & (t < 17), 1.0, 0.1)
+    f = np.full(len(t), 1.0)  # f̂ learned: the error before (0.1) is far below f̂ ≡ 0's (1)
+    series = {"t": t, "f": f[:, None], "f_hat": (f - err)[:, None], "e": err[:, None]}
+    m = recovery_metrics(series, 10.0)
+    assert m["event_first_dip_s"] == pytest.approx(3.0, abs=0.011)
+    assert m["event_settled_s"] == pytest.approx(8.0, abs=0.011)
+    assert m["event_nothing_to_recover"] is False
+    late = np.where((t >= 10) & (t < 12) | (t >= 29), 1.0, 0.1)
+    series["f_hat"] = (f - late)[:, None]
+    m = recovery_metrics(series, 10.0)
+    assert m["event_first_dip_s"] == pytest.approx(3.0, abs=0.011) and m["event_settled_s"] is None
 
 
 @pytest.mark.parametrize(
@@ -176,7 +195,7 @@ def test_the_compare_report_states_the_events_and_tabulates_the_recovery():
     assert "a payload of 2 kg on body 'forearm' at [0.25, 0.0, 0.0] m from t = 2 s" in words
     lines = "\n".join(_event_lines(sc, runs))
     assert "## After the event at t = 2 s" in lines
-    assert "| recovered within the run |" in lines
+    assert "| settled (within 20 % to the end) |" in lines and "| first dip within 20 % |" in lines
     plain = load_scenario(ARM / "circular.toml")
     assert events_words(plain) == "Events: none."
     nominal = {"alg1": [run(arm_scenario("circular", 1.0), "alg1", 0)[0].metrics]}

@@ -291,6 +291,21 @@ def _robustness(sub) -> None:
     )
 
 
+def _margin(sub) -> None:
+    _study(
+        sub,
+        "margin-study",
+        "k1 × sensing delay: the loop's phase margin and spectral radius beside each law's run",
+        "3",
+        "margin",
+        "The arm's circle for Algorithm 1, the baseline and the RBF comparator at k1 = 10, 20, "
+        "30, 40, 60 and a sensing delay of 0–3 control steps, beside the PD/filtered-error "
+        "loop's analytic phase margin and the exact discrete loop's spectral radius: where "
+        "delay breaks the loop (limit cycles, saturation), not learning. 180 runs of 100 s "
+        "at 3 seeds.",
+    )
+
+
 def _adapt(sub) -> None:
     a = sub.add_parser(
         "adapt",
@@ -372,6 +387,7 @@ EXAMPLES = {
     "stack-study": "lbcl-mj stack-study --seeds 10",
     "excitation-study": "lbcl-mj excitation-study --seeds 20",
     "robustness-study": "lbcl-mj robustness-study --seeds 10",
+    "margin-study": "lbcl-mj margin-study --seeds 3",
     "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --torque-limit 87",
     "compile": "lbcl-mj compile",
     "tune": "lbcl-mj tune arm/circular",
@@ -398,7 +414,7 @@ def parser() -> Parser:
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
         "check-truth, ablation, stack-study, excitation-study, robustness-study, "
-        "adapt, tune, compile",
+        "margin-study, adapt, tune, compile",
         epilog="`lbcl-mj COMMAND --help` for a command's options, defaults and an example; "
         "`python -m lbcl_mj` is the same command",
     )
@@ -411,6 +427,7 @@ def parser() -> Parser:
     _stack_study(sub)
     _excitation(sub)
     _robustness(sub)
+    _margin(sub)
     _adapt(sub)
     _tune(sub)
     _compile(sub)

@@ -157,11 +157,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.verbose:
         print(f"compile {m['compile_s']:.1f} s, loop {m['wall_s']:.2f} s", file=sys.stderr)
     if "event_t" in m:
-        back = m["event_recovery_s"]
+        settled, dip = m["event_settled_s"], m["event_first_dip_s"]
+        if m["event_nothing_to_recover"]:
+            verdict = "no learning to recover (the error before was within 10 % of f̂ ≡ 0's)"
+        else:
+            verdict = (f"settled in {settled:.3g} s" if settled is not None else "not settled") + (
+                f", first dip at {dip:.3g} s" if dip is not None else ", never back within 20 %"
+            )
         print(
             f"after the event at t = {m['event_t']:g} s: RMS ‖f − f̂‖ {num(m['event_f_before'])} "
             f"(5 s before) → peak {num(m['event_f_peak'])} → {num(m['event_f_after'])} (last "
-            "5 s); " + (f"recovered in {back:.3g} s" if back is not None else "not recovered")
+            f"5 s); {verdict}"
         )
     for warning in worse_than_zero(law, m):
         print(f"lbcl-mj: warning: {warning}", file=sys.stderr)
@@ -441,6 +447,13 @@ cmd_robustness_study = _plain_study(
 )
 
 
+cmd_margin_study = _plain_study(
+    "lbcl_mj.studies.margin:margin_study",
+    "lbcl_mj.report.margin:write_margin",
+    "margin",
+)
+
+
 def cmd_adapt(args: argparse.Namespace) -> int:
     from lbcl_mj.api import adapt
 
@@ -526,6 +539,7 @@ COMMANDS = {
     "stack-study": cmd_stack_study,
     "excitation-study": cmd_excitation_study,
     "robustness-study": cmd_robustness_study,
+    "margin-study": cmd_margin_study,
     "adapt": cmd_adapt,
     "tune": cmd_tune,
     "compile": cmd_compile,

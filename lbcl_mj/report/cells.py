@@ -75,10 +75,18 @@ def count(k: int, n: int, short: bool = False) -> str:
     return f"{k}/{n} (Wilson 95 %: {100 * lo:.0f}–{100 * hi:.0f} %)"
 
 
-def recovered(times: list[float | None], short: bool = False) -> str:
+def recovered(
+    times: list[float | None], short: bool = False, word: str = "recovered", nothing=None
+) -> str:
     """Runs that recovered after their event (None: not within the run), and their median
-    time to recover (metrics.recovery_metrics)."""
-    back = [t for t in times if t is not None]
+    time (metrics.recovery_metrics: ``event_settled_s``, or the first dip); ``nothing``: per
+    run, whether it had learned nothing to recover (said, not counted as a recovery)."""
+    nothing = nothing or [False] * len(times)
+    if all(nothing):
+        return f"no learning to recover ({len(times)}/{len(times)})"
+    back = [t for t, z in zip(times, nothing, strict=True) if t is not None and not z]
+    learned = sum(not z for z in nothing)
+    tail = f"; {len(times) - learned} with no learning to recover" if learned < len(times) else ""
     if not back:
-        return f"not recovered (0/{len(times)})"
-    return f"{count(len(back), len(times), short)}, median {float(np.median(back)):.3g} s"
+        return f"not {word} (0/{learned}){tail}"
+    return f"{count(len(back), learned, short)}, median {float(np.median(back)):.3g} s{tail}"

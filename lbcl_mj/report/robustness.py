@@ -14,6 +14,7 @@ import numpy as np
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered
+from lbcl_mj.studies.margin import LIMIT_CYCLE
 from lbcl_mj.studies.robustness import MAXMIN, RLS, VARIANTS, Robustness, row_name
 from lbcl_mj.studies.stats import median, paired_improvement
 
@@ -106,9 +107,18 @@ def document(study: Robustness) -> str:
 
     def failures(name: str, v: str) -> str:
         if v == RLS:
-            return "n/a"
-        ms = rows[name, v]
+            bad = sum(bool(m.get("diverged")) for m in study.rls[name])
+            return f"comparator diverged {count(bad, len(study.rls[name]), short=True)}"
+        ms, base = rows[name, v], rows[nominal, v]
         parts = [count(_diverged(ms), len(ms), short=True)]
+        cycles = sum(
+            not m["diverged"] and _ratio(m, b) > LIMIT_CYCLE for m, b in zip(ms, base, strict=True)
+        )
+        if cycles:
+            parts.append(f"limit cycle {cycles}/{len(ms)}")
+        sat = float(np.median([m.get("saturated_share", 0.0) for m in ms]))
+        if sat > 0:
+            parts.append(f"{percent(sat, 0)} saturated")
         if v != BASELINE:
             fe = sum(m["fe_time"] is not None for m in ms)
             parts.append("FE " + count(fe, len(ms), short=True))
@@ -117,7 +127,11 @@ def document(study: Robustness) -> str:
     def recovery(name: str, v: str) -> str:
         if v == RLS:
             return "n/a"
-        return recovered([m["event_recovery_s"] for m in rows[name, v]], short=True)
+        ms = rows[name, v]
+        nothing = [m.get("event_nothing_to_recover", False) for m in ms]
+        settled = recovered([m.get("event_settled_s") for m in ms], True, "settled", nothing)
+        dip = recovered([m.get("event_first_dip_s") for m in ms], True, "back", nothing)
+        return f"settled {settled}; first dip {dip}"
 
     def worse(name: str, v: str) -> str:
         return f"{degradation(_of(study, name, v), _of(study, nominal, v), _key(v)):.2f}×"
@@ -139,11 +153,18 @@ def document(study: Robustness) -> str:
             bands,
         ),
         *_table(study, "RMS tracking error ‖e‖ [rad]", tracking),
-        *_table(study, "Diverged runs; finite excitation reached (Wilson 95 %)", failures),
         *_table(
             study,
-            "Recovered after the payload (1-s RMS of ‖f − f̂‖ back within 20 % of its level "
-            "before; 1 s is the shortest the window reports)",
+            "Diverged runs; limit cycles (second-half RMS ‖e‖ above "
+            f"{LIMIT_CYCLE:g}× the nominal run's, not diverged); torque-saturated control steps "
+            "(median share); finite excitation reached (Wilson 95 %)",
+            failures,
+        ),
+        *_table(
+            study,
+            "Recovered after the payload: settled (1-s RMS of ‖f − f̂‖ back within 20 % of its "
+            "level before and staying there to the end) and the first dip within 20 % (which "
+            "may not last); 1 s is the shortest the window reports",
             recovery,
             only=lambda p: any(k == "events.payload_mass" for k, _ in p.changes),
         ),
@@ -158,6 +179,12 @@ def document(study: Robustness) -> str:
         *_verdicts(study),
     ]
     return "\n".join(out)
+
+
+def _ratio(m: dict, base: dict) -> float:
+    """Second-half RMS ‖e‖ of a run against the same seed's nominal run."""
+    a, b = m.get("rms_e_late"), base.get("rms_e_late")
+    return a / b if a is not None and b else float("nan")
 
 
 def _improvements(study: Robustness) -> list[str]:
