@@ -28,7 +28,14 @@ from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.studies.compare import DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
-from lbcl_mj.studies.stats import Stat, law_stats, median, paired_improvement
+from lbcl_mj.studies.stats import (
+    NOTHING_LEARNED,
+    Stat,
+    law_stats,
+    median,
+    nothing_learned,
+    paired_improvement,
+)
 
 # (metric, label, improvement row?). e_OT(t) = mean over X_OT of ‖f − f̂‖ at time t, the
 # off-trajectory error of the figures; its rows are its RMS over time (D6), min and final.
@@ -312,6 +319,20 @@ def _fair_lines(cmp: Comparison) -> list[str]:
             ci = f" ({percent(g['lo'], 0)}–{percent(g['hi'], 0)})" if g["n"] > 1 else ""
             cells.append(percent(g["median"]) + ci)
         out.append("| " + " | ".join(cells) + " |")
+    for law in [law for law in off if not get_law(law).paper and law in runs]:
+        on_, off_ = runs[law], off[law]
+        words = [
+            f"{w} {number(median([m[k] for m in on_]), '.3g')} → "
+            f"{number(median([m[k] for m in off_]), '.3g')}"
+            for k, w in (("f_band0", "near the data"), ("f_band_omega", "over Ω"))
+        ]
+        out += [
+            "",
+            f"{_label(law)} with the dither (γ3 = {cmp.scenario.gains.gamma3:g}) → without: "
+            + ", ".join(words)
+            + " rad/s² (f̂(T), median over seeds): the dither belongs to the paper's DNN law; "
+            "whether it helps another model is this row's result.",
+        ]
     align = median(cmp.dither_alignment)
     if align > 0.5:
         verdict = (
@@ -444,7 +465,23 @@ def _band_lines(cmp: Comparison) -> list[str]:
             else (lambda v: v["function_distance_omega"])
         )
         out.append(f"| {name} | " + " | ".join(number(key(per[law]), ".3g") for law in laws) + " |")
-    return [*out, ""]
+    return [*out, "", _nothing_line(runs, cmp.tuned), ""]
+
+
+def _nothing_line(runs, tuned) -> str:
+    """Per law, the seeds that learned nothing near the data (studies/stats.learned_nothing):
+    what a median over a bimodal outcome hides."""
+
+    def cells(group) -> str:
+        return ", ".join(
+            f"{_label(law)} {count(*nothing_learned(ms), short=True)}" for law, ms in group.items()
+        )
+
+    text = (
+        f"Seeds that learned nothing near the data (f̂(T) within the first band at "
+        f"≥ {NOTHING_LEARNED:g} × f̂ ≡ 0's error): {cells(runs)}"
+    )
+    return text + (f"; tuned: {cells(tuned)}." if tuned else ".")
 
 
 def _trajectory_line(traj: dict[str, Any]) -> str:
@@ -577,9 +614,11 @@ def _event_lines(sc, runs: dict[str, list[dict[str, Any]]]) -> list[str]:
     out = [
         f"## After the event at t = {first['event_t']:g} s",
         "",
-        "Recovered: the 1-s trailing RMS of ‖f − f̂‖ (f of the moment) back within 20 % of "
-        "its level in the 5 s before the event; the time is counted from the event, and 1 s "
-        "is the shortest the window can report.",
+        "Settled: the 1-s trailing RMS of ‖f − f̂‖ (f of the moment) back within 20 % of "
+        "its level in the 5 s before the event and staying there to the end of the run; first "
+        "dip: the first time it is back within 20 %, which may not last. Times from the event "
+        "(1 s is the shortest the window can report); a law whose error before the event was "
+        "within 10 % of f̂ ≡ 0's had learned nothing to recover.",
         "",
         "| | " + " | ".join(_label(law) for law in laws) + " |",
         "|---" * (len(laws) + 1) + "|",
@@ -587,8 +626,19 @@ def _event_lines(sc, runs: dict[str, list[dict[str, Any]]]) -> list[str]:
     for key, label in EVENT_ROWS:
         cells = [_fmt(Stat.of([m[key] for m in runs[law]])) for law in laws]
         out.append(f"| {label} | " + " | ".join(cells) + " |")
-    cells = [recovered([m["event_recovery_s"] for m in runs[law]]) for law in laws]
-    out.append("| recovered within the run | " + " | ".join(cells) + " |")
+    for key, label, word in (
+        ("event_settled_s", "settled (within 20 % to the end)", "settled"),
+        ("event_first_dip_s", "first dip within 20 %", "back"),
+    ):
+        cells = [
+            recovered(
+                [m.get(key) for m in runs[law]],
+                word=word,
+                nothing=[m.get("event_nothing_to_recover", False) for m in runs[law]],
+            )
+            for law in laws
+        ]
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
     return [*out, ""]
 
 

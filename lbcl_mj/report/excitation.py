@@ -15,8 +15,17 @@ from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import BASELINE
 from lbcl_mj.report.cells import count, csv_text, number, percent
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.studies.excitation import MAXMIN, OFF, VARIANTS, Excitation
-from lbcl_mj.studies.stats import median, paired_improvement
+from lbcl_mj.studies.excitation import (
+    EXACT,
+    MAXMIN,
+    OFF,
+    RBF,
+    TUNED,
+    TUNED_LAWS,
+    VARIANTS,
+    Excitation,
+)
+from lbcl_mj.studies.stats import median, nothing_learned, paired_improvement
 
 KEYS = (
     "coverage0",
@@ -69,6 +78,55 @@ def _gain(ms, base, key: str) -> str:
     return percent(g["median"]) + ci
 
 
+def _rel(ms: list[dict[str, Any]], key: str = "f_band0") -> str:
+    """The median of ``key`` relative to f̂ ≡ 0's, per seed."""
+    return number(median([m[key] / m[key + "_zero"] for m in ms]), ".3g")
+
+
+def _none(ms: list[dict[str, Any]]) -> str:
+    k, n = nothing_learned(ms)
+    return f"{k}/{n}"
+
+
+def comparators_table(study: Excitation, paths) -> list[str]:
+    """Against the tuned baseline and the comparators, per family: near-data errors relative
+    to f̂ ≡ 0 (median), Algorithm 1 tuned over the baseline tuned, the RBF comparator tuned
+    and without the dither, the exact-acceleration split, the RBF stack's exact FE, and the
+    seeds that learned nothing near the data."""
+    rows = study.rows
+    head = [
+        "family",
+        "near, rel.: alg1 / baseline / rbf_cl (published)",
+        "… tuned",
+        "alg1 tuned vs baseline tuned, near",
+        "… over Ω",
+        "alg1 tuned vs rbf_cl tuned, near",
+        "rbf_cl γ3 = 0, near rel.",
+        "alg1 exact q̈, near rel.",
+        "max λmin: alg1 / rbf_cl",
+        "learned nothing: alg1 / baseline / rbf_cl",
+    ]
+    out = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    for p in paths:
+        r = {v: rows[str(p), v] for v in VARIANTS}
+        t = {law: r[law + TUNED] for law in TUNED_LAWS}
+        cells = [
+            Path(p).stem.split("_", 1)[1],
+            " / ".join(_rel(r[law]) for law in TUNED_LAWS),
+            " / ".join(_rel(t[law]) for law in TUNED_LAWS),
+            _gain(t["alg1"], t["baseline"], "f_band0"),
+            _gain(t["alg1"], t["baseline"], "f_band_omega"),
+            _gain(t["alg1"], t[RBF], "f_band0"),
+            _rel(r[RBF + OFF]),
+            _rel(r[EXACT]),
+            f"{_med(r['alg1'], 'stack_lambda_min_max', '.1e')} / "
+            f"{_med(r[RBF], 'stack_lambda_min_max', '.1e')}",
+            " / ".join(_none(r[law]) for law in TUNED_LAWS),
+        ]
+        out.append("| " + " | ".join(cells) + " |")
+    return out
+
+
 def document(study: Excitation) -> str:
     seeds, rows = study.seeds, study.rows
     first = next(iter(rows.values()))[0]
@@ -113,6 +171,14 @@ def document(study: Excitation) -> str:
             ]
             out.append("| " + " | ".join(cells) + " |")
         out += [
+            "",
+            "Against the tuned baseline and the comparators (near: the band ≤ 0.1, relative to "
+            "f̂ ≡ 0's; tuned: each law at its own Γ(0) scale, studies/tune.py; exact q̈: the "
+            "oracle with MuJoCo's acceleration in the stack; max λmin: the RBF comparator's is "
+            "the exact FE quantity of a linear model; learned nothing: seeds whose near-data "
+            "error is ≥ 0.9 × f̂ ≡ 0's):",
+            "",
+            *comparators_table(study, paths),
             "",
             "| family | " + " | ".join(VARIANTS) + " | best fit θ*_traj | f̂ ≡ 0 |",
             "|---" * (len(VARIANTS) + 3) + "|",

@@ -5,7 +5,12 @@ the paper's plant and the arm, all inside Ω = [−1, 1]⁴.
 
 Per scenario and seed: Algorithm 1, Algorithm 2 and the baseline with the paper's window
 stack, Algorithm 1 with the maxmin stack, and Algorithm 1 and the baseline with the dither
-off (γ3 = 0, so that an improvement is not the baseline's drift along the dither). Each run
+off (γ3 = 0, so that an improvement is not the baseline's drift along the dither); the RBF
+comparator (``rbf_cl``, network/rbf.py) with and without the dither; Algorithm 1, the
+baseline and the RBF comparator tuned (their Γ(0) scale from the tuning protocol,
+studies/tune.py: the scenario's [tuned], else the cache, else a scan first); and Algorithm 1
+with the exact acceleration in its stack (the oracle that splits the law's error from the
+observer's, ``stack.acceleration = "exact"``). Each run
 reports its coverage of Ω (the fraction of Ω within 0.1 and 0.3 half-widths of the visited
 states), its stack's excitation (max λmin, the FE time) and its errors by distance from the
 data (``identify/bands.py``); the best fit to the reference's data (θ*_traj,
@@ -30,6 +35,7 @@ from lbcl_mj.sim import build
 from lbcl_mj.studies.jobs import Job, collect, run_jobs
 from lbcl_mj.studies.oracle import scenario_oracle
 from lbcl_mj.studies.paper import LAWS
+from lbcl_mj.studies.tune import Tuning, tune, tuned_for
 
 FAMILIES = (
     "circle",
@@ -44,7 +50,20 @@ FAMILIES = (
 PLANTS = ("paper", "arm")
 MAXMIN = "alg1 maxmin"  # Algorithm 1 with the maxmin stack
 OFF = " γ3 = 0"  # the dither off: the fair comparison of the headline (studies/compare.py)
-VARIANTS = (*LAWS, MAXMIN, "alg1" + OFF, "baseline" + OFF)
+TUNED = " tuned"  # at the law's tuned Γ(0) (studies/tune.py)
+EXACT = "alg1 exact q̈"  # Algorithm 1 with the exact acceleration in its stack (an oracle)
+RBF = "rbf_cl"  # the linear-in-parameters comparator
+TUNED_LAWS = ("alg1", "baseline", RBF)
+VARIANTS = (
+    *LAWS,
+    MAXMIN,
+    "alg1" + OFF,
+    "baseline" + OFF,
+    RBF,
+    RBF + OFF,
+    *(law + TUNED for law in TUNED_LAWS),
+    EXACT,
+)
 CURVE_POINTS = 2000  # states of the reference the best fit is scored around
 
 
@@ -53,20 +72,38 @@ def study_scenarios() -> list[Path]:
     return [folder / f"{plant}_{family}.toml" for plant in PLANTS for family in FAMILIES]
 
 
-def plan(scenarios: list[Path], seeds: list[int]) -> tuple[list[Job], list[tuple[str, str]]]:
-    """Jobs and, per job, (scenario, variant)."""
+def plan(
+    scenarios: list[Path], seeds: list[int], tunings: dict[str, Tuning]
+) -> tuple[list[Job], list[tuple[str, str]]]:
+    """Jobs and, per job, (scenario, variant); ``tunings``: scenario → its tuning."""
     jobs, keys = [], []
+
+    def add(path, variant, law, seed, changes=()) -> None:
+        jobs.append(Job(str(path), law, seed, changes=tuple(changes)))
+        keys.append((str(path), variant))
+
     for path in scenarios:
+        tuning = tunings[str(path)]
         for seed in seeds:
-            for law in LAWS:
-                jobs.append(Job(str(path), law, seed))
-                keys.append((str(path), law))
-            jobs.append(Job(str(path), "alg1", seed, changes=(("stack.policy", "maxmin"),)))
-            keys.append((str(path), MAXMIN))
-            for law in ("alg1", "baseline"):
-                jobs.append(Job(str(path), law, seed, changes=(("gains.gamma3", 0.0),)))
-                keys.append((str(path), law + OFF))
+            for law in (*LAWS, RBF):
+                add(path, law, law, seed)
+            add(path, MAXMIN, "alg1", seed, (("stack.policy", "maxmin"),))
+            for law in ("alg1", "baseline", RBF):
+                add(path, law + OFF, law, seed, (("gains.gamma3", 0.0),))
+            for law in TUNED_LAWS:
+                add(path, law + TUNED, law, seed, tuning.changes(law))
+            add(path, EXACT, "alg1", seed, (("stack.acceleration", "exact"),))
     return jobs, keys
+
+
+def tunings_of(scenarios: list[Path], workers: int | None, progress=None) -> dict[str, Tuning]:
+    """Every scenario's tuning of :data:`TUNED_LAWS` (studies/tune.py: its file's, the
+    cache's, or a scan run now)."""
+    out = {}
+    for path in scenarios:
+        found = tuned_for(load_scenario(path), TUNED_LAWS)
+        out[str(path)] = found or tune(path, TUNED_LAWS, workers, progress)
+    return out
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -94,7 +131,7 @@ def excitation_study(
     seeds: list[int], workers: int | None = None, scenarios: list[Path] | None = None, progress=None
 ) -> Excitation:
     scenarios = scenarios or study_scenarios()
-    jobs, keys = plan(scenarios, seeds)
+    jobs, keys = plan(scenarios, seeds, tunings_of(scenarios, workers, progress))
     results = run_jobs(jobs, workers, progress)
     key_of = dict(zip(jobs, keys, strict=True))
     rows = collect(jobs, results, key_of.__getitem__)

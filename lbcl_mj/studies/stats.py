@@ -116,3 +116,20 @@ def paired_improvement(
         return {"median": float("nan"), "lo": float("nan"), "hi": float("nan"), "n": 0}
     lo, hi = bootstrap_ci(imps, rng)
     return {"median": float(np.median(imps)), "lo": lo, "hi": hi, "n": len(imps)}
+
+
+NOTHING_LEARNED = 0.9  # a seed learned nothing near the data: f_band0 ≥ this × f̂ ≡ 0's
+
+
+def learned_nothing(metrics: dict[str, Any]) -> bool:
+    """Whether a run's f̂(T) near the data is within 10 % of f̂ ≡ 0's (or worse): it learned
+    nothing there — the seeds a median hides when the outcome is bimodal in θ̂(0)."""
+    value, zero = metrics.get("f_band0"), metrics.get("f_band0_zero")
+    if value is None or not zero or not np.isfinite(value):
+        return True
+    return bool(value >= NOTHING_LEARNED * zero)
+
+
+def nothing_learned(runs: list[dict[str, Any]]) -> tuple[int, int]:
+    """(seeds that learned nothing near the data, seeds) of one law's runs."""
+    return sum(learned_nothing(m) for m in runs), len(runs)
