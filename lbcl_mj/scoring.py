@@ -65,6 +65,18 @@ def _offtraj_args(setup, thetas: Array, f_ot: Array | None = None) -> tuple:
     )
 
 
+def linear_offtraj_errors(net, X_ot: Array, f_ot: Array, thetas: Array) -> Array:
+    """:func:`offtraj_errors` of a model linear in θ (Φ = Y(X)θ, network/rbf.py,
+    network/regressor.py): Y(X_OT) once, then every θ_k by one product — the per-θ kernel
+    would evaluate the features again for each of the run's steps."""
+    Y = net.jacobian(X_ot, np.zeros(net.rho))  # (P, n, ρ)
+    out = np.empty(len(thetas))
+    for a in range(0, len(thetas), 500):
+        phi = np.einsum("pnr,kr->kpn", Y, thetas[a : a + 500])
+        out[a : a + 500] = np.mean(np.linalg.norm(f_ot[None] - phi, axis=2), axis=1)
+    return out
+
+
 def prepare_scoring(setup) -> None:
     """Compile (or load) the batch scoring before the loop, so that no clock includes it."""
     specialized(offtraj_errors, *_offtraj_args(setup, np.zeros((1, setup.net.rho))))
@@ -107,7 +119,10 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
         k1 = parts[i + 1][0] if i + 1 < len(parts) else len(X)
         if k1 > k0:
             f[k0:k1] = truth(X[k0:k1])
-            off[k0:k1] = offtraj_errors(*_offtraj_args(setup, thetas[k0:k1], f_ot))
+            if getattr(net, "linear", False):
+                off[k0:k1] = linear_offtraj_errors(net, setup.X_ot, f_ot, thetas[k0:k1])
+            else:
+                off[k0:k1] = offtraj_errors(*_offtraj_args(setup, thetas[k0:k1], f_ot))
     layers = [np.linalg.norm(thetas[:, sl], axis=1) for sl in net.layer_slices()]
     return {
         **series,

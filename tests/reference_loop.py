@@ -49,7 +49,9 @@ def reference_loop(sc, law_name: str, theta0):
     k = law.gains(dataclasses.asdict(g))  # β, γ1, γ2, γ3 as the law uses them
     with build(sc, law_name) as setup:
         plant, fast = setup.plant, setup.net
-        if law.model == "rbf":  # the same features, its NumPy path, raw (no output scale)
+        if law.model == "regressor":  # Python already: Y(X) by Pinocchio or the drift's basis
+            net = fast
+        elif law.model == "rbf":  # the same features, its NumPy path, raw (no output scale)
             rbf = RBF(fast.centres, fast.halfwidth, fast.sigma, fast.n_out)
             net = types.SimpleNamespace(forward_jacobian=rbf.reference)
         else:

@@ -59,13 +59,13 @@ def test_a_registered_law_is_a_valid_scenario_choice_and_an_unregistered_one_is_
 
 def test_a_fourth_law_runs_through_compare_with_figures_recording_and_report(tmp_path, fourth_law):
     cmp = compare(short(tmp_path, 3.0), [0], workers=1)
-    assert cmp.laws == ("alg1", "alg2", "baseline", "rbf_cl", "gradient")
+    assert cmp.laws == ("alg1", "alg2", "baseline", "rbf_cl", "regressor_cl", "gradient")
     out = tmp_path / "cmp"
     figures = write_comparison(cmp, out)
     md = (out / "report.md").read_text()
     header = next(line for line in md.splitlines() if line.startswith("| |"))
-    assert header.count("|") == 7 and "Gradient, fixed Γ" in header  # label + 5 law columns
-    assert md.splitlines()[0].endswith("Baseline, RBF-CL and Gradient, fixed Γ")
+    assert header.count("|") == 8 and "Gradient, fixed Γ" in header  # label + 6 law columns
+    assert md.splitlines()[0].endswith("Composite, true regressor and Gradient, fixed Γ")
     assert cmp.tuning is not None and "gradient" in cmp.tuning["scale"]  # tuned on first use
     rank = next(line for line in md.splitlines() if line.startswith("| max rank"))
     assert rank.split(" | ")[-1].strip(" |") == "n/a"  # no stack term: not applicable

@@ -116,6 +116,7 @@ def test_cli_reports_a_failing_run_as_that_run_in_one_line(tmp_path, capsys, mon
     code = main(["compare", str(scenario), "--out", str(tmp_path / "c"), "--workers", "2"])
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert code == 2
-    assert re.match(r"lbcl-mj: error: (alg1|alg2|baseline|rbf_cl) seed 0 of ", err)  # the first
+    laws = "alg1|alg2|baseline|rbf_cl|regressor_cl"
+    assert re.match(rf"lbcl-mj: error: ({laws}) seed 0 of ", err)  # the first to fail
     assert "f1_circular.toml" in err
     assert err.endswith("ConfigError: the model went away") and "Traceback" not in err

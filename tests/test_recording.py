@@ -155,7 +155,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert traj["rms_train"] <= data["oracle"]["rms_train"]
     rls = data["oracle"]["rls"]  # the arm: the rigid-body comparator ran, both variants
     assert rls["exact"]["rms_f"] > 0 and rls["observer"]["rms_f"] > 0 and "Rigid-body" in md
-    assert set(data["runs"]) == {"alg1", "alg2", "baseline", "rbf_cl"}
+    assert set(data["runs"]) == {"alg1", "alg2", "baseline", "rbf_cl", "regressor_cl"}
     assert data["truth_residual_max"] <= 1e-9
     assert set(data["fair"]) == {"dither off (γ3 = 0)"}  # the matched-gain variant is gone
     assert set(data["fair"]["dither off (γ3 = 0)"]) == {"alg1", "baseline"}
@@ -167,7 +167,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
         direct = run(load_scenario(short(tmp_path, 3.0), {"gains.Gamma0": c}), law, 0)[0]
         assert data["tuned"][law][0]["rms_f"] == direct.metrics["rms_f"]
         assert data["tuned"][law][0]["f_band0"] == direct.metrics["f_band0"]
-    assert (out / "results.csv").read_text().count("\n") == 1 + 4 * len(ROWS)
+    assert (out / "results.csv").read_text().count("\n") == 1 + 5 * len(ROWS)
     assert len(figures) == 7 and all(p.stat().st_size > 10_000 for p in figures)
     rows, _ = rows_by_entity(out / "recording.rrd")
     for law in ("alg1", "alg2", "baseline"):

@@ -24,7 +24,8 @@ from lbcl_mj.errors import ConfigError
 RESIDUALS = ("output", "linearized")  # ε_i's prediction: Φ(X_i, θ̂), or Φ′(X_i, θ̂) θ̂
 OUTPUT, LINEARIZED = range(len(RESIDUALS))  # the compiled ids (laws/update.residuals)
 GAINS = ("beta", "gamma1", "gamma2", "gamma3")  # the gains a law may set itself
-MODELS = ("dnn", "rbf")  # the function approximator a law adapts: the DNN, or network/rbf.py
+# the function approximator a law adapts: the DNN, network/rbf.py, network/regressor.py
+MODELS = ("dnn", "rbf", "regressor")
 BASELINE = "baseline"  # the law every improvement is measured against (D6)
 
 
@@ -152,5 +153,19 @@ register(
         color="#2ca02c",
         dash="-.",
         model="rbf",
+    )
+)
+register(
+    Law(
+        name="regressor_cl",
+        label="Composite, true regressor",
+        equation=(
+            "Implementable_Update on the plant's own regressor, f = Y(X)θ (network/regressor.py):"
+            " tracking plus prediction error, the LS gain with forgetting β"
+        ),
+        residual=LINEARIZED,  # exact: Φ(X_i, θ̂) = Y(X_i) θ̂, and Y(X_i) is stored
+        color="#9467bd",
+        dash="-",
+        model="regressor",
     )
 )

@@ -24,12 +24,20 @@ import numpy as np
 from lbcl_mj._jit import ENABLED, jit, primitive  # first: it sets numba's cache folder
 
 # isort: split
+import numba
 from numba import types
 from numba.extending import intrinsic
 
 Array = np.ndarray
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
 RBF_ID = 3  # in the activation slot: the Gaussian RBF network's branch (network/rbf.py)
+REGRESSOR_ID = 4  # … a model of known structure, its features in Python (network/regressor.py)
+FEATURES: dict = {}  # key → the Python features of a Regressor (its kernel_args' rows[0])
+
+
+def features_callback(key, X, theta, want_jac, phi, jt) -> None:
+    """Φ and Φ′ of the registered Regressor ``key`` (called from compiled code, objmode)."""
+    FEATURES[int(key)](X, theta, bool(want_jac), phi, jt)
 
 
 LOG2E = 1.4426950408889634  # log2(e)
@@ -261,6 +269,23 @@ def _rbf_into(X, theta, net, want_jac, work, phi, jt):
                     jt[o * M + m, o, i] = psi[m, i] * out_scale[o]
 
 
+if ENABLED:
+
+    @jit(inline="never", nogil=False)  # object mode holds the GIL
+    def _features_into(X, theta, net, want_jac, phi, jt):
+        """A Regressor's Φ and Φ′ (network/regressor.py), computed in Python: compiled code
+        takes the GIL for the call (numba's object mode), once per control step."""
+        key = net[0][0]
+        with numba.objmode():
+            features_callback(key, X, theta, want_jac, phi, jt)
+
+else:
+
+    def _features_into(X, theta, net, want_jac, phi, jt):
+        """The interpreted twin of the compiled one: the same Python call."""
+        features_callback(net[0][0], X, theta, want_jac, phi, jt)
+
+
 @jit
 def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
     """Φ into ``phi`` (N, n_out) and, if ``want_jac``, Φ′ transposed into ``jt``
@@ -270,6 +295,9 @@ def forward_jacobian_into(X, theta, net, act, want_jac, work, phi, jt):
     RBF network's arrays in the same slots (:func:`_rbf_into`)."""
     if act == RBF_ID:
         _rbf_into(X, theta, net, want_jac, work, phi, jt)
+        return
+    if act == REGRESSOR_ID:
+        _features_into(X, theta, net, want_jac, phi, jt)
         return
     rows, cols, offsets, center, scale, out_scale = net
     N, L = X.shape[0], len(rows)

@@ -307,12 +307,7 @@ def _check_consistency(sc: Scenario, path: str) -> None:
         )
     _check_events(sc, path)
     _check_tuned(sc, path)
-    if sc.stack.acceleration == "exact" and not sc.stack.reevaluate:
-        raise ScenarioError(
-            path,
-            "stack.acceleration",
-            "'exact' needs stack.reevaluate = true (the late sample has no stored Φ′)",
-        )
+
     edges = sc.metrics.band_edges
     if not edges or any(b <= a for a, b in itertools.pairwise(edges)):
         raise ScenarioError(

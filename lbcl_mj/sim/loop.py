@@ -107,7 +107,7 @@ def step_params(setup: Setup) -> step.StepParams:
         delta0=sc.observer.delta0,
         r_hat0_zero=sc.observer.r_hat0 != "r0",
         residual=setup.law.residual,
-        reevaluate=sc.stack.reevaluate,
+        reevaluate=reevaluates(setup),
         placement=PLACEMENTS.index(sc.dither.placement),
         dither_shape=SHAPES.index(sc.dither.shape),
         refresh=sc.stack.refresh,
@@ -119,6 +119,12 @@ def step_params(setup: Setup) -> step.StepParams:
         act=setup.net.act_id,
         max_state=sc.sim.max_state,
     )
+
+
+def reevaluates(setup: Setup) -> bool:
+    """D5 for this run: the scenario's ``stack.reevaluate``, except for a model whose stack
+    stores each sample's Φ′ (a Regressor: Φ′ is fixed, and re-evaluating it calls Python)."""
+    return setup.scenario.stack.reevaluate and not getattr(setup.net, "stored", False)
 
 
 def _initial_state(setup: Setup, theta0: Array) -> step.LoopState:
@@ -149,6 +155,7 @@ def _work(setup: Setup, net_args) -> step.Work:
         kernel_x=np.zeros(work_size(net_args, 1)),
         phi_x=np.zeros((1, n)),
         jt_x=np.zeros((rho, n, 1)),
+        jt_prev=np.zeros((rho, n)),
     )
 
 
@@ -184,7 +191,7 @@ def simulate(
         take_warnings()  # a fresh list for this run
         plant.reset(np.array(sc.initial.q), np.array(sc.initial.qd or np.zeros(plant.n)))
         st, rec = _initial_state(setup, theta0), _record(setup)
-        width = sample_width(net.n_out, net.rho, sc.stack.reevaluate)
+        width = sample_width(net.n_out, net.rho, reevaluates(setup))
         stack = new_stack(sc.stack.window, sc.stack.refresh, width)
         raw_net = net.kernel_args(raw=True)  # Φ̃: the laws work on f / s (step.py)
         params, io = step_params(setup), plant.io()

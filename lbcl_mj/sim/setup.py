@@ -11,10 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lbcl_mj.errors import ConfigError
 from lbcl_mj.laws import Law, get_law
 from lbcl_mj.network import DNN
 from lbcl_mj.network.init import draw_theta
 from lbcl_mj.network.rbf import RBF, RBF_POINTS, RBF_STREAM, rbf_for
+from lbcl_mj.network.regressor import Regressor, regressor_for
 from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import MujocoPlant, PlantKind, open_plant
 from lbcl_mj.plant.kinds import Truth
@@ -25,13 +27,14 @@ from lbcl_mj.sim.events import PayloadChange, change_step
 
 Array = np.ndarray
 F_SCALE_POINTS = 2000  # samples of Ω for output_scaling = "model"
+REGRESSOR_POINTS = 500  # samples of Ω the regressor's columns are scaled over
 
 
 @dataclass(frozen=True)
 class Setup:
     scenario: Scenario
     law: Law
-    net: DNN | RBF  # the law's model (laws/family.py, Law.model)
+    net: DNN | RBF | Regressor  # the law's model (laws/family.py, Law.model)
     kind: PlantKind
     plant: MujocoPlant
     truth: Truth  # f(X), batched, for scoring
@@ -110,7 +113,9 @@ def network_scaling(sc: Scenario, n: int, truth=None) -> dict[str, Array | None]
     return out
 
 
-def build_network(sc: Scenario, n: int = 2, truth=None, model: str = "dnn") -> DNN | RBF:
+def build_network(
+    sc: Scenario, n: int = 2, truth=None, model: str = "dnn"
+) -> DNN | RBF | Regressor:
     """Φ of the scenario: 2n inputs, n outputs (``truth`` only for output_scaling = "model");
     ``model`` "rbf": the RBF comparator with as many weights as the DNN (network/rbf.py),
     its centres fitted to Ω."""
@@ -118,6 +123,10 @@ def build_network(sc: Scenario, n: int = 2, truth=None, model: str = "dnn") -> D
     dnn = DNN(2 * n, sc.network.widths, n, sc.network.activation, **scaling)
     if model == "dnn":
         return dnn
+    if model == "regressor":
+        if truth is None:
+            raise ConfigError("the regressor comparator is built from the plant's truth")
+        return regressor_for(truth, offtraj_points(sc, 2 * n, REGRESSOR_POINTS, stream=RBF_STREAM))
     lo, hi = box(sc, 2 * n)
     points = offtraj_points(sc, 2 * n, RBF_POINTS, stream=RBF_STREAM)
     return rbf_for(points, lo, hi, dnn.rho, n, scaling.get("output_scale"))

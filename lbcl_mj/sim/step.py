@@ -161,6 +161,7 @@ class Work(NamedTuple):
     kernel_x: Array  # flat: the kernel's work at the current state (kernel.work_size, N = 1)
     phi_x: Array  # Φ̃ at the current state (1, n)
     jt_x: Array  # Φ̃′ᵀ at the current state (ρ, n, 1)
+    jt_prev: Array  # … at the step before (ρ, n): the late sample's of the exact-q̈ oracle
 
 
 class Record(NamedTuple):
@@ -379,8 +380,11 @@ def control_step(k, a: StepArgs) -> int:
         if k > 0 and after_t_delta(t - p.dt, p.t_delta):
             prev = rec.vec[k - 1]
             X_prev = np.concatenate((prev[Q_MEAS], prev[QD_MEAS]))
-            row = sample_row(X_prev, prev[U], a.qacc[k - 1], phi_x[0], jt_x.T, p.reevaluate)
+            jac = work.jt_prev.T  # Φ̃′ of that step (kept only for a stack that stores it)
+            row = sample_row(X_prev, prev[U], a.qacc[k - 1], phi_x[0], jac, p.reevaluate)
             _record_sample(p, stack, row)
+        if not p.reevaluate:
+            work.jt_prev[:, :] = jt_x
     elif after_t_delta(t, p.t_delta):
         _record_sample(p, stack, sample_row(X, u, delta_hat, phi_x[0], jt_x.T, p.reevaluate))
     if not np.all(np.isfinite(tau)):

@@ -240,14 +240,14 @@ def tune(
     sc = load_scenario(scenario, changes)
     laws = tuple(laws or law_names())
     protocol = tuple(seeds) == SEEDS and tuple(grid) == GRID
-    hit = known(sc) if protocol and use_cache else None
-    if hit is not None and set(laws) <= set(hit.laws):
+    hit = known(sc) if protocol else None
+    if use_cache and hit is not None and set(laws) <= set(hit.laws):
         return hit
-    todo = tuple(law for law in laws if hit is None or law not in hit.laws)
+    todo = tuple(law for law in laws if not use_cache or hit is None or law not in hit.laws)
     jobs = plan(str(scenario), sc, todo, seeds, grid)
     results = run_jobs(jobs, workers, progress)
     tuning = gather(jobs, results, sc, todo, seeds, grid)
-    if hit is not None:  # the laws the cache had, and the ones scanned now
+    if hit is not None:  # the laws known before (the scan's choice wins), and the new ones
         tuning = merged(hit, tuning)
     if protocol:
         _save(sc, tuning)

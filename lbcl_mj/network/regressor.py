@@ -1,0 +1,201 @@
+"""The informed anchor: f's own structure, linear in its parameters — what a model-based user
+has instead of a DNN.
+
+    Φ(X, θ) = Y(X) θ,   Y(X) ∈ R^{n×ρ} fixed, θ the plant's parameters.
+
+- On an arm, f = −M(q)⁻¹ (C q̇ + g + D q̇ + K (q − q_s) + F_c tanh(q̇ / v_s)) and the bracket is
+  linear in [π; D; K; F_c] (π: the 10 inertial parameters per body), so with the arm's known
+  M(q) — the input map already uses it — Y(X) = −M(q)⁻¹ [W(q, q̇, 0) | diag(q̇) | diag(q − q_s)
+  | diag(tanh(q̇/v_s))] with W Pinocchio's joint-torque regressor (the spring and Coulomb
+  columns when the model has them; the structure, v_s included, is taken as known, the values
+  not). The true parameters make Φ = f exactly (:func:`true_parameters`).
+- On the paper's plant, each drift's own basis: f1 = [a + b; b − a sin x1] with
+  a = sin(x1 + x2) cos(ẋ1 − ẋ2), b = cos x1 sin x2 cos ẋ1 sin ẋ2 → per output {a, b, a sin x1}
+  (ρ = 6); f2 = [x1 ẋ2 tanh x2 + sech² x1; sech²(ẋ1 + ẋ2) − sech² x2] → per output
+  {x1 ẋ2 tanh x2, sech² x1, sech²(ẋ1 + ẋ2), sech² x2} (ρ = 8).
+
+Each column is scaled to unit RMS over Ω (a fixed diagonal change of variables θ = D θ_phys,
+Y = Y_phys D⁻¹, D the columns' RMS over uniform points of Ω; a column that is zero there keeps
+scale 1): the physical columns differ by orders of magnitude (a link's mass against its
+rotational inertia, through M(q)⁻¹), and at the paper's gains the adaptation on the raw
+columns is unstable at the 10 ms step — with unit columns the features have the scale of the
+DNN's and its gains mean the same. :func:`true_parameters` returns D θ_phys.
+
+Y does not depend on θ, so the stack stores each sample's Y (``stack.reevaluate`` off for this
+model: exact, since Y(X_i) never changes) and the law's residual is the linearized one, which
+is exact here. The features are Python (Pinocchio); the compiled kernel reaches them through
+``network/kernel.py``'s feature callback, once per control step at the current state.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pinocchio as pin
+
+from lbcl_mj.errors import ConfigError
+from lbcl_mj.network.kernel import FEATURES, REGRESSOR_ID
+
+Array = np.ndarray
+_keys = itertools.count(1)
+
+
+def _paper_f1(X: Array) -> Array:
+    x1, x2, v1, v2 = X.T
+    a = np.sin(x1 + x2) * np.cos(v1 - v2)
+    b = np.cos(x1) * np.sin(x2) * np.cos(v1) * np.sin(v2)
+    return np.stack([a, b, a * np.sin(x1)], axis=1)
+
+
+def _paper_f2(X: Array) -> Array:
+    x1, x2, v1, v2 = X.T
+    sech2 = lambda y: 1.0 - np.tanh(y) ** 2  # noqa: E731
+    return np.stack([x1 * v2 * np.tanh(x2), sech2(x1), sech2(v1 + v2), sech2(x2)], axis=1)
+
+
+PAPER_BASES = {"f1": _paper_f1, "f2": _paper_f2}
+PAPER_TRUE = {  # the drifts' own coefficients in their bases, per output (module docstring)
+    "f1": np.array([1.0, 1.0, 0.0, 0.0, 1.0, -1.0]),
+    "f2": np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -1.0]),
+}
+
+
+class Regressor:
+    """Φ(X, θ) = Y(X) θ of a known structure (module docstring): the interface of
+    :class:`~lbcl_mj.network.DNN` that runs, scoring and reports use."""
+
+    linear = True  # Φ′ does not depend on θ: θ̂(0) = 0, the stack stores Y
+    stored = True  # the stack keeps each sample's Y (re-evaluating it would call Python)
+    act_id = REGRESSOR_ID
+
+    def __init__(self, features, n_in: int, n_out: int, rho: int, name: str, omega=None) -> None:
+        self._raw, self.name = features, name
+        self.n_in, self.n_out, self.rho = int(n_in), int(n_out), int(rho)
+        self.column_scale = np.ones(self.rho)  # D: the columns' RMS over Ω
+        if omega is not None:
+            Y = self._raw(np.asarray(omega, dtype=float))
+            rms = np.sqrt(np.mean(Y * Y, axis=(0, 1)))
+            self.column_scale = np.where(rms > 1e-12 * max(rms.max(), 1e-300), rms, 1.0)
+        self.out_scale = np.ones(self.n_out)
+        self.widths = ()
+        self.shapes = ((self.rho, 1),)
+        self.key = next(_keys)
+        FEATURES[self.key] = self._into
+
+    def __repr__(self) -> str:
+        return f"Regressor({self.name}, n_in={self.n_in}, n_out={self.n_out}, rho={self.rho})"
+
+    def layer_slices(self) -> list[slice]:
+        return [slice(0, self.rho)]
+
+    def kernel_args(self, raw: bool = False) -> tuple[Array, ...]:
+        """The DNN's six kernel arrays, reused: rows = [key of the feature callback],
+        cols = [n], offsets = [0, ρ], the rest unused."""
+        rows = np.array([self.key], dtype=np.int64)
+        cols = np.array([self.n_out], dtype=np.int64)
+        offs = np.array([0, self.rho], dtype=np.int64)
+        return rows, cols, offs, np.zeros(1), np.zeros(1), self.out_scale.copy()
+
+    def features(self, X: Array) -> Array:
+        """Y(X) (N, n, ρ)."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.n_in:
+            raise ConfigError(f"X must have shape (N, {self.n_in}), got {X.shape}")
+        return self._raw(X) / self.column_scale
+
+    def _into(self, X: Array, theta: Array, want_jac: bool, phi: Array, jt: Array) -> None:
+        """The kernel's callback: Φ into ``phi`` (N, n), Y transposed into ``jt`` (ρ, n, N)."""
+        Y = self.features(X)
+        phi[:, :] = Y @ theta
+        if want_jac:
+            jt[:, :, :] = Y.transpose(2, 1, 0)
+
+    def forward(self, X: Array, theta: Array) -> Array:
+        return self.features(X) @ np.asarray(theta, dtype=float)
+
+    def jacobian(self, X: Array, theta: Array) -> Array:
+        return self.features(X)
+
+    def forward_jacobian(self, X: Array, theta: Array) -> tuple[Array, Array]:
+        Y = self.features(X)
+        return Y @ np.asarray(theta, dtype=float), Y
+
+
+def paper_regressor(drift: str, omega=None) -> Regressor:
+    """The paper drift's own basis, one block per output (module docstring)."""
+    if drift not in PAPER_BASES:
+        raise ConfigError(f"the regressor comparator has no basis for drift {drift!r}")
+    basis = PAPER_BASES[drift]
+
+    def features(X: Array) -> Array:
+        B = basis(X)
+        m = B.shape[1]
+        Y = np.zeros((len(X), 2, 2 * m))
+        Y[:, 0, :m], Y[:, 1, m:] = B, B
+        return Y
+
+    return Regressor(features, 4, 2, PAPER_TRUE[drift].size, f"paper {drift}", omega)
+
+
+def arm_columns(truth, q: Array, v: Array) -> Array:
+    """[W(q, q̇, 0) | diag(q̇) | diag(q − q_s) | diag(tanh(q̇/v_s))] (n, P) at one state."""
+    n = len(q)
+    W = pin.computeJointTorqueRegressor(truth.model, truth.data, q, v, np.zeros(n))
+    cols = [W, np.diag(v)]
+    if np.any(truth.stiffness):
+        cols.append(np.diag(q - truth.spring_origin))
+    if truth.friction is not None:
+        cols.append(np.diag(np.tanh(v / np.asarray(truth.friction.v_s))))
+    return np.hstack(cols)
+
+
+def arm_regressor(truth, omega=None) -> Regressor:
+    """−M(q)⁻¹ × the arm's torque regressor (module docstring); M from Pinocchio's CRBA with
+    the model's armature, as MuJoCo's."""
+    n = truth.n
+
+    def features(X: Array) -> Array:
+        out = None
+        for i, x in enumerate(X):
+            q, v = x[:n], x[n:]
+            M = pin.crba(truth.model, truth.data, q)
+            M = np.triu(M) + np.triu(M, 1).T
+            Y = -np.linalg.solve(M, arm_columns(truth, q, v))
+            if out is None:
+                out = np.empty((len(X), n, Y.shape[1]))
+            out[i] = Y
+        return out if out is not None else np.zeros((0, n, 0))
+
+    P = arm_columns(truth, np.zeros(n), np.zeros(n)).shape[1]
+    return Regressor(features, 2 * n, n, P, "rigid body", omega)
+
+
+def true_parameters(truth, net: Regressor | None = None) -> Array:
+    """θ with Y(X)θ = f(X): the arm's inertial parameters, damping, springs and Coulomb levels
+    (or the paper drift's coefficients) — scaled by ``net``'s column scales D when given."""
+    scale = 1.0 if net is None else net.column_scale
+    if hasattr(truth, "name") and truth.name in PAPER_TRUE:
+        return PAPER_TRUE[truth.name] * scale
+    m = truth.model
+    parts = [np.concatenate([m.inertias[i].toDynamicParameters() for i in range(1, m.njoints)])]
+    parts.append(truth.damping)
+    if np.any(truth.stiffness):
+        parts.append(truth.stiffness)
+    if truth.friction is not None:
+        parts.append(np.asarray(truth.friction.F_c, dtype=float))
+    return np.concatenate(parts) * scale
+
+
+def regressor_for(truth, omega=None) -> Regressor:
+    """The informed anchor of a plant's truth: the arm's rigid-body regressor, or the paper
+    drift's basis, its columns scaled over the points ``omega`` of Ω; a truth with neither is
+    refused."""
+    if hasattr(truth, "model") and hasattr(truth, "damping"):
+        return arm_regressor(truth, omega)
+    if getattr(truth, "name", None) in PAPER_BASES:
+        return paper_regressor(truth.name, omega)
+    raise ConfigError(
+        "the regressor comparator needs a rigid-body arm or the paper's f1/f2: this plant's "
+        "truth has no known structure"
+    )
