@@ -117,3 +117,17 @@ def test_the_fingerprint_sees_a_seventh_digit_of_the_model(tmp_path):
     arm = tmp_path / "arm2dof.xml"
     arm.write_text(arm.read_text().replace('mass="1.2"', 'mass="1.20000012"'))
     assert fingerprint(load_scenario(tmp_path / "s.toml")) != before
+
+
+def test_a_key_at_its_default_leaves_the_fingerprint_as_it_was():
+    """The fingerprint leaves out the values at their schema defaults: a scenario that states
+    one of them explicitly — as every file does once the schema grows a key — keeps it."""
+    from conftest import REPO
+
+    from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.scenario.fingerprint import fingerprint
+
+    path = REPO / "scenarios" / "arm" / "circular.toml"
+    plain = fingerprint(load_scenario(path))
+    assert fingerprint(load_scenario(path, {"stack.acceleration": "observer"})) == plain
+    assert fingerprint(load_scenario(path, {"stack.acceleration": "exact"})) != plain
