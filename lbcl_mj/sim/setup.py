@@ -12,14 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.laws import Law, get_law
+from lbcl_mj.laws import Law, get_law, law_names
 from lbcl_mj.network import DNN
 from lbcl_mj.network.init import draw_theta
 from lbcl_mj.network.rbf import RBF, RBF_POINTS, RBF_STREAM, rbf_for
-from lbcl_mj.network.regressor import Regressor, regressor_for
+from lbcl_mj.network.regressor import PAPER_BASES, Regressor, regressor_for
 from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import MujocoPlant, PlantKind, open_plant
-from lbcl_mj.plant.kinds import Truth
+from lbcl_mj.plant.kinds import Truth, get_kind
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scenario.fit import box
@@ -83,6 +83,17 @@ def offtraj_points(sc: Scenario, n_in: int, count: int | None = None, stream: in
     lo, hi = box(sc, n_in)
     rng = np.random.default_rng(m.offtraj_seed + stream)
     return rng.uniform(lo, hi, size=(count or m.offtraj_points, n_in))
+
+
+def applicable_laws(sc: Scenario, laws=None) -> tuple[str, ...]:
+    """``laws`` (default: every registered one) that can run on the scenario's plant: a law on
+    the known-structure model needs a rigid-body arm or the paper's f1/f2 (network/regressor.py)."""
+    structured = get_kind(sc.plant.kind).rigid_body or (
+        sc.plant.kind == "paper" and sc.plant.drift in PAPER_BASES
+    )
+    return tuple(
+        law for law in (laws or law_names()) if get_law(law).model != "regressor" or structured
+    )
 
 
 def initial_theta(sc: Scenario, net: DNN | RBF, seed: int) -> Array:

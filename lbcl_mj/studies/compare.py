@@ -23,13 +23,13 @@ from threadpoolctl import threadpool_limits
 
 from lbcl_mj.identify.bands import BandSet, band_metrics, function_distance
 from lbcl_mj.identify.oracle import REGIONS, floors
-from lbcl_mj.laws import BASELINE, get_law, law_names
+from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant.kinds import get_kind
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
-from lbcl_mj.sim import Setup, build, build_network, initial_theta
+from lbcl_mj.sim import Setup, applicable_laws, build, build_network, initial_theta
 from lbcl_mj.studies.jobs import Job, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
@@ -75,7 +75,7 @@ def compare(
     loads its report's modules); ``tuned``: also every law tuned (studies/tune.py), tuning
     the scenario first when neither its file nor the cache has the tuning."""
     sc, ph = load_scenario(scenario, changes), phases or Phases()
-    laws = tuple(laws or law_names())
+    laws = tuple(laws or applicable_laws(sc))
     if BASELINE not in laws:
         laws = (*laws, BASELINE)  # every improvement is against it
     with threadpool_limits(limits=1, user_api="blas"):  # small matrices; see studies/oracle.py

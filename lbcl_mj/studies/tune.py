@@ -40,9 +40,9 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.io import write_text
-from lbcl_mj.laws import law_names
 from lbcl_mj.scenario import Scenario, load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
+from lbcl_mj.sim import applicable_laws
 from lbcl_mj.studies.jobs import Job, run_jobs
 from lbcl_mj.studies.oracle import cache_root
 
@@ -238,7 +238,7 @@ def tune(
     other than the protocol's (a test's smaller scan) are neither read from nor written to
     the cache."""
     sc = load_scenario(scenario, changes)
-    laws = tuple(laws or law_names())
+    laws = tuple(laws or applicable_laws(sc))
     protocol = tuple(seeds) == SEEDS and tuple(grid) == GRID
     hit = known(sc) if protocol else None
     if use_cache and hit is not None and set(laws) <= set(hit.laws):
