@@ -73,3 +73,13 @@ def test_with_the_exact_acceleration_it_recovers_the_arms_identifiable_parameter
     gap = basis @ (result.theta_final - theta)
     rel = np.linalg.norm(gap) / np.linalg.norm(basis @ theta)
     assert rel < 0.01, rel
+
+
+def test_the_regressor_law_runs_only_where_the_structure_is_known():
+    from lbcl_mj.sim import applicable_laws
+
+    assert "regressor_cl" in applicable_laws(load_scenario(ARM / "circular.toml"))
+    assert "regressor_cl" in applicable_laws(load_scenario(PAPER / "f2_circular.toml"))
+    zero = load_scenario(PAPER / "f1_circular.toml", {"plant.drift": "zero"})
+    laws = applicable_laws(zero)
+    assert "regressor_cl" not in laws and {"alg1", "rbf_cl"} <= set(laws)
