@@ -120,6 +120,8 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     sc = setup.scenario
     series = score(setup, sim.series)
     metrics = run_metrics(series, sc.stack.t_delta, setup.final_f_ot)
+    if not np.isfinite(metrics["rms_e_settled"]):  # a run that ends before SETTLED: none
+        metrics["rms_e_settled"] = None
     metrics.update(
         fe_metrics(
             series["t"],
