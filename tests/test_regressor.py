@@ -22,8 +22,9 @@ from lbcl_mj.sim import build
         PAPER / "f2_circular.toml",
         ARM / "circular.toml",
         ARM / "vertical_circular.toml",
+        ARM.parent / "n_dof" / "linear_axis.toml",
     ],
-    ids=["paper f1", "paper f2", "arm", "arm vertical"],
+    ids=["paper f1", "paper f2", "arm", "arm vertical", "one slide joint"],
 )
 def test_f_is_in_the_span_of_the_features_at_the_true_parameters(scenario):
     with build(load_scenario(scenario), "regressor_cl") as setup:

@@ -142,6 +142,7 @@ def arm_columns(truth, q: Array, v: Array) -> Array:
     """[W(q, q̇, 0) | diag(q̇) | diag(q − q_s) | diag(tanh(q̇/v_s))] (n, P) at one state."""
     n = len(q)
     W = pin.computeJointTorqueRegressor(truth.model, truth.data, q, v, np.zeros(n))
+    W = np.asarray(W).reshape(n, -1)  # one joint: Pinocchio hands back a vector
     cols = [W, np.diag(v)]
     if np.any(truth.stiffness):
         cols.append(np.diag(q - truth.spring_origin))
