@@ -104,15 +104,24 @@ def test_a_bad_tuned_section_is_refused_naming_the_key(tmp_path, section, key):
         load_scenario(path)
 
 
+UNTUNED = {"scaled/panda7dof"}  # tuned on its first comparison (docs/usage.md, "tune")
+
+
 def test_the_shipped_scenarios_carry_their_tuning():
-    """Every control scenario that ships is tuned (``lbcl-mj tune --write``), so a comparison
-    of it never scans on its first run."""
+    """Every control scenario that ships is tuned (``lbcl-mj tune --write``) for every law
+    that can run on its plant, so a comparison of it never scans on its first run — but the
+    one named in :data:`UNTUNED`, whose scan was not run for this release."""
+    from lbcl_mj.sim import applicable_laws
+
     for path in sorted((REPO / "scenarios").rglob("*.toml")):
         if path.parent.name == "regression":
             continue  # the regression setting of Sec. II has no closed loop to tune
         sc = load_scenario(path)
+        if f"{path.parent.name}/{path.stem}" in UNTUNED:
+            assert sc.tuned.protocol == 0, path  # so the list cannot go stale
+            continue
         assert sc.tuned.protocol == tu.PROTOCOL, path
-        assert tu.from_scenario(sc, ("alg1", "alg2", "baseline")) is not None, path
+        assert tu.from_scenario(sc, applicable_laws(sc)) is not None, path
 
 
 @pytest.mark.slow

@@ -497,7 +497,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(text)
     chosen = ", ".join(f"{law} c = {tuning.scale[law]:g}" for law in tuning.laws)
-    print(f"{sc.name}: {chosen} ({'from the cache' if tuning.source == 'cache' else 'scanned'})")
+    where = {"cache": "from the cache", "scenario": "from the file and the cache"}
+    print(f"{sc.name}: {chosen} ({where.get(tuning.source, 'scanned')})")
     if args.write:
         write_tuned(Path(args.scenario), tuning)
         print(f"wrote [tuned] into {args.scenario}")
