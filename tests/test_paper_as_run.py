@@ -24,7 +24,7 @@ EXPERIMENTS = ("f1_circular", "f1_sinusoid", "f2_circular", "f2_sinusoid")
 
 def comparable(sc) -> dict:
     values = sc.to_dict()
-    for key in ("name", "description", "source", "notes", "changes"):
+    for key in ("name", "description", "source", "notes", "changes", "tuned"):  # its own tuning
         values.pop(key)
     return values
 

@@ -158,7 +158,12 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert set(data["runs"]) == {"alg1", "alg2", "baseline", "rbf_cl", "regressor_cl"}
     assert data["truth_residual_max"] <= 1e-9
     assert set(data["fair"]) == {"dither off (γ3 = 0)"}  # the matched-gain variant is gone
-    assert set(data["fair"]["dither off (γ3 = 0)"]) == {"alg1", "baseline"}
+    assert set(data["fair"]["dither off (γ3 = 0)"]) == {
+        "alg1",
+        "baseline",
+        "rbf_cl",
+        "regressor_cl",
+    }
     tuning = data["tuning"]  # from the file's [tuned]: no scan on a first comparison
     assert tuning["source"] == "scenario" and "## Each law as published and tuned" in md
     assert "each law tuned (its own Γ(0) scale" in md
