@@ -15,7 +15,8 @@ from lbcl_mj._jit import jit
 
 Array = np.ndarray
 
-TIMINGS = frozenset({"wall_s", "compile_s"})  # clock readings: the only metrics a rerun may change
+# clock readings, and whether this process compiled the step: the only metrics a rerun may change
+TIMINGS = frozenset({"wall_s", "compile_s", "step_compiled"})
 
 
 def deterministic(metrics: dict) -> dict:

@@ -165,6 +165,7 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
         mujoco_warnings=sim.mujoco_warnings,
         wall_s=sim.wall_s,  # the loop alone [s]
         compile_s=sim.compile_s,  # compiling (or loading) the step and the scoring [s]
+        step_compiled=sim.step_compiled,  # this process compiled the step (numba's record)
     )
     return RunResult(
         metrics, series, sim.theta_final, reason is not None, reason, sim.interrupted, bands=bands

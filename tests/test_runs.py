@@ -143,4 +143,4 @@ def test_compile_command_compiles_what_a_run_then_loads(tmp_path, capsys):
     assert main(["compile"]) == 0
     assert "compiled and cached" in capsys.readouterr().out
     res, _ = run(arm_scenario(duration=2.0), "baseline", 0)
-    assert res.metrics["compile_s"] < 2  # loaded, not compiled: one compile serves every law
+    assert res.metrics["step_compiled"] is False  # loaded: one compile serves every law

@@ -55,6 +55,7 @@ class Simulated:
     mujoco_warnings: list[str]
     wall_s: float  # the loop alone [s]
     compile_s: float  # compiling the step, or loading it from numba's cache [s]
+    step_compiled: bool = False  # numba's own record: this process compiled the step (no cache)
 
 
 @contextmanager
@@ -119,6 +120,13 @@ def step_params(setup: Setup) -> step.StepParams:
         act=setup.net.act_id,
         max_state=sc.sim.max_state,
     )
+
+
+def cache_misses(fn) -> int:
+    """numba's own count of the compiles of ``fn`` this process did instead of a cache load
+    (0 when it is not compiled at all)."""
+    stats = getattr(fn, "stats", None)
+    return sum(stats.cache_misses.values()) if stats is not None else 0
 
 
 def reevaluates(setup: Setup) -> bool:
@@ -220,6 +228,7 @@ def simulate(
             net.n_out,
             sc.metrics.rank_rtol,
         )
+        misses_before = cache_misses(step.control_step)
         with compiling() as compile_time:  # before the clock: wall_s never includes it
             args = bundle(args)  # one object for the compiled step (_jit.bundle)
             control = specialized(step.control_step, 0, args)
@@ -267,6 +276,7 @@ def simulate(
             mujoco_warnings=take_warnings(),  # MuJoCo's own messages (never a MUJOCO_LOG.TXT)
             wall_s=wall,
             compile_s=compile_time["s"],
+            step_compiled=cache_misses(step.control_step) > misses_before,
         )
 
 
