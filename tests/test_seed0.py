@@ -3,8 +3,7 @@
 ``tests/data/seed0_metrics.json`` holds every scalar metric of each of these runs as computed
 before the restructuring named in its ``source``; a change that alters any of them by more
 than :data:`REL` relative is a change of results, not a refactor, and must say so. Integers,
-flags and words must be equal. The rule's three exceptions, each measured (docs/speed.md,
-"Seed 0, before and after"):
+flags and words must be equal. The rule's three exceptions, each measured when it was made:
 
 - :data:`ROUNDOFF` metrics are round-off by definition — λmin of a rank-deficient ΣΦ′ᵀΦ′
   (≈ ±1e-14), the MuJoCo–Pinocchio residual (≈ 1e-14) — and are held to an absolute bound;

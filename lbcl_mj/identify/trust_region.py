@@ -21,7 +21,7 @@ s ⊙ UᵀR = Vᵀ J_hᵀR — instead of a singular value decomposition of the 
 Squaring J costs digits only below √eps of its largest singular value, which σ > 0 keeps away.
 JᵀJ is formed only at the steps taken. The whole iteration is one compiled function: no
 interpreter between evaluations. Measured against scipy's solver on every shipped scenario in
-docs/speed.md ("The oracle fit").
+`benchmarks/compare_oracle_solvers.py`.
 """
 
 from __future__ import annotations
