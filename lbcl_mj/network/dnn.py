@@ -32,7 +32,27 @@ BACKENDS = ("auto", "numba", "numpy")
 Array = np.ndarray
 
 
-class DNN:
+class Shapes:
+    """The argument checks every model of Φ shares (the DNN, network/rbf.py,
+    network/regressor.py): θ of length ρ, X of shape (N, n_in)."""
+
+    rho: int
+    n_in: int
+
+    def _check_theta(self, theta: Array) -> Array:
+        theta = np.asarray(theta, dtype=float)
+        if theta.shape != (self.rho,):
+            raise ConfigError(f"θ must have shape ({self.rho},) for {self!r}, got {theta.shape}")
+        return theta
+
+    def _check_x(self, X: Array) -> Array:
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.n_in:
+            raise ConfigError(f"X must have shape (N, {self.n_in}), got {X.shape}")
+        return X
+
+
+class DNN(Shapes):
     """Fully connected DNN with bias augmentation; θ is one flat column-major vector.
 
     Args:
@@ -174,15 +194,3 @@ class DNN:
         X = np.ascontiguousarray(X)
         theta = np.ascontiguousarray(theta)
         return kernel.forward_jacobian_kernel(X, theta, self.kernel_args(), self.act_id, want_jac)
-
-    def _check_theta(self, theta: Array) -> Array:
-        theta = np.asarray(theta, dtype=float)
-        if theta.shape != (self.rho,):
-            raise ConfigError(f"θ must have shape ({self.rho},) for {self!r}, got {theta.shape}")
-        return theta
-
-    def _check_x(self, X: Array) -> Array:
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 2 or X.shape[1] != self.n_in:
-            raise ConfigError(f"X must have shape (N, {self.n_in}), got {X.shape}")
-        return X

@@ -18,6 +18,7 @@ returns the (N, n_out, ρ) layout of :class:`~lbcl_mj.network.dnn.DNN`.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -32,12 +33,14 @@ Array = np.ndarray
 ACT_IDS = {"tanh": 0, "sigmoid": 1, "swish": 2}
 RBF_ID = 3  # in the activation slot: the Gaussian RBF network's branch (network/rbf.py)
 REGRESSOR_ID = 4  # … a model of known structure, its features in Python (network/regressor.py)
-FEATURES: dict = {}  # key → the Python features of a Regressor (its kernel_args' rows[0])
+# key → the Python features of a live Regressor (its kernel_args' rows[0]); weak, so a run's
+# model — and the plant truth it holds — goes with the run
+FEATURES: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
 
 
 def features_callback(key, X, theta, want_jac, phi, jt) -> None:
     """Φ and Φ′ of the registered Regressor ``key`` (called from compiled code, objmode)."""
-    FEATURES[int(key)](X, theta, bool(want_jac), phi, jt)
+    FEATURES[int(key)].evaluate_into(X, theta, bool(want_jac), phi, jt)
 
 
 LOG2E = 1.4426950408889634  # log2(e)

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.cluster.vq import kmeans2
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.network.dnn import Shapes
 from lbcl_mj.network.kernel import RBF_ID, available, forward_jacobian_kernel
 
 Array = np.ndarray
@@ -34,7 +35,7 @@ RBF_STREAM = 7  # the stream of offtraj_points they come from (sim/setup.py)
 RBF_SEED = 20250  # the k-means generator's seed: the features are the scenario's, not a run's
 
 
-class RBF:
+class RBF(Shapes):
     """Φ(X, θ) = Wᵀψ(X) (module docstring); the interface of :class:`~lbcl_mj.network.DNN`
     that runs, scoring and reports use."""
 
@@ -116,18 +117,6 @@ class RBF:
             for o in range(self.n_out):
                 J[:, o, o * self.M : (o + 1) * self.M] = psi * self.out_scale[o]
         return phi, J
-
-    def _check_theta(self, theta: Array) -> Array:
-        theta = np.asarray(theta, dtype=float)
-        if theta.shape != (self.rho,):
-            raise ConfigError(f"θ must have shape ({self.rho},) for {self!r}, got {theta.shape}")
-        return theta
-
-    def _check_x(self, X: Array) -> Array:
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 2 or X.shape[1] != self.n_in:
-            raise ConfigError(f"X must have shape (N, {self.n_in}), got {X.shape}")
-        return X
 
 
 def rbf_centres(points: Array, halfwidth: Array, M: int) -> tuple[Array, float]:

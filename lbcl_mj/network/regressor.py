@@ -35,6 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from lbcl_mj.errors import ConfigError
+from lbcl_mj.network.dnn import Shapes
 from lbcl_mj.network.kernel import FEATURES, REGRESSOR_ID
 
 Array = np.ndarray
@@ -61,7 +62,7 @@ PAPER_TRUE = {  # the drifts' own coefficients in their bases, per output (modul
 }
 
 
-class Regressor:
+class Regressor(Shapes):
     """Φ(X, θ) = Y(X) θ of a known structure (module docstring): the interface of
     :class:`~lbcl_mj.network.DNN` that runs, scoring and reports use."""
 
@@ -81,7 +82,7 @@ class Regressor:
         self.widths = ()
         self.shapes = ((self.rho, 1),)
         self.key = next(_keys)
-        FEATURES[self.key] = self._into
+        FEATURES[self.key] = self
 
     def __repr__(self) -> str:
         return f"Regressor({self.name}, n_in={self.n_in}, n_out={self.n_out}, rho={self.rho})"
@@ -99,12 +100,9 @@ class Regressor:
 
     def features(self, X: Array) -> Array:
         """Y(X) (N, n, ρ)."""
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 2 or X.shape[1] != self.n_in:
-            raise ConfigError(f"X must have shape (N, {self.n_in}), got {X.shape}")
-        return self._raw(X) / self.column_scale
+        return self._raw(self._check_x(X)) / self.column_scale
 
-    def _into(self, X: Array, theta: Array, want_jac: bool, phi: Array, jt: Array) -> None:
+    def evaluate_into(self, X: Array, theta: Array, want_jac: bool, phi: Array, jt: Array) -> None:
         """The kernel's callback: Φ into ``phi`` (N, n), Y transposed into ``jt`` (ρ, n, N)."""
         Y = self.features(X)
         phi[:, :] = Y @ theta
