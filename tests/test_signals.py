@@ -91,7 +91,7 @@ def test_an_unreachable_or_silent_scheduler_stops_in_one_line_with_no_folder(tmp
     import threading
 
     from lbcl_mj.cli import main
-    from lbcl_mj.studies import sweep
+    from lbcl_mj.studies import cluster
 
     sc = tmp_path / "s.toml"
     sc.write_text(f'name = "s"\n[sim]\nduration = 1.0\n[plant]\nmodel = "{MODEL}"\n')
@@ -100,22 +100,23 @@ def test_an_unreachable_or_silent_scheduler_stops_in_one_line_with_no_folder(tmp
     port = free.getsockname()[1]
     free.close()  # nothing listens there now
     args = ["sweep", str(sc), "--seeds", "1", "--out", str(tmp_path / "o")]
-    assert main([*args, "--dask", f"tcp://127.0.0.1:{port}"]) == 2
-    assert "cannot reach the scheduler" in capsys.readouterr().err
-    assert not (tmp_path / "o").exists()
+    for command in (args, ["compare", str(sc), "--out", str(tmp_path / "o")]):  # and a study
+        assert main([*command, "--dask", f"tcp://127.0.0.1:{port}"]) == 2
+        assert "cannot reach the scheduler" in capsys.readouterr().err
+        assert not (tmp_path / "o").exists()
     silent = socket.socket()  # accepts the connection, never answers
     silent.bind(("127.0.0.1", 0))
     silent.listen(5)
     accepted = []
     threading.Thread(target=lambda: accepted.append(silent.accept()), daemon=True).start()
-    old, sweep.DASK_DEADLINE = sweep.DASK_DEADLINE, 3.0
+    old, cluster.DASK_DEADLINE = cluster.DASK_DEADLINE, 3.0
     try:
         t0 = time.perf_counter()
         address = f"tcp://127.0.0.1:{silent.getsockname()[1]}"
         assert main([*args, "--dask", address]) == 2
         assert time.perf_counter() - t0 < 20
     finally:
-        sweep.DASK_DEADLINE = old
+        cluster.DASK_DEADLINE = old
         silent.close()
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and ("no answer within" in err[0] or "cannot reach" in err[0])

@@ -80,6 +80,14 @@ def _main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         how = "interrupted" if STOPPED["signal"] is None else "stopped by a signal"
         print(f"lbcl-mj: {how}; files written so far are complete", file=sys.stderr)
+        store = getattr(args, "store", None)
+        kept = len(list(store.glob("*.pkl"))) if store is not None and store.is_dir() else 0
+        if kept:
+            print(
+                f"lbcl-mj: {kept} finished runs are kept in {store}: rerun the same command "
+                "to resume",
+                file=sys.stderr,
+            )
         return 130
     except BrokenPipeError:  # stdout closed by its reader (`| head`): the files are complete
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -91,6 +91,24 @@ def setting(text: str) -> tuple[str, object]:
     return key.strip(), parsed
 
 
+def _executors(p: argparse.ArgumentParser, resumes: bool = True) -> None:
+    """--workers and --dask: on every command that runs many jobs (studies/jobs.Execution)."""
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        help="processes, or local Dask workers (default: CPU count)",
+    )
+    kept = " Finished runs are kept in OUT/jobs: rerunning the command resumes." * resumes
+    p.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run the jobs on Dask: 'local' (a LocalCluster of --workers processes) or a "
+        "scheduler address such as tcp://HOST:8786 (its workers need lbcl-mj and the same "
+        "files at the same paths)." + kept,
+    )
+
+
 def _scenario_options(p: argparse.ArgumentParser) -> None:
     """--set and --duration: on every command that takes a scenario."""
     p.add_argument(
@@ -180,9 +198,7 @@ def _studies(sub) -> None:
         p.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
         where = " (default: out/compare/NAME)" if out is None else ""
         p.add_argument("--out", type=Path, default=out, help="output folder" + where)
-        p.add_argument(
-            "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
-        )
+        _executors(p)
     w = sub.add_parser("sweep", help="every scenario × law × seed; resumable; aggregated")
     w.add_argument(
         "scenarios", type=shipped.scenario_path, nargs="+", help="scenario files or names"
@@ -191,12 +207,7 @@ def _studies(sub) -> None:
         "--laws", type=law_list, default=sorted(law_names()), help="comma-separated laws"
     )
     w.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
-    w.add_argument(
-        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
-    )
-    w.add_argument(
-        "--dask", metavar="ADDRESS", help="'local' (a LocalCluster) or a scheduler address"
-    )
+    _executors(w, resumes=False)
     w.add_argument("--out", type=Path, required=True, help="output folder (one file per run)")
     _scenario_options(w)
     g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
@@ -236,9 +247,7 @@ def _study(sub, name: str, help: str, seeds: str, out: str, description: str | N
     a = sub.add_parser(name, help=help, description=description)
     a.add_argument("--seeds", type=seed_list, default=seeds, help=SEEDS_HELP)
     a.add_argument("--out", type=Path, default=Path("out") / out, help="output folder")
-    a.add_argument(
-        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
-    )
+    _executors(a)
     return a
 
 
@@ -354,9 +363,7 @@ def _tune(sub) -> None:
         "--write", action="store_true", help="store the result in the scenario file's [tuned]"
     )
     t.add_argument("--rescan", action="store_true", help="scan again even when cached")
-    t.add_argument(
-        "--workers", type=positive_int, default=None, help="processes (default: CPU count)"
-    )
+    _executors(t)
     _scenario_options(t)
 
 

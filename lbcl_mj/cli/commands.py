@@ -11,8 +11,10 @@ max|q̈_MuJoCo − (f + u)| exceeded ``metrics.truth_tolerance``: its results ar
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
+from collections.abc import Iterator
 from importlib import import_module
 from pathlib import Path
 
@@ -77,6 +79,30 @@ def _changes(args: argparse.Namespace) -> dict:
 
 
 TRUTH_INVALID = 4
+
+
+@contextlib.contextmanager
+def _executing(args: argparse.Namespace, out: Path) -> Iterator:
+    """--workers and --dask as a studies/jobs.Execution keeping finished jobs in OUT/jobs
+    (a rerun resumes from them); a bad or unreachable --dask stops here, before OUT is made."""
+    from lbcl_mj.studies.cluster import reach_dask
+    from lbcl_mj.studies.jobs import Execution
+    from lbcl_mj.studies.store import FOLDER
+
+    client = reach_dask(args.dask)
+    make_output_dir(out, "--out")
+    args.store = Path(out) / FOLDER  # named by the interrupt's message (cli/__init__.py)
+    ex = Execution(workers=args.workers, dask=args.dask, client=client, store=args.store)
+    try:
+        yield ex
+    finally:
+        if client is not None:
+            client.close()
+    if ex.tally["found"]:
+        print(
+            f"resumed: {ex.tally['found']} runs found finished in {args.store}, "
+            f"{ex.tally['ran']} run now (delete the folder to run afresh)"
+        )
 
 
 def _notes(sc, args: argparse.Namespace | None = None) -> None:
@@ -197,8 +223,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from lbcl_mj.report.tables import write_reproduction
     from lbcl_mj.studies.reproduce import reproduce
 
-    make_output_dir(args.out, "--out")
-    rep = reproduce(args.seeds, args.workers, args.scenarios, progress=_quiet(args))
+    with _executing(args, args.out) as ex:
+        rep = reproduce(args.seeds, ex, args.scenarios, progress=_quiet(args))
     figures = write_reproduction(rep, args.out)
     if not args.quiet:
         print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))
@@ -226,18 +252,19 @@ def cmd_compare(args: argparse.Namespace) -> int:
     changes = _changes(args)
     sc = load_scenario(args.scenario, changes)
     check_oracle_budget(sc, len(sc.initial.q), sc.source)
-    out = make_output_dir(args.out or Path("out/compare") / sc.name, "--out")
-    _notes(sc, args)
-    phases = Phases(None if args.quiet else sys.stderr)
-    cmp = compare(
-        args.scenario,
-        args.seeds,
-        args.workers,
-        _quiet(args),
-        phases,
-        changes=changes,
-        meanwhile=_report_modules,
-    )
+    out = Path(args.out or Path("out/compare") / sc.name)
+    with _executing(args, out) as ex:
+        _notes(sc, args)
+        phases = Phases(None if args.quiet else sys.stderr)
+        cmp = compare(
+            args.scenario,
+            args.seeds,
+            ex,
+            _quiet(args),
+            phases,
+            changes=changes,
+            meanwhile=_report_modules,
+        )
     from lbcl_mj.report.compare import write_comparison  # loaded meanwhile
 
     figures = write_comparison(cmp, out, not args.no_rrd, phases, args.workers)
@@ -291,15 +318,8 @@ SOME_FAILED = 5
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from lbcl_mj.report.summary import write_summary
-    from lbcl_mj.studies.sweep import (
-        check_dask_address,
-        load_failures,
-        load_results,
-        plan,
-        reach_dask,
-        sweep,
-        unmodified_paper,
-    )
+    from lbcl_mj.studies.cluster import check_dask_address, reach_dask
+    from lbcl_mj.studies.sweep import load_failures, load_results, plan, sweep, unmodified_paper
 
     check_dask_address(args.dask)
     jobs = plan(args.scenarios, args.laws, args.seeds, _changes(args))
@@ -396,9 +416,10 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
 
 
 def _study(args: argparse.Namespace, compute, write, stem: str) -> int:
-    """A study's command: the output folder made, the study run, its markdown printed."""
-    make_output_dir(args.out, "--out")
-    text = write(compute(), args.out)
+    """A study's command: the output folder made, the study run (``compute(execution)``),
+    its markdown printed."""
+    with _executing(args, args.out) as ex:
+        text = write(compute(ex), args.out)
     if not args.quiet:
         print(text)
     print(f"wrote {args.out}/{stem}.md, {stem}.json, {stem}.csv")
@@ -409,8 +430,8 @@ def cmd_ablation(args: argparse.Namespace) -> int:
     from lbcl_mj.report.ablation import write_ablation
     from lbcl_mj.studies.ablation import ablation
 
-    def compute():
-        return ablation(args.seeds, args.workers, not args.no_scan, _quiet(args))
+    def compute(ex):
+        return ablation(args.seeds, ex, not args.no_scan, _quiet(args))
 
     return _study(args, compute, write_ablation, "ablation")
 
@@ -423,9 +444,7 @@ def _plain_study(study: str, writer: str, stem: str):
         run_it, write = (
             getattr(import_module(m), f) for m, f in (x.split(":") for x in (study, writer))
         )
-        return _study(
-            args, lambda: run_it(args.seeds, args.workers, progress=_quiet(args)), write, stem
-        )
+        return _study(args, lambda ex: run_it(args.seeds, ex, progress=_quiet(args)), write, stem)
 
     return command
 
@@ -490,9 +509,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
             "--write stores the tuning of the file as it is: drop --set/--duration, or copy "
             "the file and change it there"
         )
-    out = make_output_dir(args.out or Path("out/tune") / sc.name, "--out")
-    _notes(sc, args)
-    tuning = tune(args.scenario, args.laws, args.workers, _quiet(args), changes, not args.rescan)
+    with _executing(args, Path(args.out or Path("out/tune") / sc.name)) as ex:
+        _notes(sc, args)
+        tuning = tune(args.scenario, args.laws, ex, _quiet(args), changes, not args.rescan)
+    out = Path(args.out or Path("out/tune") / sc.name)
     text = write_tuning(tuning, out, sc.name)
     if not args.quiet:
         print(text)

@@ -28,7 +28,7 @@ import numpy as np
 from lbcl_mj import shipped
 from lbcl_mj.laws import BASELINE
 from lbcl_mj.metrics import improvement
-from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, collect, run_jobs
 from lbcl_mj.studies.paper import DRIFTS, LAWS, TRAJECTORIES, scenario_file
 from lbcl_mj.studies.stats import paired_improvement
 
@@ -88,7 +88,7 @@ class Ablation:
 
 
 def ablation(
-    seeds: list[int], workers: int | None = None, scan: bool = True, progress=None
+    seeds: list[int], workers: Workers = None, scan: bool = True, progress=None
 ) -> Ablation:
     """Run both tables."""
     jobs, keys = plan(seeds, scan)

@@ -30,7 +30,7 @@ from lbcl_mj.plant.kinds import get_kind
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
 from lbcl_mj.sim import Setup, applicable_laws, build, build_network, initial_theta
-from lbcl_mj.studies.jobs import Job, collect, run_job, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
 from lbcl_mj.studies.tune import plan as tune_plan
@@ -59,7 +59,7 @@ class Comparison:
 def compare(
     scenario: str | Path,
     seeds: list[int],
-    workers: int | None = None,
+    workers: Workers = None,
     progress=None,
     phases: Phases | None = None,
     laws: tuple[str, ...] | None = None,

@@ -32,7 +32,7 @@ from lbcl_mj.identify.bands import band_metrics, bands_of, coverage
 from lbcl_mj.identify.oracle import training_set
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build
-from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, collect, run_jobs
 from lbcl_mj.studies.oracle import scenario_oracle
 from lbcl_mj.studies.paper import LAWS
 from lbcl_mj.studies.tune import Tuning, tune, tuned_for
@@ -96,7 +96,7 @@ def plan(
     return jobs, keys
 
 
-def tunings_of(scenarios: list[Path], workers: int | None, progress=None) -> dict[str, Tuning]:
+def tunings_of(scenarios: list[Path], workers: Workers, progress=None) -> dict[str, Tuning]:
     """Every scenario's tuning of :data:`TUNED_LAWS` (studies/tune.py: its file's, the
     cache's, or a scan run now)."""
     out = {}
@@ -128,7 +128,7 @@ def best_fit(path: Path) -> dict[str, float]:
 
 
 def excitation_study(
-    seeds: list[int], workers: int | None = None, scenarios: list[Path] | None = None, progress=None
+    seeds: list[int], workers: Workers = None, scenarios: list[Path] | None = None, progress=None
 ) -> Excitation:
     scenarios = scenarios or study_scenarios()
     jobs, keys = plan(scenarios, seeds, tunings_of(scenarios, workers, progress))

@@ -1,5 +1,6 @@
-"""Many runs at once: jobs of (scenario, law, seed), run in-process or on a process pool, and
-their results regrouped by any key of the job.
+"""Many runs at once: jobs of (scenario, law, seed), run in-process, on a process pool or on
+a Dask cluster (:class:`Execution`), resumed from the ones a study already finished, and their
+results regrouped by any key of the job.
 
 θ̂(0) depends only on the seed (and the network), so every law and every scenario with the
 same network starts from the same draw within a seed. Results come back in job order, and
@@ -10,13 +11,14 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Hashable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from lbcl_mj.identify.rls import rls_variants
 from lbcl_mj.runs import run, warm_up
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.studies.pool import map_ordered
+from lbcl_mj.studies.pool import imap_unordered
+from lbcl_mj.studies.store import Store
 
 
 @dataclass(frozen=True)
@@ -38,6 +40,8 @@ def run_job(job: Job) -> dict[str, Any]:
     comparator's scores, if asked)."""
     sc = load_scenario(job.scenario, dict(job.changes))
     result, _ = run(sc, job.law, job.seed, after=comparator_metrics if job.comparator else None)
+    if result.interrupted:  # Ctrl-C inside the loop: a partial run is no study's result
+        raise KeyboardInterrupt
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:
         out["series"], out["bands"] = result.series, result.bands
@@ -62,22 +66,107 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+@dataclass(frozen=True, kw_only=True)
+class Execution:
+    """Where a study's jobs run, and where the finished ones are kept.
+
+    ``workers``: processes (default: the CPU count; 1 = in this process); ``dask``: "local"
+    (a LocalCluster of ``workers`` processes) or a scheduler's address (studies/cluster.py),
+    ``client`` a Client already connected to it; ``store``: the folder of finished jobs
+    (studies/store.py) — a job found there is not run again, every job run is kept there as
+    it finishes. The executor and the store never change a number (every run is
+    deterministic, and stored results are keyed by the code that made them)."""
+
+    workers: int | None = None
+    dask: str | None = None
+    client: Any = None
+    store: str | os.PathLike | None = None
+    tally: dict[str, int] = field(default_factory=lambda: {"found": 0, "ran": 0})  # jobs so far
+
+    @property
+    def processes(self) -> int:
+        return default_workers() if self.workers is None else self.workers
+
+
+Workers = int | Execution | None  # what every study takes: a process count, or an Execution
+
+
+def execution(workers: Workers) -> Execution:
+    return workers if isinstance(workers, Execution) else Execution(workers=workers)
+
+
 def run_jobs(
-    jobs: list[Job],
-    workers: int | None = None,
+    jobs: Sequence[Any],
+    workers: Workers = None,
     progress=None,
     then=None,
     fn=None,
     meanwhile=None,
-) -> list[dict[str, Any]]:
-    """Run every job on ``workers`` processes (1 = in this process); results in job order.
-    Ctrl-C stops at once; a job's error is raised naming the job (studies/pool.py). ``then``:
-    the follow-up jobs a result allows, appended to ``jobs``; ``fn``: what runs a job (a run,
-    by default); ``meanwhile``: the caller's own work while the pool runs."""
-    workers = default_workers() if workers is None else workers
-    if workers > 1 and len(jobs) > 1:
-        warm_up(load_scenario(jobs[0].scenario))  # compile once, here, not in every worker
-    return map_ordered(fn or run_job, jobs, workers, progress, then, meanwhile)
+) -> list[Any]:
+    """Run every job (``fn(job)``: a run by default) as ``workers`` says (:class:`Execution`,
+    or a process count); results in job order. Jobs found in the store are not run; every
+    finished one is stored as it arrives. Ctrl-C stops at once; a job's error is raised
+    naming the job (studies/pool.py). ``progress(done, total, job)`` as each finishes;
+    ``then(i, result)``: the follow-up jobs a result allows (stored ones too), appended to
+    ``jobs`` (when it is a list); ``meanwhile()``: the caller's own work while the jobs run."""
+    ex, fn = execution(workers), fn or run_job
+    store = Store(ex.store) if ex.store is not None else None
+    jobs = jobs if isinstance(jobs, list) else list(jobs)  # follow-ups are appended to it
+    results, done = {}, [0]
+
+    def finish(i: int, result: Any) -> list[int]:
+        """Result ``i`` in; the indices of its follow-ups that still have to run."""
+        results[i] = result
+        done[0] += 1
+        start = len(jobs)
+        if then is not None:
+            jobs.extend(then(i, result))
+        if progress:
+            progress(done[0], len(jobs), jobs[i])
+        return resolve(range(start, len(jobs)))
+
+    def resolve(indices) -> list[int]:
+        """The jobs of ``indices`` not in the store (the stored ones finished here)."""
+        todo = []
+        for i in indices:
+            found = store.read(jobs[i]) if store is not None else None
+            if found is None:
+                todo.append(i)
+            else:
+                ex.tally["found"] += 1
+                todo += finish(i, found)
+        return todo
+
+    index = resolve(range(len(jobs)))  # the executor's k-th job is jobs[index[k]]
+    todo = [jobs[i] for i in index]
+
+    def arrived(k: int, result: Any) -> list:
+        i = index[k]
+        if store is not None:
+            store.write(jobs[i], result)
+        ex.tally["ran"] += 1
+        new = finish(i, result)
+        index.extend(new)
+        return [jobs[j] for j in new]
+
+    if not todo:
+        if meanwhile is not None:
+            meanwhile()
+    elif ex.dask is not None:
+        from lbcl_mj.studies.cluster import imap_dask
+
+        if ex.client is None:  # a local cluster: compile here, its workers load the cache
+            warm_up(load_scenario(todo[0].scenario))
+        if meanwhile is not None:
+            meanwhile()
+        for _ in imap_dask(fn, todo, ex.processes, ex.dask, ex.client, arrived):
+            pass
+    else:
+        if ex.processes > 1 and len(todo) > 1:  # compile once, here, not in every worker
+            warm_up(load_scenario(todo[0].scenario))
+        for _ in imap_unordered(fn, todo, ex.processes, arrived, meanwhile):
+            pass
+    return [results[i] for i in range(len(jobs))]
 
 
 def collect(

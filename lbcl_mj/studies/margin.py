@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, collect, run_jobs
 
 Array = np.ndarray
 K1 = (10.0, 20.0, 30.0, 40.0, 60.0)  # [1/s]: the paper's 40 among them
@@ -118,7 +118,7 @@ def plan(scenario: str, seeds, k1s=K1, delays=DELAYS, laws=LAWS) -> list[Job]:
 
 def margin_study(
     seeds: list[int],
-    workers: int | None = None,
+    workers: Workers = None,
     progress=None,
     scenario: str = SCENARIO,
     k1s=K1,

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from lbcl_mj.runs import environment
-from lbcl_mj.studies.jobs import Job, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, run_jobs
 from lbcl_mj.studies.paper import (
     DRIFTS,
     LAWS,
@@ -49,7 +49,7 @@ def experiment(job: Job) -> tuple[str, str]:
 
 
 def reproduce(
-    seeds: list[int], workers: int | None = None, folder: Path = PAPER_SCENARIOS, progress=None
+    seeds: list[int], workers: Workers = None, folder: Path = PAPER_SCENARIOS, progress=None
 ) -> Reproduction:
     """Run the study and aggregate it."""
     jobs = paper_jobs(Path(folder), seeds)

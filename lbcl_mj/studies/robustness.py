@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from lbcl_mj import shipped
-from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, collect, run_jobs
 
 MAXMIN = "alg1 maxmin"  # Algorithm 1 with the maxmin stack
 VARIANTS = ("alg1", MAXMIN, "alg2", "baseline")
@@ -115,7 +115,7 @@ class Robustness:
 
 def robustness_study(
     seeds: list[int],
-    workers: int | None = None,
+    workers: Workers = None,
     scenario: Path | None = None,
     rows: tuple[Perturbation, ...] = PERTURBATIONS,
     progress=None,

@@ -27,7 +27,7 @@ from lbcl_mj.identify.oracle import REGIONS, floors, training_set
 from lbcl_mj.network.symmetry import aligned_distance
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build, offtraj_points
-from lbcl_mj.studies.jobs import Job, collect, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, collect, run_jobs
 from lbcl_mj.studies.oracle import scenario_oracle
 from lbcl_mj.studies.paper import LAWS
 
@@ -139,7 +139,7 @@ class StackStudy:
 
 def stack_study(
     seeds: list[int],
-    workers: int | None = None,
+    workers: Workers = None,
     scenarios: list[Path] | None = None,
     progress=None,
 ) -> StackStudy:

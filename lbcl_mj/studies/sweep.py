@@ -17,23 +17,19 @@ the summary lists failures and a resume retries them. Ctrl-C stops within second
 is terminated, queued Dask futures cancelled), keeps every finished result and says how many
 runs are left. θ̂(0) depends only on the seed, so it is shared across laws within a seed.
 
-Executors: a local process pool (default), or dask.distributed (``--dask local`` starts a
-LocalCluster of ``--workers`` single-threaded processes; ``--dask tcp://HOST:PORT`` connects to
-a running scheduler, e.g. one started by dask-jobqueue on a Slurm cluster; its workers need
-lbcl-mj installed and the scenario and model files at the same paths). Every run is
-deterministic, so the executor never changes a number.
+Executors: a local process pool (default), or a Dask cluster (``--dask local|ADDRESS``,
+studies/cluster.py), as for every study. Every run is deterministic, so the executor never
+changes a number.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
-import os
 import sys
-import threading
 import time
 import traceback
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +44,7 @@ from lbcl_mj.metrics import improvement
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
+from lbcl_mj.studies.cluster import imap_dask
 from lbcl_mj.studies.jobs import Job, default_workers, run_job
 from lbcl_mj.studies.paper import paper_reference
 from lbcl_mj.studies.pool import imap_unordered
@@ -64,7 +61,6 @@ REQUIRED = (
     "steps",
 )
 PAPER_DIR = shipped.scenarios() / "paper"
-DASK_TIMEOUT = 5  # seconds to reach a scheduler
 METRICS = ("rms_e", "rms_u", "rms_f", "rms_f_offtraj", "rel_f", "rel_f_offtraj")  # box plots too
 # in the tables only (no box plot); their bootstrap uses its own generator, so adding them
 # leaves every CI of METRICS as it was
@@ -168,96 +164,6 @@ def execute(job: SweepJob) -> dict[str, Any]:
     return {**asdict(job), "status": "done", "metrics": res["metrics"]}
 
 
-def check_dask_address(address: str | None) -> None:
-    """A well-formed ``--dask`` value, checked before anything is made (reachability is
-    checked when the sweep connects)."""
-    if address is None or address == "local":
-        return
-    from distributed.comm import parse_address
-
-    try:
-        parse_address(address)
-        host_port = address.split("://")[-1]
-        if ":" not in host_port:
-            raise ValueError(f"missing port number in address {address!r}")
-    except (ValueError, TypeError) as exc:
-        raise ConfigError(
-            f"--dask {address}: {exc}; expected 'local' or an address such as tcp://HOST:8786"
-        ) from None
-
-
-MAX_LOCAL = 4 * (os.cpu_count() or 1)  # --dask local: at most this many worker processes
-DASK_DEADLINE = 15.0  # [s] the whole connection to a scheduler, handshake included
-
-
-def connect(address, deadline: float | None = None):
-    """A dask Client for ``address`` (an address, or a LocalCluster) within ``deadline``
-    seconds in all — a scheduler that accepts the connection and never answers does not hang
-    the command (Client's own timeout does not bound the handshake); ConfigError otherwise."""
-    from dask.distributed import Client
-
-    deadline = DASK_DEADLINE if deadline is None else deadline
-    box: dict[str, Any] = {}
-
-    def attempt() -> None:
-        try:
-            box["client"] = Client(address, timeout=min(DASK_TIMEOUT, deadline))
-        except BaseException as exc:  # reported below, in the caller's thread
-            box["error"] = exc
-
-    thread = threading.Thread(target=attempt, daemon=True)
-    thread.start()
-    thread.join(deadline)
-    name = address if isinstance(address, str) else "local"
-    if thread.is_alive() or "client" not in box:
-        why = (
-            f"no answer within {deadline:g} s (handshake included)"
-            if thread.is_alive()
-            else f"cannot reach the scheduler ({box.get('error')})"
-        )
-        raise ConfigError(
-            f"--dask {name}: {why}; expected 'local' or the address of a running scheduler, "
-            "such as tcp://HOST:8786"
-        )
-    return box["client"]
-
-
-def reach_dask(address: str | None):
-    """Before any folder is made: the Client of a scheduler address, reached within the
-    deadline, or the command stops in one line, exit 2; None for no address or "local" (the
-    local cluster is started by the sweep)."""
-    return connect(address) if address and address != "local" else None
-
-
-def _dask(
-    jobs: list[SweepJob], workers: int, address: str, client=None
-) -> Iterator[dict[str, Any]]:
-    from dask.distributed import LocalCluster
-    from dask.distributed import as_completed as dask_completed
-
-    cluster = None
-    if address == "local":  # never more processes than jobs, nor than MAX_LOCAL
-        n = max(1, min(workers, len(jobs), MAX_LOCAL))
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-    try:
-        client = client or connect(cluster or address)
-    except ConfigError:
-        if cluster is not None:
-            cluster.close()
-        raise
-    futures = client.map(execute, jobs, pure=False)
-    try:
-        for fut in dask_completed(futures):
-            yield fut.result()
-    finally:  # Ctrl-C or done: nothing keeps running
-        client.cancel(futures)
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
 class Progress:
     """A one-line progress bar with ETA on stderr."""
 
@@ -320,7 +226,7 @@ def sweep(
         _warm_up(todo[0])
     bar = progress(len(todo), counts.skipped) if progress and todo else None
     results = (
-        _dask(todo, workers, dask, client)
+        (res for _, res in imap_dask(execute, todo, workers, dask, client))
         if dask
         else (res for _, res in imap_unordered(execute, todo, workers))
     )

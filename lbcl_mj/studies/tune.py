@@ -43,7 +43,7 @@ from lbcl_mj.io import write_text
 from lbcl_mj.scenario import Scenario, load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
 from lbcl_mj.sim import applicable_laws
-from lbcl_mj.studies.jobs import Job, run_jobs
+from lbcl_mj.studies.jobs import Job, Workers, run_jobs
 from lbcl_mj.studies.oracle import cache_root
 
 PROTOCOL = 1
@@ -225,7 +225,7 @@ def gather(
 def tune(
     scenario: str | Path,
     laws: Sequence[str] | None = None,
-    workers: int | None = None,
+    workers: Workers = None,
     progress: Callable | None = None,
     changes: Mapping[str, Any] | None = None,
     use_cache: bool = True,
