@@ -33,6 +33,7 @@ import itertools
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv
 
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.network.dnn import Shapes
@@ -78,6 +79,7 @@ class Regressor(Shapes):
             Y = self._raw(np.asarray(omega, dtype=float))
             rms = np.sqrt(np.mean(Y * Y, axis=(0, 1)))
             self.column_scale = np.where(rms > 1e-12 * max(rms.max(), 1e-300), rms, 1.0)
+        self._inverse_scale = 1.0 / self.column_scale
         self.out_scale = np.ones(self.n_out)
         self.widths = ()
         self.shapes = ((self.rho, 1),)
@@ -104,8 +106,9 @@ class Regressor(Shapes):
 
     def evaluate_into(self, X: Array, theta: Array, want_jac: bool, phi: Array, jt: Array) -> None:
         """The kernel's callback: Φ into ``phi`` (N, n), Y transposed into ``jt`` (ρ, n, N)."""
-        Y = self.features(X)
-        phi[:, :] = Y @ theta
+        Y = self._raw(X)  # the kernel's own arrays: shapes known, no check
+        Y *= self._inverse_scale
+        np.matmul(Y, theta, out=phi)
         if want_jac:
             jt[:, :, :] = Y.transpose(2, 1, 0)
 
@@ -138,36 +141,59 @@ def paper_regressor(drift: str, omega=None) -> Regressor:
 
 def arm_columns(truth, q: Array, v: Array) -> Array:
     """[W(q, q̇, 0) | diag(q̇) | diag(q − q_s) | diag(tanh(q̇/v_s))] (n, P) at one state."""
-    n = len(q)
-    W = pin.computeJointTorqueRegressor(truth.model, truth.data, q, v, np.zeros(n))
-    W = np.asarray(W).reshape(n, -1)  # one joint: Pinocchio hands back a vector
-    cols = [W, np.diag(v)]
-    if np.any(truth.stiffness):
-        cols.append(np.diag(q - truth.spring_origin))
-    if truth.friction is not None:
-        cols.append(np.diag(np.tanh(v / np.asarray(truth.friction.v_s))))
-    return np.hstack(cols)
+    return _ArmColumns(truth)(q, v).copy()
+
+
+class _ArmColumns:
+    """:func:`arm_columns` into one buffer, reused: the features are called once per control
+    step from the compiled loop, where numpy's per-call overheads (np.diag, np.hstack,
+    np.triu) were most of their cost."""
+
+    def __init__(self, truth) -> None:
+        n = truth.n
+        self.model, self.data, self.zero = truth.model, truth.data, np.zeros(n)
+        self.spring = truth.spring_origin if np.any(truth.stiffness) else None
+        self.v_s = None if truth.friction is None else np.asarray(truth.friction.v_s, float)
+        W = pin.computeJointTorqueRegressor(self.model, self.data, self.zero, self.zero, self.zero)
+        self.n_w = np.asarray(W).reshape(n, -1).shape[1]
+        blocks = 1 + (self.spring is not None) + (self.v_s is not None)
+        self.cols = np.zeros((n, self.n_w + blocks * n))
+        self.diag = np.arange(n)
+
+    def __call__(self, q: Array, v: Array) -> Array:
+        n, cols, d = len(q), self.cols, self.diag
+        W = pin.computeJointTorqueRegressor(self.model, self.data, q, v, self.zero)
+        cols[:, : self.n_w] = np.asarray(W).reshape(n, -1)  # one joint: a vector
+        k = self.n_w
+        cols[d, k + d] = v
+        if self.spring is not None:
+            k += n
+            cols[d, k + d] = q - self.spring
+        if self.v_s is not None:
+            k += n
+            cols[d, k + d] = np.tanh(v / self.v_s)
+        return cols
 
 
 def arm_regressor(truth, omega=None) -> Regressor:
     """−M(q)⁻¹ × the arm's torque regressor (module docstring); M from Pinocchio's CRBA with
-    the model's armature, as MuJoCo's."""
-    n = truth.n
+    the model's armature, as MuJoCo's (its upper triangle, which LAPACK's Cholesky solve
+    ``dposv`` reads)."""
+    n, columns = truth.n, _ArmColumns(truth)
+    model, data = truth.model, truth.data
 
     def features(X: Array) -> Array:
-        out = None
+        out = np.empty((len(X), n, columns.cols.shape[1]))
         for i, x in enumerate(X):
             q, v = x[:n], x[n:]
-            M = pin.crba(truth.model, truth.data, q)
-            M = np.triu(M) + np.triu(M, 1).T
-            Y = -np.linalg.solve(M, arm_columns(truth, q, v))
-            if out is None:
-                out = np.empty((len(X), n, Y.shape[1]))
-            out[i] = Y
-        return out if out is not None else np.zeros((0, n, 0))
+            M = pin.crba(model, data, q)  # the upper triangle is M's
+            _, Y, info = dposv(M, columns(q, v), lower=0)
+            if info != 0:  # not positive definite in floating point: the general solve
+                Y = np.linalg.solve(np.triu(M) + np.triu(M, 1).T, columns(q, v))
+            np.negative(Y, out=out[i])
+        return out
 
-    P = arm_columns(truth, np.zeros(n), np.zeros(n)).shape[1]
-    return Regressor(features, 2 * n, n, P, "rigid body", omega)
+    return Regressor(features, 2 * n, n, columns.cols.shape[1], "rigid body", omega)
 
 
 def true_parameters(truth, net: Regressor | None = None) -> Array:

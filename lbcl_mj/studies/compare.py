@@ -185,12 +185,11 @@ class Plan:
         self.fits: list[OracleTask] = []
 
     def first(self) -> list:
-        """The tasks that need nothing: runs first, then the variants (and any oracle fit
-        that waits for no run)."""
+        """The tasks that need nothing: runs first, then the variants, the longest first so
+        that the pool's last jobs are short ones (and any oracle fit that waits for no run)."""
         return [
             *self.runs,
-            *self.dither_off,
-            *self.tuned,
+            *sorted([*self.dither_off, *self.tuned], key=lambda j: -_cost(j.law)),
             *([] if self.waiting else self._fits(None)),
         ]
 
@@ -247,6 +246,13 @@ class Plan:
             f"{len(todo)} oracle fit{'s' * (len(todo) != 1)}" if todo else "θ* from the cache"
         )
         return ", ".join(parts)
+
+
+def _cost(law: str) -> int:
+    """A law's relative cost per step: the regressor's features are Python, the baseline
+    has no stack."""
+    found = get_law(law)
+    return 3 if found.model == "regressor" else 2 if found.has_stack else 1
 
 
 def dither_alignment(setup: Setup, seeds: list[int], finals: list[Array]) -> list[float]:
