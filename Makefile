@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run paper test test-slow lint bench bench-ab clean
+.PHONY: run paper test test-slow lint bench bench-ab bench-studies clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -40,6 +40,11 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_targets.py
 	$(BIN)/python benchmarks/bench_run.py
 	$(BIN)/python benchmarks/bench_main_job.py
+
+## bench-studies: every study's run count, and its time at one seed scaled to its default seeds
+## (≈ 7 min; docs/speed.md, "Studies")
+bench-studies: $(STAMP)
+	$(BIN)/python benchmarks/bench_studies.py
 
 ## bench-ab: this checkout against another (OTHER=path of a checkout), interleaved in one call
 bench-ab: $(STAMP)
