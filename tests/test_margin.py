@@ -70,3 +70,20 @@ def test_two_steps_of_delay_break_the_papers_loop_and_not_a_softer_one(tmp_path)
     md = document(study)
     assert "limit cycle 1/1" in md or "diverged 1/1" in md
     assert np.isfinite(res[40.0, 0, "alg1"]["error_ratio"])
+
+
+def test_a_noise_floor_is_no_limit_cycle():
+    """1e-3 rad of position noise lifts the arm's second-half error from 3e-4 to 2e-3 rad
+    (> 5× nominal, the robustness study's seeds): no oscillation of the loop; two steps of
+    delay lift it to 0.1 rad: a limit cycle. The reference's RMS size is 0.7 rad."""
+    from lbcl_mj.studies.margin import limit_cycle
+
+    def run(late: float, diverged: bool = False) -> dict:
+        return {"rms_e_late": late, "rms_e": 0.7 * 0.008, "tracking_ratio": 0.008,
+                "diverged": diverged}  # fmt: skip
+
+    nominal = run(3e-4)
+    assert not limit_cycle(run(2e-3), nominal)
+    assert limit_cycle(run(0.1), nominal)
+    assert not limit_cycle(run(0.1, diverged=True), nominal)  # diverged is its own outcome
+    assert not limit_cycle(run(1e-3), run(0.0))  # no nominal to compare with

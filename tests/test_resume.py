@@ -109,3 +109,36 @@ def test_compare_resumes_from_its_folder_and_says_so(tmp_path, capsys):
     for run in (first, second):  # the clocks, and whether θ* was fitted now or read back
         run.pop("phases_s"), run["oracle"].pop("cached"), run["oracle"]["trajectory"].pop("cached")
     assert json.dumps(first, sort_keys=True) == json.dumps(second, sort_keys=True)
+
+
+def test_the_store_keys_on_the_code_that_makes_results_not_on_reports():
+    """An edit of a report, the CLI or a study's tables keeps every stored run; the code a run
+    imports — everything studies/jobs.py and studies/oracle.py reach but the executors and the
+    store — is in the key (a run module that imported a reader would be missed: this fails)."""
+    from lbcl_mj._jit import PACKAGE_DIR, _imports, _module_name
+    from lbcl_mj.studies.store import makes_results
+
+    texts = {}
+    for path in PACKAGE_DIR.rglob("*.py"):
+        rel = path.relative_to(PACKAGE_DIR)
+        texts[_module_name(rel)] = (rel, path.read_text(encoding="utf-8"))
+    graph = {n: _imports(n, rel, text, texts.keys()) for n, (rel, text) in texts.items()}
+
+    def reach(root: str) -> set[str]:
+        """What ``root`` imports, transitively — not through the packages' __init__ files
+        (lbcl_mj's imports the API only on first attribute access)."""
+        seen, todo = set(), [root]
+        while todo:
+            name = todo.pop()
+            if name not in seen and texts[name][0].name != "__init__.py":
+                seen.add(name)
+                todo += graph[name]
+        return {texts[n][0].as_posix() for n in seen}
+
+    assert not makes_results("report/compare.py") and not makes_results("cli/commands.py")
+    assert not makes_results("studies/stats.py") and makes_results("sim/loop.py")
+    assert makes_results("studies/compare.py", runner="studies/compare.py")
+    executors = {"studies/pool.py", "studies/store.py", "studies/cluster.py"}
+    for root in ("lbcl_mj.studies.jobs", "lbcl_mj.studies.oracle"):
+        missed = sorted(r for r in reach(root) - executors if not makes_results(r))
+        assert not missed, f"{root} imports {missed}, which the store's key leaves out"

@@ -9,7 +9,7 @@ from pathlib import Path
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import get_law
 from lbcl_mj.report.cells import csv_text, number, percent
-from lbcl_mj.studies.margin import LIMIT_CYCLE, MarginMap, outcome
+from lbcl_mj.studies.margin import CYCLE_FLOOR, LIMIT_CYCLE, MarginMap, outcome
 
 
 def _cell(o: dict) -> str:
@@ -49,7 +49,8 @@ def document(study: MarginMap) -> str:
         "(continuous, τ = (d + ½)·dt); ρ: the spectral radius of the exact discrete loop "
         "(> 1: unstable) and its mode's frequency. Per law: the simulated outcome — "
         f"diverged, a limit cycle (second-half RMS ‖e‖ > {LIMIT_CYCLE:g}× the same law's "
-        "undelayed run at that k1), the median ratio of second-half RMS ‖e‖ to the undelayed "
+        f"undelayed run at that k1 and > {CYCLE_FLOOR:.0%} of the reference's RMS size), the "
+        "median ratio of second-half RMS ‖e‖ to the undelayed "
         "run's, and the median share of torque-saturated control steps.",
         "",
         "| k1 | delay [steps] | PM [°] | ρ (mode) | " + " | ".join(labels) + " |",

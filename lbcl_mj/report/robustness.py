@@ -14,7 +14,7 @@ import numpy as np
 from lbcl_mj.io import write_json, write_text
 from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered
-from lbcl_mj.studies.margin import LIMIT_CYCLE
+from lbcl_mj.studies.margin import CYCLE_FLOOR, LIMIT_CYCLE, limit_cycle
 from lbcl_mj.studies.robustness import MAXMIN, RLS, VARIANTS, Robustness, row_name
 from lbcl_mj.studies.stats import median, paired_improvement
 
@@ -111,9 +111,7 @@ def document(study: Robustness) -> str:
             return f"comparator diverged {count(bad, len(study.rls[name]), short=True)}"
         ms, base = rows[name, v], rows[nominal, v]
         parts = [count(_diverged(ms), len(ms), short=True)]
-        cycles = sum(
-            not m["diverged"] and _ratio(m, b) > LIMIT_CYCLE for m, b in zip(ms, base, strict=True)
-        )
+        cycles = sum(limit_cycle(m, b) for m, b in zip(ms, base, strict=True))
         if cycles:
             parts.append(f"limit cycle {cycles}/{len(ms)}")
         sat = float(np.median([m.get("saturated_share", 0.0) for m in ms]))
@@ -156,7 +154,8 @@ def document(study: Robustness) -> str:
         *_table(
             study,
             "Diverged runs; limit cycles (second-half RMS ‖e‖ above "
-            f"{LIMIT_CYCLE:g}× the nominal run's, not diverged); torque-saturated control steps "
+            f"{LIMIT_CYCLE:g}× the nominal run's and above {CYCLE_FLOOR:.0%} of the reference's "
+            "RMS size, not diverged); torque-saturated control steps "
             "(median share); finite excitation reached (Wilson 95 %)",
             failures,
         ),
@@ -179,12 +178,6 @@ def document(study: Robustness) -> str:
         *_verdicts(study),
     ]
     return "\n".join(out)
-
-
-def _ratio(m: dict, base: dict) -> float:
-    """Second-half RMS ‖e‖ of a run against the same seed's nominal run."""
-    a, b = m.get("rms_e_late"), base.get("rms_e_late")
-    return a / b if a is not None and b else float("nan")
 
 
 def _improvements(study: Robustness) -> list[str]:

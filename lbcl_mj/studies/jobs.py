@@ -110,7 +110,7 @@ def run_jobs(
     ``then(i, result)``: the follow-up jobs a result allows (stored ones too), appended to
     ``jobs`` (when it is a list); ``meanwhile()``: the caller's own work while the jobs run."""
     ex, fn = execution(workers), fn or run_job
-    store = Store(ex.store) if ex.store is not None else None
+    store = Store(ex.store, fn) if ex.store is not None else None
     jobs = jobs if isinstance(jobs, list) else list(jobs)  # follow-ups are appended to it
     results, done = {}, [0]
 

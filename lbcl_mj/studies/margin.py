@@ -14,9 +14,9 @@ resError, u). Two figures of that loop per k1 and delay d (control steps of dt):
   and the angle of that eigenvalue is the frequency it oscillates at.
 
 The study runs each law on a scenario (default the arm's circle) for every k1 × sensing delay,
-and reports per law the simulated outcome — diverged, a limit cycle (RMS ‖e‖ over the second
-half above :data:`LIMIT_CYCLE` × the same law's undelayed run at that k1), the share of
-torque-saturated steps, and the error ratio — beside the two figures.
+and reports per law the simulated outcome — diverged, a limit cycle (:func:`limit_cycle`: RMS
+‖e‖ over the second half above :data:`LIMIT_CYCLE` × the same law's undelayed run at that k1),
+the share of torque-saturated steps, and the error ratio — beside the two figures.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ K1 = (10.0, 20.0, 30.0, 40.0, 60.0)  # [1/s]: the paper's 40 among them
 DELAYS = (0, 1, 2, 3)  # [control steps]
 LAWS = ("alg1", "baseline", "rbf_cl")
 LIMIT_CYCLE = 5.0  # a limit cycle: second-half RMS ‖e‖ above this × the undelayed run's [-]
+CYCLE_FLOOR = 0.01  # … and above this share of the reference's RMS size [-]
 SCENARIO = "arm/circular"
 
 
@@ -146,6 +147,20 @@ def margin_study(
     )
 
 
+def limit_cycle(run: dict[str, Any], base: dict[str, Any]) -> bool:
+    """Whether ``run`` ended in a sustained oscillation of the loop: not diverged, its
+    second-half RMS ‖e‖ above :data:`LIMIT_CYCLE` × ``base``'s (the same law and seed without
+    the delay or perturbation) and above :data:`CYCLE_FLOOR` of the reference's RMS size — a
+    noise floor (1e-3 rad of position noise lifts a 3e-4 rad error to 2e-3) raises the ratio
+    but is no cycle."""
+    late, nominal = run.get("rms_e_late"), base.get("rms_e_late")
+    ratio = run.get("tracking_ratio")
+    if run["diverged"] or late is None or not nominal or not ratio:
+        return False
+    size = run["rms_e"] / ratio  # the reference's RMS size (metrics.tracking_metrics)
+    return bool(late > LIMIT_CYCLE * nominal and late > CYCLE_FLOOR * size)
+
+
 def outcome(runs: list[dict[str, Any]], undelayed: list[dict[str, Any]]) -> dict[str, Any]:
     """The simulated outcome of one cell against the same law's undelayed runs, per seed
     paired: diverged, limit cycles, saturated share, second-half tracking ratio (median)."""
@@ -154,7 +169,7 @@ def outcome(runs: list[dict[str, Any]], undelayed: list[dict[str, Any]]) -> dict
         for m, u in zip(runs, undelayed, strict=True)
     ]
     diverged = sum(bool(m["diverged"]) for m in runs)
-    cycles = sum((not m["diverged"]) and r > LIMIT_CYCLE for m, r in zip(runs, ratios, strict=True))
+    cycles = sum(limit_cycle(m, u) for m, u in zip(runs, undelayed, strict=True))
     return {
         "n": len(runs),
         "diverged": diverged,
