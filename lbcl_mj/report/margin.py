@@ -49,7 +49,7 @@ def document(study: MarginMap) -> str:
         "(continuous, τ = (d + ½)·dt); ρ: the spectral radius of the exact discrete loop "
         "(> 1: unstable) and its mode's frequency. Per law: the simulated outcome — "
         f"diverged, a limit cycle (second-half RMS ‖e‖ > {LIMIT_CYCLE:g}× the same law's "
-        f"undelayed run at that k1 and > {CYCLE_FLOOR:.0%} of the reference's RMS size), the "
+        f"undelayed run at that k1 and > {100 * CYCLE_FLOOR:g} % of the reference's RMS size), the "
         "median ratio of second-half RMS ‖e‖ to the undelayed "
         "run's, and the median share of torque-saturated control steps.",
         "",

@@ -154,8 +154,8 @@ def document(study: Robustness) -> str:
         *_table(
             study,
             "Diverged runs; limit cycles (second-half RMS ‖e‖ above "
-            f"{LIMIT_CYCLE:g}× the nominal run's and above {CYCLE_FLOOR:.0%} of the reference's "
-            "RMS size, not diverged); torque-saturated control steps "
+            f"{LIMIT_CYCLE:g}× the nominal run's and above {100 * CYCLE_FLOOR:g} % of the "
+            "reference's RMS size, not diverged); torque-saturated control steps "
             "(median share); finite excitation reached (Wilson 95 %)",
             failures,
         ),
