@@ -3,7 +3,8 @@
 ``with phases("oracle", "fitting θ*"):`` prints ``lbcl-mj: oracle: fitting θ* …`` when the
 phase starts and ``lbcl-mj: oracle: 9.3 s`` (with any note, e.g. "from the cache") when it
 ends; :meth:`Phases.summary` is the one line of every duration at the end. Without a stream
-it only times (what the library's callers and the tests get).
+it only times (what the library's callers and the tests get); with ``verbose`` False only the
+phases opened with ``announce=True`` (a long wait the user should hear of) print their start.
 """
 
 from __future__ import annotations
@@ -38,22 +39,26 @@ class Phases:
     durations: dict[str, float] = field(default_factory=dict)  # [s] per phase, in order
     notes: dict[str, str] = field(default_factory=dict)
     started: float = PROCESS_START  # the total is the process's wall time, start-up included
+    verbose: bool = True  # every phase's start and end lines (else only the announced starts)
 
     def say(self, text: str) -> None:
         if self.stream is not None:
             print(f"lbcl-mj: {text}", file=self.stream, flush=True)
 
     @contextmanager
-    def __call__(self, name: str, what: str) -> Iterator[Phases]:
-        """Time the block as phase ``name``; ``what`` says what it does."""
-        self.say(f"{name}: {what} …")
+    def __call__(self, name: str, what: str, announce: bool = False) -> Iterator[Phases]:
+        """Time the block as phase ``name``; ``what`` says what it does (always, when
+        ``announce``)."""
+        if self.verbose or announce:
+            self.say(f"{name}: {what} …")
         t0 = time.perf_counter()
         try:
             yield self
         finally:
             self.durations[name] = self.durations.get(name, 0.0) + time.perf_counter() - t0
             note = f" ({self.notes[name]})" if name in self.notes else ""
-            self.say(f"{name}: {self.durations[name]:.1f} s{note}")
+            if self.verbose:
+                self.say(f"{name}: {self.durations[name]:.1f} s{note}")
 
     def note(self, name: str, text: str) -> None:
         """A word on phase ``name`` for its end line and the summary (e.g. "from the cache")."""

@@ -92,3 +92,18 @@ def test_the_summary_total_is_the_processs_wall_time():
     assert age > 0  # the test process has been running
     total = float(Phases().summary().split("total ")[1].split(" s")[0])
     assert abs(total - process_age()) < 0.5
+
+
+def test_compare_prints_a_short_summary_and_verbose_the_whole_report(tmp_path, capsys):
+    """The main job's console (issue "first contact"): what ran, each law's errors published →
+    tuned, where the report is — at most 20 lines in all; ``-v`` prints the full report."""
+    args = ["compare", "arm/circular", "--duration", "1", "--no-rrd", "--out", str(tmp_path)]
+    assert main(args) == 0
+    out, err = capsys.readouterr()
+    lines = out.splitlines() + [x for x in err.replace("\r", "\n").splitlines() if x.strip()]
+    shown = [x for x in lines if not x.startswith("[")]  # the progress line rewrites itself
+    assert len(shown) + 1 <= 20, shown
+    assert "| Algorithm 1 | " in out and "→" in out and str(tmp_path / "report.md") in out
+    assert "## Each law as published and tuned" not in out
+    assert main([*args, "-v"]) == 0
+    assert "## Each law as published and tuned" in capsys.readouterr().out

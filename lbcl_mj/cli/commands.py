@@ -255,7 +255,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     out = Path(args.out or Path("out/compare") / sc.name)
     with _executing(args, out) as ex:
         _notes(sc, args)
-        phases = Phases(None if args.quiet else sys.stderr)
+        phases = Phases(None if args.quiet else sys.stderr, verbose=args.verbose)
         cmp = compare(
             args.scenario,
             args.seeds,
@@ -268,8 +268,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from lbcl_mj.report.compare import write_comparison  # loaded meanwhile
 
     figures = write_comparison(cmp, out, not args.no_rrd, phases, args.workers)
-    if not args.quiet:
+    if args.verbose:
         print((out / "report.md").read_text(encoding="utf-8"))
+    elif not args.quiet:
+        from lbcl_mj.report.compare import summary
+
+        print(summary(cmp, out), end="\n\n")
     print(
         f"wrote {out}/report.md, results.json, results.csv, {len(figures)} figures"
         + ("" if args.no_rrd else ", recording.rrd")

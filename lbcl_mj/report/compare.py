@@ -355,6 +355,58 @@ TUNED_ROWS = (  # (metric, words): what the tuned section compares
 )
 
 
+def _tuned_table(cmp: Comparison) -> list[str]:
+    """Per law: its tuned Γ(0) scale and its errors of :data:`TUNED_ROWS`, published → tuned
+    (median over seeds), as a markdown table."""
+    tu, runs, tuned = cmp.tuning, cmp.runs, cmp.tuned
+    out = [
+        "| law | tuned c | " + " | ".join(w for _, w in TUNED_ROWS) + " |",
+        "|---|---|" + "---|" * len(TUNED_ROWS),
+    ]
+    for law in runs:
+        c = tu["scale"][law]
+        edge = " (grid edge)" if c in (min(tu["grid"]), max(tu["grid"])) else ""
+        cells = [
+            f"{number(median([m[k] for m in runs[law]]), '.3g')} → "
+            f"{number(median([m[k] for m in tuned[law]]), '.3g')}"
+            for k, _ in TUNED_ROWS
+        ]
+        out.append(f"| {_label(law)} | {c:g}{edge} | " + " | ".join(cells) + " |")
+    return out
+
+
+def summary(cmp: Comparison, out: str | Path) -> str:
+    """What the console shows of a comparison (≤ 20 lines): what ran, each law's errors of f̂
+    published → tuned, what f̂ ≡ 0 would score, the verdicts that void a number, and where
+    the full report is."""
+    sc, k = cmp.scenario, len(cmp.seeds)
+    runs = sum(len(ms) for ms in cmp.runs.values())
+    runs += sum(len(ms) for v in cmp.fair.values() for ms in v.values())
+    zero = median([m["f_band0_zero"] for ms in cmp.runs.values() for m in ms])
+    lines = [
+        f"{sc.name}: {len(cmp.laws)} laws × {k} seed{'s' * (k > 1)}, {sc.sim.duration:g} s "
+        f"each{', each as published and tuned' if cmp.tuned else ''} "
+        f"(medians over seeds; errors of f̂ [rad/s²], published → tuned):",
+    ]
+    if cmp.tuned and cmp.tuning is not None:
+        lines += _tuned_table(cmp)
+    else:
+        lines += [
+            f"| {_label(law)} | near the data {number(median([m['f_band0'] for m in ms]), '.3g')}"
+            f" | over Ω {number(median([m['f_band_omega'] for m in ms]), '.3g')} |"
+            for law, ms in cmp.runs.items()
+        ]
+    lines += ["", f"f̂ ≡ 0 would score {number(zero, '.3g')} near the data."]
+    if k == 1:
+        lines.append(
+            "One seed: θ̂(0) moves these numbers; `--seeds 10` gives medians and intervals."
+        )
+    warned = [w.strip() for w in _warnings(cmp.runs)]
+    lines += warned[:2] + ([f"… and {len(warned) - 2} more in the report."] * (len(warned) > 2))
+    lines.append(f"The full report: {Path(out) / 'report.md'} (figures, results, recording).")
+    return "\n".join(lines)
+
+
 def _tuned_lines(cmp: Comparison) -> list[str]:
     """Each law as published and tuned (studies/tune.py): its chosen Γ(0) scale, its errors
     both ways, and every law's improvement over the baseline when both are tuned."""
@@ -376,18 +428,8 @@ def _tuned_lines(cmp: Comparison) -> list[str]:
         "feedback gains stay the scenario's. Errors of f̂ [rad/s²], published → tuned, median "
         "over seeds.",
         "",
-        "| law | tuned c | " + " | ".join(w for _, w in TUNED_ROWS) + " |",
-        "|---|---|" + "---|" * len(TUNED_ROWS),
+        *_tuned_table(cmp),
     ]
-    for law in runs:
-        c = tu["scale"][law]
-        edge = " (grid edge)" if c in (min(tu["grid"]), max(tu["grid"])) else ""
-        cells = [
-            f"{number(median([m[k] for m in runs[law]]), '.3g')} → "
-            f"{number(median([m[k] for m in tuned[law]]), '.3g')}"
-            for k, _ in TUNED_ROWS
-        ]
-        out.append(f"| {_label(law)} | {c:g}{edge} | " + " | ".join(cells) + " |")
     out += [
         "",
         "Improvement over the tuned baseline, both tuned (paired by seed, median and bootstrap "

@@ -84,7 +84,8 @@ def compare(
         tuning = tuned_for(sc, laws) if tuned else None
         if tuned and tuning is None:
             runs = len(tune_plan(str(scenario), sc, laws))
-            with ph("tuning", f"the scenario is not tuned yet: {runs} runs, once (then cached)"):
+            words = f"the scenario is not tuned yet: {runs} runs, once (then cached)"
+            with ph("tuning", words, announce=True):
                 tuning = tune(scenario, laws, workers, progress, changes)
         overlap = sorted(set(seeds) & set(tuning.seeds)) if tuning else []
         if overlap:
