@@ -1,6 +1,8 @@
 """The linear algebra the compiled step does in place: a symmetric rank-k update and a Cholesky
 factorisation through BLAS/LAPACK — what numba's ``np.linalg`` does not offer (it has no
-``syrk``, and its ``cholesky`` copies into a new array) — and the factor's solves.
+``syrk``, and its ``cholesky`` copies into a new array) — and the factor's solves. Everything
+else is numpy's, as numba compiles it (``np.dot``, ``np.linalg.eigvalsh``): the numerics rule,
+docs/contributing.md.
 
 Both work on C-ordered arrays, stated in their terms:
 
@@ -11,17 +13,10 @@ Both work on C-ordered arrays, stated in their terms:
   compiler chooses): OpenBLAS's dsyrk is no faster than a full product there, and this is
   1.5–2 × faster; for larger Jt (the oracle's thousands of points) dsyrk's cache blocking
   wins (docs/speed.md).
-- :func:`product_nt` — T ← G Hᵀ for G (P, K), H (Q, K) (dgemm): the Kronecker Gram's one
-  product per pair of layers (network/gram.py);
 - :func:`cholesky_lower` — A's lower triangle ← L with L Lᵀ = A (dpotrf, in place; the strict
   upper triangle is left as it was); returns LAPACK's info (0, or k > 0: A is not positive
   definite, its leading k × k minor is not);
 - :func:`cholesky_solve` — (L Lᵀ)⁻¹ x by two triangular solves, in place;
-- :func:`eigenvalues` — a symmetric matrix's eigenvalues, ascending, for the monitors: for
-  ρ ≤ :data:`SMALL` a Householder reduction to tridiagonal form here (LAPACK's unblocked
-  reduction makes two BLAS calls per column, whose overhead dominates at these sizes), then
-  LAPACK's dsterf — the routine numpy's eigvalsh ends in — on the tridiagonal matrix; above,
-  numpy's eigvalsh.
 
 Compiled, they call scipy's BLAS/LAPACK (the library numba's own linear algebra uses) by
 symbol: the routines' addresses are registered with LLVM under names of ours when this
@@ -32,8 +27,6 @@ cacheable. Under ``LBCL_MJ_NO_JIT=1`` the same routines are called through
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from lbcl_mj._jit import ENABLED, jit
@@ -43,7 +36,6 @@ UPPER = ord("U")  # Fortran's upper triangle is C's lower one
 SMALL = 40  # ρ up to which gram_update sums its dot products itself (docs/speed.md) …
 SMALL_WORK = 32768  # … while Jt holds at most this many numbers (256 kB)
 TRANS = ord("T")
-NOTRANS = ord("N")
 
 if ENABLED:
     import llvmlite.binding as llvm
@@ -54,9 +46,7 @@ if ENABLED:
 
     _SOURCES = {
         "dsyrk": "scipy.linalg.cython_blas",
-        "dgemm": "scipy.linalg.cython_blas",
         "dpotrf": "scipy.linalg.cython_lapack",
-        "dsterf": "scipy.linalg.cython_lapack",
     }
     for _name, _module in _SOURCES.items():
         llvm.add_symbol(f"lbcl_mj_{_name}", get_cython_function_address(_module, _name))
@@ -92,17 +82,8 @@ if ENABLED:
         return sig, _codegen("lbcl_mj_dsyrk", "cciidaidai", False)
 
     @intrinsic
-    def _dgemm(typingctx, transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc):
-        sig = types.int64(transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc)
-        return sig, _codegen("lbcl_mj_dgemm", "cciiidaiaidai", False)
-
-    @intrinsic
     def _dpotrf(typingctx, uplo, n, a, lda):
         return types.int64(uplo, n, a, lda), _codegen("lbcl_mj_dpotrf", "ciai", True)
-
-    @intrinsic
-    def _dsterf(typingctx, n, d, e):
-        return types.int64(n, d, e), _codegen("lbcl_mj_dsterf", "iaa", True)
 
 else:
     from scipy.linalg import blas, lapack
@@ -112,19 +93,9 @@ else:
         c.T[:, :] = blas.dsyrk(alpha, a.T, beta=beta, c=c.T, trans=1, lower=0)
         return 0
 
-    def _dgemm(transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc):
-        # only the call product_nt makes: c (n, m) ← b (n, k) · a (m, k)ᵀ, all C-ordered
-        c[:, :] = b @ a.T
-        return 0
-
     def _dpotrf(uplo, n, a, lda):
         factor, info = lapack.dpotrf(a.T, lower=0, clean=0)
         a.T[:, :] = factor
-        return int(info)
-
-    def _dsterf(n, d, e):
-        w, info = lapack.dsterf(d[:n], e[: max(n - 1, 1)])
-        d[:n] = w
         return int(info)
 
 
@@ -213,15 +184,6 @@ def gram_update(Jt: Array, C: Array, alpha: float, beta: float) -> None:
 
 
 @jit
-def product_nt(G: Array, H: Array, T: Array) -> None:
-    """T ← G Hᵀ (G (P, K), H (Q, K), T (P, Q), C-contiguous). Fortran sees C-ordered arrays
-    transposed, so this is its Tᵀ = (Hᵀ)ᵀ Gᵀ: dgemm("T", "N") with T's rows of Q numbers."""
-    P, K = G.shape
-    Q = H.shape[0]
-    _dgemm(TRANS, NOTRANS, Q, P, K, 1.0, H, K, G, K, 0.0, T, Q)
-
-
-@jit
 def cholesky_lower(A: Array) -> int:
     """A's lower triangle ← L, L Lᵀ = A, in place (A (ρ, ρ) C-contiguous, symmetric); returns
     0, or k > 0 when A is not positive definite (then A's lower triangle is partly overwritten)."""
@@ -245,75 +207,3 @@ def cholesky_solve(L: Array, x: Array, out: Array) -> None:
         zi = out[i]
         for j in range(i):
             out[j] -= L[i, j] * zi
-
-
-def _tridiagonal_loops(T: Array, d: Array, e: Array, v: Array, q: Array) -> None:
-    """Householder reduction of the symmetric T (ρ, ρ, overwritten; all of it read) to the
-    tridiagonal matrix with diagonal ``d`` (ρ) and off-diagonal ``e`` (ρ − 1): at column k,
-    H = I − β v vᵀ zeroes T[k + 2:, k], and the trailing block becomes H T H = T − v qᵀ − q vᵀ
-    with p = β T v, q = p − (β vᵀp / 2) v (Golub & Van Loan, Algorithm 8.3.1, on full
-    storage: every loop over a row, so it vectorises). The column is scaled by the power of
-    two s that brings its largest entry into [1/2, 1) before it is squared, as LAPACK's
-    dlarfg does, so that entries near 1e±154 neither underflow nor overflow; H is the same
-    for v and s·v, and scaling by a power of two is exact, so for columns of ordinary size
-    the arithmetic is the unscaled one's, bit for bit."""
-    n = T.shape[0]
-    for k in range(n - 2):
-        m = n - k - 1
-        d[k] = T[k, k]
-        big = 0.0
-        for a in range(m):
-            big = max(big, abs(T[k + 1 + a, k]))
-        s = math.ldexp(1.0, -math.frexp(big)[1])  # 1 for a zero column
-        xx = 0.0
-        for a in range(m):
-            v[a] = T[k + 1 + a, k] * s
-            xx += v[a] * v[a]
-        x0 = v[0]
-        alpha = -math.copysign(math.sqrt(xx), x0)
-        vv = xx - x0 * x0 + (x0 - alpha) * (x0 - alpha)
-        if not vv > 0.0:  # the column is zero (or not finite) below the diagonal: left as is
-            e[k] = T[k + 1, k]
-            continue
-        e[k] = alpha / s
-        v[0] = x0 - alpha
-        beta = 2.0 / vv
-        vp = 0.0
-        for a in range(m):
-            s = 0.0
-            row = T[k + 1 + a]
-            for b in range(m):
-                s += row[k + 1 + b] * v[b]
-            q[a] = beta * s
-            vp += v[a] * q[a]
-        half = 0.5 * beta * vp
-        for a in range(m):
-            q[a] -= half * v[a]
-        for a in range(m):
-            row, va, qa = T[k + 1 + a], v[a], q[a]
-            for b in range(m):
-                row[k + 1 + b] -= va * q[b] + qa * v[b]
-    if n >= 2:
-        d[n - 2], e[n - 2] = T[n - 2, n - 2], T[n - 1, n - 2]
-    d[n - 1] = T[n - 1, n - 1]
-
-
-# its own function, its sums reassociated (fastmath: they vectorise); interpreted, as it is
-_tridiagonal = jit(_tridiagonal_loops, inline="never", fastmath=True)
-
-
-@jit
-def eigenvalues(A: Array, scratch: Array) -> Array:
-    """The eigenvalues of the symmetric A (ρ, ρ), ascending (a new ρ-vector); ``scratch``
-    (ρ, ρ) is overwritten (A is not). Backward stable like eigvalsh: each within ≈ ρ·eps·‖A‖
-    of the exact one (tested against it)."""
-    n = A.shape[0]
-    if n > SMALL:
-        return np.linalg.eigvalsh(A)
-    scratch[:, :] = A
-    d, e = np.empty(n), np.zeros(max(n, 1))
-    v, q = np.empty(n), np.empty(n)
-    _tridiagonal(scratch, d, e, v, q)
-    if n > 0 and _dsterf(n, d, e) != 0:
-        raise FloatingPointError("eigenvalues: dsterf did not converge")
-    return d

@@ -17,7 +17,7 @@ def test_rank_test_finds_the_rank_of_a_constructed_stack(rank):
     N, n, rho = 40, 2, 28
     flat = rng.normal(size=(N * n, rank)) @ rng.normal(size=(rank, rho))  # rank ≤ `rank`
     S = stack_information(flat.reshape(N, n, rho))
-    lam, r = fe_monitor(S, 1e-10, np.empty_like(S))
+    lam, r = fe_monitor(S, 1e-10)
     assert r == rank
     assert np.isclose(lam, np.linalg.eigvalsh(S)[0], atol=1e-9 * max(1.0, np.abs(S).max()))
     assert (lam > 1e-6) == (rank == rho)
@@ -25,7 +25,7 @@ def test_rank_test_finds_the_rank_of_a_constructed_stack(rank):
 
 def test_rank_of_a_thin_stack_is_at_most_its_rows():
     J = np.random.default_rng(1).normal(size=(5, 2, 28))  # 10 rows < ρ = 28
-    assert fe_monitor(stack_information(J), 1e-10, np.empty((J.shape[2],) * 2))[1] == 10
+    assert fe_monitor(stack_information(J), 1e-10)[1] == 10
     assert numerical_rank(np.zeros(4), 1e-10) == 0
 
 

@@ -16,7 +16,6 @@ from lbcl_mj._blas import (
     SMALL_WORK,
     cholesky_lower,
     cholesky_solve,
-    eigenvalues,
     gram_update,
 )
 from lbcl_mj.laws.excitation import stack_information, stacked
@@ -164,16 +163,24 @@ def _symmetric_cases(rng: np.random.Generator):
     yield "repeated", Q @ D @ Q.T
 
 
-def test_eigenvalues_of_a_symmetric_matrix_match_eigvalsh():
-    """The monitors' eigenvalues (Householder tridiagonalisation + dsterf for ρ ≤ SMALL):
-    ascending and within 20·ρ·eps·‖A‖ of eigvalsh's, A left unchanged."""
+def test_the_compiled_monitors_read_eigvalsh():
+    """The monitors' eigenvalues, compiled (numba's eigvalsh: LAPACK's dsyevd): λmin and the
+    rank of the stack's ΣΦ′ᵀΦ′ (laws/excitation.fe_monitor) and λ(Γ)'s range from Γ⁻¹
+    (laws/gain.spectrum_range) within 20·ρ·eps·‖A‖ of numpy's, on graded, rank-deficient,
+    tiny, huge and repeated spectra; A left unchanged."""
+    from lbcl_mj.laws.excitation import fe_monitor, numerical_rank
+    from lbcl_mj.laws.gain import spectrum_range
+
     rng = np.random.default_rng(8)
     for name, A in _symmetric_cases(rng):
         A = np.ascontiguousarray(A)
         kept = A.copy()
-        w = eigenvalues(A, np.empty_like(A))
         expected = np.linalg.eigvalsh(A)
         tol = 20 * len(A) * np.finfo(float).eps * max(np.abs(expected).max(), 1e-300)
-        np.testing.assert_allclose(w, expected, rtol=0, atol=tol, err_msg=name)
-        assert np.all(np.diff(w) >= 0), name
+        lam, rank = fe_monitor(A, 1e-10)
+        assert abs(lam - expected[0]) <= tol, name
+        assert rank == numerical_rank(expected, 1e-10), name
+        if expected[0] > 1e3 * tol:  # a positive definite Γ⁻¹
+            lo, hi = spectrum_range(A, np.zeros(3))
+            np.testing.assert_allclose([1 / hi, 1 / lo], expected[[0, -1]], rtol=1e-12)
         assert np.array_equal(A, kept), name

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lbcl_mj._blas import eigenvalues, gram_update
+from lbcl_mj._blas import gram_update
 from lbcl_mj._jit import jit
 
 Array = np.ndarray
@@ -63,8 +63,7 @@ def numerical_rank(w: Array, rtol: float) -> int:
 
 
 @jit
-def fe_monitor(S: Array, rtol: float, scratch: Array):
-    """(λmin(S), rank of the stack by Lemma 1 (iii)) for S = Σ_i Φ′ᵢᵀΦ′ᵢ; ``scratch``: a
-    (ρ, ρ) work array (``_blas.eigenvalues``)."""
-    w = eigenvalues(S, scratch)
+def fe_monitor(S: Array, rtol: float):
+    """(λmin(S), rank of the stack by Lemma 1 (iii)) for S = Σ_i Φ′ᵢᵀΦ′ᵢ."""
+    w = np.linalg.eigvalsh(S)
     return w[0], numerical_rank(w, rtol)

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lbcl_mj._blas import cholesky_lower, cholesky_solve, eigenvalues
+from lbcl_mj._blas import cholesky_lower, cholesky_solve
 from lbcl_mj._jit import jit
 
 Array = np.ndarray
@@ -94,17 +94,16 @@ def gain_times(chol: Array, x: Array) -> Array:
 
 def eig_range(state: GainState) -> tuple[float, float]:
     """(λmin(Γ), λmax(Γ)), for monitoring (an eigen-decomposition unless known exactly)."""
-    lo, hi = spectrum_range(state.Gamma_inv, state.bounds, np.empty_like(state.Gamma_inv))
+    lo, hi = spectrum_range(state.Gamma_inv, state.bounds)
     return float(lo), float(hi)
 
 
 @jit
-def spectrum_range(Gamma_inv: Array, bounds: Array, scratch: Array):
-    """(λmin(Γ), λmax(Γ)) from exact bounds on Γ⁻¹'s spectrum, else from Γ⁻¹'s eigenvalues
-    (``_blas.eigenvalues``; ``scratch`` (ρ, ρ) its work array)."""
+def spectrum_range(Gamma_inv: Array, bounds: Array):
+    """(λmin(Γ), λmax(Γ)) from exact bounds on Γ⁻¹'s spectrum, else from Γ⁻¹'s eigenvalues."""
     if bounds[2]:
         return 1.0 / bounds[1], 1.0 / bounds[0]
-    w = eigenvalues(Gamma_inv, scratch)
+    w = np.linalg.eigvalsh(Gamma_inv)
     return 1.0 / w[-1], 1.0 / w[0]
 
 

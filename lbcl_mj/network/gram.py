@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lbcl_mj._blas import SMALL, product_nt
+from lbcl_mj._blas import SMALL
 from lbcl_mj._jit import ENABLED, jit
 
 Array = np.ndarray
@@ -120,7 +120,7 @@ def _kron_gram_loops(net, A: Array, jt: Array, work: Array, S: Array) -> None:
             H = work[P * N : (P + Q) * N].reshape((Q, N))
             T = work[(P + Q) * N : (P + Q) * N + P * Q].reshape((P, Q))
             _stack_factors(rows, cols, offsets, j, k, A, jt, G, H)
-            product_nt(G, H, T)
+            np.dot(G, H.T, T)  # T ← G Hᵀ
             _place(rows, cols, offsets, j, k, T, S)
 
 

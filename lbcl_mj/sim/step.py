@@ -244,9 +244,7 @@ def _monitor_gain(k: int, p: StepParams, st: LoopState, work: Work, rec: Record)
     if _hold(k, p.monitor_every):
         rec.sca[k, GAMMA_MIN : GAMMA_MAX + 1] = rec.sca[k - 1, GAMMA_MIN : GAMMA_MAX + 1]
     else:
-        rec.sca[k, GAMMA_MIN], rec.sca[k, GAMMA_MAX] = spectrum_range(
-            st.Gamma_inv, st.bounds, work.test
-        )
+        rec.sca[k, GAMMA_MIN], rec.sca[k, GAMMA_MAX] = spectrum_range(st.Gamma_inv, st.bounds)
 
 
 @jit
@@ -254,9 +252,7 @@ def _monitor_stack(k: int, p: StepParams, work: Work, rec: Record) -> None:
     if _hold(k, p.monitor_every):
         rec.sca[k, STACK_LAMBDA : STACK_RANK + 1] = rec.sca[k - 1, STACK_LAMBDA : STACK_RANK + 1]
     else:
-        rec.sca[k, STACK_LAMBDA], rec.sca[k, STACK_RANK] = fe_monitor(
-            work.S, p.rank_rtol, work.test
-        )
+        rec.sca[k, STACK_LAMBDA], rec.sca[k, STACK_RANK] = fe_monitor(work.S, p.rank_rtol)
 
 
 @jit
