@@ -251,7 +251,7 @@ DAMAGED = (pickle.UnpicklingError, EOFError, ValueError, OSError)  # what a bad 
 
 
 ANNOUNCE_AFTER = 1.5  # [s] longer than a load from numba's cache: it is compiling
-FIRST_COMPILE = 110  # [s] what the announcement says of the first compile (docs/speed.md)
+FIRST_COMPILE = 75  # [s] what the announcement says of the first compile (docs/speed.md)
 _depth = 0  # nesting of :func:`compiling` blocks: only the outermost announces
 
 

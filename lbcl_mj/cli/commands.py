@@ -534,23 +534,44 @@ def cmd_compile(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) what every run runs compiled: ``make`` does it at
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
     law and arm (the network's sizes are values, not types); the maxmin stack's refresh is
-    compiled on its first use instead (≈ 25 s, once, cached: docs/speed.md)."""
+    compiled on its first use instead. The control step compiles here while a second process
+    compiles the oracle's solver and the comparator's recursion (independent units: on two
+    cores the compile takes the step's time, not the sum)."""
+    import subprocess
+
     from lbcl_mj import shipped
-    from lbcl_mj._jit import compiling
-    from lbcl_mj.identify import rls, trust_region
     from lbcl_mj.runs import warm_up
     from lbcl_mj.scenario import load_scenario
 
-    seconds = warm_up(load_scenario(shipped.scenarios() / "arm" / "circular.toml"))
-    with compiling():
-        seconds += trust_region.warm_up()  # the oracle's solver
-        seconds += rls.warm_up()  # the rigid-body comparator's recursion
+    t0 = time.perf_counter()
+    others = subprocess.Popen(  # its announcement is this process's; its errors are shown
+        [sys.executable, "-c", _OTHER_UNITS], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    try:
+        warm_up(load_scenario(shipped.scenarios() / "arm" / "circular.toml"))
+        out, err = others.communicate()
+    finally:
+        if others.poll() is None:
+            others.kill()
+    if others.returncode != 0:
+        sys.stderr.write(err.decode(errors="replace"))
+        print("lbcl-mj: error: compiling the oracle's solver failed", file=sys.stderr)
+        return 1
     print(
-        f"lbcl-mj: the control step, the oracle's solver and the comparator's recursion are "
-        f"compiled and cached "
-        f"({seconds:.1f} s)"
+        "lbcl-mj: the control step, the oracle's solver and the comparator's recursion are "
+        f"compiled and cached ({time.perf_counter() - t0:.1f} s; the solver and the "
+        f"recursion {float(out):.1f} s of it, beside the step)"
     )
     return 0
+
+
+_OTHER_UNITS = """
+from lbcl_mj._jit import compiling
+from lbcl_mj.identify import rls, trust_region
+with compiling():
+    seconds = trust_region.warm_up() + rls.warm_up()
+print(seconds)
+"""
 
 
 COMMANDS = {
