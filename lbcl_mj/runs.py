@@ -23,9 +23,7 @@ from lbcl_mj.plant.integration import gap_cause
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scoring import prepare_scoring, score
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
-from lbcl_mj.sim.actuate import actuation_for
-from lbcl_mj.sim.events import event_time, events_for
-from lbcl_mj.sim.measure import sensing_for
+from lbcl_mj.sim.events import event_time
 from lbcl_mj.version import __version__
 
 Array = np.ndarray
@@ -93,22 +91,13 @@ def run(
     run's own setup before it closes (a comparator on the run's record), its value kept in
     ``result.extra``."""
     seed = sc.seed if seed is None else seed  # θ̂(0)'s draw, and the sensing noise's stream
-    with build(sc, law) as setup:
+    with build(sc, law, seed) as setup:
         if theta0 is None:
             theta0 = initial_theta(sc, setup.net, seed)
         elif np.shape(theta0) != (setup.net.rho,):
             raise ConfigError(f"θ̂(0) must have length ρ = {setup.net.rho}, got {np.shape(theta0)}")
         theta0 = np.asarray(theta0, dtype=float)
-        sensing = sensing_for(sc, setup.plant.info.kinds, setup.steps, seed)
-        actuation = actuation_for(sc, setup.plant.info.kinds, setup.steps, seed)
-        sim = simulate(
-            setup,
-            theta0,
-            sensing=sensing,
-            actuation=actuation,
-            events=events_for(sc, setup.net.n_out, setup.steps),
-            compile_also=prepare_scoring,
-        )
+        sim = simulate(setup, theta0, compile_also=prepare_scoring)
         result = finish(setup, sim)
         if after is not None:
             result.extra = after(setup, result)

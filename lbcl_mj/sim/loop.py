@@ -35,9 +35,9 @@ from lbcl_mj.network.gram import work_size as gram_work_size
 from lbcl_mj.network.kernel import work_size
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
 from lbcl_mj.sim import step
-from lbcl_mj.sim.actuate import Actuation, exact
-from lbcl_mj.sim.events import Events, no_events
-from lbcl_mj.sim.measure import Sensing, identity
+from lbcl_mj.sim.actuate import exact
+from lbcl_mj.sim.events import no_events
+from lbcl_mj.sim.measure import identity
 from lbcl_mj.sim.setup import Setup
 
 Array = np.ndarray
@@ -180,16 +180,14 @@ def simulate(
     setup: Setup,
     theta0: Array,
     *,
-    sensing: Sensing | None = None,
-    actuation: Actuation | None = None,
-    events: Events | None = None,
     compile_also: Callable[[Setup], None] | None = None,
 ) -> Simulated:
     """Run one scenario with one law from θ̂(0) = ``theta0``; never raise on divergence.
-    ``sensing``: what the controller measures (sim/measure.py; None: exact); ``actuation``:
-    what the motors apply (sim/actuate.py; None: the command); ``events``: the disturbance
-    torque (sim/events.py; None: none) — a payload change comes with the setup
-    (``setup.change``) and the loop loads it at its step.
+    Everything the run needs comes with the setup (sim/setup.build): what the controller
+    measures (``setup.sensing``, sim/measure.py; None: exact), what the motors apply
+    (``setup.actuation``, sim/actuate.py; None: the command), the disturbance torque
+    (``setup.events``, sim/events.py; None: none) and a payload change (``setup.change``, which
+    the loop loads at its step); the noise streams are consumed, so a setup serves one run.
     ``compile_also(setup)`` compiles what the caller runs after the loop (the scoring) within
     the same announced and timed compile, before the clock. BLAS runs single-threaded: the
     matrices are tiny and extra threads only spin, which oversubscribes the cores when runs go
@@ -210,9 +208,9 @@ def simulate(
             net.out_scale,
             setup.reference.arrays(),
             io,
-            sensing or identity(net.n_out),
-            actuation or exact(net.n_out),
-            events or no_events(net.n_out),
+            setup.sensing or identity(net.n_out),
+            setup.actuation or exact(net.n_out),
+            setup.events or no_events(net.n_out),
             st,
             stack,
             _work(setup, raw_net),

@@ -23,7 +23,9 @@ from lbcl_mj.plant.kinds import Truth, get_kind
 from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scenario.fit import box
-from lbcl_mj.sim.events import PayloadChange, change_step
+from lbcl_mj.sim.actuate import Actuation, actuation_for
+from lbcl_mj.sim.events import Events, PayloadChange, change_step, events_for
+from lbcl_mj.sim.measure import Sensing, sensing_for
 
 Array = np.ndarray
 F_SCALE_POINTS = 2000  # samples of Ω for output_scaling = "model"
@@ -47,6 +49,9 @@ class Setup:
     X_ot: Array  # off-trajectory test points (P, 2n)
     f_ot: Array  # f(X_ot), (P, n)
     change: PayloadChange | None = None  # a payload during the run (sim/events.py)
+    sensing: Sensing | None = None  # what the controller measures (sim/measure.py)
+    actuation: Actuation | None = None  # what the motors apply (sim/actuate.py)
+    events: Events | None = None  # the disturbance torque (sim/events.py)
 
     def segments(self) -> list[tuple[int, Truth, Array]]:
         """(first control step, truth, f(X_ot)) of each stretch of the run with one f: one,
@@ -143,8 +148,11 @@ def build_network(
     return rbf_for(points, lo, hi, dnn.rho, n, scaling.get("output_scale"))
 
 
-def build(sc: Scenario, law_name: str | None = None) -> Setup:
-    """Assemble the run from a validated scenario; use it as ``with build(sc) as setup:``."""
+def build(sc: Scenario, law_name: str | None = None, seed: int | None = None) -> Setup:
+    """Assemble everything a run needs from a validated scenario — the plant and its truth,
+    the law's model, the reference, the test points, a payload change, the sensing, the
+    drive and the disturbance (their noise streams from ``seed``, default the scenario's) —
+    in this one place; use it as ``with build(sc) as setup:``."""
     law = get_law(law_name or sc.law)
     plant = open_plant(
         sc.plant.kind,
@@ -154,17 +162,18 @@ def build(sc: Scenario, law_name: str | None = None) -> Setup:
         options=dataclasses.asdict(sc.plant),
     )
     try:
-        return _assemble(sc, law, plant)
+        return _assemble(sc, law, plant, sc.seed if seed is None else seed)
     except BaseException:
         plant.close()
         raise
 
 
-def _assemble(sc: Scenario, law: Law, plant) -> Setup:
+def _assemble(sc: Scenario, law: Law, plant, seed: int) -> Setup:
     net = build_network(sc, plant.sim.n, plant.truth, law.model)
     ref = sc.reference
     X_ot = offtraj_points(sc, net.n_in)
     ev, change = sc.events, None
+    steps = round(sc.sim.duration / sc.sim.control_dt)
     if ev.payload_mass > 0:
         model, truth = plant.loaded(ev.payload_body, ev.payload_mass, np.array(ev.payload_pos))
         k = change_step(ev.payload_time, sc.sim.control_dt)
@@ -180,9 +189,12 @@ def _assemble(sc: Scenario, law: Law, plant) -> Setup:
         input_sign=INPUT_SIGNS[sc.observer.input_sign],
         gains=law.gains(dataclasses.asdict(sc.gains)),
         eps=sc.projection.epsilon_frac * sc.projection.theta_bar**2,
-        steps=round(sc.sim.duration / sc.sim.control_dt),
+        steps=steps,
         substeps=round(sc.sim.control_dt / plant.sim.model.opt.timestep),
         X_ot=X_ot,
         f_ot=plant.truth(X_ot),
         change=change,
+        sensing=sensing_for(sc, plant.sim.info.kinds, steps, seed),
+        actuation=actuation_for(sc, plant.sim.info.kinds, steps, seed),
+        events=events_for(sc, net.n_out, steps),
     )
