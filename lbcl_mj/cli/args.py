@@ -16,6 +16,7 @@ import tomllib
 from pathlib import Path
 
 from lbcl_mj import shipped
+from lbcl_mj.cli.studies import STUDIES
 from lbcl_mj.laws import law_names
 from lbcl_mj.version import __version__
 
@@ -251,68 +252,11 @@ def _study(sub, name: str, help: str, seeds: str, out: str, description: str | N
     return a
 
 
-def _ablation(sub) -> None:
-    a = _study(
-        sub,
-        "ablation",
-        "paper as printed → as run, one change at a time; γ3 scan",
-        "10",
-        "ablation",
-    )
-    a.add_argument("--no-scan", action="store_true", help="the ablation only, no γ3 scan")
-
-
-def _stack_study(sub) -> None:
-    _study(
-        sub,
-        "stack-study",
-        "stack policies × laws on every paper and arm scenario",
-        "10",
-        "stack_study",
-    )
-
-
-def _excitation(sub) -> None:
-    _study(
-        sub,
-        "excitation-study",
-        "graded references × the laws: where f is learned, by coverage of Ω",
-        "20",
-        "excitation",
-        "The graded-excitation references of scenarios/excitation/ on the paper's plant and the "
-        "arm: coverage of Ω, the stack's excitation, FE, errors by distance from the data, "
-        "improvements with intervals.",
-    )
-
-
-def _robustness(sub) -> None:
-    _study(
-        sub,
-        "robustness-study",
-        "sensing, drive and payload imperfections × the laws: how each degrades",
-        "10",
-        "robustness",
-        "The arm on the circular reference under encoder quantization, velocity by differences "
-        "(with and without a 30 Hz low-pass), position noise, sensing and drive delays, torque "
-        "noise and a payload change at t = 50 s, each at two levels, for Algorithm 1 (window "
-        "and maxmin stacks), Algorithm 2, the baseline and the rigid-body RLS comparator: "
-        "errors, band errors, diverged runs, FE, recovery, paired improvements.",
-    )
-
-
-def _margin(sub) -> None:
-    _study(
-        sub,
-        "margin-study",
-        "k1 × sensing delay: the loop's phase margin and spectral radius beside each law's run",
-        "3",
-        "margin",
-        "The arm's circle for Algorithm 1, the baseline and the RBF comparator at k1 = 10, 20, "
-        "30, 40, 60 and a sensing delay of 0–3 control steps, beside the PD/filtered-error "
-        "loop's analytic phase margin and the exact discrete loop's spectral radius: where "
-        "delay breaks the loop (limit cycles, saturation), not learning. 180 runs of 100 s "
-        "at 3 seeds.",
-    )
+def _registered_studies(sub) -> None:
+    """Every registered study command (cli/studies.py), its parser from its record."""
+    for cmd in STUDIES.values():
+        p = _study(sub, cmd.name, cmd.help, cmd.seeds, cmd.stem, cmd.description)
+        cmd.arguments(p)
 
 
 def _adapt(sub) -> None:
@@ -390,14 +334,10 @@ EXAMPLES = {
     "sweep": "lbcl-mj sweep paper/f1_circular arm/circular --seeds 0:100 --out out/sweep",
     "regress": "lbcl-mj regress regression/f1_multisine --seeds 2",
     "check-truth": "lbcl-mj check-truth models/scene_puma3dof.xml --states 500",
-    "ablation": "lbcl-mj ablation --seeds 10 --no-scan",
-    "stack-study": "lbcl-mj stack-study --seeds 10",
-    "excitation-study": "lbcl-mj excitation-study --seeds 20",
-    "robustness-study": "lbcl-mj robustness-study --seeds 10",
-    "margin-study": "lbcl-mj margin-study --seeds 3",
     "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --torque-limit 87",
     "compile": "lbcl-mj compile",
     "tune": "lbcl-mj tune arm/circular",
+    **{name: cmd.example for name, cmd in STUDIES.items() if cmd.example},
 }
 
 
@@ -420,8 +360,7 @@ def parser() -> Parser:
         prog="lbcl-mj",
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
-        "check-truth, ablation, stack-study, excitation-study, robustness-study, "
-        "margin-study, adapt, tune, compile",
+        f"check-truth, {', '.join(STUDIES)}, adapt, tune, compile",
         epilog="`lbcl-mj COMMAND --help` for a command's options, defaults and an example; "
         "`python -m lbcl_mj` is the same command",
     )
@@ -430,11 +369,7 @@ def parser() -> Parser:
     _run(sub)
     _studies(sub)
     _check_truth(sub)
-    _ablation(sub)
-    _stack_study(sub)
-    _excitation(sub)
-    _robustness(sub)
-    _margin(sub)
+    _registered_studies(sub)
     _adapt(sub)
     _tune(sub)
     _compile(sub)

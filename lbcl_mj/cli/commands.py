@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from lbcl_mj import shipped
+from lbcl_mj.cli.studies import STUDIES
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
 from lbcl_mj.report.cells import number
 from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
@@ -430,51 +431,23 @@ def _study(args: argparse.Namespace, compute, write, stem: str) -> int:
     return 0
 
 
-def cmd_ablation(args: argparse.Namespace) -> int:
-    from lbcl_mj.report.ablation import write_ablation
-    from lbcl_mj.studies.ablation import ablation
-
-    def compute(ex):
-        return ablation(args.seeds, ex, not args.no_scan, _quiet(args))
-
-    return _study(args, compute, write_ablation, "ablation")
-
-
-def _plain_study(study: str, writer: str, stem: str):
-    """The command of a study that takes only --seeds, --workers and --out: ``study`` and
-    ``writer`` as "module:function", imported when the command runs."""
+def study_command(cmd):
+    """The command of a registered study (cli/studies.py): its study and writer imported when
+    it runs, the study on the job machinery, its report written and printed."""
 
     def command(args: argparse.Namespace) -> int:
         run_it, write = (
-            getattr(import_module(m), f) for m, f in (x.split(":") for x in (study, writer))
+            getattr(import_module(m), f) for m, f in (x.split(":") for x in (cmd.study, cmd.writer))
         )
-        return _study(args, lambda ex: run_it(args.seeds, ex, progress=_quiet(args)), write, stem)
+        options = cmd.options(args)
+        return _study(
+            args,
+            lambda ex: run_it(args.seeds, ex, progress=_quiet(args), **options),
+            write,
+            cmd.stem,
+        )
 
     return command
-
-
-cmd_stack_study = _plain_study(
-    "lbcl_mj.studies.stack_study:stack_study",
-    "lbcl_mj.report.stack_study:write_stack_study",
-    "stack_study",
-)
-cmd_excitation_study = _plain_study(
-    "lbcl_mj.studies.excitation:excitation_study",
-    "lbcl_mj.report.excitation:write_excitation",
-    "excitation",
-)
-cmd_robustness_study = _plain_study(
-    "lbcl_mj.studies.robustness:robustness_study",
-    "lbcl_mj.report.robustness:write_robustness",
-    "robustness",
-)
-
-
-cmd_margin_study = _plain_study(
-    "lbcl_mj.studies.margin:margin_study",
-    "lbcl_mj.report.margin:write_margin",
-    "margin",
-)
 
 
 def cmd_adapt(args: argparse.Namespace) -> int:
@@ -581,11 +554,7 @@ COMMANDS = {
     "check-truth": cmd_check_truth,
     "regress": cmd_regress,
     "sweep": cmd_sweep,
-    "ablation": cmd_ablation,
-    "stack-study": cmd_stack_study,
-    "excitation-study": cmd_excitation_study,
-    "robustness-study": cmd_robustness_study,
-    "margin-study": cmd_margin_study,
+    **{name: study_command(cmd) for name, cmd in STUDIES.items()},
     "adapt": cmd_adapt,
     "tune": cmd_tune,
     "compile": cmd_compile,
