@@ -87,11 +87,19 @@ def test_progress_has_an_eta_and_names_the_variant(capsys):
     assert "[3/10] circular alg1 seed 3, policy=maxmin" in err and "ETA" in err
 
 
-def test_the_summary_total_is_the_processs_wall_time():
-    age = process_age()
-    assert age > 0  # the test process has been running
-    total = float(Phases().summary().split("total ")[1].split(" s")[0])
-    assert abs(total - process_age()) < 0.5
+def test_the_summary_total_is_the_processs_wall_time(monkeypatch):
+    """The total counts from the process's start (its start-up and imports included), read
+    from /proc: no clock is compared with another (no timed assertion)."""
+    from types import SimpleNamespace
+
+    from lbcl_mj import phases
+
+    assert process_age() > 0  # the test process has been running
+    assert Phases().started == phases.PROCESS_START
+    monkeypatch.setattr(phases, "time", SimpleNamespace(perf_counter=lambda: 112.5))
+    ph = Phases(started=100.0)
+    ph.durations["runs"] = 9.0
+    assert ph.summary() == "time: runs 9.0 s; total 12.5 s"
 
 
 def test_compare_prints_a_short_summary_and_verbose_the_whole_report(tmp_path, capsys):
