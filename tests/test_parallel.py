@@ -14,7 +14,8 @@ from conftest import REPO
 
 from lbcl_mj.cli import main
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.studies.pool import JobError, in_background, map_ordered
+from lbcl_mj.studies.jobs import run_jobs
+from lbcl_mj.studies.pool import JobError, in_background
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ def failing_run_job(job):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_results_come_back_in_job_order(workers):
-    assert map_ordered(work, [Task(i) for i in range(5)], workers) == [0, 10, 20, 30, 40]
+    assert run_jobs([Task(i) for i in range(5)], workers, fn=work) == [0, 10, 20, 30, 40]
 
 
 def follow_ups(i: int, result: int) -> list[Task]:
@@ -56,7 +57,7 @@ def test_follow_ups_run_as_their_results_allow_and_come_back_in_index_order(work
     """``then``: the jobs a result allows are appended and run; the results list follows the
     grown job list; the progress total grows with it."""
     jobs, seen = [Task(0), Task(1), Task(2)], []
-    out = map_ordered(work, jobs, workers, lambda d, n, j: seen.append((d, n)), follow_ups)
+    out = run_jobs(jobs, workers, lambda d, n, j: seen.append((d, n)), follow_ups, fn=work)
     assert [j.value for j in jobs] == [0, 1, 2, 100, 101, 1000, 1010]
     assert out == [0, 10, 20, 1000, 1010, 10000, 10100]
     assert [d for d, _ in seen] == list(range(1, 8)) and seen[-1] == (7, 7)
@@ -90,7 +91,7 @@ def test_a_background_job_that_raises_is_reported_as_that_jobs_error(workers):
 def test_a_job_that_raises_is_reported_as_that_jobs_error(workers):
     jobs = [Task(0), Task(1), Task(2, "raise"), Task(3)]
     with pytest.raises(JobError) as info:
-        map_ordered(work, jobs, workers)
+        run_jobs(jobs, workers, fn=work)
     assert info.value.jobs == (jobs[2],) and isinstance(info.value.cause, ConfigError)
     assert str(info.value) == "task 2: ConfigError: bad value 2"
 
@@ -99,7 +100,7 @@ def test_a_worker_that_dies_is_reported_naming_the_jobs_it_may_have_run():
     jobs = [Task(0), Task(1, "die"), Task(2), Task(3)]
     t0 = time.perf_counter()
     with pytest.raises(JobError) as info:
-        map_ordered(work, jobs, 2)
+        run_jobs(jobs, 2, fn=work)
     assert time.perf_counter() - t0 < 30  # reported, not waited for
     assert info.value.cause is None and jobs[1] in info.value.jobs
     assert "worker process died" in str(info.value) and "task 1" in str(info.value)
@@ -107,10 +108,11 @@ def test_a_worker_that_dies_is_reported_naming_the_jobs_it_may_have_run():
 
 def test_cli_reports_a_failing_run_as_that_run_in_one_line(tmp_path, capsys, monkeypatch):
     """A run that fails inside a pool worker: one line naming law, seed and scenario, exit 2."""
+    import lbcl_mj.studies.compare as comparison
     import lbcl_mj.studies.jobs as study
 
     monkeypatch.setattr(study, "run_job", failing_run_job)
-    monkeypatch.setattr("lbcl_mj.studies.compare.run_job", failing_run_job)  # its pool's runs
+    monkeypatch.setattr(comparison, "run_job", failing_run_job)  # its pool's runs
     monkeypatch.setattr(study, "warm_up", lambda sc: 0.0)
     scenario = REPO / "scenarios" / "paper" / "f1_circular.toml"
     code = main(["compare", str(scenario), "--out", str(tmp_path / "c"), "--workers", "2"])

@@ -486,10 +486,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
             "--write stores the tuning of the file as it is: drop --set/--duration, or copy "
             "the file and change it there"
         )
-    with _executing(args, Path(args.out or Path("out/tune") / sc.name)) as ex:
+    out = Path(args.out or Path("out/tune") / sc.name)
+    with _executing(args, out) as ex:
         _notes(sc, args)
         tuning = tune(args.scenario, args.laws, ex, _quiet(args), changes, not args.rescan)
-    out = Path(args.out or Path("out/tune") / sc.name)
     text = write_tuning(tuning, out, sc.name)
     if not args.quiet:
         print(text)

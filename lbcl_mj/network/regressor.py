@@ -102,12 +102,17 @@ class Regressor(Shapes):
 
     def features(self, X: Array) -> Array:
         """Y(X) (N, n, ρ)."""
-        return self._raw(self._check_x(X)) / self.column_scale
+        return self._scaled(self._check_x(X))
+
+    def _scaled(self, X: Array) -> Array:
+        """Y(X) = Y_phys(X) D⁻¹ for X of the right shape (the one place the columns scale)."""
+        Y = self._raw(X)
+        Y *= self._inverse_scale
+        return Y
 
     def evaluate_into(self, X: Array, theta: Array, want_jac: bool, phi: Array, jt: Array) -> None:
         """The kernel's callback: Φ into ``phi`` (N, n), Y transposed into ``jt`` (ρ, n, N)."""
-        Y = self._raw(X)  # the kernel's own arrays: shapes known, no check
-        Y *= self._inverse_scale
+        Y = self._scaled(X)  # the kernel's own arrays: shapes known, no check
         np.matmul(Y, theta, out=phi)
         if want_jac:
             jt[:, :, :] = Y.transpose(2, 1, 0)
@@ -139,15 +144,10 @@ def paper_regressor(drift: str, omega=None) -> Regressor:
     return Regressor(features, 4, 2, PAPER_TRUE[drift].size, f"paper {drift}", omega)
 
 
-def arm_columns(truth, q: Array, v: Array) -> Array:
-    """[W(q, q̇, 0) | diag(q̇) | diag(q − q_s) | diag(tanh(q̇/v_s))] (n, P) at one state."""
-    return _ArmColumns(truth)(q, v).copy()
-
-
 class _ArmColumns:
-    """:func:`arm_columns` into one buffer, reused: the features are called once per control
-    step from the compiled loop, where numpy's per-call overheads (np.diag, np.hstack,
-    np.triu) were most of their cost."""
+    """[W(q, q̇, 0) | diag(q̇) | diag(q − q_s) | diag(tanh(q̇/v_s))] (n, P) at one state, into
+    one buffer, reused: the features are called once per control step from the compiled loop,
+    where numpy's per-call overheads (np.diag, np.hstack, np.triu) were most of their cost."""
 
     def __init__(self, truth) -> None:
         n = truth.n
@@ -186,10 +186,10 @@ def arm_regressor(truth, omega=None) -> Regressor:
         out = np.empty((len(X), n, columns.cols.shape[1]))
         for i, x in enumerate(X):
             q, v = x[:n], x[n:]
-            M = pin.crba(model, data, q)  # the upper triangle is M's
-            _, Y, info = dposv(M, columns(q, v), lower=0)
+            M, C = pin.crba(model, data, q), columns(q, v)  # M's upper triangle; C the bracket
+            _, Y, info = dposv(M, C, lower=0)  # (copies C: the buffer stays as it was)
             if info != 0:  # not positive definite in floating point: the general solve
-                Y = np.linalg.solve(np.triu(M) + np.triu(M, 1).T, columns(q, v))
+                Y = np.linalg.solve(np.triu(M) + np.triu(M, 1).T, C)
             np.negative(Y, out=out[i])
         return out
 

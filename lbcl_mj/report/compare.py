@@ -380,8 +380,6 @@ def summary(cmp: Comparison, out: str | Path) -> str:
     published → tuned, what f̂ ≡ 0 would score, the verdicts that void a number, and where
     the full report is."""
     sc, k = cmp.scenario, len(cmp.seeds)
-    runs = sum(len(ms) for ms in cmp.runs.values())
-    runs += sum(len(ms) for v in cmp.fair.values() for ms in v.values())
     zero = median([m["f_band0_zero"] for ms in cmp.runs.values() for m in ms])
     lines = [
         f"{sc.name}: {len(cmp.laws)} laws × {k} seed{'s' * (k > 1)}, {sc.sim.duration:g} s "

@@ -112,17 +112,16 @@ def run_jobs(
     ex, fn = execution(workers), fn or run_job
     store = Store(ex.store, fn) if ex.store is not None else None
     jobs = jobs if isinstance(jobs, list) else list(jobs)  # follow-ups are appended to it
-    results, done = {}, [0]
+    results: dict[int, Any] = {}
 
     def finish(i: int, result: Any) -> list[int]:
         """Result ``i`` in; the indices of its follow-ups that still have to run."""
         results[i] = result
-        done[0] += 1
         start = len(jobs)
         if then is not None:
             jobs.extend(then(i, result))
         if progress:
-            progress(done[0], len(jobs), jobs[i])
+            progress(len(results), len(jobs), jobs[i])
         return resolve(range(start, len(jobs)))
 
     def resolve(indices) -> list[int]:
@@ -149,21 +148,22 @@ def run_jobs(
         index.extend(new)
         return [jobs[j] for j in new]
 
+    # a run's step compiled once, here — not in every worker (a local cluster's load the
+    # cache); jobs that name no scenario compile nothing of ours
+    pooled = ex.processes > 1 and len(todo) > 1
+    if todo and hasattr(todo[0], "scenario") and (pooled or (ex.dask and ex.client is None)):
+        warm_up(load_scenario(todo[0].scenario))
     if not todo:
         if meanwhile is not None:
             meanwhile()
     elif ex.dask is not None:
         from lbcl_mj.studies.cluster import imap_dask
 
-        if ex.client is None:  # a local cluster: compile here, its workers load the cache
-            warm_up(load_scenario(todo[0].scenario))
         if meanwhile is not None:
             meanwhile()
         for _ in imap_dask(fn, todo, ex.processes, ex.dask, ex.client, arrived):
             pass
     else:
-        if ex.processes > 1 and len(todo) > 1:  # compile once, here, not in every worker
-            warm_up(load_scenario(todo[0].scenario))
         for _ in imap_unordered(fn, todo, ex.processes, arrived, meanwhile):
             pass
     return [results[i] for i in range(len(jobs))]

@@ -207,24 +207,3 @@ def in_background(fn: Callable, jobs: Sequence, workers: int) -> Iterator[Callab
     except BaseException:
         _terminate(pool)
         raise
-
-
-def map_ordered(
-    fn: Callable,
-    jobs: Sequence,
-    workers: int,
-    progress=None,
-    then: Then | None = None,
-    meanwhile: Callable[[], Any] | None = None,
-) -> list:
-    """fn(job) for every job, in job order; ``progress(done, total, job)`` as each finishes
-    (the total grows with the follow-ups ``then`` adds; ``then``, ``meanwhile``: see
-    :func:`imap_unordered`)."""
-    out: list = []
-    results = imap_unordered(fn, jobs, workers, then, meanwhile)
-    for done, (i, res) in enumerate(results, start=1):
-        out.extend([None] * (len(jobs) - len(out)))
-        out[i] = res
-        if progress:
-            progress(done, len(jobs), jobs[i])
-    return out

@@ -92,9 +92,7 @@ class Store:
         try:
             with open(path, "rb") as fh:
                 stored = pickle.load(fh)
-        except FileNotFoundError:
-            return None
-        except Exception:  # truncated, or written by another version: rerun
+        except Exception:  # not run yet, truncated, or written by another version: run it
             return None
         if not (isinstance(stored, dict) and stored.get("key") == path.stem):
             return None

@@ -148,6 +148,7 @@ def read_result(job: SweepJob, out: Path) -> dict[str, Any] | None:
 def execute(job: SweepJob) -> dict[str, Any]:
     """Run one job (in a worker); what its result file holds — or its failure's."""
     try:
+        # Ctrl-C inside the loop raises KeyboardInterrupt here (run_job): not a finished run
         res = run_job(Job(job.scenario, job.law, job.seed, changes=tuple(job.changes)))
     except KeyboardInterrupt:
         raise
@@ -159,8 +160,6 @@ def execute(job: SweepJob) -> dict[str, Any]:
             "error": f"{type(exc).__name__}: {exc}",
             "traceback": "".join(lines[-6:]),
         }
-    if res["metrics"]["interrupted"]:  # Ctrl-C inside the loop: not a finished run
-        raise KeyboardInterrupt
     return {**asdict(job), "status": "done", "metrics": res["metrics"]}
 
 
