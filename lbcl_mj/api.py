@@ -215,9 +215,11 @@ def compare(
     changes: Mapping[str, Any] | None = None,
     laws: Iterable[str] | None = None,
     progress=None,
+    dither_off: bool = False,
 ) -> Comparison:
     """Every law (and the baseline) × ``seeds`` on one scenario, the oracles, the comparator
-    and the fair variants — what ``lbcl-mj compare`` computes, in memory."""
+    and the fair variants — what ``lbcl-mj compare`` computes, in memory (``dither_off``:
+    ``--dither-off``)."""
     sc = load_scenario(scenario, changes)
     study = _compare_study.compare(
         scenario_file(sc),
@@ -226,6 +228,7 @@ def compare(
         progress,
         laws=tuple(laws) if laws else None,
         changes=dict(sc.changes),
+        dither_off=dither_off,
     )
     return Comparison(study)
 

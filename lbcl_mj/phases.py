@@ -62,7 +62,7 @@ class Phases:
 
     def note(self, name: str, text: str) -> None:
         """A word on phase ``name`` for its end line and the summary (e.g. "from the cache")."""
-        self.notes[name] = text
+        self.notes[name] = f"{self.notes[name]}; {text}" if name in self.notes else text
 
     def summary(self) -> str:
         """Every phase's duration and the total since the process started, on one line."""

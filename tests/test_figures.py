@@ -66,13 +66,19 @@ def test_f_hat_keeps_its_hat_in_labels(figures):
 
 
 def test_the_input_shows_the_baseline_and_each_laws_difference_to_it(figures):
-    axes = figures["input"].axes  # rows = joints; u, u − u_baseline, τ, τ − τ_baseline
-    assert len(axes) == 4 * N
+    axes = figures["input"].axes  # 2 × 2: u, ‖u − u_baseline‖; τ, ‖τ − τ_baseline‖
+    assert len(axes) == 4
     assert all("Baseline" in ax.get_ylabel() for ax in axes)
-    diffs = [ax for ax in axes if "−" in ax.get_ylabel()]
-    assert len(diffs) == 2 * N  # u and τ are the same for every law here: differences coincide
-    assert all("coincide" in ax.get_title("left") for ax in diffs)
+    joints, diffs = axes[0::2], axes[1::2]
+    for ax in joints:  # one line per joint, each its own colour, named in a legend
+        assert len(ax.get_lines()) == N and ax.get_legend() is not None
+        assert len({tuple(line.get_color()) for line in ax.get_lines()}) == N
+    assert all("‖" in ax.get_ylabel() for ax in diffs)
+    assert all("coincide" in ax.get_title("left") for ax in diffs)  # u, τ alike for every law
     assert all(len(ax.get_lines()) == 2 for ax in diffs)  # Algorithm 1 and 2 against it
+    assert all(ax.get_legend() is not None for ax in diffs)
+    width, _ = figures["input"].get_size_inches()
+    assert width <= 13  # the report's width, as the other figures
     assert not any("coincide" in ax.get_title("left") for ax in figures["tracking_error"].axes)
 
 

@@ -18,7 +18,8 @@ from lbcl_mj.plant import MujocoPlant
 from lbcl_mj.report.compare import ROWS, write_comparison
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
-from lbcl_mj.studies.compare import compare
+from lbcl_mj.studies.compare import ALIGNED, compare
+from lbcl_mj.studies.stats import median
 
 ARM_CIRCULAR = REPO / "scenarios" / "arm" / "circular.toml"
 
@@ -116,7 +117,9 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     out = tmp_path / "cmp"
     phases = Phases()
     figures = write_comparison(
-        compare(short(tmp_path, 3.0), [0], workers=1, phases=phases), out, phases=phases
+        compare(short(tmp_path, 3.0), [0], workers=1, phases=phases, dither_off=True),
+        out,
+        phases=phases,
     )
     md = (out / "report.md").read_text()
     assert "| RMS ‖f − f̂‖ along the run [rad/s²] |" in md and "relative ‖f − f̂‖ / ‖f‖" in md
@@ -142,7 +145,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert "Oracle θ*" in md and "Finite excitation" in md
     assert "Where f is learned" in md and "Identification in function space" in md
     assert "‖θ̂(T) − θ*‖" not in md  # weight distances are in results.json only
-    assert "## Fair comparisons" in md and "dither off (γ3 = 0)" in md and "aligned with" in md
+    assert "## Fair comparisons" in md and "aligned with" in md
     data = json.loads((out / "results.json").read_text())
     floors = data["oracle"]["per_law"]["alg1"]
     assert floors["oracle_rms_f"] > 0 and floors["oracle_rms_f_offtraj"] > 0
@@ -158,12 +161,9 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert set(data["runs"]) == {"alg1", "alg2", "baseline", "rbf_cl", "regressor_cl"}
     assert data["truth_residual_max"] <= 1e-9
     assert set(data["fair"]) == {"dither off (γ3 = 0)"}  # the matched-gain variant is gone
-    assert set(data["fair"]["dither off (γ3 = 0)"]) == {
-        "alg1",
-        "baseline",
-        "rbf_cl",
-        "regressor_cl",
-    }
+    pair = {"alg1", "baseline"} if median(data["dither_alignment"]) > ALIGNED else set()
+    assert set(data["fair"]["dither off (γ3 = 0)"]) == {"rbf_cl", "regressor_cl"} | pair
+    assert ("| dither off (γ3 = 0) |" in md) == bool(pair)
     tuning = data["tuning"]  # from the file's [tuned]: no scan on a first comparison
     assert tuning["source"] == "scenario" and "## Each law as published and tuned" in md
     assert "each law tuned (its own Γ(0) scale" in md

@@ -181,12 +181,18 @@ def experiment_folder(text: str) -> Path:
 def _studies(sub) -> None:
     for name, helptext, out in (
         ("reproduce", "regenerate the paper's Tables I and II and Figs 1–4", Path("out/paper")),
-        ("compare", "the three laws on one scenario, as a report", None),
+        ("compare", "every law on one scenario, as published and tuned, as a report", None),
     ):
         p = sub.add_parser(name, help=helptext)
         if name == "compare":
             p.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
             p.add_argument("--no-rrd", action="store_true", help="skip the Rerun recording")
+            p.add_argument(
+                "--dither-off",
+                action="store_true",
+                help="also run every comparator with the dither off (γ3 = 0): whether the "
+                "paper's dither helps a linear model (excitation-study has it at 20 seeds)",
+            )
             _scenario_options(p)
         else:
             p.add_argument(

@@ -265,6 +265,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             phases,
             changes=changes,
             meanwhile=_report_modules,
+            dither_off=args.dither_off,
         )
     from lbcl_mj.report.compare import write_comparison  # loaded meanwhile
 

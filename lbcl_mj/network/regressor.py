@@ -71,8 +71,10 @@ class Regressor(Shapes):
     stored = True  # the stack keeps each sample's Y (re-evaluating it would call Python)
     act_id = REGRESSOR_ID
 
-    def __init__(self, features, n_in: int, n_out: int, rho: int, name: str, omega=None) -> None:
-        self._raw, self.name = features, name
+    def __init__(
+        self, features, n_in: int, n_out: int, rho: int, name: str, omega=None, point=None
+    ) -> None:
+        self._raw, self._point, self.name = features, point, name
         self.n_in, self.n_out, self.rho = int(n_in), int(n_out), int(rho)
         self.column_scale = np.ones(self.rho)  # D: the columns' RMS over Ω
         if omega is not None:
@@ -83,6 +85,7 @@ class Regressor(Shapes):
         self.out_scale = np.ones(self.n_out)
         self.widths = ()
         self.shapes = ((self.rho, 1),)
+        self._one = np.empty((1, self.n_out, self.rho))  # the one point's Y, reused
         self.key = next(_keys)
         FEATURES[self.key] = self
 
@@ -111,8 +114,14 @@ class Regressor(Shapes):
         return Y
 
     def evaluate_into(self, X: Array, theta: Array, want_jac: bool, phi: Array, jt: Array) -> None:
-        """The kernel's callback: Φ into ``phi`` (N, n), Y transposed into ``jt`` (ρ, n, N)."""
-        Y = self._scaled(X)  # the kernel's own arrays: shapes known, no check
+        """The kernel's callback: Φ into ``phi`` (N, n), Y transposed into ``jt`` (ρ, n, N);
+        one point (the loop's every step) through ``point``, the same arithmetic without
+        the batch's allocations."""
+        if self._point is not None and len(X) == 1:
+            Y = self._point(X[0], self._one)  # C order, as the batch's: the same matmul
+            Y *= self._inverse_scale
+        else:
+            Y = self._scaled(X)  # the kernel's own arrays: shapes known, no check
         np.matmul(Y, theta, out=phi)
         if want_jac:
             jt[:, :, :] = Y.transpose(2, 1, 0)
@@ -153,25 +162,33 @@ class _ArmColumns:
         n = truth.n
         self.model, self.data, self.zero = truth.model, truth.data, np.zeros(n)
         self.spring = truth.spring_origin if np.any(truth.stiffness) else None
-        self.v_s = None if truth.friction is None else np.asarray(truth.friction.v_s, float)
+        self.v_s = (
+            None
+            if truth.friction is None
+            else np.broadcast_to(np.asarray(truth.friction.v_s, float), (n,)).copy()
+        )
         W = pin.computeJointTorqueRegressor(self.model, self.data, self.zero, self.zero, self.zero)
         self.n_w = np.asarray(W).reshape(n, -1).shape[1]
         blocks = 1 + (self.spring is not None) + (self.v_s is not None)
         self.cols = np.zeros((n, self.n_w + blocks * n))
-        self.diag = np.arange(n)
 
     def __call__(self, q: Array, v: Array) -> Array:
-        n, cols, d = len(q), self.cols, self.diag
+        n, cols, k = len(q), self.cols, self.n_w
         W = pin.computeJointTorqueRegressor(self.model, self.data, q, v, self.zero)
-        cols[:, : self.n_w] = np.asarray(W).reshape(n, -1)  # one joint: a vector
-        k = self.n_w
-        cols[d, k + d] = v
+        cols[:, :k] = np.asarray(W).reshape(n, -1)  # one joint: a vector
+        # the diagonal blocks element by element: n is small, and a scalar store is cheaper
+        # than numpy's fancy indexing (most of this call's cost when it was used)
+        for i in range(n):
+            cols[i, k + i] = v[i]
         if self.spring is not None:
             k += n
-            cols[d, k + d] = q - self.spring
+            for i in range(n):
+                cols[i, k + i] = q[i] - self.spring[i]
         if self.v_s is not None:
             k += n
-            cols[d, k + d] = np.tanh(v / self.v_s)
+            level = np.tanh(v / self.v_s)  # numpy's tanh, not math's: they differ in the last bit
+            for i in range(n):
+                cols[i, k + i] = level[i]
         return cols
 
 
@@ -182,18 +199,23 @@ def arm_regressor(truth, omega=None) -> Regressor:
     n, columns = truth.n, _ArmColumns(truth)
     model, data = truth.model, truth.data
 
+    def point(x: Array, out: Array) -> Array:
+        """Y_phys at one state into ``out`` (1, n, P); ``out``."""
+        q, v = x[:n], x[n:]
+        M, C = pin.crba(model, data, q), columns(q, v)  # M's upper triangle; C the bracket
+        _, Y, info = dposv(M, C, lower=0)  # (copies C: the buffer stays as it was)
+        if info != 0:  # not positive definite in floating point: the general solve
+            Y = np.linalg.solve(np.triu(M) + np.triu(M, 1).T, C)
+        np.negative(Y, out=out[0])
+        return out
+
     def features(X: Array) -> Array:
         out = np.empty((len(X), n, columns.cols.shape[1]))
         for i, x in enumerate(X):
-            q, v = x[:n], x[n:]
-            M, C = pin.crba(model, data, q), columns(q, v)  # M's upper triangle; C the bracket
-            _, Y, info = dposv(M, C, lower=0)  # (copies C: the buffer stays as it was)
-            if info != 0:  # not positive definite in floating point: the general solve
-                Y = np.linalg.solve(np.triu(M) + np.triu(M, 1).T, C)
-            np.negative(Y, out=out[i])
+            point(x, out[i : i + 1])
         return out
 
-    return Regressor(features, 2 * n, n, columns.cols.shape[1], "rigid body", omega)
+    return Regressor(features, 2 * n, n, columns.cols.shape[1], "rigid body", omega, point)
 
 
 def true_parameters(truth, net: Regressor | None = None) -> Array:

@@ -26,7 +26,7 @@ from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parall
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
-from lbcl_mj.studies.compare import DITHER_OFF, TUNED, Comparison
+from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
 from lbcl_mj.studies.stats import (
     NOTHING_LEARNED,
@@ -292,15 +292,17 @@ def _fair_lines(cmp: Comparison) -> list[str]:
         return []
     rows = [(f"as run (γ3 = {cmp.scenario.gains.gamma3:g})", runs["alg1"], runs[BASELINE])]
     off = fair.get(DITHER_OFF, {})
-    if off:
+    if "alg1" in off and BASELINE in off:
         rows.append((DITHER_OFF, off["alg1"], off[BASELINE]))
     if cmp.tuned:
         rows.append((TUNED, cmp.tuned["alg1"], cmp.tuned[BASELINE]))
     out = [
         "## Fair comparisons",
         "",
-        "Algorithm 1 against the baseline as run, with the dither off for both, and with each "
-        "law at its own tuned Γ(0) scale (the section above). RMS ‖f − f̂‖ on / off the trajectory "
+        "Algorithm 1 against the baseline as run, "
+        + ("with the dither off for both, " if off else "")
+        + "and with each law at its own tuned Γ(0) scale (the section above). "
+        "RMS ‖f − f̂‖ on / off the trajectory "
         "[rad/s²] (median over seeds); improvement: paired by seed, median and bootstrap 95 % "
         "interval.",
         "",
@@ -319,6 +321,13 @@ def _fair_lines(cmp: Comparison) -> list[str]:
             ci = f" ({percent(g['lo'], 0)}–{percent(g['hi'], 0)})" if g["n"] > 1 else ""
             cells.append(percent(g["median"]) + ci)
         out.append("| " + " | ".join(cells) + " |")
+    comparators = [law for law in runs if not get_law(law).paper]
+    if comparators and not any(law in off for law in comparators):
+        out += [
+            "",
+            "The comparators with the dither off (whether the paper's dither helps a linear "
+            "model): `--dither-off`; the excitation study has RBF-CL's at 20 seeds.",
+        ]
     for law in [law for law in off if not get_law(law).paper and law in runs]:
         on_, off_ = runs[law], off[law]
         words = [
@@ -334,13 +343,16 @@ def _fair_lines(cmp: Comparison) -> list[str]:
             "whether it helps another model is this row's result.",
         ]
     align = median(cmp.dither_alignment)
-    if align > 0.5:
+    if align > ALIGNED:
         verdict = (
-            "most of it is a drift along the dither's direction, which Algorithm 1's shrinking "
-            "Γ does not follow: read the improvement with the dither-off row beside it"
+            "most of it may be a drift along the dither's direction, which Algorithm 1's "
+            "shrinking Γ does not follow: read the improvement with the dither-off row beside it"
         )
     else:
-        verdict = "the dither is not what moves it"
+        verdict = (
+            f"the dither is not what moves it (at most {percent(ALIGNED, 0)}, so the pair is "
+            "not rerun with the dither off)"
+        )
     sentence = (
         f"The baseline's weight change θ̂(T) − θ̂(0) is {percent(align, 0)} aligned with the "
         f"dither's direction 1_ρ (|cos|, median over seeds): {verdict}."

@@ -22,7 +22,17 @@ import numpy as np
 from lbcl_mj.identify.bands import labels as band_labels
 from lbcl_mj.io import save_figure
 from lbcl_mj.laws import BASELINE, get_law
-from lbcl_mj.report.plotting import E_OT, E_OT_DEF, F_ERR, F_HAT, figure, level, lines, style
+from lbcl_mj.report.plotting import (
+    E_OT,
+    E_OT_DEF,
+    F_ERR,
+    F_HAT,
+    clip_transient,
+    figure,
+    level,
+    lines,
+    style,
+)
 from lbcl_mj.studies.paper import DRIFTS, LAWS
 from lbcl_mj.studies.pool import in_background
 from lbcl_mj.studies.stats import median
@@ -169,33 +179,33 @@ def _theta_fig(runs, title: str) -> plt.Figure:
 
 
 def _input_fig(runs, title: str) -> plt.Figure:
-    """u and τ of the baseline per joint, and every other law's difference to it: the laws'
-    inputs nearly coincide, so their curves alone would show one line four times."""
+    """2 × 2: u of the baseline per joint, and ‖u − u_baseline‖ per other law; τ likewise —
+    the laws' inputs nearly coincide, so their curves alone would show one line four times,
+    and the differences' norms read alike for any number of joints."""
     base_law = BASELINE if BASELINE in runs else next(iter(runs))
     base = runs[base_law]
     others = {law: s for law, s in runs.items() if law != base_law}
-    n = base["q"].shape[1]
-    cols = [("u", "$u$", UNIT), ("tau", r"$\tau$", "N m")]
-    fig, axes = figure(n, 4, title)
-    name = style(base_law)["label"]
-    for j in range(n):
-        for c, (key, sym, unit) in enumerate(cols):
-            lines(
-                axes[j, 2 * c],
-                {base_law: base},
-                lambda s, k=key, j=j: s[k][:, j],
-                unit,
-                f"{sym} ({name}), joint {j + 1}",
-            )
-            lines(
-                axes[j, 2 * c + 1],
-                others,
-                lambda s, k=key, j=j: s[k][:, j] - base[k][:, j],
-                unit,
-                f"{sym} − {sym} of {name}, joint {j + 1}",
-            )
-    axes[0, 0].legend(loc="upper right", fontsize="small")
-    axes[0, 1].legend(loc="upper right", fontsize="small")
+    n, name = base["q"].shape[1], style(base_law)["label"]
+    fig, axes = figure(2, 2, title)
+    colors = plt.cm.viridis(np.linspace(0.0, 0.8, n))  # joints: not the laws' colours
+    for row, (key, sym, unit) in enumerate((("u", "$u$", UNIT), ("tau", r"$\tau$", "N m"))):
+        ax = axes[row, 0]
+        for j in range(n):
+            ax.plot(base["t"], base[key][:, j], lw=0.9, color=colors[j], label=f"joint {j + 1}")
+        ax.set_ylabel(f"{sym} ({name}) [{unit}]")
+        ax.grid(alpha=0.3)
+        note = clip_transient(ax, [(base["t"], base[key][:, j]) for j in range(n)])
+        if note:
+            ax.set_title(note, loc="left", fontsize="x-small", color="0.3")
+        ax.legend(loc="upper right", fontsize="small", ncols=min(n, 4))
+        lines(
+            axes[row, 1],
+            others,
+            lambda s, k=key: np.linalg.norm(s[k] - base[k], axis=1),
+            unit,
+            f"‖{sym} − {sym} of {name}‖",
+        )
+        axes[row, 1].legend(loc="upper right", fontsize="small")
     return fig
 
 

@@ -33,6 +33,7 @@ from lbcl_mj.sim import Setup, applicable_laws, build, build_network, initial_th
 from lbcl_mj.studies.jobs import Job, Workers, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
+from lbcl_mj.studies.stats import median
 from lbcl_mj.studies.tune import plan as tune_plan
 from lbcl_mj.studies.tune import tune, tuned_for
 
@@ -66,6 +67,7 @@ def compare(
     changes: Mapping[str, Any] | None = None,
     meanwhile=None,
     tuned: bool = True,
+    dither_off: bool = False,
 ) -> Comparison:
     """Run the laws × seeds on one scenario (``changes``: dotted keys set as if the file said
     so, ``--set``), the fair-comparison variants, the rigid-body comparator (inside Algorithm
@@ -73,7 +75,8 @@ def compare(
     started as soon as what it needs is in (:class:`Plan`); every phase announced and timed on
     ``phases``; ``meanwhile()``: the caller's own work, done while the pool runs (the CLI
     loads its report's modules); ``tuned``: also every law tuned (studies/tune.py), tuning
-    the scenario first when neither its file nor the cache has the tuning."""
+    the scenario first when neither its file nor the cache has the tuning; ``dither_off``:
+    also every comparator with the dither off (:class:`Plan`)."""
     sc, ph = load_scenario(scenario, changes), phases or Phases()
     laws = tuple(laws or applicable_laws(sc))
     if BASELINE not in laws:
@@ -90,26 +93,28 @@ def compare(
         overlap = sorted(set(seeds) & set(tuning.seeds)) if tuning else []
         if overlap:
             ph.note("start", f"seeds {overlap} are tuning seeds: their tuned rows are not fair")
-        plan = Plan(str(scenario), sc, list(seeds), laws, tuning)
-        tasks = plan.first()
-        with ph("runs", plan.words()):
-            results = run_jobs(tasks, workers, progress, plan.then, perform, meanwhile)
-        if plan.fits:
-            ph.note("runs", "θ* fitted and cached")
-        later = dict(zip(tasks, results, strict=True))  # every task's result
-        jobs, results = tasks[: len(plan.runs)], results[: len(plan.runs)]
-        runs = collect(jobs, results, _law)
-        series = _one(jobs, results, lambda r: r["series"], lambda j, r: "series" in r)
-        bands = _one(jobs, results, lambda r: r["bands"], lambda j, r: "series" in r)
-        first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
-        baseline = collect(jobs, results, _law, _theta, lambda j, r: j.law == BASELINE)[BASELINE]
-        fits = {region: plan.cached.get(region) for region in REGIONS}
-        fits.update({t.region: later[t] for t in plan.fits})
-        rls = next((r["rls"] for r in results if "rls" in r), None)
-        # the one setup the floors and the alignment need
-        with ph("scores", "the oracles' floors and distances per law"), build(sc) as setup:
-            orc = oracle_summary(setup, series, bands, first, fits, plan.cached, rls)
-            alignment = dither_alignment(setup, seeds, baseline)
+        # one setup: the network the baseline's dither alignment needs as its runs come in
+        # (studies/compare.Plan.then), then the oracles' floors
+        with build(sc) as setup:
+            plan = Plan(str(scenario), sc, list(seeds), laws, tuning, setup, dither_off)
+            tasks = plan.first()
+            with ph("runs", plan.words()):
+                results = run_jobs(tasks, workers, progress, plan.then, perform, meanwhile)
+            if plan.fits:
+                ph.note("runs", "θ* fitted and cached")
+            if plan.judged:
+                ph.note("runs", plan.judged)
+            later = dict(zip(tasks, results, strict=True))  # every task's result
+            jobs, results = plan.runs, [later[j] for j in plan.runs]
+            runs = collect(jobs, results, _law)
+            series = _one(jobs, results, lambda r: r["series"], lambda j, r: "series" in r)
+            bands = _one(jobs, results, lambda r: r["bands"], lambda j, r: "series" in r)
+            first = _one(jobs, results, _theta, lambda j, r: j.seed == seeds[0])
+            fits = {region: plan.cached.get(region) for region in REGIONS}
+            fits.update({t.region: later[t] for t in plan.fits})
+            rls = next((r["rls"] for r in results if "rls" in r), None)
+            with ph("scores", "the oracles' floors and distances per law"):
+                orc = oracle_summary(setup, series, bands, first, fits, plan.cached, rls)
     fair = plan.fair(later)
     tuned_runs = plan.tuned_metrics(later, runs)
     every = [m for ms in runs.values() for m in ms]
@@ -125,7 +130,7 @@ def compare(
         oracle=orc,
         truth_residual_max=residual,
         fair=fair,
-        dither_alignment=alignment,
+        dither_alignment=plan.alignment,
         tuned=tuned_runs,
         tuning=None if tuning is None else tuning.to_dict(),
     )
@@ -140,20 +145,37 @@ def perform(task: Job | OracleTask) -> Any:
     return fit_task(task) if isinstance(task, OracleTask) else run_job(task)
 
 
+ALIGNED = 0.5  # |cos| of the baseline's Δθ̂ with 1_ρ above which the dither may be its drift
+
+
 class Plan:
     """What a comparison runs, and when. First: every law × seed (Algorithm 1's first-seed run
-    also runs the rigid-body comparator, on an arm), Algorithm 1, the baseline and every
-    comparator (a law not of the paper's three) with the dither off (γ3 = 0), and every
-    law × seed tuned (Γ(0) at the scale the tuning chose; a law whose tuned scale is the
-    published one reuses its published run). Then, as results
-    come in: the oracle fits not yet cached, warm-started from the paper laws' θ̂(T) at the
-    scenario's seed once those runs are in (at once, starting from runs of its own, when this
-    comparison does not run them)."""
+    also runs the rigid-body comparator, on an arm), every law × seed tuned (Γ(0) at the scale
+    the tuning chose; a law whose tuned scale is the published one reuses its published run)
+    and, with ``dither_off``, every comparator (a law not of the paper's three) with the dither
+    off (γ3 = 0) — whether the paper's dither helps a linear model is a study's result
+    (excitation-study, 20 seeds), not the main job's.
+    Then, as results come in: once every baseline run is in, its weight change's alignment
+    with the dither's direction (:func:`dither_alignment`) — above :data:`ALIGNED` (median
+    over seeds) the baseline may mostly drift along the dither, and Algorithm 1 and the
+    baseline are run with the dither off too, to judge the headline without it; the oracle
+    fits not yet cached, warm-started from the paper laws' θ̂(T) at the scenario's seed once
+    those runs are in (at once, starting from runs of its own, when this comparison does not
+    run them). ``setup``: the scenario's (its network, for the alignment)."""
 
     def __init__(
-        self, scenario: str, sc: Scenario, seeds: list[int], laws: tuple[str, ...], tuning=None
+        self,
+        scenario: str,
+        sc: Scenario,
+        seeds: list[int],
+        laws: tuple[str, ...],
+        tuning=None,
+        setup: Setup | None = None,
+        dither_off: bool = False,
     ):
         self.scenario, self.sc, self.seeds, self.base = scenario, sc, seeds, sc.changes
+        self.setup = setup
+        self.order: list = []  # the tasks in the order submitted (first, then follow-ups)
         rigid = get_kind(sc.plant.kind).rigid_body
         self.runs = [
             Job(
@@ -167,9 +189,16 @@ class Plan:
             for s in seeds
             for law in laws
         ]
+        self.published = set(self.runs)
         off = (*self.base, ("gains.gamma3", 0.0))
-        judged = [law for law in laws if law in ("alg1", BASELINE) or not get_law(law).paper]
-        self.dither_off = [Job(scenario, law, s, changes=off) for s in seeds for law in judged]
+        others = [law for law in laws if not get_law(law).paper] if dither_off else []
+        self.dither_off = [Job(scenario, law, s, changes=off) for s in seeds for law in others]
+        # run only when the baseline's alignment asks for them (then)
+        pair = [law for law in ("alg1", BASELINE) if law in laws]
+        self.judging = [Job(scenario, law, s, changes=off) for s in seeds for law in pair]
+        self.finals: dict[int, Array] = {}  # seed → the baseline's θ̂(T)
+        self.alignment: list[float] = []
+        self.judged = ""  # what the alignment decided, in words (once every baseline run is in)
         self.tuning = tuning
         self.tuned = [
             Job(scenario, law, s, changes=(*self.base, *tuning.changes(law)))
@@ -186,13 +215,16 @@ class Plan:
         self.fits: list[OracleTask] = []
 
     def first(self) -> list:
-        """The tasks that need nothing: runs first, then the variants, the longest first so
-        that the pool's last jobs are short ones (and any oracle fit that waits for no run)."""
-        return [
-            *self.runs,
-            *sorted([*self.dither_off, *self.tuned], key=lambda j: -_cost(j.law)),
-            *([] if self.waiting else self._fits(None)),
-        ]
+        """The tasks that need nothing, the longest first so that the pool's last jobs are
+        short ones — the laws × seeds before the variants when an oracle fit waits for them —
+        and any oracle fit that waits for no run."""
+        variants = [*self.dither_off, *self.tuned]
+        if self.waiting and any(r not in self.cached for r in REGIONS):
+            runs = [*self.runs, *sorted(variants, key=_longest)]
+        else:
+            runs = sorted([*self.runs, *variants], key=_longest)
+        self.order = [*runs, *([] if self.waiting else self._fits(None))]
+        return self.order  # run_jobs appends the follow-ups to this very list
 
     def _fits(self, warm) -> list[OracleTask]:
         new = [
@@ -204,14 +236,38 @@ class Plan:
     def then(self, i: int, result: dict[str, Any]) -> list:
         """The follow-ups task ``i``'s result allows (pool.imap_unordered's ``then``): only the
         first tasks, the laws × seeds, allow any."""
-        if i >= len(self.runs):
+        job, new = self.order[i], []
+        if job not in self.published:
             return []
-        job, new = self.runs[i], []
+        if job.law == BASELINE:
+            self.finals[job.seed] = result["theta_final"]
+            if len(self.finals) == len(self.seeds):
+                new += self._align()
         if job.seed == self.sc.seed and job.law in self.waiting and self.waiting[job.law] is None:
             self.waiting[job.law] = result["theta_final"]
             if all(v is not None for v in self.waiting.values()):
                 new += self._fits(tuple(self.waiting.items()))
         return new
+
+    def _align(self) -> list[Job]:
+        """The alignment per seed, and the dither-off pair it asks for (if any)."""
+        if self.setup is None:
+            return []
+        finals = [self.finals[s] for s in self.seeds]
+        self.alignment = dither_alignment(self.setup, self.seeds, finals)
+        aligned = median(self.alignment)
+        if aligned <= ALIGNED or not self.judging:
+            self.judged = (
+                f"the baseline's weight change is {aligned:.0%} aligned with the dither "
+                f"(≤ {ALIGNED:.0%}): Algorithm 1 and the baseline not rerun without it"
+            )
+            return []
+        self.judged = (
+            f"the baseline's weight change is {aligned:.0%} aligned with the dither "
+            f"(> {ALIGNED:.0%}): Algorithm 1 and the baseline also run without it"
+        )
+        self.dither_off += self.judging
+        return list(self.judging)
 
     def fair(self, results: dict) -> dict[str, dict[str, list[dict[str, Any]]]]:
         """The variants' metrics: label → law → per seed, in seed order."""
@@ -237,7 +293,8 @@ class Plan:
         plural = "s" * (len(self.seeds) > 1)
         parts = [
             f"{len(self.runs)} runs ({laws} laws × {len(self.seeds)} seed{plural})",
-            f"{len(self.dither_off)} dither-off variants",
+            f"{len(self.dither_off)} dither-off variants (2 more per seed if the baseline "
+            "drifts along the dither)",
             f"{len(self.tuned)} tuned runs",
         ]
         if any(j.comparator for j in self.runs):
@@ -247,6 +304,11 @@ class Plan:
             f"{len(todo)} oracle fit{'s' * (len(todo) != 1)}" if todo else "θ* from the cache"
         )
         return ", ".join(parts)
+
+
+def _longest(job: Job) -> int:
+    """Sort key: the costliest law first (stable: the plan's order within a cost)."""
+    return -_cost(job.law)
 
 
 def _cost(law: str) -> int:
