@@ -11,6 +11,12 @@ Each measurement is a fresh ``lbcl-mj`` process, timed from outside:
   slower, which loosens the first bar — the second is the one that does not move with the
   schedule.
 
+``--against PATH --rounds N``: the warm main job of this checkout and of the checkout at PATH
+(``python -m lbcl_mj`` with that checkout first on the path, its own scenario file),
+alternately in fresh processes (A B A B …, so a machine's drift reaches both alike), after an
+untimed run of each that compiles and caches θ*; prints each round and the median of the
+per-round ratios this / PATH.
+
 ``--load N`` keeps N busy processes running meanwhile (a loaded machine: N = 2 fills both
 cores); ``--rounds N`` repeats (loops alone, first run, warm run), each round against the bar
 of its own loops alone, and counts the rounds whose first run is within it. Run with
@@ -78,6 +84,50 @@ def loops_alone() -> float:
     return sum(run(sc, law, sc.seed)[0].metrics["wall_s"] for law in law_names())
 
 
+def warm_of(checkout: Path, out: Path, cache: Path) -> float:
+    """One warm main job of ``checkout`` (its own package and scenario file) [s]."""
+    env = {**os.environ, "PYTHONPATH": str(checkout), "LBCL_MJ_CACHE": str(cache)}
+    scenario = checkout / "scenarios" / "arm" / "circular.toml"
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "lbcl_mj", "compare", str(scenario), "--out", str(out), "-q"],
+        cwd=checkout,  # `python -m` puts the working folder first on the path
+        env=env,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    return time.perf_counter() - t0
+
+
+def against(other: Path, rounds: int) -> None:
+    """The A/B of the module docstring."""
+    pairs = []
+    with tempfile.TemporaryDirectory(prefix="bench_ab_main_") as tmp:
+        tmp_path = Path(tmp)
+        sides = {"this": ROOT, "other": other}
+        for name, checkout in sides.items():  # compile or load; θ* cached
+            warm_of(checkout, tmp_path / f"{name}_warm", tmp_path / f"cache_{name}")
+        for i in range(rounds):
+            t = {
+                name: warm_of(checkout, tmp_path / f"{name}{i}", tmp_path / f"cache_{name}")
+                for name, checkout in sides.items()
+            }
+            pairs.append(t)
+            print(
+                f"round {i + 1}: this {t['this']:.2f} s, {other} {t['other']:.2f} s, "
+                f"ratio {t['this'] / t['other']:.3f}"
+            )
+    ratios = sorted(t["this"] / t["other"] for t in pairs)
+    med = (
+        ratios[len(ratios) // 2] if len(ratios) % 2 else sum(ratios[len(ratios) // 2 - 1 :][:2]) / 2
+    )
+    print(
+        f"median ratio this / {other}: {med:.3f} over {rounds} rounds "
+        f"(range {ratios[0]:.3f}–{ratios[-1]:.3f})"
+    )
+
+
 def _busy() -> None:
     while True:
         pass
@@ -88,7 +138,11 @@ def main() -> None:
     ap.add_argument("--load", type=int, default=0, help="busy processes meanwhile")
     ap.add_argument("--no-compile", action="store_true", help="skip the first-compile timing")
     ap.add_argument("--rounds", type=int, default=1, help="rounds of (alone, first, warm)")
+    ap.add_argument("--against", type=Path, help="another checkout: the warm main job's A/B")
     args = ap.parse_args()
+    if args.against is not None:
+        against(args.against.resolve(), args.rounds)
+        return
     busy = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
     for p in busy:
         p.start()

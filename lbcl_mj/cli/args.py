@@ -193,6 +193,12 @@ def _studies(sub) -> None:
                 help="also run every comparator with the dither off (γ3 = 0): whether the "
                 "paper's dither helps a linear model (excitation-study has it at 20 seeds)",
             )
+            p.add_argument(
+                "--record",
+                action="store_true",
+                help="keep this comparison (≥ 5 seeds) as the scenario's record, "
+                "NAME.record.json beside its file: a one-seed compare shows its intervals",
+            )
             _scenario_options(p)
         else:
             p.add_argument(

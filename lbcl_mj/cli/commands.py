@@ -253,6 +253,17 @@ def cmd_compare(args: argparse.Namespace) -> int:
     changes = _changes(args)
     sc = load_scenario(args.scenario, changes)
     check_oracle_budget(sc, len(sc.initial.q), sc.source)
+    if args.record:  # checked before any run: a record the command cannot write is no record
+        from lbcl_mj.errors import ConfigError
+        from lbcl_mj.studies.record import MIN_SEEDS
+
+        if len(args.seeds) < MIN_SEEDS:
+            raise ConfigError(
+                f"--record keeps a multi-seed record: give --seeds {MIN_SEEDS} or more "
+                f"(got {len(args.seeds)})"
+            )
+        if changes:
+            raise ConfigError("--record keeps the scenario file's record: not with --set")
     out = Path(args.out or Path("out/compare") / sc.name)
     with _executing(args, out) as ex:
         _notes(sc, args)
@@ -270,6 +281,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from lbcl_mj.report.compare import write_comparison  # loaded meanwhile
 
     figures = write_comparison(cmp, out, not args.no_rrd, phases, args.workers)
+    if args.record:
+        from lbcl_mj.studies.record import write_record
+
+        print(f"wrote the scenario's record {write_record(cmp, cmp.code)}")
     if args.verbose:
         print((out / "report.md").read_text(encoding="utf-8"))
     elif not args.quiet:

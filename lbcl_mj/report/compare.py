@@ -28,6 +28,7 @@ from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
+from lbcl_mj.studies.record import MIN_SEEDS
 from lbcl_mj.studies.stats import (
     NOTHING_LEARNED,
     Stat,
@@ -179,6 +180,7 @@ def write_comparison(
         "fair": cmp.fair,
         "tuned": cmp.tuned,
         "tuning": cmp.tuning,
+        "record": cmp.record,
         "dither_alignment": cmp.dither_alignment,
         "phases_s": ph.durations,
     }
@@ -407,7 +409,19 @@ def summary(cmp: Comparison, out: str | Path) -> str:
             for law, ms in cmp.runs.items()
         ]
     lines += ["", f"f̂ ≡ 0 would score {number(zero, '.3g')} near the data."]
-    if k == 1:
+    rec = _recorded(cmp)
+    if rec is not None:
+        keys = TUNED_ROWS[:2]
+        tuned = {law: v["tuned"] for law, v in rec["laws"].items() if law in cmp.runs}
+        lines += [
+            f"One seed moves these numbers; the scenario's record over {len(rec['seeds'])} "
+            f"seeds (`{cmp.record['path']}`), each law tuned, improvement over the tuned "
+            "baseline, median (95 % interval):",
+            *_improvements(tuned, keys),
+        ]
+        if cmp.record.get("note"):
+            lines.append(f"(record {cmp.record['note']})")
+    elif k == 1:
         lines.append(
             "One seed: θ̂(0) moves these numbers; `--seeds 10` gives medians and intervals."
         )
@@ -422,7 +436,7 @@ def _tuned_lines(cmp: Comparison) -> list[str]:
     both ways, and every law's improvement over the baseline when both are tuned."""
     if not cmp.tuned or cmp.tuning is None:
         return []
-    tu, runs, tuned = cmp.tuning, cmp.runs, cmp.tuned
+    tu, tuned = cmp.tuning, cmp.tuned
     where = {
         "scenario": "the scenario file's [tuned] section",
         "cache": "the tuning cache",
@@ -445,21 +459,59 @@ def _tuned_lines(cmp: Comparison) -> list[str]:
         "Improvement over the tuned baseline, both tuned (paired by seed, median and bootstrap "
         "95 % interval):",
         "",
-        "| law | " + " | ".join(w for _, w in TUNED_ROWS) + " |",
-        "|---|" + "---|" * len(TUNED_ROWS),
+        *_improvements(tuned),
     ]
-    for law in [law for law in runs if law != BASELINE]:
+    return [*out, *_record_lines(cmp), ""]
+
+
+def _improvements(tuned: dict[str, list[dict[str, Any]]], keys=TUNED_ROWS) -> list[str]:
+    """Per law, its paired improvement over the baseline in each of ``keys`` (median and
+    bootstrap 95 % interval over seeds), as a markdown table."""
+    out = [
+        "| law | " + " | ".join(w for _, w in keys) + " |",
+        "|---|" + "---|" * len(keys),
+    ]
+    for law in [law for law in tuned if law != BASELINE]:
         cells = []
-        for key, _ in TUNED_ROWS:
+        for key, _ in keys:
             g = paired_improvement(
                 [m[key] for m in tuned[law]],
                 [m[key] for m in tuned[BASELINE]],
                 np.random.default_rng(0),
             )
-            ci = f" ({percent(g['lo'], 0)}–{percent(g['hi'], 0)})" if g["n"] > 1 else ""
+            ci = f" ({percent(g['lo'], 0)} to {percent(g['hi'], 0)})" if g["n"] > 1 else ""
             cells.append(percent(g["median"]) + ci)
         out.append(f"| {_label(law)} | " + " | ".join(cells) + " |")
-    return [*out, ""]
+    return out
+
+
+def _recorded(cmp: Comparison) -> dict[str, Any] | None:
+    """The scenario's multi-seed record (studies/record.py) when this comparison has fewer
+    seeds than a record; else None."""
+    rec = (cmp.record or {}).get("record")
+    return rec if rec is not None and len(cmp.seeds) < MIN_SEEDS else None
+
+
+def _record_lines(cmp: Comparison) -> list[str]:
+    """The record's improvements with their intervals, or why it is not shown."""
+    rec, info = _recorded(cmp), cmp.record or {}
+    if rec is None:
+        return ["", f"Record: {info['note']}."] if info.get("note") else []
+    tuned = {law: v["tuned"] for law, v in rec["laws"].items() if law in cmp.runs}
+    k = len(rec["seeds"])
+    note = f" ({info['note']})" if info.get("note") else ""
+    return [
+        "",
+        f"The scenario's record, {k} seeds ({_seed_words(rec['seeds'])}; `{info['path']}`)"
+        f"{note} — the same improvements with the intervals one seed cannot give:",
+        "",
+        *_improvements(tuned),
+    ]
+
+
+def _seed_words(seeds: list[int]) -> str:
+    run = seeds == list(range(seeds[0], seeds[0] + len(seeds)))
+    return f"seeds {seeds[0]}–{seeds[-1]}" if run else "seeds " + ", ".join(map(str, seeds))
 
 
 def _band_lines(cmp: Comparison) -> list[str]:

@@ -33,7 +33,9 @@ from lbcl_mj.sim import Setup, applicable_laws, build, build_network, initial_th
 from lbcl_mj.studies.jobs import Job, Workers, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
 from lbcl_mj.studies.oracle import OracleTask, cached_oracle, fit_task
+from lbcl_mj.studies.record import read_record
 from lbcl_mj.studies.stats import median
+from lbcl_mj.studies.store import code_hash, runner_file
 from lbcl_mj.studies.tune import plan as tune_plan
 from lbcl_mj.studies.tune import tune, tuned_for
 
@@ -55,6 +57,8 @@ class Comparison:
     dither_alignment: list[float]  # per seed: the baseline's Δθ̂ against the dither's 1_ρ
     tuned: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # law → per seed
     tuning: dict[str, Any] | None = None  # the tuning used (studies/tune.Tuning.to_dict)
+    record: dict[str, Any] = field(default_factory=dict)  # the scenario's (studies/record.py)
+    code: str = ""  # the hash of the code that made the runs (studies/store.code_hash)
 
 
 def compare(
@@ -116,6 +120,7 @@ def compare(
             with ph("scores", "the oracles' floors and distances per law"):
                 orc = oracle_summary(setup, series, bands, first, fits, plan.cached, rls)
     fair = plan.fair(later)
+    code = code_hash(runner_file(perform))
     tuned_runs = plan.tuned_metrics(later, runs)
     every = [m for ms in runs.values() for m in ms]
     every += [m for variant in fair.values() for ms in variant.values() for m in ms]
@@ -133,6 +138,8 @@ def compare(
         dither_alignment=plan.alignment,
         tuned=tuned_runs,
         tuning=None if tuning is None else tuning.to_dict(),
+        record=read_record(sc, None if tuning is None else dict(tuning.scale), code),
+        code=code,
     )
 
 

@@ -54,7 +54,7 @@ def code_hash(runner: str | None = None) -> str:
     return h.hexdigest()
 
 
-def _runner_file(fn) -> str | None:
+def runner_file(fn) -> str | None:
     """The package-relative file of ``fn``'s module (None outside the package)."""
     module = getattr(fn, "__module__", "") or ""
     if not module.startswith("lbcl_mj."):
@@ -75,7 +75,7 @@ class Store:
     ``fn`` (its module's source is part of the key)."""
 
     def __init__(self, folder: str | Path, fn=None) -> None:
-        self.folder, self.runner = Path(folder), _runner_file(fn)
+        self.folder, self.runner = Path(folder), runner_file(fn)
 
     def key(self, job: Any) -> str:
         h = hashlib.sha256(code_hash(self.runner).encode())

@@ -1,0 +1,84 @@
+"""The scenario's multi-seed record (studies/record.py): kept by ``compare --record``, shown
+with its intervals by a one-seed comparison of the same scenario, and never by another."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import REPO
+
+from lbcl_mj.cli import main
+from lbcl_mj.report.compare import report_text, summary
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.studies.compare import compare
+from lbcl_mj.studies.record import read_record, record_path, write_record
+
+ARM = REPO / "scenarios/arm/circular.toml"
+SEEDS = [0, 1, 2, 3, 4]
+
+
+def _scenario(tmp_path, duration: float = 2.0):
+    text = ARM.read_text().replace("duration = 100.0", f"duration = {duration}")
+    path = tmp_path / "arm_short.toml"
+    path.write_text(text.replace("../../models/", (REPO / "models").as_posix() + "/"))
+    return path
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """A five-seed comparison kept as its scenario's record, then one seed of the same."""
+    path = _scenario(tmp_path_factory.mktemp("record"))
+    many = compare(path, SEEDS, workers=2)
+    written = write_record(many, many.code)
+    one = compare(path, [0], workers=1)
+    return path, many, written, one
+
+
+def test_a_one_seed_comparison_shows_the_record_with_its_intervals(recorded, tmp_path):
+    path, many, written, one = recorded
+    assert written == record_path(many.scenario) == path.with_suffix(".record.json")
+    assert one.record["record"]["seeds"] == SEEDS and one.record["note"] is None
+    # the record's table is the five-seed comparison's own improvement table
+    table = report_text(many).split("Improvement over the tuned baseline, both tuned")[1]
+    rows = [line for line in table.splitlines() if line.startswith("| Algorithm 1 |")]
+    md = report_text(one)
+    assert "The scenario's record, 5 seeds (seeds 0–4" in md and rows[0] in md
+    assert " to " in rows[0].split("|")[2]  # an interval: "68.8 % (61 % to 72 %)"
+    text = summary(one, tmp_path)
+    assert "record over 5 seeds" in text and "One seed moves these numbers" in text
+    assert len(text.splitlines()) <= 22
+    # the comparison with the seeds itself does not repeat it
+    assert "The scenario's record" not in report_text(many)
+
+
+def test_a_record_of_another_scenario_or_code_is_marked_or_not_shown(recorded):
+    path, many, written, _one = recorded
+    (path.parent / "other").mkdir()
+    other = _scenario(path.parent / "other", 3.0)
+    other.with_suffix(".record.json").write_text(written.read_text())
+    scale = dict(many.tuning["scale"])
+    shown = read_record(load_scenario(other), scale, many.code)
+    assert shown["record"] is None and "another version of the scenario" in shown["note"]
+    stale = read_record(load_scenario(path), scale, "other code")
+    assert stale["record"] is not None and "refresh with" in stale["note"]
+    retuned = read_record(load_scenario(path), {**scale, "alg1": 1.0}, many.code)
+    assert retuned["record"] is None and "another tuning" in retuned["note"]
+    changed = read_record(load_scenario(path, {"sim.duration": 1.0}), scale, many.code)
+    assert changed["record"] is None and "--set" in changed["note"]
+
+
+def test_an_unreadable_record_is_ignored_with_a_note_naming_it(tmp_path):
+    path = _scenario(tmp_path)
+    path.with_suffix(".record.json").write_text("{ not json")
+    got = read_record(load_scenario(path), None, "code")
+    assert got["record"] is None and str(path.with_suffix(".record.json")) in got["note"]
+    path.with_suffix(".record.json").write_text(json.dumps({"format": 99}))
+    assert "not a record of format 1" in read_record(load_scenario(path), None, "code")["note"]
+
+
+def test_record_needs_seeds_and_is_refused_before_any_run(tmp_path, capsys):
+    path = _scenario(tmp_path)
+    out = tmp_path / "out"
+    assert main(["compare", str(path), "--seeds", "2", "--record", "--out", str(out)]) != 0
+    assert "--seeds 5 or more" in capsys.readouterr().err and not out.exists()
