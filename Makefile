@@ -22,9 +22,10 @@ run: $(STAMP)
 paper: $(STAMP)
 	$(BIN)/lbcl-mj reproduce --seeds 1 --out out/paper
 
-## test: the test suite (a few minutes; excludes the long studies marked slow)
+## test: the test suite (≈ 4 min; excludes the long studies marked slow), on two pytest-xdist
+## workers, each test file on one of them (a module's fixtures are computed once)
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n 2 --dist loadfile
 
 ## test-slow: the long studies (10-seed comparison against the baseline)
 test-slow: $(STAMP)

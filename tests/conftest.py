@@ -63,16 +63,16 @@ def arm_scenario(name: str = "circular", duration: float | None = None, **sectio
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
-    """When the installed-wheel test is selected, start its wheel build and first run now
-    (tests/test_installed.py, ``Early``): that run compiles on one core for ≈ 100 s, beside
-    the tests collected before it instead of after them."""
-    if session.config.option.collectonly:
+    """When an installed-wheel test is selected, start its wheel build now — and, for the slow
+    one, its first compiled run, ≈ 100 s of one core (tests/test_installed.py, ``Early``) —
+    beside the tests collected before it instead of after them. Not in a pytest-xdist worker
+    (every worker collects every test): there the fixture starts it where it is needed."""
+    if session.config.option.collectonly or os.environ.get("PYTEST_XDIST_WORKER"):
         return
-    for item in session.items:
-        module = getattr(item, "module", None)
-        if module is not None and module.__name__ == "test_installed":
-            module.start()
-            return
+    items = [i for i in session.items if getattr(i, "module", None) is not None]
+    ours = [i for i in items if i.module.__name__ == "test_installed"]
+    if ours:
+        ours[0].module.start(cold=any(i.get_closest_marker("slow") for i in ours))
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:
