@@ -242,11 +242,13 @@ def adapt(
     torque_limit: float | None = None,
 ):
     """A scoreable arm from a published MJCF (``plant/adapt.py``): the adapted XML, every
-    change made and the warnings; written (atomically) to ``out`` if given."""
+    change made, the warnings and what the arm intake would refuse in it (``refused``);
+    written (atomically) to ``out`` if given, its asset folders relative to ``out``'s."""
     from lbcl_mj.io import write_text
     from lbcl_mj.plant.adapt import adapt as _adapt
 
-    result = _adapt(model, joints, keep_mass, torque_limit)
+    where = None if out is None else Path(out).resolve().parent
+    result = _adapt(model, joints, keep_mass, torque_limit, out_dir=where)
     if out is not None:
         write_text(out, result.xml)
     return result

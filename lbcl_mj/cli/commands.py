@@ -481,6 +481,12 @@ def cmd_adapt(args: argparse.Namespace) -> int:
         print(f"  {line}")
     for line in result.warnings:
         print(f"lbcl-mj: warning: {line}", file=sys.stderr)
+    if result.refused:  # written, so it can be looked at — but no run would take it
+        print(
+            f"lbcl-mj: error: wrote {args.out}, but a run would refuse it: {result.refused}",
+            file=sys.stderr,
+        )
+        return 2
     print(
         f"wrote {args.out} ({len(result.changes)} changes); check it: "
         f"lbcl-mj check-truth {args.out}"

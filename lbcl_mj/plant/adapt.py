@@ -10,14 +10,19 @@ props and targets, contacts, dry friction. :func:`adapt` edits the model with Mj
   subtree, is removed with what refers to it, or, with ``keep_mass``, welded (its joints
   deleted, its mass kept); a jointless body between (a hand) stays, welded, with its mass;
 - **tendons, equality constraints, sensors, keyframes** and actuators not on a chain joint are
-  removed (they refer to what was removed, or are not part of the plant);
+  removed (they refer to what was removed, or are not part of the plant), and so are lights
+  and cameras that target a removed body; a chain joint named with ``joints`` that no actuator
+  drives gets a ``<motor>`` limited to ``torque_limit`` (refused without one);
 - every actuator on a chain joint becomes a ``<motor>`` (gear kept), its ctrlrange the joint's
   ``actuatorfrcrange`` or the actuator's ``forcerange`` — or ``torque_limit`` where the file
   states none (a warning otherwise: the motor is then unlimited);
 - **contacts** are disabled; ``frictionloss`` becomes the smooth Coulomb numerics with the same
   values (v_s = 0.05 rad/s); ``gravcomp`` is set to 0;
-- meshes are kept by reference (``meshdir`` made absolute, so the output works beside or away
-  from the original's assets); the file's timestep and integrator are kept.
+- meshes and textures are kept by reference: ``meshdir`` and ``texturedir`` are written
+  relative to the folder the output goes to (so it compiles there, holds no machine path and
+  moves with that folder); the file's timestep and integrator are kept;
+- the result is checked by the arm intake (``plant/intake.py``) as every run will check it:
+  what it would refuse is returned in :attr:`Adapted.refused` (the CLI exits 2 with it).
 
 The output is written with ``MjSpec.to_xml`` (which writes numbers to 6 significant digits:
 the truth reads the written file itself, so truth and plant still agree).
@@ -25,6 +30,8 @@ the truth reads the written file itself, so truth and plant still agree).
 
 from __future__ import annotations
 
+import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,8 +39,10 @@ import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ModelError, one_line
+from lbcl_mj.plant.intake import inspect_arm
 
 V_S = 0.05  # the Coulomb numerics' tanh width for converted frictionloss [rad/s]
+FORCERANGE = "the actuator's forcerange"
 _JNT = mujoco.mjtJoint
 _OBJ = mujoco.mjtObj
 
@@ -43,6 +52,7 @@ class Adapted:
     xml: str  # the scoreable model
     changes: tuple[str, ...]  # every change, one line each
     warnings: tuple[str, ...]
+    refused: str = ""  # what the arm intake would refuse in it ("" when every run takes it)
 
 
 def _chain(m: mujoco.MjModel, names: list[str] | None) -> set[int]:
@@ -96,7 +106,33 @@ def _extra_roots(m: mujoco.MjModel, chain: set[int]) -> list[int]:
                 "of the chain: name the chain's joints with --joints, including it"
             )
         roots.add(b)
-    return sorted(roots)
+    # a root inside another's subtree (a finger under a removed arm) goes with that one: it
+    # must not be removed twice
+    nested = {r for r in roots for other in roots if other != r and r in _subtree(m, other)}
+    return sorted(roots - nested)
+
+
+def _asset_dirs(spec: mujoco.MjSpec, source: Path, out_dir: Path | None) -> dict[str, str]:
+    """``meshdir`` and ``texturedir`` (where the model has files there) pointing at the
+    original's assets from ``out_dir``, the folder the output goes to — relative, so the output
+    holds no machine path and moves with its folder — or absolute when no folder is given; a
+    folder the file states as absolute is kept. Returns {attribute: value} to set."""
+
+    def files(items) -> bool:
+        return any(getattr(x, "file", "") or any(getattr(x, "cubefiles", ())) for x in items)
+
+    used = {  # MJCF: meshes, height fields and skins from meshdir; textures from texturedir
+        "meshdir": files(spec.meshes) or files(spec.hfields) or files(spec.skins),
+        "texturedir": files(spec.textures),
+    }
+    out = {}
+    for attr, needed in used.items():
+        given = getattr(spec, attr) or ""
+        if needed and not Path(given).is_absolute():
+            where = (source.parent / given).resolve()
+            rel = None if out_dir is None else os.path.relpath(where, Path(out_dir).resolve())
+            out[attr] = str(where) if rel is None else rel
+    return out
 
 
 def adapt(
@@ -104,8 +140,10 @@ def adapt(
     joints: list[str] | None = None,
     keep_mass: bool = False,
     torque_limit: float | None = None,
+    out_dir: str | Path | None = None,
 ) -> Adapted:
-    """The scoreable model of the MJCF at ``path`` (module docstring)."""
+    """The scoreable model of the MJCF at ``path`` (module docstring); ``out_dir``: the folder
+    it will be written to, which its asset folders are made relative to (absolute without it)."""
     path = Path(path)
     try:
         spec = mujoco.MjSpec.from_file(str(path))
@@ -115,7 +153,11 @@ def adapt(
     changes, warnings = [], []
     chain = _chain(m, joints)
     if not chain:
-        raise ModelError(f"{path}: no actuated hinge or slide joint found; name them with --joints")
+        raise ModelError(
+            f"{path}: no actuated hinge or slide joint found; name them with --joints (and give "
+            "--torque-limit T to add a motor on each)"
+        )
+    warnings += _degrees(m, path)
     names = {j: mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) for j in chain}
     for kind, items in (
         ("tendon", spec.tendons),
@@ -140,7 +182,7 @@ def adapt(
         if m.jnt_actfrclimited[j]:  # the compiled model: defaults and autolimits resolved
             lo, hi, source = *m.jnt_actfrcrange[j], "the joint's actuatorfrcrange"
         elif m.actuator_forcelimited[a]:
-            lo, hi, source = *m.actuator_forcerange[a], "the actuator's forcerange"
+            lo, hi, source = *m.actuator_forcerange[a], FORCERANGE
         elif torque_limit is not None:
             lo, hi, source = -torque_limit, torque_limit, "--torque-limit"
         else:
@@ -150,11 +192,17 @@ def adapt(
             changes.append(f"actuator '{label}' on joint '{target}': a servo → <motor>")
         if source is not None:
             gear = act.gear[0] or 1.0
+            if source == FORCERANGE:  # the actuator's force, before the gear: a motor's ctrl
+                c_lo, c_hi = lo, hi
+            else:  # a joint torque τ = gear · ctrl (a negative gear swaps the ends)
+                c_lo, c_hi = sorted((lo / gear, hi / gear))
+            t_lo, t_hi = sorted((gear * c_lo, gear * c_hi))
             act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.ctrlrange = [lo / gear, hi / gear]
+            act.ctrlrange = [c_lo, c_hi]
             act.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
             changes.append(
-                f"actuator '{label}': ctrlrange [{lo / gear:g}, {hi / gear:g}] from {source}"
+                f"actuator '{label}': ctrlrange [{c_lo:g}, {c_hi:g}] from {source} "
+                f"(joint torque [{t_lo:g}, {t_hi:g}] N m at gear {gear:g})"
             )
         elif not motor:
             act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
@@ -162,6 +210,22 @@ def adapt(
                 f"joint '{target}' has no torque limit in the file: its motor is unlimited; "
                 "give one with --torque-limit T [N m]"
             )
+    driven = {act.target for act in spec.actuators if act.trntype == mujoco.mjtTrn.mjTRN_JOINT}
+    for name in sorted(kept - driven):  # a chain joint named with --joints that has no motor
+        if torque_limit is None:
+            raise ModelError(
+                f"{path}: joint '{name}' has no actuator: give --torque-limit T [N m] to add a "
+                "motor on each chain joint that has none"
+            )
+        act = spec.add_actuator(name=f"{name}_motor", target=name)
+        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        act.set_to_motor()
+        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.ctrlrange = [-torque_limit, torque_limit]
+        changes.append(
+            f"added motor '{name}_motor' on joint '{name}': ctrlrange "
+            f"[{-torque_limit:g}, {torque_limit:g}] from --torque-limit"
+        )
     for b in roots:
         body = spec.body(mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, b))
         what = mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, b)
@@ -170,6 +234,15 @@ def adapt(
                 spec.delete(j)
             changes.append(f"welded body '{what}' and its subtree (joints removed, mass kept)")
         else:
+            gone = {mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, x) for x in _subtree(m, b)}
+            for kind, items in (("light", spec.lights), ("camera", spec.cameras)):
+                for item in list(items):  # one that targets a removed body would not compile
+                    if item.targetbody and item.targetbody in gone:
+                        changes.append(
+                            f"removed {kind} '{item.name or '(unnamed)'}' (it targets the "
+                            f"removed body '{item.targetbody}')"
+                        )
+                        spec.delete(item)
             spec.delete(body)
             changes.append(f"removed body '{what}' and its subtree (joints off the chain)")
     friction = []
@@ -190,14 +263,58 @@ def adapt(
             body.gravcomp = 0.0
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     changes.append("contacts disabled (<flag contact='disable'/>)")
-    meshdir = Path(spec.meshdir or ".")
-    if not meshdir.is_absolute():
-        spec.meshdir = str((path.parent / meshdir).resolve())
-        if spec.meshes:
-            changes.append(f"meshdir made absolute: {spec.meshdir}")
+    given = {attr: getattr(spec, attr) or "" for attr in ("meshdir", "texturedir")}
+    written = _asset_dirs(spec, path, out_dir)
+    for attr, value in _asset_dirs(spec, path, None).items():
+        setattr(spec, attr, value)  # absolute while it compiles here
     try:
-        spec.compile()
-        xml = spec.to_xml()
+        compiled = spec.compile()
     except ValueError as exc:
-        raise ModelError(f"{path}: the adapted model does not compile: {one_line(exc)}") from None
-    return Adapted(xml=xml, changes=tuple(changes), warnings=tuple(warnings))
+        raise ModelError(
+            f"{path}: the adapted model does not compile: {one_line(exc)}{_hint(exc)}"
+        ) from None
+    if out_dir is not None:  # the relative folders below are read from where it will be
+        spec.modelfiledir = str(Path(out_dir).resolve()) + os.sep
+    for attr, value in written.items():
+        setattr(spec, attr, value)
+        if Path(value) != Path(given[attr] or "."):
+            changes.append(f"{attr} '{given[attr]}' → '{value}' (from the output's folder)")
+    xml = spec.to_xml()
+    try:
+        inspect_arm(compiled, path)
+        refused = ""
+    except ModelError as exc:  # the intake's numbered problems: what every run would say
+        refused = str(exc).removeprefix(f"{path}: ")
+    return Adapted(xml=xml, changes=tuple(changes), warnings=tuple(warnings), refused=refused)
+
+
+DEGREES_BELOW = np.pi / 18  # [rad] every hinge range inside ±10°: read in degrees, likely
+
+
+def _degrees(m: mujoco.MjModel, path: Path) -> list[str]:
+    """A warning when MuJoCo read the file's angles in degrees (MJCF's default: no
+    ``<compiler angle>``) and every limited hinge's range is then inside ±10° — ranges written
+    in radians (±2.4) and read as degrees."""
+    text = path.read_text(encoding="utf-8", errors="replace")
+    if re.search(r"<compiler\b[^>]*\bangle\s*=", text):
+        return []
+    hinges = [j for j in range(m.njnt) if m.jnt_type[j] == _JNT.mjJNT_HINGE and m.jnt_limited[j]]
+    if not hinges or np.abs(m.jnt_range[hinges]).max() >= DEGREES_BELOW:
+        return []
+    return [
+        f"{path.name} states no <compiler angle>, so MuJoCo read its angles in degrees (MJCF's "
+        f"default), and every hinge range is then inside ±10°: if they are radians, add "
+        '<compiler angle="radian"/> to the file'
+    ]
+
+
+def _hint(exc: Exception) -> str:
+    """A hint for a compile error a removal can cause: an element that targets a removed
+    body (a light, a camera)."""
+    text = str(exc)
+    if "unknown target body" in text or "unknown body" in text:
+        return (
+            " — it targets a body adapt removed: keep the bodies with --keep-mass, or delete "
+            "that element from the model first"
+        )
+    return ""

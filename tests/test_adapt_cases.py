@@ -1,0 +1,165 @@
+"""``adapt`` on the cases published arms showed, each in a model written for the test: a second
+arm whose gripper hangs from a jointless hand (removed once, with its arm), a servo's
+forcerange before its gear, a negative gear, asset files loaded from wherever the output goes,
+a result the arm intake refuses (two chains), a model without actuators, a fragment read in
+degrees, a light that targets a removed body."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from lbcl_mj.cli import main
+from lbcl_mj.errors import ModelError
+from lbcl_mj.plant.adapt import adapt
+from lbcl_mj.plant.intake import inspect_arm, torque_limits
+
+
+def _link(name: str, joint: str, inner: str = "", extra: str = "") -> str:
+    return (
+        f'<body name="{name}" pos="0 0 0.3"><joint name="{joint}" axis="0 1 0" {extra}/>'
+        f'<geom type="capsule" fromto="0 0 0 0 0 0.3" size="0.03" mass="1"/>{inner}</body>'
+    )
+
+
+HAND = (  # a jointless hand holding two fingers on slide joints
+    '<body name="{p}hand" pos="0 0 0.3"><geom type="box" size="0.04 0.04 0.02" mass="0.3"/>'
+    '<body name="{p}finger_l"><joint name="{p}fl" type="slide" axis="1 0 0" range="0 0.04"/>'
+    '<geom type="box" size="0.01 0.01 0.03" mass="0.05"/></body>'
+    '<body name="{p}finger_r"><joint name="{p}fr" type="slide" axis="-1 0 0" range="0 0.04"/>'
+    '<geom type="box" size="0.01 0.01 0.03" mass="0.05"/></body></body>'
+)
+
+
+def _two_arms() -> str:
+    left = _link("l1", "lj1", _link("l2", "lj2"))
+    right = _link("r1", "rj1", _link("r2", "rj2", HAND.format(p="r_")))
+    motors = "".join(
+        f'<motor joint="{j}" ctrlrange="-10 10" ctrllimited="true"/>'
+        for j in ("lj1", "lj2", "rj1", "rj2", "r_fl", "r_fr")
+    )
+    return (
+        '<mujoco><compiler angle="radian"/><worldbody>'
+        f'<body name="base_l" pos="-0.5 0 0">{left}</body>'
+        f'<body name="base_r" pos="0.5 0 0">{right}</body>'
+        f"</worldbody><actuator>{motors}</actuator></mujoco>"
+    )
+
+
+def _write(tmp_path, name: str, xml: str):
+    path = tmp_path / name
+    path.write_text(xml)
+    return path
+
+
+def test_a_gripper_under_a_removed_arm_is_removed_once_with_it(tmp_path):
+    path = _write(tmp_path, "two_arms.xml", _two_arms())
+    result = adapt(path, joints=["lj1", "lj2"])  # the right arm and its fingers go
+    removed = [c for c in result.changes if c.startswith("removed body")]
+    assert removed == ["removed body 'r1' and its subtree (joints off the chain)"]
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    assert m.njnt == 2 and m.nu == 2 and not result.refused
+
+
+def test_two_chains_are_refused_with_exit_2_and_the_file_is_still_written(tmp_path, capsys):
+    xml = _two_arms().replace('<motor joint="r_fl"', '<motor joint="r_fl" name="x"')
+    path = _write(tmp_path, "two_arms.xml", xml)
+    out = tmp_path / "out" / "adapted.xml"
+    assert main(["adapt", str(path), "-o", str(out)]) == 2  # both arms kept: two chains
+    err = capsys.readouterr().err
+    assert "a run would refuse it" in err and out.is_file()
+    with pytest.raises(ModelError):
+        inspect_arm(mujoco.MjModel.from_xml_path(str(out)), out)
+
+
+SERVO = (
+    '<mujoco><compiler angle="radian"/><worldbody>{links}</worldbody><actuator>'
+    '<position joint="j1" kp="50" gear="{g1}" forcerange="-5 5" forcelimited="true"/>'
+    '<position joint="j2" kp="50" gear="{g2}"/></actuator></mujoco>'
+)
+
+
+def test_forcerange_is_before_the_gear_and_a_negative_gear_is_taken(tmp_path):
+    links = _link("b1", "j1", _link("b2", "j2", extra='actuatorfrcrange="-20 20"'))
+    path = _write(tmp_path, "servo.xml", SERVO.format(links=links, g1=10, g2=-4))
+    result = adapt(path)
+    text = "\n".join(result.changes)
+    assert "ctrlrange [-5, 5] from the actuator's forcerange (joint torque [-50, 50]" in text
+    assert "ctrlrange [-5, 5] from the joint's actuatorfrcrange (joint torque [-20, 20]" in text
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    lo, hi = torque_limits(m)
+    np.testing.assert_allclose(lo, [-50, -20])
+    np.testing.assert_allclose(hi, [50, 20])
+    assert not result.refused
+
+
+OBJ = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def test_asset_files_load_from_the_outputs_folder_with_no_machine_path(tmp_path):
+    import matplotlib.image
+
+    assets = tmp_path / "robot" / "assets"
+    assets.mkdir(parents=True)
+    (assets / "tip.obj").write_text(OBJ)
+    matplotlib.image.imsave(assets / "skin.png", np.ones((4, 4, 3)))
+    links = _link("b1", "j1", _link("b2", "j2", '<geom type="mesh" mesh="tip" material="m"/>'))
+    xml = (
+        '<mujoco><compiler angle="radian" meshdir="assets" texturedir="assets"/><asset>'
+        '<mesh name="tip" file="tip.obj"/><texture name="t" type="2d" file="skin.png"/>'
+        f'<material name="m" texture="t"/></asset><worldbody>{links}</worldbody><actuator>'
+        '<motor joint="j1" ctrlrange="-9 9"/><motor joint="j2" ctrlrange="-9 9"/>'
+        "</actuator></mujoco>"
+    )
+    path = _write(tmp_path / "robot", "arm.xml", xml)
+    out = tmp_path / "elsewhere" / "deep" / "arm_adapted.xml"
+    assert main(["adapt", str(path), "-o", str(out)]) == 0
+    written = out.read_text()
+    assert str(tmp_path) not in written  # relative: no machine path
+    m = mujoco.MjModel.from_xml_path(str(out))  # compiles where it was written
+    assert m.nmesh == 1 and m.ntex == 1
+    moved = tmp_path / "moved"  # and moves with its folder's place relative to the assets
+    (tmp_path / "elsewhere").rename(moved)
+    assert mujoco.MjModel.from_xml_path(str(moved / "deep" / "arm_adapted.xml")).nmesh == 1
+
+
+def test_a_model_without_actuators_gets_motors_from_the_torque_limit_or_is_refused(tmp_path):
+    links = _link("b1", "j1", _link("b2", "j2"))
+    path = _write(tmp_path, "bare.xml", f"<mujoco><worldbody>{links}</worldbody></mujoco>")
+    with pytest.raises(ModelError, match="--torque-limit"):
+        adapt(path)  # nothing is driven: no chain to find
+    with pytest.raises(ModelError, match="joint 'j1' has no actuator: give --torque-limit"):
+        adapt(path, joints=["j1", "j2"])
+    result = adapt(path, joints=["j1", "j2"], torque_limit=12.0)
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    assert m.nu == 2 and not result.refused
+    np.testing.assert_allclose(torque_limits(m)[1], [12, 12])
+
+
+def test_a_fragment_read_in_degrees_is_warned_of(tmp_path):
+    links = _link("b1", "j1", _link("b2", "j2", extra='range="-2.4 2.4"'), 'range="-2.4 2.4"')
+    xml = (
+        f"<mujoco><worldbody>{links}</worldbody><actuator><motor joint='j1' ctrlrange='-9 9'/>"
+        "<motor joint='j2' ctrlrange='-9 9'/></actuator></mujoco>"
+    )
+    path = _write(tmp_path, "fragment.xml", xml)
+    (warning,) = adapt(path).warnings
+    assert "degrees" in warning and '<compiler angle="radian"/>' in warning
+    radians = _write(
+        tmp_path, "radians.xml", xml.replace("<mujoco>", '<mujoco><compiler angle="radian"/>')
+    )
+    assert adapt(radians).warnings == ()
+
+
+def test_a_light_on_a_removed_body_goes_with_it(tmp_path):
+    xml = _two_arms().replace(
+        "</worldbody>",
+        '<light name="spot" mode="targetbody" target="r_finger_l"/>'
+        '<light name="kept" mode="targetbody" target="l2"/></worldbody>',
+    )
+    path = _write(tmp_path, "lit.xml", xml)
+    result = adapt(path, joints=["lj1", "lj2"])
+    assert "removed light 'spot' (it targets the removed body 'r_finger_l')" in result.changes
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    assert m.nlight == 1 and m.nu == 2 and not result.refused
