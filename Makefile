@@ -35,12 +35,10 @@ lint: $(STAMP)
 	$(BIN)/ruff check lbcl_mj tests benchmarks examples
 	$(BIN)/ruff format --check lbcl_mj tests benchmarks examples
 
-## bench: timing tables — 100 s runs per law, per-step cost by n, the main job (`make run`,
+## bench: timing tables, written into docs/speed.md — 100 s runs per law, per-step cost by n, the main job (`make run`,
 ## warm and with θ* not yet cached) and the first compile (no timed assertions anywhere)
 bench: $(STAMP)
-	$(BIN)/python benchmarks/bench_targets.py
-	$(BIN)/python benchmarks/bench_run.py
-	$(BIN)/python benchmarks/bench_main_job.py
+	$(BIN)/python benchmarks/write_speed.py
 
 ## bench-studies: every study's run count, and its time at one seed scaled to its default seeds
 ## (≈ 7 min; docs/speed.md, "Studies")

@@ -216,10 +216,10 @@ def _packed(t):
 def bundle(args):
     """The NamedTuple ``args`` — the arguments of a compiled entry point called once per step —
     as one object: a numba structref holding the same arrays (no copy: compiled code writes
-    them, Python reads them as before). numba unboxes an argument at every call, ≈ 70 ns an
-    array; a structref is one object however many arrays it holds. The control step's 50-odd
-    arrays cost ≈ 4 µs a step unboxed one by one (docs/speed.md). Compiled once for the
-    types of ``args`` (one small cached function); fields read in compiled code as
+    them, Python reads them as before). numba unboxes an argument at every call, an array at a
+    time; a structref is one object however many arrays it holds, and the control step's 50-odd
+    arrays unboxed one by one cost a few per cent of the step (docs/decisions.md). Compiled
+    once for the types of ``args`` (one small cached function); fields read in compiled code as
     ``args.name``, as they are on the NamedTuple itself — ``args`` unchanged when not
     compiled."""
     return _packed(args) if ENABLED else args

@@ -28,7 +28,7 @@ class SumOfSines:
 
     def __call__(self, t: float) -> tuple[Array, Array, Array]:
         """(x_d, ẋ_d, ẍ_d) at time t [s], in numpy: the compiled :func:`sines` is the control
-        step's (inlined there); called from Python it would compile on its own first (≈ 6 s)."""
+        step's (inlined there); called from Python it would compile on its own first."""
         return getattr(sines, "py_func", sines)(t, *self.arrays())
 
     def arrays(self) -> tuple[Array, Array, Array, Array]:

@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
 def command() -> None:
     """The ``lbcl-mj`` executable (and ``python -m lbcl_mj``): :func:`main`, then the process
     ends at once — the atexit handlers run and the streams flushed, Python's own teardown of
-    the native modules skipped (numba's LLVM, MuJoCo, Pinocchio, Rerun: ≈ 1 s measured), since
+    the native modules skipped (numba's LLVM, MuJoCo, Pinocchio, Rerun: most of a second), since
     every file is already written, atomically, and closed. Callers in Python use :func:`main`."""
     code = main()
     atexit._run_exitfuncs()

@@ -236,7 +236,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _report_modules() -> None:
-    """Load what the comparison's report needs (matplotlib, Rerun: ≈ 1.8 s of imports here),
+    """Load what the comparison's report needs (matplotlib, Rerun: seconds of imports),
     with the figures' fonts ready for the processes that will draw them: done while the
     comparison's pool runs, on this otherwise waiting process."""
     import lbcl_mj.report.compare  # noqa: F401  (what write_comparison needs, loaded)

@@ -62,9 +62,9 @@ def distances(points: Array, visited: Array, center: Array, halfwidth: Array) ->
     distances at 3 000 × 10 000, and free of their expansion's cancellation); states that are
     not finite are no states (inf when none is). The tree split at the middle of each cell
     (``balanced_tree=False``) with cells that keep their box (``compact_nodes=False``) and
-    :data:`LEAF` points a leaf: a run's states lie along a curve, and the query of 2 500
-    points of Ω takes 22 ms instead of 112 ms on the arm (n = 7: 150 ms, not 331 ms), the
-    same distances to the bit (docs/speed.md)."""
+    :data:`LEAF` points a leaf: a run's states lie along a curve, and so
+    split the query of Ω's points is several times faster than scipy's defaults, with the
+    same distances to the bit."""
     b = (visited - center) / halfwidth
     b = b[np.all(np.isfinite(b), axis=1)]
     if not len(b):

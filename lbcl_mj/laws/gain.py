@@ -19,7 +19,7 @@ O(Nρ² + N²ρ)). Cost per step, with S = Σ_i Φ′ᵢᵀΦ′ᵢ formed by th
   written into Γ⁻¹ in place. Otherwise each side the certificate leaves open is decided
   exactly by a Cholesky factorisation: λmax(cand) < 1/λ_Γ,min ⟺ I/λ_Γ,min − cand ≻ 0, and
   λmin(cand) > 1/λ_Γ,max ⟺ cand − I/λ_Γ,max ≻ 0 (ρ³/3 flops each, where an eigen-decomposition
-  costs several times that: 1.3 ms against 0.2 ms at ρ = 182). The same decision as the
+  costs several times that). The same decision as the
   candidate's eigenvalues in exact arithmetic; in floating point both are backward stable to
   ≈ ρ·eps·‖cand‖ (a test holds the decisions to eigvalsh's).
 - *Slack.* A side decided at its threshold would keep the threshold as its bound, and the

@@ -17,7 +17,7 @@ The factors are read where the kernel left them: φ_j in its work array
 (:func:`~lbcl_mj.network.kernel.activations`), B_j in Φ′'s bias columns (φ_j[R_j − 1] = 1, so
 those columns hold B_j itself). The result is S up to round-off (summed in another order);
 a test holds it to the rank-k update. Below :data:`KRONECKER_MIN` the rank-k update's own small
-path is faster (ρ = 28: 19 µs against 38 µs) and the step keeps it, bit for bit.
+path is faster (half the time at ρ = 28) and the step keeps it, bit for bit.
 """
 
 from __future__ import annotations

@@ -69,8 +69,8 @@ def _exp_split(x: float):
     """exp(x) = p·2^k for 0 ≤ x ≤ 2·TANH_CAP: (the rounding sum t = x log2 e + MAGIC, from
     whose bits k is read, and p). Cody–Waite reduction r = x − k ln 2 (|r| ≤ ln2/2), then
     exp(r) by its degree-13 Taylor polynomial (truncation < 5e-18 relative) in Horner's form,
-    each step one fused multiply-add (:func:`fma`, one rounding: the tanh of the paper's stack,
-    6 rows × 200 points, 5.1 → 3.7 µs, docs/speed.md). Only arithmetic, no branch and no libm
+    each step one fused multiply-add (:func:`fma`, one rounding, and a quarter faster on the paper's
+    stack than separate multiplies and adds). Only arithmetic, no branch and no libm
     call: a loop over points of it vectorises. An elementary function, compiled in both
     runtimes (``_jit.primitive``)."""
     t = x * LOG2E + MAGIC
@@ -186,9 +186,8 @@ def _forward(X, theta, rows, cols, offsets, center, scale, act, A, P, two):
 @jit(inline="never", error_model="numpy")
 def _backward(theta, rows, cols, offsets, out_scale, act, A, P, B, Bn, jt):
     """jt[:, o, i] = ∂Φ_o/∂θ at every point i, from B = ∂Φ/∂Φ_j (back to front; Bn copied
-    into B at each layer by a loop — at the paper's stack 4.8 µs, against 6.2 µs by a slice
-    assignment and 10.7 µs with the two names swapped, which kept LLVM from vectorising the
-    loops that read them; docs/speed.md)."""
+    into B at each layer by a loop — faster than a slice assignment, and than the two names
+    swapped, which kept LLVM from vectorising the loops that read them)."""
     L, n_out, N = len(rows), cols[len(rows) - 1], A.shape[2]
     B[:, :n_out, :] = 0.0
     for o in range(n_out):

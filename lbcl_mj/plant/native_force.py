@@ -14,8 +14,7 @@ with one slot per registered ``MjData`` — the address of the ``mjData`` struct
 without a slot gets nothing from the callback. :func:`register` returns a handle whose
 ``release()`` (or garbage collection of the plant) frees the slot. The cfunc reads the
 table's addresses through symbols this process registers (``pointers.register_address``), so
-it is compiled once and cached like the rest (compiled per process it took ≈ 1.3 s of every
-command's start).
+it is compiled once and cached like the rest (compiled per process it cost every command's start).
 
 Hardening: installing refuses to replace a passive callback that someone else set (a clear
 :class:`~lbcl_mj.errors.NativeCallbackError`, never a silent skip); and the first install in a

@@ -213,7 +213,7 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
     """λmin of the stack against λ_e, and Γ's extreme eigenvalues between its bounds (D3), on
     log axes; values ≤ 0 (a rank-deficient stack) cannot be drawn there, and the panel says so.
     Each legend right of its panel, never over a curve (matplotlib's loc="best" searched the
-    10 000-point curves for a place: ≈ 0.3 s of the figure's ≈ 1.5 s, docs/speed.md)."""
+    10 000-point curves for a place, a fifth of the figure's time)."""
     fig, axes = figure(2, 1, title)
     stacked = {law: s for law, s in runs.items() if get_law(law).has_stack}
     lines(
@@ -301,7 +301,7 @@ def write_compare_figures(
 
 def warm_fonts() -> None:
     """Draw one small figure with text and mathtext, off screen: matplotlib loads its fonts and
-    mathtext's on first use (≈ 0.3 s), and processes forked afterwards inherit them loaded."""
+    mathtext's on first use, and processes forked afterwards inherit them loaded."""
     fig, ax = plt.subplots(figsize=(2, 2), layout="constrained")
     ax.plot([0.0, 1.0], [0.0, 1.0], label=rf"{F_HAT} $\lambda_{{min}}$")
     ax.set_ylabel(r"$\|\hat{\theta}\|$ [rad/s²]")
@@ -312,7 +312,7 @@ def warm_fonts() -> None:
 
 
 _DRAWING: dict[str, tuple[Callable[[], plt.Figure], Path]] = {}  # what in_parallel's workers draw
-SLOWEST = ("input", "excitation", "theta_norm")  # drawn first (≈ 1 s each, the rest ≈ 0.4 s)
+SLOWEST = ("input", "excitation", "theta_norm")  # drawn first: about twice the others' time each
 
 
 def _draw(stem: str) -> Path:

@@ -63,7 +63,7 @@ def collector_paused() -> Iterator[None]:
     """Python's cyclic garbage collector off for the block (as it was, after): the loop
     creates no reference cycles — what it allocates is freed by reference counting — but its
     few thousand small objects per run set off collections that traverse the process's heap
-    (2–4 µs per control step measured, docs/speed.md). The physics floor of the benchmarks is
+    (a few per cent of a control step). The physics floor of the benchmarks is
     stepped under it too."""
     was = gc.isenabled()
     gc.disable()
