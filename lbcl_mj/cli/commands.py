@@ -24,7 +24,7 @@ from lbcl_mj import shipped
 from lbcl_mj.cli.studies import STUDIES
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
 from lbcl_mj.report.cells import number
-from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
+from lbcl_mj.report.warnings import invalid_truth, verdict, worse_than_zero
 from lbcl_mj.scenario.budget import check_oracle_budget
 
 
@@ -181,20 +181,21 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"{num(m['rms_f_offtraj'])} (rel {num(m['rel_f_offtraj'], '.3g')})  {_truth_line(m)}  "
         f"wall={m['wall_s']:.2f} s  → {out}/results.json"
     )
+    print(f"verdict: {verdict(m)}")
     if args.verbose:
         print(f"compile {m['compile_s']:.1f} s, loop {m['wall_s']:.2f} s", file=sys.stderr)
     if "event_t" in m:
         settled, dip = m["event_settled_s"], m["event_first_dip_s"]
         if m["event_nothing_to_recover"]:
-            verdict = "no learning to recover (the error before was within 10 % of f̂ ≡ 0's)"
+            words = "no learning to recover (the error before was within 10 % of f̂ ≡ 0's)"
         else:
-            verdict = (f"settled in {settled:.3g} s" if settled is not None else "not settled") + (
+            words = (f"settled in {settled:.3g} s" if settled is not None else "not settled") + (
                 f", first dip at {dip:.3g} s" if dip is not None else ", never back within 20 %"
             )
         print(
             f"after the event at t = {m['event_t']:g} s: RMS ‖f − f̂‖ {num(m['event_f_before'])} "
             f"(5 s before) → peak {num(m['event_f_peak'])} → {num(m['event_f_after'])} (last "
-            f"5 s); {verdict}"
+            f"5 s); {words}"
         )
     for warning in worse_than_zero(law, m):
         print(f"lbcl-mj: warning: {warning}", file=sys.stderr)

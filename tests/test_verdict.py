@@ -1,0 +1,24 @@
+"""A run's verdict says what its score means: no score, not learned, or learned (by how much)."""
+
+from __future__ import annotations
+
+from lbcl_mj.cli import main
+from lbcl_mj.report.warnings import verdict
+
+GOOD = {"diverged": False, "truth_valid": True, "tracking_failed": False, "rel_f": 0.32}
+
+
+def test_each_case_has_its_verdict():
+    assert verdict(GOOD) == "learned along the run: rel 0.32 of f̂ ≡ 0's error"
+    assert verdict({**GOOD, "rel_f": 0.95}).startswith("not learned: along the run f̂ is within")
+    assert verdict({**GOOD, "tracking_failed": True}).startswith("not learned: tracking failed")
+    assert verdict({**GOOD, "truth_valid": False}).startswith("no valid score")
+    assert verdict({**GOOD, "diverged": True}) == "no score: the run diverged"
+    assert verdict({**GOOD, "rel_f": float("nan")}).startswith("no score")
+
+
+def test_a_run_too_short_to_learn_says_not_learned(tmp_path, capsys):
+    # 0.5 s: the stack starts at t_Δ = 3 s, so f̂ has barely moved from f̂ ≡ 0
+    assert main(["run", "arm/circular", "--duration", "0.5", "--out", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr().out
+    assert "verdict: not learned: along the run f̂ is within 10 % of f̂ ≡ 0" in out
