@@ -236,8 +236,15 @@ def _check_truth(sub) -> None:
         "model",
         type=shipped.locate,
         nargs="?",
-        default=DEFAULT_ARM,
-        help="an MJCF model (default: the shipped 2-DOF arm, models/scene_arm2dof.xml)",
+        default=None,
+        help="an MJCF model (default: the scenario's with --scenario, else the shipped 2-DOF "
+        "arm, models/scene_arm2dof.xml)",
+    )
+    t.add_argument(
+        "--scenario",
+        type=shipped.locate,
+        help="check along this scenario's own run — its model, integrator, steps, reference "
+        "— instead of the check's own reference at the model's physics",
     )
     t.add_argument(
         "--tol", type=positive_float, default=1e-9, help="largest accepted residual [rad/s²]"

@@ -396,22 +396,42 @@ def cmd_regress(args: argparse.Namespace) -> int:
 
 
 def cmd_check_truth(args: argparse.Namespace) -> int:
+    from lbcl_mj.cli.args import DEFAULT_ARM
+    from lbcl_mj.errors import ConfigError
+    from lbcl_mj.scenario import load_scenario
     from lbcl_mj.studies.check_truth import check_truth
 
+    sc = None if args.scenario is None else load_scenario(args.scenario)
+    if sc is not None:
+        if sc.plant.kind != "arm":
+            raise ConfigError(f"{args.scenario}: plant.kind = {sc.plant.kind!r}: not an arm")
+        given, own = args.model, Path(sc.model_path()).resolve()
+        if given is not None and Path(given).resolve() != own:
+            raise ConfigError(
+                f"--scenario {args.scenario} runs {shipped.display(own)}, not {given}: give one"
+            )
+        args.model = str(own)
+    elif args.model is None:
+        args.model = DEFAULT_ARM
     rand, along, gap = check_truth(
         args.model,
         states=args.states,
         qd_max=args.qd_max,
         u_max=args.u_max,
         duration=args.duration,
+        scenario=sc,
     )
     worst = max(rand.relative, along.relative)
+    if sc is None:
+        run_words = f"a {args.duration:g} s run"
+    else:
+        run_words = f"{sc.name}'s own run ({min(args.duration, sc.sim.duration):g} s, its physics)"
     print(
         f"{shipped.display(args.model)}: max |q̈_MuJoCo − (f_Pinocchio + u)| = "
         f"{rand.residual:.3g} rad/s² "
         f"({rand.relative:.3g} of max(1, |q̈|)) on {args.states} random states inside the "
         f"joint ranges (|q̇| ≤ {args.qd_max:g}, |u| ≤ {args.u_max:g}), {along.residual:.3g} "
-        f"rad/s² ({along.relative:.3g}) along a {args.duration:g} s run; the truth rule, "
+        f"rad/s² ({along.relative:.3g}) along {run_words}; the truth rule, "
         f"residual ≤ {args.tol:g} · max(1, |q̈|): {'OK' if worst <= args.tol else 'FAILED'}"
     )
     for label, check in (("random states", rand), ("the run", along)):

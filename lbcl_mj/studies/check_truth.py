@@ -3,7 +3,10 @@
 - random states inside the joint ranges (``plant/check.check_random_states``);
 - the states along a short closed-loop run (baseline law) on a sum of sines around the middle
   of each joint's range, inside it, at the model's own physics step and a control period of
-  the whole number of those steps nearest above 10 ms (:func:`check_along_run`).
+  the whole number of those steps nearest above 10 ms (:func:`check_along_run`) — or, with a
+  scenario (``check-truth --scenario``), along that scenario's own run: its integrator, steps,
+  reference and start, so the physics checked is the physics it will run
+  (:func:`check_along_scenario`).
 
 Each gives the largest residual max_j |q̈_MuJoCo − (f + u)|_j, where, and why
 (``plant/check.diagnose``).
@@ -11,6 +14,7 @@ Each gives the largest residual max_j |q̈_MuJoCo − (f + u)|_j, where, and why
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -79,10 +83,28 @@ class Integration:
 def check_along_run(path: str | Path, duration: float = 10.0) -> tuple[TruthCheck, Integration]:
     """The closed-loop check (module docstring), and the integration rule along it."""
     sc = check_reference(compile_model(path).info, path, duration)
-    result, _ = run(fit_to_model(sc, str(path)))
+    return _along(fit_to_model(sc, str(path)), path)
+
+
+def check_along_scenario(sc: Scenario, duration: float = 10.0) -> tuple[TruthCheck, Integration]:
+    """The closed-loop check and the integration rule on the physics a scenario will run: its
+    model, integrator, physics and control steps, reference and start — the baseline law, the
+    first ``duration`` seconds (the whole run when shorter)."""
+    short = dataclasses.replace(
+        sc,
+        law="baseline",
+        sim=dataclasses.replace(sc.sim, duration=min(duration, sc.sim.duration)),
+    )
+    return _along(short, sc.model_path())
+
+
+def _along(sc: Scenario, path: str | Path) -> tuple[TruthCheck, Integration]:
+    """Run ``sc`` and find the worst state of the truth rule along it, and why."""
+    result, _ = run(sc)
     s, m = result.series, result.metrics
     k = int(np.nanargmax(s["truth_residual"] / s["truth_scale"]))
-    with open_plant("arm", path, physics_dt=sc.sim.physics_dt) as arm:
+    physics = {"physics_dt": sc.sim.physics_dt, "integrator": sc.sim.integrator}
+    with open_plant("arm", path, **physics) as arm:
         arm.sim.reset(s["q"][k], s["qd"][k])
         arm.sim.apply(s["tau"][k])
         reasons = diagnose(arm.truth, arm.sim, s["tau"][k])
@@ -107,9 +129,13 @@ def check_truth(
     qd_max: float = 3.0,
     u_max: float = 20.0,
     duration: float = 10.0,
+    scenario: Scenario | None = None,
 ) -> tuple[TruthCheck, TruthCheck, Integration]:
     """(the random-state check, the check along a run, the integration rule along it) of the
-    model at ``path``."""
+    model at ``path`` — along the check's own run, or along ``scenario``'s (its physics)."""
     rand = check_random_states(path, states, qd_max=qd_max, u_max=u_max)
-    along, gap = check_along_run(path, duration)
+    if scenario is None:
+        along, gap = check_along_run(path, duration)
+    else:
+        along, gap = check_along_scenario(scenario, duration)
     return rand, along, gap
