@@ -82,3 +82,33 @@ def test_saturation_and_tracking_failure_are_said_in_one_line_each():
     flags = _flags({**m, "rms_e": 2.8, "saturated_steps": 40, "steps": 100, "saturated_share": 0.4})
     assert len(flags) == 2 and "40 of 100 control steps (40.0 %)" in flags[0]
     assert flags[1].startswith("tracking failed")
+
+
+def _one_link(integrator: str, damping: float, timestep: float = 0.002):
+    import mujoco
+
+    xml = (
+        f'<mujoco><option timestep="{timestep}" integrator="{integrator}"/><worldbody>'
+        f'<body><joint name="j" axis="0 1 0" damping="{damping}"/>'
+        '<geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.01" mass="0.1"/></body>'
+        '</worldbody><actuator><motor joint="j"/></actuator></mujoco>'
+    )
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def test_the_advice_fits_the_integrator_and_never_makes_the_run_diverge():
+    from lbcl_mj.plant.integration import RK4_LIMIT, damping_ratio, gap_cause
+
+    stiff = _one_link("implicitfast", damping=5.0)  # a light link, heavily damped
+    ratio = damping_ratio(stiff, np.zeros(1))
+    assert ratio > RK4_LIMIT  # RK4 at this step would diverge
+    words = gap_cause(stiff, np.zeros(1))
+    assert "implicitfast" in words and "eulerdamp" not in words  # no advice that does nothing
+    rk4_dt = float(words.split("sim.physics_dt ≤ ")[1].split(" s")[0])
+    assert rk4_dt * ratio / stiff.opt.timestep < RK4_LIMIT  # the step it names is stable
+    stiff_euler = _one_link("Euler", damping=5.0)
+    assert "eulerdamp=" not in gap_cause(stiff_euler, np.zeros(1))  # explicit: would diverge
+    mild = _one_link("Euler", damping=0.001)
+    assert damping_ratio(mild, np.zeros(1)) < 1
+    assert 'eulerdamp="disable"' in gap_cause(mild, np.zeros(1))
+    assert 'sim.integrator = "RK4" at this step' in gap_cause(mild, np.zeros(1))

@@ -28,23 +28,44 @@ def damping_ratio(model: mujoco.MjModel, q: Array) -> float:
     return float(np.max(model.dof_damping, initial=0.0)) * model.opt.timestep / max(lam, 1e-300)
 
 
+RK4_LIMIT = 2.78  # [-] RK4's stability limit on the negative real axis: h·|λ| < 2.785
+EXPLICIT_LIMIT = 2.0  # [-] explicit Euler's: h·|λ| < 2 (damping integrated explicitly)
+
+
 def gap_cause(model: mujoco.MjModel, q: Array) -> str:
-    """The cause of an integration gap at state q, and the fix, in one sentence."""
+    """The cause of an integration gap at state q, and the fix that works for the integrator in
+    use, in one sentence: under implicit damping the damping's share r = damping·dt/λmin(M);
+    RK4 is stable for r below :data:`RK4_LIMIT` (so the step it needs is dt·RK4_LIMIT/r, with
+    a margin), Euler without eulerdamp below :data:`EXPLICIT_LIMIT` — advice that would make
+    the run diverge is not given."""
     I = mujoco.mjtIntegrator  # noqa: E741
-    implicit_damping = model.opt.integrator in (I.mjINT_IMPLICITFAST, I.mjINT_IMPLICIT) or (
-        model.opt.integrator == I.mjINT_EULER
-        and not model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
+    implicit = model.opt.integrator in (I.mjINT_IMPLICITFAST, I.mjINT_IMPLICIT)
+    eulerdamp = model.opt.integrator == I.mjINT_EULER and not (
+        model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
     )
     h = model.opt.timestep
-    if implicit_damping and np.any(model.dof_damping > 0):
+    keep = " (the truth is kept for the continuous dynamics ẍ = f + u)"
+    if (implicit or eulerdamp) and np.any(model.dof_damping > 0):
         ratio = damping_ratio(model, q)
+        rk4_dt = 0.8 * RK4_LIMIT * h / ratio  # [s] 20 % inside RK4's stability limit
+        fixes = ["a smaller sim.physics_dt"]
+        if rk4_dt >= h:
+            fixes.append('sim.integrator = "RK4" at this step')
+        else:
+            fixes.append(
+                f'sim.integrator = "RK4" with sim.physics_dt ≤ {rk4_dt:.2g} s (at {h:g} s RK4 '
+                f"diverges: damping·dt / λmin(M) = {ratio:.3g} > {RK4_LIMIT})"
+            )
+        if eulerdamp and ratio < 0.5 * EXPLICIT_LIMIT:  # explicit damping stays stable there
+            fixes.append('<flag eulerdamp="disable"/> in the model\'s <option>')
+        which = "implicitfast/implicit" if implicit else "Euler with eulerdamp"
         return (
-            f"the physics step integrates joint damping implicitly: damping·dt / λmin(M) = "
-            f"{ratio:.3g} at the worst state (dt = {h:g} s); fix: a smaller sim.physics_dt, "
-            'sim.integrator = "RK4", or <flag eulerdamp="disable"/> in the model\'s <option> '
-            "(the truth is kept for the continuous dynamics ẍ = f + u)"
+            f"the physics step ({which}) integrates joint damping implicitly: damping·dt / "
+            f"λmin(M) = {ratio:.3g} at the worst state (dt = {h:g} s); fix: "
+            + ", or ".join(fixes)
+            + keep
         )
     return (
         f"the physics step's own error, O(dt·|d³q/dt³|) at dt = {h:g} s; fix: a smaller "
-        "sim.physics_dt (the truth is kept for the continuous dynamics ẍ = f + u)"
+        "sim.physics_dt" + keep
     )
