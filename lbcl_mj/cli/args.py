@@ -305,6 +305,13 @@ def _adapt(sub) -> None:
         type=positive_float,
         help="|τ| limit [N m] for motors whose file states none",
     )
+    a.add_argument(
+        "--scenario",
+        type=Path,
+        help="also write a starter scenario (.toml) for the adapted arm: a sine per joint "
+        "around the home pose, Ω, the scaled problem, and a physics tried by a probe "
+        "(lbcl_mj/studies/starter.py)",
+    )
 
 
 def _tune(sub) -> None:
@@ -353,7 +360,7 @@ EXAMPLES = {
     "sweep": "lbcl-mj sweep paper/f1_circular arm/circular --seeds 0:100 --out out/sweep",
     "regress": "lbcl-mj regress regression/f1_multisine --seeds 2",
     "check-truth": "lbcl-mj check-truth models/scene_puma3dof.xml --states 500",
-    "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --torque-limit 87",
+    "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --scenario panda.toml",
     "compile": "lbcl-mj compile",
     "tune": "lbcl-mj tune arm/circular",
     **{name: cmd.example for name, cmd in STUDIES.items() if cmd.example},

@@ -491,6 +491,8 @@ def cmd_adapt(args: argparse.Namespace) -> int:
     from lbcl_mj.api import adapt
 
     check_output_file(args.out, "--out")
+    if args.scenario is not None:
+        check_output_file(args.scenario, "--scenario")
     result = adapt(
         args.model,
         args.out,
@@ -508,9 +510,21 @@ def cmd_adapt(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    if args.scenario is None:
+        print(
+            f"wrote {args.out} ({len(result.changes)} changes); check it: "
+            f"lbcl-mj check-truth {args.out}"
+        )
+        return 0
+    from lbcl_mj.studies.starter import starter
+
+    print(f"wrote {args.out} ({len(result.changes)} changes); the starter scenario's physics:")
+    made = starter(args.model, args.out, args.scenario, progress=lambda t: print(f"  {t}"))
+    for t in made.tried[:-1]:
+        print(f"  {t.words}: {'; '.join(t.problems)}")
     print(
-        f"wrote {args.out} ({len(result.changes)} changes); check it: "
-        f"lbcl-mj check-truth {args.out}"
+        f"wrote {made.path} (physics: {made.chosen.words}, {made.chosen.integrator} at "
+        f"{made.chosen.physics_dt:g} s); run it: lbcl-mj run {made.path}"
     )
     return 0
 
