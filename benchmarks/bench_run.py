@@ -113,7 +113,7 @@ def main() -> None:
 
 
 def by_policy(repeat: int) -> None:
-    """What the maxmin stack policy costs per control step (lbcl_mj/maxmin.py)."""
+    """What the maxmin stack policy costs per control step (lbcl_mj/stack/maxmin.py)."""
     print("\nhistory-stack policy, alg1, 200 samples, 100 s")
     print(f"{'scenario':<22} {'policy':<8} {'loop [s]':>9} {'µs/step':>9} {'+ µs/step':>10}")
     for path in (PAPER, ARM):

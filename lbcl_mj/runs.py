@@ -18,10 +18,15 @@ from lbcl_mj.errors import ConfigError
 from lbcl_mj.identify.bands import BandSet, band_metrics, bands_of, coverage
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
-from lbcl_mj.metrics import recovery_metrics, run_metrics, tracking_metrics, validity_metrics
 from lbcl_mj.plant.integration import gap_cause
 from lbcl_mj.scenario import Scenario
-from lbcl_mj.scoring import prepare_scoring, score
+from lbcl_mj.scoring.metrics import (
+    recovery_metrics,
+    run_metrics,
+    tracking_metrics,
+    validity_metrics,
+)
+from lbcl_mj.scoring.truth import prepare_scoring, score
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
 from lbcl_mj.sim.events import event_time
 from lbcl_mj.version import __version__
@@ -105,7 +110,7 @@ def run(
 
 
 def finish(setup: Setup, sim: Simulated) -> RunResult:
-    """The truth's score of the loop's record (scoring.py) and the run's metrics (D6)."""
+    """The truth's score of the loop's record (scoring/truth.py) and the run's metrics (D6)."""
     sc = setup.scenario
     series = score(setup, sim.series)
     metrics = run_metrics(series, sc.stack.t_delta, setup.final_f_ot)

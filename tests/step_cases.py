@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from conftest import REPO, arm_scenario, paper_scenario
 
-from lbcl_mj.metrics import deterministic
+from lbcl_mj.scoring.metrics import deterministic
 
 NAMES = (
     "paper_alg1_tanh",

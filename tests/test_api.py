@@ -14,7 +14,7 @@ from conftest import REPO
 import lbcl_mj
 from lbcl_mj.cli import main
 from lbcl_mj.errors import ScenarioError
-from lbcl_mj.metrics import deterministic
+from lbcl_mj.scoring.metrics import deterministic
 
 SHORT = {"sim.duration": 2.0}
 

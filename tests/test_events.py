@@ -11,12 +11,12 @@ import pytest
 from conftest import ARM, PAPER, arm_scenario
 
 from lbcl_mj.errors import ScenarioError
-from lbcl_mj.metrics import recovery_metrics, trailing_rms
 from lbcl_mj.plant.mjcf import flatten
 from lbcl_mj.plant.mujoco_plant import compile_model
 from lbcl_mj.plant.payload import loaded_model
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
+from lbcl_mj.scoring.metrics import recovery_metrics, trailing_rms
 from lbcl_mj.sim.events import disturbance
 
 MODEL = Path(__file__).resolve().parents[1] / "models" / "scene_arm2dof.xml"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lbcl_mj import ConfigError
-from lbcl_mj.history import after_t_delta, new_stack, snapshot, stack_record
+from lbcl_mj.stack.history import after_t_delta, new_stack, snapshot, stack_record
 
 
 def test_snapshot_refreshes_every_k_samples_and_slides_oldest_first():

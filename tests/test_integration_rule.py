@@ -11,8 +11,8 @@ from conftest import ARM, REPO
 
 from lbcl_mj.cli import main
 from lbcl_mj.cli.commands import _flags
-from lbcl_mj.metrics import tracking_metrics, validity_metrics
-from lbcl_mj.scoring import integration_gap, truth_scale
+from lbcl_mj.scoring.metrics import tracking_metrics, validity_metrics
+from lbcl_mj.scoring.truth import integration_gap, truth_scale
 
 
 def test_the_truth_rule_is_relative_to_the_size_of_qacc():

@@ -40,11 +40,11 @@ def _edit_docstring(path):
 def test_editing_compiled_code_or_what_it_imports_changes_the_cache_folder(tmp_path):
     """numba keys a cache on the decorated function's own file; the control step inlines
     helpers from other modules, so the folder must change when any of them changes — and
-    when a module they import their constants from changes (layout.py, laws/family.py)."""
+    when a module they import their constants from changes (stack/layout.py, laws/family.py)."""
     pkg = _copy(tmp_path)
     before = source_hash(pkg)
     assert before == source_hash(PACKAGE_DIR)
-    for rel in ("maxmin.py", "layout.py", "laws/family.py", "sim/step.py"):
+    for rel in ("stack/maxmin.py", "stack/layout.py", "laws/family.py", "sim/step.py"):
         helper = pkg / rel
         original = helper.read_text()
         helper.write_text(original + "\n# an edit\n")
@@ -55,7 +55,7 @@ def test_editing_compiled_code_or_what_it_imports_changes_the_cache_folder(tmp_p
 
 def test_the_compiled_code_is_what_its_decorators_and_imports_say():
     names = set(compiled_modules())
-    assert {"lbcl_mj.sim.step", "lbcl_mj.network.kernel", "lbcl_mj.layout"} <= names
+    assert {"lbcl_mj.sim.step", "lbcl_mj.network.kernel", "lbcl_mj.stack.layout"} <= names
     assert {"lbcl_mj.laws.family", "lbcl_mj.errors"} <= names  # imported by compiled modules
     for outside in ("report", "studies", "cli", "scenario"):
         assert not any(n.startswith(f"lbcl_mj.{outside}") for n in names), outside

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from conftest import arm_scenario, paper_scenario
 
-from lbcl_mj.history import N_SNAP, new_stack, stack_append, stack_record, window_snapshot
 from lbcl_mj.laws.excitation import stack_information
-from lbcl_mj.maxmin import leximin_better, leximin_spectrum, maxmin_refresh, offer
 from lbcl_mj.network import DNN
 from lbcl_mj.runs import run
+from lbcl_mj.stack.history import N_SNAP, new_stack, stack_append, stack_record, window_snapshot
+from lbcl_mj.stack.maxmin import leximin_better, leximin_spectrum, maxmin_refresh, offer
 
 RTOL = 1e-10
 

@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 from conftest import REPO, paper_scenario
 
-from lbcl_mj.errors import ConfigError, ScenarioError
-from lbcl_mj.observer import (
+from lbcl_mj.control.observer import (
     DELTA0,
     INTEGRAL,
     R_HAT,
@@ -21,6 +20,7 @@ from lbcl_mj.observer import (
     output_form,
     settling_time,
 )
+from lbcl_mj.errors import ConfigError, ScenarioError
 from lbcl_mj.runs import run
 from lbcl_mj.scenario import load_scenario
 

@@ -131,10 +131,10 @@ def test_reproduce_refuses_a_folder_without_the_four_experiments(tmp_path, capsy
 def test_the_groups_stack_bug_is_a_labelled_diagnostic_taking_every_point_at_the_state():
     """stack.evaluate_at = "current_state": Φ̃, Φ̃′ of every stack point are the current
     state's (the bug of the group's later code); the scenario's notes say it is a diagnostic."""
-    from lbcl_mj.history import N_SNAP, new_stack
     from lbcl_mj.laws.excitation import stacked
     from lbcl_mj.sim.loop import _work, step_params
     from lbcl_mj.sim.step import stack_points
+    from lbcl_mj.stack.history import N_SNAP, new_stack
 
     sc = load_scenario(PAPER / "f1_circular.toml", {"stack.evaluate_at": "current_state"})
     assert any(n.startswith("DIAGNOSTIC") for n in sc.notes)

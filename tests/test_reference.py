@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lbcl_mj.reference import sum_of_sines
+from lbcl_mj.control.reference import sum_of_sines
 
 CIRCULAR = sum_of_sines([0.7, 0.7], math.pi / 4, [math.pi / 2, 0.0], 0.0)
 SINUSOID = sum_of_sines([0.7, math.pi / 4], math.pi / 4, 0.0, 0.0)

@@ -11,7 +11,7 @@ from conftest import REPO
 from lbcl_mj.cli import main
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.identify.oracle import oracle_for
-from lbcl_mj.regression import disturbance, gradient_rate, nlr_rate, regress
+from lbcl_mj.identify.regression import disturbance, gradient_rate, nlr_rate, regress
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.sim import build, initial_theta
 

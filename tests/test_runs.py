@@ -12,8 +12,8 @@ from conftest import REPO, arm_scenario, paper_scenario
 
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
-from lbcl_mj.metrics import deterministic
 from lbcl_mj.runs import load_theta0, run
+from lbcl_mj.scoring.metrics import deterministic
 from lbcl_mj.studies.jobs import Job, run_jobs
 
 MODEL = REPO / "models" / "paper_plant.xml"

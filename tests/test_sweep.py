@@ -15,7 +15,7 @@ from conftest import REPO
 
 from lbcl_mj import ConfigError
 from lbcl_mj.cli import main
-from lbcl_mj.metrics import deterministic
+from lbcl_mj.scoring.metrics import deterministic
 from lbcl_mj.studies.stats import bootstrap_ci
 from lbcl_mj.studies.sweep import load_results, plan, summarize, sweep
 

@@ -14,8 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from lbcl_mj.identify.regression import LABELS, LAWS
 from lbcl_mj.io import save_figure, write_json, write_text
-from lbcl_mj.regression import LABELS, LAWS
 from lbcl_mj.studies.regression import Regression
 
 COLS = (  # every one in rad/s²

@@ -13,8 +13,8 @@ from __future__ import annotations
 import os
 
 from lbcl_mj.errors import ScenarioError
-from lbcl_mj.layout import SCA, VEC, sample_width
 from lbcl_mj.scenario.schema import Scenario
+from lbcl_mj.stack.layout import SCA, VEC, sample_width
 
 GiB = 2**30
 LIMIT_GB = float(os.environ.get("LBCL_MJ_MAX_RUN_GB", "4"))  # per run [GiB]
@@ -33,7 +33,7 @@ def run_bytes(sc: Scenario, n: int) -> dict[str, float]:
     K = sc.sim.duration / sc.sim.control_dt  # control steps
     W, P = sc.stack.window, sc.metrics.offtraj_points
     per_step = len(VEC) * n + len(SCA) + rho + 4 * n + 1  # record, θ̂, q̈, noises, clock
-    scored = 4 * n + 6 + layers  # f, Δ̃, residual, off-trajectory error, ‖θ̂‖ (scoring.py)
+    scored = 4 * n + 6 + layers  # f, Δ̃, residual, off-trajectory error, ‖θ̂‖ (scoring/truth.py)
     sample = sample_width(n, rho, sc.stack.reevaluate)
     return {
         "sim.duration": K * (2 * per_step + scored) * F64,  # the record and its copy

@@ -23,11 +23,11 @@ import dataclasses
 import mujoco
 import numpy as np
 
+from lbcl_mj.control.reference import sum_of_sines
 from lbcl_mj.errors import ModelError, ScenarioError
 from lbcl_mj.plant.intake import ArmInfo
 from lbcl_mj.plant.kinds import get_kind
 from lbcl_mj.plant.mujoco_plant import compile_model
-from lbcl_mj.reference import sum_of_sines
 from lbcl_mj.scenario.budget import check_budget
 from lbcl_mj.scenario.schema import Scenario
 

@@ -19,9 +19,9 @@ from pathlib import Path
 from typing import Any
 
 from lbcl_mj import shipped
+from lbcl_mj.control.observer import settling_time
 from lbcl_mj.errors import ConfigError, ScenarioError, one_line
 from lbcl_mj.laws.family import law_names
-from lbcl_mj.observer import settling_time
 from lbcl_mj.scenario.fit import fit_to_model
 from lbcl_mj.scenario.schema import NOT_FROM_TOML, RENAMED, Scenario
 

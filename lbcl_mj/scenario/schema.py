@@ -126,7 +126,7 @@ class StackConfig:
     t_delta: float = _opt(3.0, ge=0)  # observer settling time t_Δ [s]
     t_delta_from: str = _opt("value", choices=("value", "lemma"))  # lemma: Lemma ObserverLemma
     window: int = _opt(200, ge=1)  # stack size: the sliding window, or maxmin's set [samples]
-    policy: str = _opt("window", choices=("window", "maxmin"))  # history.py, maxmin.py
+    policy: str = _opt("window", choices=("window", "maxmin"))  # stack/history.py, stack/maxmin.py
     # "current_state": every stack point's Φ, Φ′ taken at the current X — the bug of the
     # group's later code (docs/paper_as_run.md, "Evidence"), a labelled diagnostic, never a default
     evaluate_at: str = _opt("samples", choices=("samples", "current_state"))
@@ -216,7 +216,7 @@ class OracleConfig:
 
 
 @dataclass(frozen=True)
-class RegressionConfig:  # the regression setting of Sec. II (lbcl_mj/regression.py)
+class RegressionConfig:  # the regression setting of Sec. II (lbcl_mj/identify/regression.py)
     disturbance: float = _opt(0.05, ge=0)  # bound δ̄ on ‖δ(t)‖ [rad/s²]
     gamma1: float = _opt(0.05, ge=0)  # γ1 of eqs. NLR_ImplementableUpdate1/2
     gamma2: float = _opt(0.005, ge=0)  # γ2 (σ-modification)

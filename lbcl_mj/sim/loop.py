@@ -5,7 +5,7 @@ step (:func:`lbcl_mj.sim.step.control_step`) measures, controls, observes, recor
 and writes τ to the motors; MuJoCo then integrates the plant with τ held for ``control_dt``
 (``mj_step`` with ``nstep``), handing back its q̈ at the step's state for the truth check; the
 divergence check of what it left opens the next step. The loop only records: the truth
-scores the record after it (``scoring.py``, called by ``runs.py``).
+scores the record after it (``scoring/truth.py``, called by ``runs.py``).
 
 Python drives, numba computes: one compiled call and two ``mj_step`` calls per control step
 (and one divergence check after the last).
@@ -26,11 +26,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lbcl_mj._jit import bundle, compiling, specialized
-from lbcl_mj.history import DUE, POLICIES, new_stack
 from lbcl_mj.laws import PLACEMENTS, initial_gain
 from lbcl_mj.laws.dither import SHAPES
-from lbcl_mj.layout import SCA, VEC, sample_width
-from lbcl_mj.maxmin import maxmin_refresh
 from lbcl_mj.network.gram import work_size as gram_work_size
 from lbcl_mj.network.kernel import work_size
 from lbcl_mj.plant.mujoco_plant import DIVERGENCE_WARNINGS, take_warnings
@@ -39,6 +36,9 @@ from lbcl_mj.sim.actuate import exact
 from lbcl_mj.sim.events import no_events
 from lbcl_mj.sim.measure import identity
 from lbcl_mj.sim.setup import Setup
+from lbcl_mj.stack.history import DUE, POLICIES, new_stack
+from lbcl_mj.stack.layout import SCA, VEC, sample_width
+from lbcl_mj.stack.maxmin import maxmin_refresh
 
 Array = np.ndarray
 
@@ -47,7 +47,7 @@ Array = np.ndarray
 class Simulated:
     """What the loop produced: the record as series (unscored), θ̂(T), and how it ended."""
 
-    series: dict[str, Array]  # the record's columns (layout.py), θ̂, MuJoCo's q̈, step_wall
+    series: dict[str, Array]  # the record's columns (stack/layout.py), θ̂, MuJoCo's q̈, step_wall
     theta_final: Array
     code: int  # step.OK, or why the run stopped (divergence_reason)
     interrupted: bool

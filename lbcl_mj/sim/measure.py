@@ -20,7 +20,7 @@ default, and then bit for bit the exact path) models a real arm's sensing, in th
 The noise is drawn before the run from the run's seed on its own stream
 (``SeedSequence([seed, STREAM])``), so a change of noise level never changes θ̂(0) (drawn from
 ``default_rng(seed)``) and a doubled σ doubles the very same draws. :class:`Sensing` carries the
-settings and the memory between steps; the record keeps X and X̂ apart (``layout.py``), and
+settings and the memory between steps; the record keeps X and X̂ apart (``stack/layout.py``), and
 scoring keeps using the true X.
 """
 

@@ -11,16 +11,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lbcl_mj.control.observer import INPUT_SIGNS
+from lbcl_mj.control.reference import SumOfSines, sum_of_sines
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.laws import Law, get_law, law_names
 from lbcl_mj.network import DNN
 from lbcl_mj.network.init import draw_theta
 from lbcl_mj.network.rbf import RBF, RBF_POINTS, RBF_STREAM, rbf_for
 from lbcl_mj.network.regressor import PAPER_BASES, Regressor, regressor_for
-from lbcl_mj.observer import INPUT_SIGNS
 from lbcl_mj.plant import MujocoPlant, PlantKind, open_plant
 from lbcl_mj.plant.kinds import Truth, get_kind
-from lbcl_mj.reference import SumOfSines, sum_of_sines
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scenario.fit import box
 from lbcl_mj.sim.actuate import Actuation, actuation_for

@@ -7,7 +7,7 @@
      X̂ (eqs. error, resError);
   2. Φ, Φ′ at X and, re-evaluated with the current θ̂ (D5), at every stack point;
   3. u (eq. u) and the input map τ = M(q)·u, clipped to the motors (plant/input_map.py);
-  4. observer output r̃, Δ̂ (E1); the step's record (layout.py: true and measured state apart);
+  4. observer output r̃, Δ̂ (E1); the step's record (stack/layout.py: true and measured state apart);
   5. θ̂ ← Euler step of the law (proj, dither D2), Γ⁻¹ ← Euler step of eq. AdaptiveGamma,
      observer ← Euler step; the sample (X̂, u, Δ̂) enters the history stack once t ≥ t_Δ
      (with ``stack.acceleration = "exact"``, an oracle: step k − 1's (X̂, u) with MuJoCo's q̈
@@ -23,12 +23,12 @@ and the stack residuals (u_i − Δ̂_i)/s + Φ̃(X_i) — so the paper's gains 
 have for an f of order 1 (otherwise every adaptation gain would grow by s²). s = 1 (the
 default, and the paper) changes nothing, bit for bit.
 Nothing here scores: the truth (f, MuJoCo's q̈, the off-trajectory points) is evaluated after
-the loop on what the record holds (:mod:`lbcl_mj.scoring`).
+the loop on what the record holds (:mod:`lbcl_mj.scoring.truth`).
 
 State is a few arrays changed in place (:class:`LoopState`, the history :class:`Stack`); the
-record is preallocated (:class:`Record`, columns named in ``layout.py``), as is the stack's
-sample row (``layout.py``). Sample-and-hold monitors (λmin and rank of the stack, Γ's spectrum)
-run every ``monitor_every`` steps.
+record is preallocated (:class:`Record`, columns named in ``stack/layout.py``), as is the
+stack's sample row (``stack/layout.py``). Sample-and-hold monitors (λmin and rank of the
+stack, Γ's spectrum) run every ``monitor_every`` steps.
 """
 
 from __future__ import annotations
@@ -38,8 +38,29 @@ from typing import NamedTuple
 import numpy as np
 
 from lbcl_mj._jit import entry, jit
-from lbcl_mj.controller import control_law, tracking_errors
-from lbcl_mj.history import (
+from lbcl_mj.control.controller import control_law, tracking_errors
+from lbcl_mj.control.observer import (
+    DELTA0,
+    INTEGRAL,
+    R_HAT,
+    R_TILDE0,
+    U0,
+    advance_form,
+    observer_start,
+    output_form,
+)
+from lbcl_mj.control.reference import sines
+from lbcl_mj.laws.dither import dither
+from lbcl_mj.laws.excitation import fe_monitor, information_and_sum, stacked
+from lbcl_mj.laws.gain import gain_update, spectrum_range
+from lbcl_mj.laws.update import residuals, theta_step, update_direction
+from lbcl_mj.network.gram import KRONECKER_MIN, kron_gram
+from lbcl_mj.network.kernel import RBF_ID, activations, forward_jacobian_into
+from lbcl_mj.plant.input_map import PlantIO, input_map, write_ctrl
+from lbcl_mj.sim.actuate import Actuation, actuate
+from lbcl_mj.sim.events import Events
+from lbcl_mj.sim.measure import Sensing, measure
+from lbcl_mj.stack.history import (
     DUE,
     MAXMIN,
     N_SNAP,
@@ -48,11 +69,7 @@ from lbcl_mj.history import (
     stack_append,
     window_snapshot,
 )
-from lbcl_mj.laws.dither import dither
-from lbcl_mj.laws.excitation import fe_monitor, information_and_sum, stacked
-from lbcl_mj.laws.gain import gain_update, spectrum_range
-from lbcl_mj.laws.update import residuals, theta_step, update_direction
-from lbcl_mj.layout import (
+from lbcl_mj.stack.layout import (
     DELTA_HAT,
     F_HAT,
     GAMMA_MAX,
@@ -80,23 +97,6 @@ from lbcl_mj.layout import (
     sample_u,
     sample_x,
 )
-from lbcl_mj.network.gram import KRONECKER_MIN, kron_gram
-from lbcl_mj.network.kernel import RBF_ID, activations, forward_jacobian_into
-from lbcl_mj.observer import (
-    DELTA0,
-    INTEGRAL,
-    R_HAT,
-    R_TILDE0,
-    U0,
-    advance_form,
-    observer_start,
-    output_form,
-)
-from lbcl_mj.plant.input_map import PlantIO, input_map, write_ctrl
-from lbcl_mj.reference import sines
-from lbcl_mj.sim.actuate import Actuation, actuate
-from lbcl_mj.sim.events import Events
-from lbcl_mj.sim.measure import Sensing, measure
 
 Array = np.ndarray
 STARTED, SATURATED = range(2)  # LoopState.flags
@@ -141,7 +141,7 @@ class LoopState(NamedTuple):
     Gamma_inv: Array  # Γ⁻¹ (ρ, ρ)
     chol: Array  # its Cholesky factor L, L Lᵀ = Γ⁻¹ (lower triangle; laws/gain.py)
     bounds: Array  # certified bounds on Γ⁻¹'s spectrum (laws/gain.py)
-    obs: Array  # observer state (5, n), rows as in observer.py
+    obs: Array  # observer state (5, n), rows as in control/observer.py
     flags: Array  # int64: observer started, saturated steps
 
 
@@ -319,7 +319,7 @@ class StepArgs(NamedTuple):
     p: StepParams
     net: tuple  # the raw network's kernel arguments (Φ̃; network/dnn.py)
     scale: Array  # s, per joint (n,)
-    ref: tuple  # the reference's arrays (reference.py)
+    ref: tuple  # the reference's arrays (control/reference.py)
     io: PlantIO
     sensing: Sensing
     actuation: Actuation

@@ -27,7 +27,7 @@ import numpy as np
 
 from lbcl_mj import shipped
 from lbcl_mj.laws import BASELINE
-from lbcl_mj.metrics import improvement
+from lbcl_mj.scoring.metrics import improvement
 from lbcl_mj.studies.jobs import Job, Workers, collect, run_jobs
 from lbcl_mj.studies.paper import DRIFTS, LAWS, TRAJECTORIES, scenario_file
 from lbcl_mj.studies.stats import paired_improvement

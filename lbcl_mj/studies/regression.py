@@ -1,5 +1,5 @@
 """The regression study (``lbcl-mj regress``): the regression setting of Sec. II
-(``lbcl_mj/regression.py``) over seeds.
+(``lbcl_mj/identify/regression.py``) over seeds.
 
 For each seed, θ̂(0) is drawn as ``initial.theta_init`` says and shared by the three laws; θ* is
 the oracle fit of the same network (identify/oracle.py). ``report/regression.py`` writes it.
@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.identify.oracle import oracle_for
-from lbcl_mj.regression import LAWS, regress, summary
+from lbcl_mj.identify.regression import LAWS, regress, summary
 from lbcl_mj.scenario import Scenario, load_scenario
 from lbcl_mj.sim import build, initial_theta
 

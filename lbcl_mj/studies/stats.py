@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.laws import BASELINE
-from lbcl_mj.metrics import improvement
+from lbcl_mj.scoring.metrics import improvement
 
 BOOTSTRAP = 2000  # resamples
 

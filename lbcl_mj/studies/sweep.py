@@ -40,10 +40,10 @@ from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import write_json
 from lbcl_mj.laws import BASELINE, LAWS
-from lbcl_mj.metrics import improvement
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
+from lbcl_mj.scoring.metrics import improvement
 from lbcl_mj.studies.cluster import imap_dask
 from lbcl_mj.studies.jobs import Job, default_workers, run_job
 from lbcl_mj.studies.paper import paper_reference

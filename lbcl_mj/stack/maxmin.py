@@ -1,6 +1,6 @@
 """The "maxmin" history-stack policy: keep the samples that excite (``stack.policy``).
 
-The paper's stack is a sliding window (``"window"``, history.py): it forgets the rest of the
+The paper's stack is a sliding window (``"window"``, stack/history.py): it forgets the rest of the
 trajectory every ``window`` samples. ``"maxmin"`` keeps a fixed set of ``window`` samples and,
 at every refresh, offers it each new sample: the sample enters only if swapping it for one
 stored sample makes S = Σ_i Φ′ᵀ(X_i, θ̂)Φ′(X_i, θ̂) better excited, in the sense of Chowdhary
@@ -27,10 +27,10 @@ from __future__ import annotations
 import numpy as np
 
 from lbcl_mj._jit import entry, jit
-from lbcl_mj.history import COUNT, DUE, N_SNAP, NEXT, Stack
 from lbcl_mj.laws.excitation import stack_information
-from lbcl_mj.layout import sample_x
 from lbcl_mj.network.kernel import forward_jacobian_kernel
+from lbcl_mj.stack.history import COUNT, DUE, N_SNAP, NEXT, Stack
+from lbcl_mj.stack.layout import sample_x
 
 Array = np.ndarray
 TRIES = 3  # removals checked exactly per offered sample (ties in the screening are common)

@@ -9,7 +9,7 @@ observer and the stack only ever see the measured one. Likewise the commanded to
 ``sim/actuate.py``) and the external disturbance torque (``tau_external``, ``sim/events.py``;
 ``u_applied`` = M⁻¹ (τ_applied + d)): the truth check uses what was applied.
 
-**The stack sample** (one row of the history stack, ``history.py``): [X | u | Δ̂ | Φ̃(X)] and,
+**The stack sample** (one row of the history stack, ``stack/history.py``): [X | u | Δ̂ | Φ̃(X)] and,
 when the stack is frozen (``stack.reevaluate = false``, D5 off), vec Φ̃′(X) after them. X is
 the measured state, 2n numbers; u, Δ̂, Φ̃ n each; Φ̃′ n·ρ. The ``sample_*`` functions read
 one field of a block of rows.

@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from lbcl_mj._jit import entry, specialized
-from lbcl_mj.metrics import offtraj_error
 from lbcl_mj.network.kernel import forward_jacobian_kernel
+from lbcl_mj.scoring.metrics import offtraj_error
 
 Array = np.ndarray
 UNITS = {  # of what scoring adds, and of the loop's other series (layout.UNITS: the record's)
@@ -134,7 +134,7 @@ def score(setup, series: dict[str, Array]) -> dict[str, Array]:
             series["qvel_first"], series["qd"], series["qacc"], setup.plant.model.opt.timestep
         )
         if setup.plant.first_order
-        else np.full(len(X), np.nan),  # RK4: no first-order step to compare (metrics.py)
+        else np.full(len(X), np.nan),  # RK4: no first-order step to compare (scoring/metrics.py)
         "f_off_err": off,
         "theta_norm": np.linalg.norm(thetas, axis=1),
         "theta_layer_norm": np.stack(layers, axis=1).reshape(len(thetas), len(layers)),

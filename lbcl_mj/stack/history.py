@@ -1,11 +1,11 @@
 """History stack of the CL laws (Sec. IV.A, Sec. VI): the one ring buffer of the project.
 
-A sample is one row of numbers (the control loop's layout is ``layout.py``'s: [X_i, u_i, Δ̂_i,
+A sample is one row of numbers (the control loop's layout is ``stack/layout.py``'s: [X_i, u_i, Δ̂_i,
 Φ̃(X_i, θ̂)] and, with ``stack.reevaluate = false``, vec Φ̃′(X_i, θ̂); the regression setting
 stores [x_i, y_i]).
 Samples go into a sliding window of the last ``window`` rows; the stack the laws read is a
 snapshot of that window, oldest first, refreshed every ``refresh`` new samples (paper: window
-200 = 2 s, refresh 5 = 0.05 s) — the ``"window"`` policy. The ``"maxmin"`` policy (maxmin.py)
+200 = 2 s, refresh 5 = 0.05 s) — the ``"window"`` policy. The ``"maxmin"`` policy (stack/maxmin.py)
 keeps ``window`` samples chosen for their excitation instead, offered the new ones at each
 refresh. The control loop records only after the observer has settled,
 t ≥ t_Δ (:func:`after_t_delta`, the one definition of "after t_Δ").
@@ -25,7 +25,7 @@ from lbcl_mj._jit import jit
 from lbcl_mj.errors import ConfigError
 
 Array = np.ndarray
-COUNT, NEXT, SINCE, N_SNAP, DUE = range(5)  # indices into Stack.counters (DUE: maxmin.py)
+COUNT, NEXT, SINCE, N_SNAP, DUE = range(5)  # indices into Stack.counters (DUE: stack/maxmin.py)
 POLICIES = ("window", "maxmin")  # stack.policy; compiled code takes the index
 WINDOW, MAXMIN = range(2)
 T_TOL = 1e-9  # t_k = k·dt is compared with t_Δ up to this round-off [s]
@@ -56,7 +56,7 @@ def after_t_delta(t, t_delta):
 @jit
 def stack_append(stack: Stack, row: Array, refresh: int) -> bool:
     """Append ``row`` to the window; True when ``refresh`` samples have come since the last
-    refresh (the caller refreshes the snapshot: :func:`window_snapshot`, or maxmin.py)."""
+    refresh (the caller refreshes the snapshot: :func:`window_snapshot`, or stack/maxmin.py)."""
     ring, c = stack.ring, stack.counters
     W = ring.shape[0]
     ring[c[NEXT]] = row

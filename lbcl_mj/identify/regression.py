@@ -3,7 +3,7 @@
 No plant and no controller: the input x(t) = [x_d(t); ẋ_d(t)] is the scenario's reference, f
 its plant's truth, and δ(t) = δ̄ [sin(3.7 t); cos(2.9 t)] / √2 a bounded disturbance
 (‖δ‖ ≤ δ̄ = ``regression.disturbance``). Samples (x_i, y_i) enter the history stack of the control
-loop (``lbcl_mj.history``: sliding window, snapshot refreshed as in ``[stack]``) from t = 0
+loop (``lbcl_mj.stack.history``: sliding window, snapshot refreshed as in ``[stack]``) from t = 0
 (y is measured: no observer, no t_Δ). Laws, all
 stepped by explicit Euler at ``sim.control_dt`` and kept in Θ by the smooth projection:
 - ``nlr1`` (eq. NLR_ImplementableUpdate1): θ̂̇ = proj(γ1 Σ Φ′ᵢᵀ(y_i − Φ(x_i, θ̂)) − γ2 θ̂);
@@ -27,9 +27,9 @@ import math
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.history import new_stack, snapshot, stack_record
 from lbcl_mj.laws.projection import clip_to_set, smooth_projection
-from lbcl_mj.metrics import offtraj_error
+from lbcl_mj.scoring.metrics import offtraj_error
+from lbcl_mj.stack.history import new_stack, snapshot, stack_record
 
 Array = np.ndarray
 LAWS = ("nlr1", "nlr2", "gradient")
