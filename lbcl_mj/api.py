@@ -240,15 +240,17 @@ def adapt(
     joints: list[str] | None = None,
     keep_mass: bool = False,
     torque_limit: float | None = None,
+    copy_assets: bool = False,
 ):
     """A scoreable arm from a published MJCF (``plant/adapt.py``): the adapted XML, every
     change made, the warnings and what the arm intake would refuse in it (``refused``);
-    written (atomically) to ``out`` if given, its asset folders relative to ``out``'s."""
+    written (atomically) to ``out`` if given, its asset folders relative to ``out``'s — or,
+    with ``copy_assets``, its asset files copied into ``assets/`` beside it."""
     from lbcl_mj.io import write_text
     from lbcl_mj.plant.adapt import adapt as _adapt
 
     where = None if out is None else Path(out).resolve().parent
-    result = _adapt(model, joints, keep_mass, torque_limit, out_dir=where)
+    result = _adapt(model, joints, keep_mass, torque_limit, out_dir=where, copy_assets=copy_assets)
     if out is not None:
         write_text(out, result.xml)
     return result

@@ -18,7 +18,7 @@ from lbcl_mj.errors import ConfigError
 from lbcl_mj.identify.bands import BandSet, band_metrics, bands_of, coverage
 from lbcl_mj.identify.fe import fe_metrics
 from lbcl_mj.io import write_json, write_npy, write_npz
-from lbcl_mj.plant.integration import gap_cause
+from lbcl_mj.plant.integration import EARLY, early_divergence, gap_cause
 from lbcl_mj.scenario import Scenario
 from lbcl_mj.scoring.metrics import (
     recovery_metrics,
@@ -136,6 +136,8 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     metrics.update(band_metrics(bands, setup.net.forward(bands.X, sim.theta_final)))
     metrics.update(coverage(bands))
     reason = divergence_reason(sim.code, sc.sim.max_state)
+    if reason is not None and len(series["t"]) <= EARLY and hasattr(setup.plant, "model"):
+        reason += early_divergence(setup.plant.model, np.asarray(sc.initial.q, dtype=float))
     m = sc.metrics
     metrics.update(
         validity_metrics(

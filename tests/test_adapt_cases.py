@@ -163,3 +163,33 @@ def test_a_light_on_a_removed_body_goes_with_it(tmp_path):
     assert "removed light 'spot' (it targets the removed body 'r_finger_l')" in result.changes
     m = mujoco.MjModel.from_xml_string(result.xml)
     assert m.nlight == 1 and m.nu == 2 and not result.refused
+
+
+def test_copied_assets_make_the_output_stand_alone(tmp_path):
+    import shutil
+
+    import matplotlib.image
+
+    assets = tmp_path / "robot" / "meshes"
+    assets.mkdir(parents=True)
+    (assets / "tip.obj").write_text(OBJ)
+    matplotlib.image.imsave(assets / "skin.png", np.ones((4, 4, 3)))
+    links = _link("b1", "j1", _link("b2", "j2", '<geom type="mesh" mesh="tip" material="m"/>'))
+    xml = (
+        '<mujoco><compiler angle="radian" meshdir="meshes" texturedir="meshes"/><asset>'
+        '<mesh name="tip" file="tip.obj"/><texture name="t" type="2d" file="skin.png"/>'
+        f'<material name="m" texture="t"/></asset><worldbody>{links}</worldbody><actuator>'
+        '<motor joint="j1" ctrlrange="-9 9"/><motor joint="j2" ctrlrange="-9 9"/>'
+        "</actuator></mujoco>"
+    )
+    path = _write(tmp_path / "robot", "arm.xml", xml)
+    out = tmp_path / "out" / "arm_adapted.xml"
+    assert main(["adapt", str(path), "-o", str(out), "--copy-assets"]) == 0
+    assert (tmp_path / "out" / "assets" / "tip.obj").is_file()
+    assert (tmp_path / "out" / "assets" / "skin.png").is_file()
+    shutil.rmtree(tmp_path / "robot")  # the original and its assets gone
+    moved = tmp_path / "anywhere"
+    (tmp_path / "out").rename(moved)
+    m = mujoco.MjModel.from_xml_path(str(moved / "arm_adapted.xml"))
+    assert m.nmesh == 1 and m.ntex == 1
+    assert str(tmp_path) not in (moved / "arm_adapted.xml").read_text()

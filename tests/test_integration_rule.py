@@ -112,3 +112,29 @@ def test_the_advice_fits_the_integrator_and_never_makes_the_run_diverge():
     assert damping_ratio(mild, np.zeros(1)) < 1
     assert 'eulerdamp="disable"' in gap_cause(mild, np.zeros(1))
     assert 'sim.integrator = "RK4" at this step' in gap_cause(mild, np.zeros(1))
+
+
+def test_a_divergence_at_the_start_says_the_physics_step_is_unstable(tmp_path, capsys):
+    from lbcl_mj.plant.integration import damping_ratio
+
+    def xml(damping: float) -> str:
+        link = (
+            '<body name="{b}" pos="{p}"><joint name="{j}" axis="0 0 1" damping="{d}"/>'
+            '<geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.01" mass="0.1"/>{inner}</body>'
+        )
+        inner = link.format(b="b2", p="0.2 0 0", j="j2", d=damping, inner="")
+        arm = link.format(b="b1", p="0 0 0", j="j1", d=damping, inner=inner)
+        motors = '<motor joint="j1"/><motor joint="j2"/>'
+        return (
+            '<mujoco><option timestep="0.002" integrator="RK4" gravity="0 0 0"/>'
+            f"<worldbody>{arm}</worldbody><actuator>{motors}</actuator></mujoco>"
+        )
+
+    unit = damping_ratio(__import__("mujoco").MjModel.from_xml_string(xml(1.0)), np.zeros(2))
+    model = tmp_path / "stiff_rk4.xml"
+    model.write_text(xml(8.0 / unit))  # damping·dt/λmin(M) = 8 at q = 0: RK4 unstable
+    args = ["run", str(ARM / "circular.toml"), "--set", f"plant.model={json.dumps(str(model))}"]
+    args += ["--set", "sim.integrator=RK4", "--set", "sim.physics_dt=0.002", "--duration", "2"]
+    assert main([*args, "--out", str(tmp_path / "o")]) == 3  # diverged
+    err = capsys.readouterr().err
+    assert "the physics step is unstable for this arm" in err and "sim.physics_dt ≤" in err

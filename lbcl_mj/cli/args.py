@@ -306,6 +306,12 @@ def _adapt(sub) -> None:
         help="|τ| limit [N m] for motors whose file states none",
     )
     a.add_argument(
+        "--copy-assets",
+        action="store_true",
+        help="copy the model's mesh and texture files into assets/ beside the output (default: "
+        "refer to the original's, by a path relative to the output's folder)",
+    )
+    a.add_argument(
         "--scenario",
         type=Path,
         help="also write a starter scenario (.toml) for the adapted arm: a sine per joint "

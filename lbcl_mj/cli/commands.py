@@ -499,6 +499,7 @@ def cmd_adapt(args: argparse.Namespace) -> int:
         joints=args.joints,
         keep_mass=args.keep_mass,
         torque_limit=args.torque_limit,
+        copy_assets=args.copy_assets,
     )
     for line in result.changes:
         print(f"  {line}")

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,6 +40,7 @@ import mujoco
 import numpy as np
 
 from lbcl_mj.errors import ModelError, one_line
+from lbcl_mj.io import atomic_path
 from lbcl_mj.plant.intake import inspect_arm
 
 V_S = 0.05  # the Coulomb numerics' tanh width for converted frictionloss [rad/s]
@@ -141,9 +143,12 @@ def adapt(
     keep_mass: bool = False,
     torque_limit: float | None = None,
     out_dir: str | Path | None = None,
+    copy_assets: bool = False,
 ) -> Adapted:
     """The scoreable model of the MJCF at ``path`` (module docstring); ``out_dir``: the folder
-    it will be written to, which its asset folders are made relative to (absolute without it)."""
+    it will be written to, which its asset folders are made relative to (absolute without it);
+    ``copy_assets``: the files copied into ``out_dir/assets`` instead, so the output needs
+    nothing of the original's folder."""
     path = Path(path)
     try:
         spec = mujoco.MjSpec.from_file(str(path))
@@ -275,6 +280,12 @@ def adapt(
         ) from None
     if out_dir is not None:  # the relative folders below are read from where it will be
         spec.modelfiledir = str(Path(out_dir).resolve()) + os.sep
+    if copy_assets:
+        if out_dir is None:
+            raise ModelError("--copy-assets needs the output's folder (-o)")
+        copied, used = _copy_assets(spec, Path(out_dir))
+        written = dict.fromkeys(used, ASSETS)
+        changes.append(f"copied {copied} asset files into {ASSETS}/ beside the output")
     for attr, value in written.items():
         setattr(spec, attr, value)
         if Path(value) != Path(given[attr] or "."):
@@ -286,6 +297,35 @@ def adapt(
     except ModelError as exc:  # the intake's numbered problems: what every run would say
         refused = str(exc).removeprefix(f"{path}: ")
     return Adapted(xml=xml, changes=tuple(changes), warnings=tuple(warnings), refused=refused)
+
+
+ASSETS = "assets"  # the folder beside the output that --copy-assets fills
+
+
+def _copy_assets(spec: mujoco.MjSpec, out_dir: Path) -> tuple[int, set[str]]:
+    """Copy every mesh, height-field, skin and texture file the model reads (from its
+    folders, absolute while it compiled) into ``out_dir/assets``, keeping their relative
+    names (an absolute one by its file name, which the model then uses); (how many were
+    copied, the folder attributes the copies answer). A file already there with the same
+    bytes is left as it is."""
+    target, count, used = out_dir / ASSETS, 0, set()
+    items = [("meshdir", x) for x in (*spec.meshes, *spec.hfields, *spec.skins)]
+    items += [("texturedir", x) for x in spec.textures]
+    for attr, item in items:
+        names = [item.file, *getattr(item, "cubefiles", ())]
+        for i, name in enumerate(n for n in names if n):
+            used.add(attr)
+            absolute = Path(name).is_absolute()
+            src = Path(name) if absolute else Path(getattr(spec, attr) or ".") / name
+            dest = target / (Path(name).name if absolute else name)
+            if not (dest.exists() and dest.read_bytes() == src.read_bytes()):
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                with atomic_path(dest) as tmp:
+                    shutil.copyfile(src, tmp)
+                count += 1
+            if absolute and i == 0 and item.file == name:
+                item.file = Path(name).name  # the copy, from the assets folder
+    return count, used
 
 
 DEGREES_BELOW = np.pi / 18  # [rad] every hinge range inside ±10°: read in degrees, likely

@@ -69,3 +69,30 @@ def gap_cause(model: mujoco.MjModel, q: Array) -> str:
         f"the physics step's own error, O(dt·|d³q/dt³|) at dt = {h:g} s; fix: a smaller "
         "sim.physics_dt" + keep
     )
+
+
+EARLY = 10  # control steps: a divergence this soon is the physics step's, not the learning's
+
+
+def early_divergence(model: mujoco.MjModel, q: Array) -> str:
+    """Why a run that diverged within its first :data:`EARLY` control steps did, when the
+    damping's share r = damping·dt/λmin(M) at its start says the physics step is unstable —
+    RK4 beyond r ≈ 2.78, Euler without eulerdamp beyond 2 — and the fix; "" otherwise."""
+    if not np.any(model.dof_damping > 0):
+        return ""
+    I = mujoco.mjtIntegrator  # noqa: E741
+    ratio, h = damping_ratio(model, q), model.opt.timestep
+    explicit = model.opt.integrator == I.mjINT_EULER and bool(
+        model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
+    )
+    limit = (
+        RK4_LIMIT if model.opt.integrator == I.mjINT_RK4 else EXPLICIT_LIMIT if explicit else None
+    )
+    if limit is None or ratio < limit:
+        return ""
+    stable = 0.8 * limit * h / ratio  # [s] 20 % inside the limit
+    return (
+        f"; the physics step is unstable for this arm: damping·dt / λmin(M) = {ratio:.3g} at "
+        f"the start (dt = {h:g} s), above {limit} — fix: sim.physics_dt ≤ {stable:.2g} s, or "
+        'sim.integrator = "implicitfast" (stable at any step, with an integration gap to check)'
+    )
