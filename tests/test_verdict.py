@@ -22,3 +22,18 @@ def test_a_run_too_short_to_learn_says_not_learned(tmp_path, capsys):
     assert main(["run", "arm/circular", "--duration", "0.5", "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
     assert "verdict: not learned: along the run f̂ is within 10 % of f̂ ≡ 0" in out
+
+
+def test_compare_names_the_laws_that_learned_nothing_near_the_data():
+    from types import SimpleNamespace
+
+    from lbcl_mj.report.compare import _not_learned
+
+    runs = {"alg1": [{"f_band0": 0.10}], "alg2": [{"f_band0": 0.85}]}
+    tuned = {"alg1": [{"f_band0": 0.11}], "alg2": [{"f_band0": 0.70}]}
+    cmp = SimpleNamespace(runs=runs, tuned=tuned)
+    assert _not_learned(cmp, zero=0.918) == ["Algorithm 2 as published"]  # 0.85 ≥ 0.9 · 0.918
+    assert _not_learned(cmp, zero=0.5) == [
+        "Algorithm 2 as published",
+        "Algorithm 2 tuned",
+    ]

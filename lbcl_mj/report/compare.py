@@ -24,7 +24,7 @@ from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
 from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel
 from lbcl_mj.report.recording import levels_of, write_recording
-from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
+from lbcl_mj.report.warnings import NOT_LEARNED, comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
@@ -408,7 +408,14 @@ def summary(cmp: Comparison, out: str | Path) -> str:
             f" | over Ω {number(median([m['f_band_omega'] for m in ms]), '.3g')} |"
             for law, ms in cmp.runs.items()
         ]
-    lines += ["", f"f̂ ≡ 0 would score {number(zero, '.3g')} near the data."]
+    unlearned = _not_learned(cmp, zero)
+    verdict = (
+        f"; not learned there (within {100 * (1 - NOT_LEARNED):.0f} % of it, medians): "
+        + ", ".join(unlearned)
+        if unlearned
+        else ""
+    )
+    lines += ["", f"f̂ ≡ 0 would score {number(zero, '.3g')} near the data{verdict}."]
     rec = _recorded(cmp)
     if rec is not None:
         keys = TUNED_ROWS[:2]
@@ -429,6 +436,21 @@ def summary(cmp: Comparison, out: str | Path) -> str:
     lines += warned[:2] + ([f"… and {len(warned) - 2} more in the report."] * (len(warned) > 2))
     lines.append(f"The full report: {Path(out) / 'report.md'} (figures, results, recording).")
     return "\n".join(lines)
+
+
+def _not_learned(cmp: Comparison, zero: float) -> list[str]:
+    """The laws (as published, and tuned) whose median end-of-run error near the data is
+    within 10 % of f̂ ≡ 0's: a verdict, not a score."""
+    if not zero or zero != zero:
+        return []
+    out = []
+    groups = [("as published", cmp.runs), ("tuned", cmp.tuned or {})]
+    for words, runs in groups:
+        for law, ms in runs.items():
+            near = median([m["f_band0"] for m in ms]) if ms else float("nan")
+            if near == near and near >= NOT_LEARNED * zero:
+                out.append(f"{_label(law)} {words}")
+    return out
 
 
 def _tuned_lines(cmp: Comparison) -> list[str]:
