@@ -493,6 +493,10 @@ def cmd_adapt(args: argparse.Namespace) -> int:
     check_output_file(args.out, "--out")
     if args.scenario is not None:
         check_output_file(args.scenario, "--scenario")
+        if args.scenario.suffix != ".toml":  # before anything is written
+            from lbcl_mj.errors import ConfigError
+
+            raise ConfigError(f"--scenario {args.scenario}: a scenario file ends in .toml")
     result = adapt(
         args.model,
         args.out,
