@@ -171,6 +171,24 @@ class Comparison:
 
     study: _compare_study.Comparison
 
+    def __repr__(self) -> str:
+        """One line: the scenario, laws × seeds, and each law's median near-data error."""
+        st = self.study
+        near = ", ".join(
+            f"{law} {np.median([m['f_band0'] for m in ms]):.3g}" for law, ms in st.runs.items()
+        )
+        k = len(st.seeds)
+        return (
+            f"Comparison({st.scenario.name}: {len(st.laws)} laws × {k} seed{'s' * (k > 1)}; "
+            f"median error near the data [rad/s²]: {near})"
+        )
+
+    def _repr_html_(self) -> str:
+        """The headline metrics per law (medians over seeds) as an HTML table (notebooks)."""
+        keys = ("f_band0", "f_band_omega", "rms_f", "rms_e")
+        df = self.to_dataframe()[list(keys)].groupby(level="law", sort=False).median()
+        return f"<p>{self!r}</p>" + df.to_html(float_format=lambda v: f"{v:.4g}")
+
     @property
     def runs(self) -> dict[str, list[dict[str, Any]]]:
         """law → the metrics of every seed, in seed order."""
@@ -210,7 +228,7 @@ class Comparison:
 def compare(
     scenario: str | Path | Scenario,
     *,
-    seeds: Iterable[int] = (0,),
+    seeds: int | Iterable[int] = (0,),
     workers: int | None = None,
     changes: Mapping[str, Any] | None = None,
     laws: Iterable[str] | None = None,
@@ -218,12 +236,12 @@ def compare(
     dither_off: bool = False,
 ) -> Comparison:
     """Every law (and the baseline) × ``seeds`` on one scenario, the oracles, the comparator
-    and the fair variants — what ``lbcl-mj compare`` computes, in memory (``dither_off``:
-    ``--dither-off``)."""
+    and the fair variants — what ``lbcl-mj compare`` computes, in memory (``seeds``: an int K
+    means 0 … K − 1, as ``--seeds K``; ``dither_off``: ``--dither-off``)."""
     sc = load_scenario(scenario, changes)
     study = _compare_study.compare(
         scenario_file(sc),
-        list(seeds),
+        _seeds(seeds),
         workers,
         progress,
         laws=tuple(laws) if laws else None,
@@ -231,6 +249,20 @@ def compare(
         dither_off=dither_off,
     )
     return Comparison(study)
+
+
+def _seeds(seeds: int | Iterable[int]) -> list[int]:
+    """An int K means seeds 0 … K − 1, as the CLI's ``--seeds K``; else the seeds given."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int | Iterable):
+        raise ConfigError(f"seeds: expected an int K (seeds 0 … K − 1) or seeds, got {seeds!r}")
+    if isinstance(seeds, int):
+        if seeds < 1:
+            raise ConfigError(f"seeds: expected K ≥ 1, got {seeds}")
+        return list(range(seeds))
+    out = list(seeds)
+    if not out or not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in out):
+        raise ConfigError(f"seeds: expected integers ≥ 0, got {out!r}")
+    return out
 
 
 def adapt(
