@@ -37,3 +37,16 @@ def test_compare_names_the_laws_that_learned_nothing_near_the_data():
         "Algorithm 2 as published",
         "Algorithm 2 tuned",
     ]
+
+
+def test_progress_totals_stay_put_and_a_log_gets_one_line_per_job(tmp_path, capsys, monkeypatch):
+    import re
+
+    monkeypatch.setenv("LBCL_MJ_CACHE", str(tmp_path / "cache"))  # θ* not cached: fits follow
+    args = ["compare", "arm/circular", "--duration", "4", "--out", str(tmp_path / "c")]
+    assert main(args) == 0
+    err = capsys.readouterr().err  # not a terminal here: one line per job, no \r
+    assert "\r" not in err
+    totals = [int(n) for _, n in re.findall(r"^\[(\d+)/(\d+)\]", err, re.M)]
+    assert len(totals) >= 10 and len(set(totals)) == 1  # the oracle fits counted from the start
+    assert totals[0] == len(totals)

@@ -30,7 +30,8 @@ from lbcl_mj.scenario.budget import check_oracle_budget
 
 class Progress:
     """``[i/n] what … ETA 1 min 20 s`` on one stderr line, rewritten after every job (the ETA
-    from the mean time per job so far)."""
+    from the mean time per job so far) — or, when stderr is no terminal (a file, a pipe, CI),
+    one line per job, so a log reads as a list."""
 
     def __init__(self) -> None:
         self.t0: float | None = None
@@ -42,6 +43,9 @@ class Progress:
         left = (now - self.t0) / max(i - 1, 1) * (n - i) if i > 1 else None
         eta = f"  ETA {_duration(left)}" if left is not None and i < n else ""
         what = job if isinstance(job, str) else _job_words(job)
+        if not sys.stderr.isatty():
+            print(f"[{i}/{n}] {what}{eta}", file=sys.stderr, flush=True)
+            return
         print(f"\r[{i}/{n}] {what}{eta}    ", end="", file=sys.stderr, flush=True)
         if i == n:
             print(file=sys.stderr)

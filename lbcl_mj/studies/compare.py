@@ -102,8 +102,14 @@ def compare(
         with build(sc) as setup:
             plan = Plan(str(scenario), sc, list(seeds), laws, tuning, setup, dither_off)
             tasks = plan.first()
+            shown = None
+            if progress is not None:
+
+                def shown(i: int, n: int, job) -> None:  # the total as planned, not as queued
+                    progress(i, max(n, plan.expected()), job)
+
             with ph("runs", plan.words()):
-                results = run_jobs(tasks, workers, progress, plan.then, perform, meanwhile)
+                results = run_jobs(tasks, workers, shown, plan.then, perform, meanwhile)
             if plan.fits:
                 ph.note("runs", "θ* fitted and cached")
             if plan.judged:
@@ -232,6 +238,14 @@ class Plan:
             runs = sorted([*self.runs, *variants], key=_longest)
         self.order = [*runs, *([] if self.waiting else self._fits(None))]
         return self.order  # run_jobs appends the follow-ups to this very list
+
+    def expected(self) -> int:
+        """How many tasks this comparison will run as far as is known now: those submitted
+        and the oracle fits still to come (the dither-off pair counts once decided), so a
+        progress line's total does not grow as follow-ups arrive."""
+        to_fit = sum(r not in self.cached for r in REGIONS)
+        pending = to_fit - len(self.fits) if self.waiting else 0
+        return len(self.order) + pending
 
     def _fits(self, warm) -> list[OracleTask]:
         new = [
