@@ -50,3 +50,21 @@ def test_progress_totals_stay_put_and_a_log_gets_one_line_per_job(tmp_path, caps
     totals = [int(n) for _, n in re.findall(r"^\[(\d+)/(\d+)\]", err, re.M)]
     assert len(totals) >= 10 and len(set(totals)) == 1  # the oracle fits counted from the start
     assert totals[0] == len(totals)
+
+
+def test_compare_quiet_prints_the_headline_in_one_line():
+    from types import SimpleNamespace
+
+    from lbcl_mj.report.compare import headline
+
+    runs = {
+        "alg1": [{"f_band0": 0.10, "f_band0_zero": 0.9}],
+        "baseline": [{"f_band0": 0.4, "f_band0_zero": 0.9}],
+    }
+    tuned = {"alg1": [{"f_band0": 0.11}], "baseline": [{"f_band0": 0.38}]}
+    cmp = SimpleNamespace(scenario=SimpleNamespace(name="s"), runs=runs, tuned=tuned, seeds=[0])
+    line = headline(cmp)
+    assert "\n" not in line and "tuned" in line
+    assert "Algorithm 1 0.11" in line and "Baseline 0.38" in line and "f̂ ≡ 0 0.9" in line
+    untuned = headline(SimpleNamespace(scenario=cmp.scenario, runs=runs, tuned={}, seeds=[0, 1]))
+    assert "as published" in untuned and "Algorithm 1 0.1," in untuned and "2 seeds" in untuned

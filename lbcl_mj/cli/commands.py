@@ -296,6 +296,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
         from lbcl_mj.report.compare import summary
 
         print(summary(cmp, out), end="\n\n")
+    else:
+        from lbcl_mj.report.compare import headline
+
+        print(headline(cmp))
     print(
         f"wrote {out}/report.md, results.json, results.csv, {len(figures)} figures"
         + ("" if args.no_rrd else ", recording.rrd")

@@ -389,6 +389,23 @@ def _tuned_table(cmp: Comparison) -> list[str]:
     return out
 
 
+def headline(cmp: Comparison) -> str:
+    """One line (``compare -q``): each law's end-of-run error of f̂ near the data (median over
+    seeds; tuned where the comparison tuned), beside f̂ ≡ 0's."""
+    runs = cmp.tuned if cmp.tuned else cmp.runs
+    zero = median([m["f_band0_zero"] for ms in cmp.runs.values() for m in ms])
+    cells = ", ".join(
+        f"{_label(law)} {number(median([m['f_band0'] for m in ms]), '.3g')}"
+        for law, ms in runs.items()
+        if ms
+    )
+    which = "tuned" if cmp.tuned else "as published"
+    return (
+        f"{cmp.scenario.name}: error of f̂ near the data at T [rad/s²], {which}, median over "
+        f"{len(cmp.seeds)} seed{'s' * (len(cmp.seeds) > 1)}: {cells}; f̂ ≡ 0 {number(zero, '.3g')}"
+    )
+
+
 def summary(cmp: Comparison, out: str | Path) -> str:
     """What the console shows of a comparison (≤ 20 lines): what ran, each law's errors of f̂
     published → tuned, what f̂ ≡ 0 would score, the verdicts that void a number, and where
