@@ -68,3 +68,15 @@ def test_compare_quiet_prints_the_headline_in_one_line():
     assert "Algorithm 1 0.11" in line and "Baseline 0.38" in line and "f̂ ≡ 0 0.9" in line
     untuned = headline(SimpleNamespace(scenario=cmp.scenario, runs=runs, tuned={}, seeds=[0, 1]))
     assert "as published" in untuned and "Algorithm 1 0.1," in untuned and "2 seeds" in untuned
+
+
+def test_scenarios_lists_every_shipped_one_by_the_name_commands_take(capsys):
+    from lbcl_mj import shipped
+
+    assert main(["scenarios"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    listed = [line.split()[0] for line in lines[:-1]]
+    files = sorted(shipped.scenarios().rglob("*.toml"))
+    assert len(listed) == len(files) and lines[-1].startswith(f"{len(files)} scenarios")
+    assert all(shipped.scenario_path(name).is_file() for name in listed)
+    assert any(line.split()[:3] == ["arm/circular", "arm", "alg1"] for line in lines)

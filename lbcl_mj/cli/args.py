@@ -347,6 +347,13 @@ def _compile(sub) -> None:
     sub.add_parser("compile", help="compile the control step now (the first run would; once)")
 
 
+def _scenarios(sub) -> None:
+    sub.add_parser(
+        "scenarios",
+        help="list the shipped scenarios: the name to pass, its plant, law and description",
+    )
+
+
 class DefaultsFormatter(argparse.HelpFormatter):
     """Help with every option's default said (unless its text says it, or it has none)."""
 
@@ -368,6 +375,7 @@ EXAMPLES = {
     "check-truth": "lbcl-mj check-truth models/scene_puma3dof.xml --states 500",
     "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --scenario panda.toml",
     "compile": "lbcl-mj compile",
+    "scenarios": "lbcl-mj scenarios",
     "tune": "lbcl-mj tune arm/circular",
     **{name: cmd.example for name, cmd in STUDIES.items() if cmd.example},
 }
@@ -392,7 +400,7 @@ def parser() -> Parser:
         prog="lbcl-mj",
         description="Lyapunov-based concurrent-learning DNN control in "
         "MuJoCo: run, compare, reproduce, sweep, regress, "
-        f"check-truth, {', '.join(STUDIES)}, adapt, tune, compile",
+        f"check-truth, {', '.join(STUDIES)}, adapt, tune, compile, scenarios",
         epilog="`lbcl-mj COMMAND --help` for a command's options, defaults and an example; "
         "`python -m lbcl_mj` is the same command",
     )
@@ -405,5 +413,6 @@ def parser() -> Parser:
     _adapt(sub)
     _tune(sub)
     _compile(sub)
+    _scenarios(sub)
     _habits(sub)
     return p

@@ -617,6 +617,30 @@ print(seconds)
 """
 
 
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """Every shipped scenario: the name to pass (``arm/circular``), its plant kind and law, and
+    its description — read from the files (a file that does not load is listed with why)."""
+    import tomllib
+
+    root = shipped.scenarios()
+    rows = []
+    for path in sorted(root.rglob("*.toml")):
+        name = path.relative_to(root).with_suffix("").as_posix()
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+            kind = data.get("plant", {}).get("kind", "paper")
+            rows.append((name, kind, data.get("law", "alg1"), data.get("description", "")))
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            rows.append((name, "?", "?", f"does not read: {exc}"))
+    width = max(len(r[0]) for r in rows)
+    for name, kind, law, words in rows:
+        print(f"{name:<{width}}  {kind:<5}  {law:<8}  {words}")
+    if not args.quiet:
+        where = shipped.display(root)
+        print(f"{len(rows)} scenarios in {where}; run one: lbcl-mj run {rows[0][0]}")
+    return 0
+
+
 COMMANDS = {
     "run": cmd_run,
     "reproduce": cmd_reproduce,
@@ -628,4 +652,5 @@ COMMANDS = {
     "adapt": cmd_adapt,
     "tune": cmd_tune,
     "compile": cmd_compile,
+    "scenarios": cmd_scenarios,
 }
