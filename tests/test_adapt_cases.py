@@ -193,3 +193,18 @@ def test_copied_assets_make_the_output_stand_alone(tmp_path):
     m = mujoco.MjModel.from_xml_path(str(moved / "arm_adapted.xml"))
     assert m.nmesh == 1 and m.ntex == 1
     assert str(tmp_path) not in (moved / "arm_adapted.xml").read_text()
+
+
+def test_the_output_defaults_beside_the_name_and_never_overwrites_the_input(tmp_path, monkeypatch):
+    import shutil
+
+    from conftest import REPO
+
+    model = tmp_path / "servo_arm.xml"
+    shutil.copy(REPO / "tests" / "data" / "published" / "servo_arm.xml", model)
+    before = model.read_bytes()
+    monkeypatch.chdir(tmp_path)
+    assert main(["adapt", "servo_arm.xml"]) == 0
+    assert (tmp_path / "servo_arm_adapted.xml").is_file()
+    assert main(["adapt", "servo_arm.xml", "-o", "servo_arm.xml"]) == 2
+    assert model.read_bytes() == before

@@ -221,7 +221,9 @@ def _studies(sub) -> None:
     )
     w.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
     _executors(w, resumes=False)
-    w.add_argument("--out", type=Path, required=True, help="output folder (one file per run)")
+    w.add_argument(
+        "--out", type=Path, default=Path("out/sweep"), help="output folder (one file per run)"
+    )
     _scenario_options(w)
     g = sub.add_parser("regress", help="the regression setting of Sec. II: NLR laws, gradient")
     g.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
@@ -288,7 +290,12 @@ def _adapt(sub) -> None:
         "removed, contacts disabled, frictionloss → the Coulomb numerics, meshes by reference.",
     )
     a.add_argument("model", type=shipped.locate, help="the published MJCF")
-    a.add_argument("-o", "--out", type=Path, required=True, help="the adapted MJCF to write")
+    a.add_argument(
+        "-o",
+        "--out",
+        type=Path,
+        help="the adapted MJCF to write (default: MODEL's name + _adapted.xml, in this folder)",
+    )
     a.add_argument(
         "--joints",
         type=lambda t: [x for x in t.split(",") if x],

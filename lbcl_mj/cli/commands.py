@@ -498,6 +498,12 @@ def study_command(cmd):
 def cmd_adapt(args: argparse.Namespace) -> int:
     from lbcl_mj.api import adapt
 
+    if args.out is None:
+        args.out = Path(f"{Path(args.model).stem}_adapted.xml")
+    if Path(args.out).resolve() == Path(args.model).resolve():
+        from lbcl_mj.errors import ConfigError
+
+        raise ConfigError(f"--out {args.out} is the model itself: adapt never overwrites its input")
     check_output_file(args.out, "--out")
     if args.scenario is not None:
         check_output_file(args.scenario, "--scenario")
