@@ -168,21 +168,21 @@ def finish(setup: Setup, sim: Simulated) -> RunResult:
     )
 
 
-_warm = False  # whether this process has compiled (or loaded) the step already
+_warm: set[str] = set()  # the stack policies whose compiled code this process has loaded
 
 
 def warm_up(sc: Scenario) -> float:
     """One control step of ``sc`` in this process: compiles (or loads from numba's cache)
     everything a run runs compiled — one compile serves every scenario and law, and a maxmin
     stack adds its refresh — so that forked pool workers inherit it instead of each compiling
-    it. Returns its seconds (0 when this process has done it before)."""
-    global _warm
-    if _warm:
+    it. Returns its seconds (0 when this process has done it before for ``sc``'s stack
+    policy, the one choice that compiles code of its own)."""
+    if sc.stack.policy in _warm:
         return 0.0
     one = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=sc.sim.control_dt))
     t0 = time.perf_counter()
     run(one)
-    _warm = True
+    _warm.add(sc.stack.policy)
     return time.perf_counter() - t0
 
 

@@ -208,3 +208,20 @@ def test_the_output_defaults_beside_the_name_and_never_overwrites_the_input(tmp_
     assert (tmp_path / "servo_arm_adapted.xml").is_file()
     assert main(["adapt", "servo_arm.xml", "-o", "servo_arm.xml"]) == 2
     assert model.read_bytes() == before
+
+
+def test_an_included_file_is_never_overwritten(tmp_path, monkeypatch):
+    import shutil
+
+    from conftest import REPO
+
+    for name in ("scene_arm2dof.xml", "arm2dof.xml"):  # the scene includes the arm
+        shutil.copy(REPO / "models" / name, tmp_path / name)
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    before = (tmp_path / "arm2dof.xml").read_bytes()
+    monkeypatch.chdir(tmp_path)
+    for out in ("arm2dof.xml", "sub/../arm2dof.xml", "sub/../scene_arm2dof.xml"):
+        assert main(["adapt", "scene_arm2dof.xml", "-o", out]) == 2
+    assert (tmp_path / "arm2dof.xml").read_bytes() == before
+    assert main(["adapt", "scene_arm2dof.xml", "-o", "sub/arm_adapted.xml"]) == 0

@@ -95,6 +95,24 @@ def execution(workers: Workers) -> Execution:
     return workers if isinstance(workers, Execution) else Execution(workers=workers)
 
 
+def warm_up_variants(jobs: Sequence[Any], quiet: bool = False) -> None:
+    """Compile (or load) here, before a pool forks, every compiled variant the jobs will run —
+    one control step per distinct (scenario, changes) whose stack policy is not yet loaded
+    (``runs.warm_up``) — so that no worker compiles (a ``--set stack.policy=maxmin`` variant
+    included). ``quiet``: a scenario that does not load is left to fail in its own job."""
+    seen = set()
+    for job in jobs:
+        key = (job.scenario, tuple(getattr(job, "changes", ())))
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            warm_up(load_scenario(job.scenario, dict(key[1])))
+        except Exception:
+            if not quiet:
+                raise
+
+
 def run_jobs(
     jobs: Sequence[Any],
     workers: Workers = None,
@@ -152,7 +170,7 @@ def run_jobs(
     # cache); jobs that name no scenario compile nothing of ours
     pooled = ex.processes > 1 and len(todo) > 1
     if todo and hasattr(todo[0], "scenario") and (pooled or (ex.dask and ex.client is None)):
-        warm_up(load_scenario(todo[0].scenario))
+        warm_up_variants(todo)
     if not todo:
         if meanwhile is not None:
             meanwhile()

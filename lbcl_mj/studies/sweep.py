@@ -24,7 +24,6 @@ changes a number.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import sys
 import time
@@ -40,12 +39,11 @@ from lbcl_mj import shipped
 from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import write_json
 from lbcl_mj.laws import BASELINE, LAWS
-from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
 from lbcl_mj.scoring.metrics import improvement
 from lbcl_mj.studies.cluster import imap_dask
-from lbcl_mj.studies.jobs import Job, default_workers, run_job
+from lbcl_mj.studies.jobs import Job, default_workers, run_job, warm_up_variants
 from lbcl_mj.studies.paper import paper_reference
 from lbcl_mj.studies.pool import imap_unordered
 from lbcl_mj.studies.stats import describe
@@ -200,13 +198,6 @@ def _record(res: dict[str, Any], out: Path) -> SweepJob:
     return job
 
 
-def _warm_up(job: SweepJob) -> None:
-    """Compile here before the pool forks (runs.warm_up); a scenario that cannot run fails in
-    its own job, where the failure is recorded."""
-    with contextlib.suppress(Exception):
-        warm_up(load_scenario(job.scenario))
-
-
 def sweep(
     jobs: list[SweepJob],
     out: str | Path,
@@ -222,7 +213,9 @@ def sweep(
     counts = Counts(total=len(jobs), skipped=len(jobs) - len(todo))
     workers = default_workers() if workers is None else workers
     if not dask and workers > 1 and len(todo) > 1:
-        _warm_up(todo[0])
+        # every variant compiled before the pool forks; a scenario that cannot run fails in
+        # its own job, where the failure is recorded
+        warm_up_variants(todo, quiet=True)
     bar = progress(len(todo), counts.skipped) if progress and todo else None
     results = (
         (res for _, res in imap_dask(execute, todo, workers, dask, client))
