@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import tomllib
 from pathlib import Path
 
@@ -85,6 +86,11 @@ def setting(text: str) -> tuple[str, object]:
         raise argparse.ArgumentTypeError(
             f"expected KEY=VALUE with a dotted scenario key, e.g. sim.duration=20, got {text!r}"
         )
+    if not re.fullmatch(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*", key.strip()):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the key {key.strip()!r} is not a dotted scenario key (names joined by "
+            "dots, e.g. sim.duration or gains.gamma1)"
+        )
     try:
         parsed = tomllib.loads(f"v = {value.strip()}")["v"]
     except tomllib.TOMLDecodeError:
@@ -124,8 +130,12 @@ def _scenario_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--duration",
-        type=positive_float,
-        help="sim.duration [s] (the same as --set sim.duration=T)",
+        dest="changes",
+        metavar="T",
+        type=lambda text: ("sim.duration", positive_float(text)),
+        action="append",
+        default=argparse.SUPPRESS,
+        help="sim.duration [s] (the same as --set sim.duration=T: of the two, the later wins)",
     )
 
 

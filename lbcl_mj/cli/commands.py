@@ -77,10 +77,7 @@ def _quiet(args: argparse.Namespace):
 
 def _changes(args: argparse.Namespace) -> dict:
     """--set KEY=VALUE … and --duration T, as load_scenario's changes."""
-    changes = dict(getattr(args, "changes", None) or [])
-    if getattr(args, "duration", None) is not None:
-        changes["sim.duration"] = args.duration
-    return changes
+    return dict(getattr(args, "changes", None) or [])  # in command-line order: the later wins
 
 
 TRUTH_INVALID = 4

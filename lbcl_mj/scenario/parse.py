@@ -123,6 +123,10 @@ def _set_dotted(raw: dict[str, Any], key: str, value: Any) -> None:
         raw = raw.setdefault(sec, {})
         if not isinstance(raw, dict):
             raise ScenarioError("--set", key, f"{sec!r} is a value, not a section")
+    if isinstance(value, dict) and isinstance(raw.get(name), dict):
+        for k, v in value.items():  # a table merges into the section the file has
+            _set_dotted(raw[name], k, v)
+        return
     raw[name] = _thawed(value)
 
 
