@@ -29,6 +29,11 @@ class ScenarioError(ConfigError):
         super().__init__(f"{where}: {message}")
 
 
+class OutputError(LbclError):
+    """An output cannot be written (a full disk, no permission, a folder where a file goes):
+    the message names the path and the cause; nothing partial is left, an earlier file stays."""
+
+
 class ModelError(LbclError):
     """An MJCF model lacks something lbcl-mj needs (joints, actuators, parameters)."""
 

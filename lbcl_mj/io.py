@@ -19,7 +19,7 @@ from typing import IO, Any
 
 import numpy as np
 
-from lbcl_mj.errors import ConfigError
+from lbcl_mj.errors import ConfigError, OutputError
 
 _UMASK = os.umask(0)  # read the process umask (there is no getter) …
 os.umask(_UMASK)  # … and put it back
@@ -33,11 +33,16 @@ def _ancestor(path: Path) -> Path:
     return path
 
 
-def check_output_dir(path: str | Path, arg: str) -> Path:
-    """``path`` can be (or become) a folder we write into; one-line error naming ``arg``."""
+def check_output_dir(path: str | Path, arg: str, files: tuple[str, ...] = ()) -> Path:
+    """``path`` can be (or become) a folder we write into, and none of the ``files`` the
+    command will write in it is taken by a folder — checked before any work; one-line error
+    naming ``arg``."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"{arg} {path}: exists and is not a folder")
+    for name in files:
+        if (path / name).is_dir():
+            raise ConfigError(f"{arg} {path}: {name} there is a folder; the run writes a file")
     base = _ancestor(path)
     if not base.is_dir():
         raise ConfigError(f"{arg} {path}: {base} is a file, so no folder can be made there")
@@ -70,14 +75,19 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` on success."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=suffix or path.suffix, dir=path.parent
-    )
+    try:
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{path.name}.", suffix=suffix or path.suffix, dir=path.parent
+        )
+    except OSError as exc:
+        raise OutputError(f"{path}: not written ({exc.strerror or exc})") from None
     os.close(fd)
     os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
     try:
         yield Path(tmp)
         os.replace(tmp, path)
+    except OSError as exc:  # a full disk, no permission, a folder in the way: one line
+        raise OutputError(f"{path}: not written ({exc.strerror or exc})") from None
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -216,6 +216,9 @@ def run_record(
     }
 
 
+RUN_FILES = ("series.npz", "theta0.npy", "theta_final.npy", "results.json")  # write_run's
+
+
 def write_run(out: str | Path, record: dict[str, Any], result: RunResult, theta0: Array) -> None:
     """Write results.json, series.npz, theta0.npy and theta_final.npy into ``out``, atomically."""
     out = Path(out)

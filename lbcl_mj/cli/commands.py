@@ -150,7 +150,7 @@ def _flags(m: dict, allow_gap: bool = False) -> list[str]:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from lbcl_mj.runs import load_theta0, run, run_record, write_run
+    from lbcl_mj.runs import RUN_FILES, load_theta0, run, run_record, write_run
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.sim import build_network
 
@@ -162,7 +162,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         theta0 = load_theta0(args.theta0, build_network(sc, len(sc.initial.q)).rho)
         source, seed = str(args.theta0), None
     out = args.out or Path("out/runs") / f"{sc.name}_{law}_s{seed if seed is not None else 'file'}"
-    check_output_dir(out, "--out")
+    check_output_dir(out, "--out", RUN_FILES)
     if args.rrd:
         check_output_file(args.rrd, "--rrd")
     make_output_dir(out, "--out")  # every input checked: now create, before computing
