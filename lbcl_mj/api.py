@@ -18,6 +18,7 @@ and ``changes`` are dotted keys validated as if the file said them (``--set`` on
 from __future__ import annotations
 
 import json
+import zipfile
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,11 +45,41 @@ def load_scenario(
     """A validated scenario from a path or a shipped name; ``changes`` ({"section.key": value})
     as if the file said them. A :class:`Scenario` given with changes is loaded again from its
     file with its own changes and these."""
+    changes = _changes(changes)
     if isinstance(scenario, Scenario):
         if not changes:
             return scenario
         return _load(scenario_file(scenario), {**dict(scenario.changes), **changes})
+    if not isinstance(scenario, str | Path):
+        raise ConfigError(
+            f"scenario: expected a path, a shipped name or a Scenario, got {scenario!r}"
+        )
     return _load(scenario, changes)
+
+
+def _changes(changes: Any) -> dict[str, Any]:
+    """``changes`` as {"section.key": value}; one error naming the argument otherwise."""
+    if changes is None:
+        return {}
+    if not isinstance(changes, Mapping):
+        raise ConfigError(
+            f'changes: expected a mapping {{"section.key": value}}, got {type(changes).__name__}'
+        )
+    bad = [k for k in changes if not isinstance(k, str) or not k]
+    if bad:
+        raise ConfigError(
+            f'changes: keys are dotted scenario keys ("sim.duration"), got {bad[0]!r}'
+        )
+    return dict(changes)
+
+
+def _seed(seed: Any) -> int | None:
+    """A seed: None or an int ≥ 0; one error naming the argument otherwise."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ConfigError(f"seed: expected an integer ≥ 0, got {seed!r}")
+    return int(seed)
 
 
 def scenario_file(sc: Scenario) -> Path:
@@ -138,7 +169,7 @@ def run(
     array of length ρ or a ``.npy`` file). Bit for bit the CLI's ``run``."""
     sc = load_scenario(scenario, changes)
     law = law or sc.law
-    seed = sc.seed if seed is None else seed
+    seed = sc.seed if _seed(seed) is None else int(seed)
     given = theta0 is not None
     source = f"uniform, seed {seed}"
     if isinstance(theta0, str | Path):
@@ -148,6 +179,9 @@ def run(
         theta0 = load_theta0(theta0, build_network(sc, len(sc.initial.q)).rho)
     elif theta0 is not None:
         source = "given"
+        theta0 = np.asarray(theta0)
+        if theta0.dtype.kind not in "fiu" or not np.all(np.isfinite(theta0)):
+            raise ConfigError("theta0: expected finite real numbers (no NaN or inf)")
     result, theta0 = _run(sc, law, seed, theta0)
     return Run(
         scenario=sc,
@@ -308,7 +342,11 @@ def load(out: str | Path) -> Run | Folder:
         raise ConfigError(f"{out}: not a folder")
     results = out / "results.json"
     if results.is_file() and (out / "series.npz").is_file():
-        return _load_run(out, json.loads(results.read_text(encoding="utf-8")))
+        try:
+            record = json.loads(results.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ConfigError(f"{results}: not a readable results.json ({exc})") from None
+        return _load_run(out, record)
     files = sorted(out.glob("*.json"))
     if not files:
         raise ConfigError(f"{out}: no results here (expected the files an lbcl-mj command writes)")
@@ -329,8 +367,14 @@ RECORD_KEYS = ("law", "seed", "theta0", "scenario", "scenario_dir", "environment
 
 
 def _load_run(out: Path, record: dict[str, Any]) -> Run:
-    with np.load(out / "series.npz") as z:
-        series = {k: z[k] for k in z.files}
+    try:
+        with np.load(out / "series.npz") as z:
+            series = {k: z[k] for k in z.files}
+        theta0, theta_final = np.load(out / "theta0.npy"), np.load(out / "theta_final.npy")
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise ConfigError(
+            f"{out}: a run's files do not read ({type(exc).__name__}: {exc})"
+        ) from None
     metrics = {k: v for k, v in record.items() if k not in RECORD_KEYS}
     return Run(
         scenario=scenario_from_dict(record["scenario"], record.get("scenario_dir", str(out))),
@@ -338,8 +382,8 @@ def _load_run(out: Path, record: dict[str, Any]) -> Run:
         seed=record["seed"],
         metrics=metrics,
         series=series,
-        theta0=np.load(out / "theta0.npy"),
-        theta_final=np.load(out / "theta_final.npy"),
+        theta0=theta0,
+        theta_final=theta_final,
         diverged=bool(metrics.get("diverged")),
         reason=metrics.get("divergence_reason"),
         interrupted=bool(metrics.get("interrupted")),
