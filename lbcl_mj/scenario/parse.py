@@ -228,24 +228,44 @@ NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")  # a file-name-safe word, 
 
 def _check_events(sc: Scenario, path: str) -> None:
     """The events' times inside the run, a disturbance's profile complete."""
-    ev, T = sc.events, sc.sim.duration
-    if ev.payload_mass > 0 and not ev.payload_time < T:
+    ev, T, dt = sc.events, sc.sim.duration, sc.sim.control_dt
+    last = T - dt  # [s] the last control step: an event after it would never happen
+    if ev.payload_mass > 0 and not ev.payload_time <= last + 1e-12:
         raise ScenarioError(
-            path, "events.payload_time", f"{ev.payload_time:g} s is not inside the run ({T:g} s)"
+            path,
+            "events.payload_time",
+            f"{ev.payload_time:g} s is after the run's last control step ({last:g} s of "
+            f"{T:g} s): the payload would never be added",
         )
     if ev.disturbance == "none":
+        if ev.disturbance_torque is not None:
+            raise ScenarioError(
+                path,
+                "events.disturbance_torque",
+                'does nothing with events.disturbance = "none": choose "step" or "sine", or '
+                "drop the amplitude",
+            )
         return
+    nyquist = 0.5 / dt  # [Hz]
+    if ev.disturbance == "sine" and not ev.disturbance_hz < nyquist:
+        raise ScenarioError(
+            path,
+            "events.disturbance_hz",
+            f"{ev.disturbance_hz:g} Hz is not below the control rate's Nyquist frequency "
+            f"({nyquist:g} Hz): the torque, held for each control step, would alias or vanish",
+        )
     if ev.disturbance_torque is None:
         raise ScenarioError(
             path,
             "events.disturbance_torque",
             f"disturbance = {ev.disturbance!r} needs its amplitude, one value per joint [N m]",
         )
-    if not ev.disturbance_start < T:
+    if not ev.disturbance_start <= last + 1e-12:
         raise ScenarioError(
             path,
             "events.disturbance_start",
-            f"{ev.disturbance_start:g} s is not inside the run ({T:g} s)",
+            f"{ev.disturbance_start:g} s is after the run's last control step ({last:g} s of "
+            f"{T:g} s): the disturbance would never act",
         )
     stop = ev.disturbance_stop
     if stop is not None and not stop > ev.disturbance_start:
@@ -288,6 +308,20 @@ def _check_consistency(sc: Scenario, path: str) -> None:
             path, "gains.Gamma0", "must lie strictly between Gamma_lambda_min and Gamma_lambda_max"
         )
     sense = sc.sensing
+    if sense.cutoff_hz > 0 and not sense.filter_order:  # a setting that would do nothing
+        raise ScenarioError(
+            path,
+            "sensing.cutoff_hz",
+            f"{sense.cutoff_hz:g} Hz does nothing with sensing.filter_order = 0 (no filter): "
+            "set a filter order of 1 or 2, or drop the cut-off",
+        )
+    if sense.velocity_noise > 0 and sense.velocity == "difference":
+        raise ScenarioError(
+            path,
+            "sensing.velocity_noise",
+            'does nothing with sensing.velocity = "difference" (q̇ is then differenced from the '
+            'measured q): give sensing.position_noise instead, or measure q̇ ("exact")',
+        )
     if sense.filter_order and not 0 < sense.cutoff_hz < 0.5 / sc.sim.control_dt:
         raise ScenarioError(
             path,
