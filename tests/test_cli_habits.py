@@ -42,7 +42,8 @@ def test_every_command_has_an_example_and_says_its_defaults():
 
 def test_set_and_duration_change_the_scenario_as_the_file_would(tmp_path, capsys):
     out = tmp_path / "r"
-    sets = ["sim.duration=1.5", "stack.policy=maxmin", "events.disturbance_torque=[0.1, 0.2]"]
+    sets = ["sim.duration=1.5", "stack.policy=maxmin", "events.disturbance=step"]
+    sets += ["events.disturbance_torque=[0.1, 0.2]"]  # a list value, where it acts
     code = main(["run", "arm/circular", *(f"--set={s}" for s in sets), "--out", str(out), "-q"])
     assert code == 0
     data = json.loads((out / "results.json").read_text())
