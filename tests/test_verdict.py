@@ -80,3 +80,11 @@ def test_scenarios_lists_every_shipped_one_by_the_name_commands_take(capsys):
     assert len(listed) == len(files) and lines[-1].startswith(f"{len(files)} scenarios")
     assert all(shipped.scenario_path(name).is_file() for name in listed)
     assert any(line.split()[:3] == ["arm/circular", "arm", "alg1"] for line in lines)
+
+
+def test_compare_takes_laws_and_adds_the_baseline(tmp_path, capsys):
+    args = ["compare", "arm/circular", "--laws", "alg1", "--duration", "2", "-q"]
+    assert main([*args, "--out", str(tmp_path / "c")]) == 0
+    line = capsys.readouterr().out.splitlines()[0]
+    assert "Algorithm 1" in line and "Baseline" in line and "Algorithm 2" not in line
+    assert main(["compare", "arm/circular", "--laws", "nope", "--out", str(tmp_path / "d")]) == 2

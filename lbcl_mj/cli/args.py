@@ -209,6 +209,12 @@ def _studies(sub) -> None:
                 help="keep this comparison (≥ 5 seeds) as the scenario's record, "
                 "NAME.record.json beside its file: a one-seed compare shows its intervals",
             )
+            p.add_argument(
+                "--laws",
+                type=law_list,
+                help="only these laws, comma-separated (the baseline is always added: every "
+                "improvement is against it; default: every law the plant allows)",
+            )
             _scenario_options(p)
         else:
             p.add_argument(

@@ -266,6 +266,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
             )
         if changes:
             raise ConfigError("--record keeps the scenario file's record: not with --set")
+        if args.laws:
+            raise ConfigError("--record keeps every law's record: not with --laws")
     out = Path(args.out or Path("out/compare") / sc.name)
     with _executing(args, out) as ex:
         _notes(sc, args)
@@ -276,6 +278,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             ex,
             _quiet(args),
             phases,
+            laws=tuple(args.laws) if args.laws else None,
             changes=changes,
             meanwhile=_report_modules,
             dither_off=args.dither_off,
