@@ -97,22 +97,27 @@ def test_forcerange_is_before_the_gear_and_a_negative_gear_is_taken(tmp_path):
 OBJ = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
 
 
-def test_asset_files_load_from_the_outputs_folder_with_no_machine_path(tmp_path):
+def _textured_arm(folder, assets: str):
+    """A two-link arm in ``folder/arm.xml`` with a mesh and a texture file in ``folder/assets``
+    (its meshdir and texturedir)."""
     import matplotlib.image
 
-    assets = tmp_path / "robot" / "assets"
-    assets.mkdir(parents=True)
-    (assets / "tip.obj").write_text(OBJ)
-    matplotlib.image.imsave(assets / "skin.png", np.ones((4, 4, 3)))
+    (folder / assets).mkdir(parents=True)
+    (folder / assets / "tip.obj").write_text(OBJ)
+    matplotlib.image.imsave(folder / assets / "skin.png", np.ones((4, 4, 3)))
     links = _link("b1", "j1", _link("b2", "j2", '<geom type="mesh" mesh="tip" material="m"/>'))
     xml = (
-        '<mujoco><compiler angle="radian" meshdir="assets" texturedir="assets"/><asset>'
+        f'<mujoco><compiler angle="radian" meshdir="{assets}" texturedir="{assets}"/><asset>'
         '<mesh name="tip" file="tip.obj"/><texture name="t" type="2d" file="skin.png"/>'
         f'<material name="m" texture="t"/></asset><worldbody>{links}</worldbody><actuator>'
         '<motor joint="j1" ctrlrange="-9 9"/><motor joint="j2" ctrlrange="-9 9"/>'
         "</actuator></mujoco>"
     )
-    path = _write(tmp_path / "robot", "arm.xml", xml)
+    return _write(folder, "arm.xml", xml)
+
+
+def test_asset_files_load_from_the_outputs_folder_with_no_machine_path(tmp_path):
+    path = _textured_arm(tmp_path / "robot", "assets")
     out = tmp_path / "elsewhere" / "deep" / "arm_adapted.xml"
     assert main(["adapt", str(path), "-o", str(out)]) == 0
     written = out.read_text()
@@ -168,21 +173,7 @@ def test_a_light_on_a_removed_body_goes_with_it(tmp_path):
 def test_copied_assets_make_the_output_stand_alone(tmp_path):
     import shutil
 
-    import matplotlib.image
-
-    assets = tmp_path / "robot" / "meshes"
-    assets.mkdir(parents=True)
-    (assets / "tip.obj").write_text(OBJ)
-    matplotlib.image.imsave(assets / "skin.png", np.ones((4, 4, 3)))
-    links = _link("b1", "j1", _link("b2", "j2", '<geom type="mesh" mesh="tip" material="m"/>'))
-    xml = (
-        '<mujoco><compiler angle="radian" meshdir="meshes" texturedir="meshes"/><asset>'
-        '<mesh name="tip" file="tip.obj"/><texture name="t" type="2d" file="skin.png"/>'
-        f'<material name="m" texture="t"/></asset><worldbody>{links}</worldbody><actuator>'
-        '<motor joint="j1" ctrlrange="-9 9"/><motor joint="j2" ctrlrange="-9 9"/>'
-        "</actuator></mujoco>"
-    )
-    path = _write(tmp_path / "robot", "arm.xml", xml)
+    path = _textured_arm(tmp_path / "robot", "meshes")
     out = tmp_path / "out" / "arm_adapted.xml"
     assert main(["adapt", str(path), "-o", str(out), "--copy-assets"]) == 0
     assert (tmp_path / "out" / "assets" / "tip.obj").is_file()

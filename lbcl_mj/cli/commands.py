@@ -495,31 +495,14 @@ def study_command(cmd):
     return command
 
 
-def _model_files(model: Path) -> list[Path]:
-    """The model file and every file its ``<include>`` elements name, recursively (MuJoCo
-    reads an include relative to the main file's folder), resolved; the model first."""
-    import xml.etree.ElementTree as ET
-
-    base, out, todo = model.resolve().parent, [model.resolve()], [model.resolve()]
-    while todo:
-        try:
-            tree = ET.parse(todo.pop())
-        except (OSError, ET.ParseError):  # adapt itself says why it cannot read it
-            continue
-        for inc in tree.iter("include"):
-            path = (base / inc.get("file", "")).resolve()
-            if path not in out:
-                out.append(path)
-                todo.append(path)
-    return out
-
-
 def cmd_adapt(args: argparse.Namespace) -> int:
     from lbcl_mj.api import adapt
 
     if args.out is None:
         args.out = Path(f"{Path(args.model).stem}_adapted.xml")
-    inputs = _model_files(Path(args.model))
+    from lbcl_mj.plant.mjcf import included_files
+
+    inputs = included_files(Path(args.model))
     if Path(args.out).resolve() in inputs:
         from lbcl_mj.errors import ConfigError
 

@@ -32,22 +32,35 @@ RK4_LIMIT = 2.78  # [-] RK4's stability limit on the negative real axis: h·|λ|
 EXPLICIT_LIMIT = 2.0  # [-] explicit Euler's: h·|λ| < 2 (damping integrated explicitly)
 
 
+def _damping_mode(model: mujoco.MjModel) -> str:
+    """How the physics step integrates joint damping: "implicit" (implicitfast, implicit),
+    "eulerdamp" (Euler, implicitly), "explicit" (Euler with eulerdamp disabled) or "rk4"."""
+    I = mujoco.mjtIntegrator  # noqa: E741
+    if model.opt.integrator in (I.mjINT_IMPLICITFAST, I.mjINT_IMPLICIT):
+        return "implicit"
+    if model.opt.integrator == I.mjINT_RK4:
+        return "rk4"
+    off = model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
+    return "explicit" if off else "eulerdamp"
+
+
+def _stable_step(limit: float, h: float, ratio: float) -> float:
+    """[s] the step 20 % inside a stability limit on damping·dt/λmin(M), from its value at h."""
+    return 0.8 * limit * h / ratio
+
+
 def gap_cause(model: mujoco.MjModel, q: Array) -> str:
     """The cause of an integration gap at state q, and the fix that works for the integrator in
     use, in one sentence: under implicit damping the damping's share r = damping·dt/λmin(M);
     RK4 is stable for r below :data:`RK4_LIMIT` (so the step it needs is dt·RK4_LIMIT/r, with
     a margin), Euler without eulerdamp below :data:`EXPLICIT_LIMIT` — advice that would make
     the run diverge is not given."""
-    I = mujoco.mjtIntegrator  # noqa: E741
-    implicit = model.opt.integrator in (I.mjINT_IMPLICITFAST, I.mjINT_IMPLICIT)
-    eulerdamp = model.opt.integrator == I.mjINT_EULER and not (
-        model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
-    )
-    h = model.opt.timestep
+    mode, h = _damping_mode(model), model.opt.timestep
+    implicit, eulerdamp = mode == "implicit", mode == "eulerdamp"
     keep = " (the truth is kept for the continuous dynamics ẍ = f + u)"
     if (implicit or eulerdamp) and np.any(model.dof_damping > 0):
         ratio = damping_ratio(model, q)
-        rk4_dt = 0.8 * RK4_LIMIT * h / ratio  # [s] 20 % inside RK4's stability limit
+        rk4_dt = _stable_step(RK4_LIMIT, h, ratio)
         fixes = ["a smaller sim.physics_dt"]
         if rk4_dt >= h:
             fixes.append('sim.integrator = "RK4" at this step')
@@ -78,19 +91,13 @@ def early_divergence(model: mujoco.MjModel, q: Array) -> str:
     """Why a run that diverged within its first :data:`EARLY` control steps did, when the
     damping's share r = damping·dt/λmin(M) at its start says the physics step is unstable —
     RK4 beyond r ≈ 2.78, Euler without eulerdamp beyond 2 — and the fix; "" otherwise."""
-    if not np.any(model.dof_damping > 0):
+    limit = {"rk4": RK4_LIMIT, "explicit": EXPLICIT_LIMIT}.get(_damping_mode(model))
+    if limit is None or not np.any(model.dof_damping > 0):
         return ""
-    I = mujoco.mjtIntegrator  # noqa: E741
     ratio, h = damping_ratio(model, q), model.opt.timestep
-    explicit = model.opt.integrator == I.mjINT_EULER and bool(
-        model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
-    )
-    limit = (
-        RK4_LIMIT if model.opt.integrator == I.mjINT_RK4 else EXPLICIT_LIMIT if explicit else None
-    )
-    if limit is None or ratio < limit:
+    if ratio < limit:
         return ""
-    stable = 0.8 * limit * h / ratio  # [s] 20 % inside the limit
+    stable = _stable_step(limit, h, ratio)
     return (
         f"; the physics step is unstable for this arm: damping·dt / λmin(M) = {ratio:.3g} at "
         f"the start (dt = {h:g} s), above {limit} — fix: sim.physics_dt ≤ {stable:.2g} s, or "

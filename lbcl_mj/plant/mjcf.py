@@ -36,6 +36,24 @@ def flatten(path: Path) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def included_files(path: Path) -> list[Path]:
+    """The model file and every file its ``<include>`` elements name, recursively (resolved
+    from the main file's folder, as :func:`_inline` and MuJoCo do), resolved paths, the model
+    first; a file that does not read contributes nothing (its reader says why)."""
+    folder, out, todo = path.resolve().parent, [path.resolve()], [path.resolve()]
+    while todo:
+        try:
+            tree = ET.parse(todo.pop())
+        except (ET.ParseError, OSError):
+            continue
+        for inc in tree.iter("include"):
+            name = (folder / inc.get("file", "")).resolve()
+            if name not in out:
+                out.append(name)
+                todo.append(name)
+    return out
+
+
 def _inline(elem: ET.Element, folder: Path) -> None:
     for child in list(elem):
         if child.tag != "include":
