@@ -46,3 +46,28 @@ def test_a_change_across_the_dither_does_not():
     assert "not rerun" in plan.judged and plan.dither_off == []
     plan, new = _then_baselines(across, dither_off=True)  # --dither-off: the comparators too
     assert {(j.law, j.seed) for j in plan.dither_off} == {("rbf_cl", s) for s in SEEDS}
+
+
+def test_with_a_tuning_a_comparator_runs_at_its_tuned_gains_only():
+    """RBF-CL (not the DNN: no published gains) has one run per seed, at its tuned Γ(0); the
+    paper's laws run as published and, where the tuning moved them, tuned."""
+    from lbcl_mj.studies.tune import from_scenario
+
+    sc = load_scenario(SCENARIO)
+    laws = ("alg1", BASELINE, "rbf_cl")
+    tuning = from_scenario(sc, laws)
+    assert tuning is not None and tuning.scale["rbf_cl"] != 1.0
+    with build(sc) as setup:
+        plan = Plan(SCENARIO, sc, SEEDS, laws, tuning, setup, dither_off=True)
+    assert plan.tuned_only == ("rbf_cl",)
+    rbf = [j for j in plan.runs if j.law == "rbf_cl"]
+    assert len(rbf) == len(SEEDS) and all(j.changes == tuning.changes("rbf_cl") for j in rbf)
+    assert {j.law for j in plan.tuned} <= {"alg1", BASELINE}
+    assert all(j.changes == plan.base for j in plan.runs if j.law != "rbf_cl")
+    off = [j for j in plan.dither_off if j.law == "rbf_cl"]
+    assert off and all(j.changes == (*tuning.changes("rbf_cl"), ("gains.gamma3", 0.0)) for j in off)
+    every = [*plan.runs, *plan.tuned]
+    metrics = {j: {"metrics": {"law": j.law, "seed": j.seed, "c": j.changes}} for j in every}
+    published = {law: [metrics[j]["metrics"] for j in plan.runs if j.law == law] for law in laws}
+    tuned = plan.tuned_metrics(metrics, published)
+    assert tuned["rbf_cl"] == published["rbf_cl"]  # its one run is its tuned row

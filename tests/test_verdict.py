@@ -31,12 +31,16 @@ def test_compare_names_the_laws_that_learned_nothing_near_the_data():
 
     runs = {"alg1": [{"f_band0": 0.10}], "alg2": [{"f_band0": 0.85}]}
     tuned = {"alg1": [{"f_band0": 0.11}], "alg2": [{"f_band0": 0.70}]}
-    cmp = SimpleNamespace(runs=runs, tuned=tuned)
+    cmp = SimpleNamespace(runs=runs, tuned=tuned, tuned_only=())
     assert _not_learned(cmp, zero=0.918) == ["Algorithm 2 as published"]  # 0.85 ≥ 0.9 · 0.918
     assert _not_learned(cmp, zero=0.5) == [
         "Algorithm 2 as published",
         "Algorithm 2 tuned",
     ]
+    # a comparator that runs tuned only has one run: it is named once, as tuned
+    runs["rbf_cl"] = tuned["rbf_cl"] = [{"f_band0": 0.88}]
+    cmp = SimpleNamespace(runs=runs, tuned=tuned, tuned_only=("rbf_cl",))
+    assert _not_learned(cmp, zero=0.918) == ["Algorithm 2 as published", "RBF-CL tuned"]
 
 
 def test_progress_totals_stay_put_and_a_log_gets_one_line_per_job(tmp_path, capsys, monkeypatch):

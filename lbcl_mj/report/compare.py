@@ -381,8 +381,8 @@ def _tuned_table(cmp: Comparison) -> list[str]:
         c = tu["scale"][law]
         edge = " (grid edge)" if c in (min(tu["grid"]), max(tu["grid"])) else ""
         cells = [
-            f"{number(median([m[k] for m in runs[law]]), '.3g')} → "
-            f"{number(median([m[k] for m in tuned[law]]), '.3g')}"
+            ("—" if law in cmp.tuned_only else number(median([m[k] for m in runs[law]]), ".3g"))
+            + f" → {number(median([m[k] for m in tuned[law]]), '.3g')}"
             for k, _ in TUNED_ROWS
         ]
         out.append(f"| {_label(law)} | {c:g}{edge} | " + " | ".join(cells) + " |")
@@ -414,8 +414,7 @@ def summary(cmp: Comparison, out: str | Path) -> str:
     zero = median([m["f_band0_zero"] for ms in cmp.runs.values() for m in ms])
     lines = [
         f"{sc.name}: {len(cmp.laws)} laws × {k} seed{'s' * (k > 1)}, {sc.sim.duration:g} s "
-        f"each{', each as published and tuned' if cmp.tuned else ''} "
-        f"(medians over seeds; errors of f̂ [rad/s²], published → tuned):",
+        f"each{_both_ways(cmp)} (medians over seeds; errors of f̂ [rad/s²], published → tuned):",
     ]
     if cmp.tuned and cmp.tuning is not None:
         lines += _tuned_table(cmp)
@@ -464,10 +463,35 @@ def _not_learned(cmp: Comparison, zero: float) -> list[str]:
     groups = [("as published", cmp.runs), ("tuned", cmp.tuned or {})]
     for words, runs in groups:
         for law, ms in runs.items():
+            if words == "as published" and law in cmp.tuned_only:
+                continue  # its one run is its tuned one
             near = median([m["f_band0"] for m in ms]) if ms else float("nan")
             if near == near and near >= NOT_LEARNED * zero:
                 out.append(f"{_label(law)} {words}")
     return out
+
+
+def _both_ways(cmp: Comparison) -> str:
+    """How the summary's laws ran: as published and tuned, a comparator tuned only."""
+    if not cmp.tuned:
+        return ""
+    if not cmp.tuned_only:
+        return ", each as published and tuned"
+    return ", as published and tuned (—: a comparator, tuned only)"
+
+
+def _tuned_only_lines(cmp: Comparison) -> list[str]:
+    """The sentence saying which comparators run at their tuned gains throughout."""
+    if not cmp.tuned_only or cmp.tuning is None:
+        return []
+    which = ", ".join(f"{_label(law)} (c = {cmp.tuning['scale'][law]:g})" for law in cmp.tuned_only)
+    return [
+        "",
+        f"{which} run at their tuned Γ(0) = c·Gamma0 everywhere in this report, figures and "
+        "recording included: the paper chose its gains for the DNN, so a comparator has no "
+        "published ones (the tuning protocol: the section on each law tuned).",
+        "",
+    ]
 
 
 def _tuned_lines(cmp: Comparison) -> list[str]:
@@ -489,7 +513,12 @@ def _tuned_lines(cmp: Comparison) -> list[str]:
         f"{number(max(tu['grid']), '.3g')} in half-decade steps, tuning seeds "
         f"{', '.join(map(str, tu['seeds']))}, criterion {tu['criterion']}); from {where}. The "
         "feedback gains stay the scenario's. Errors of f̂ [rad/s²], published → tuned, median "
-        "over seeds.",
+        "over seeds"
+        + (
+            "; — where a comparator has no published gains (it runs tuned only)."
+            if cmp.tuned_only
+            else "."
+        ),
         "",
         *_tuned_table(cmp),
     ]
@@ -875,6 +904,7 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         f"at every step: {verdict} the tolerance.",
         "",
         table(runs),
+        *_tuned_only_lines(cmp),
         *_one_seed(sc, seeds),
         "Diverged runs: "
         + ", ".join(f"{law} {_count(ms, 'diverged')}" for law, ms in runs.items()),

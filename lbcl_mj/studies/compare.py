@@ -3,7 +3,9 @@ per seed, each also tuned (its Γ(0) scale chosen by the tuning protocol, studie
 the oracles θ* and θ*_traj beside them, and the rigid-body comparator on an arm — the runs,
 the fair-comparison variants, the comparator and the oracle fits on one pool, each started as
 soon as what it needs is in (:class:`Plan`). The tuning comes from the scenario's [tuned]
-section or the cache; a scenario with neither is tuned first, once (then cached).
+section or the cache; a scenario with neither is tuned first, once (then cached). The
+comparators whose model is not the DNN (RBF-CL, the composite on the true regressor) have no
+published gains — the paper chose its gains for the DNN — and run at their tuned gains only.
 
 Returns a :class:`Comparison` — numbers only; ``report/compare.py`` writes it (report.md,
 results.json/csv, figures, recording). The laws are the registered ones
@@ -56,6 +58,8 @@ class Comparison:
     fair: dict[str, dict[str, list[dict[str, Any]]]]  # variant → law → metrics per seed
     dither_alignment: list[float]  # per seed: the baseline's Δθ̂ against the dither's 1_ρ
     tuned: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # law → per seed
+    # the comparators run at their tuned gains only (runs[law] is tuned[law]: Plan)
+    tuned_only: tuple[str, ...] = ()
     tuning: dict[str, Any] | None = None  # the tuning used (studies/tune.Tuning.to_dict)
     record: dict[str, Any] = field(default_factory=dict)  # the scenario's (studies/record.py)
     code: str = ""  # the hash of the code that made the runs (studies/store.code_hash)
@@ -143,6 +147,7 @@ def compare(
         fair=fair,
         dither_alignment=plan.alignment,
         tuned=tuned_runs,
+        tuned_only=plan.tuned_only,
         tuning=None if tuning is None else tuning.to_dict(),
         record=read_record(sc, None if tuning is None else dict(tuning.scale), code),
         code=code,
@@ -167,7 +172,10 @@ class Plan:
     the tuning chose; a law whose tuned scale is the published one reuses its published run)
     and, with ``dither_off``, every comparator (a law not of the paper's three) with the dither
     off (γ3 = 0) — whether the paper's dither helps a linear model is a study's result
-    (excitation-study, 20 seeds), not the main job's.
+    (excitation-study, 20 seeds), not the main job's. With a tuning, a comparator whose model
+    is not the DNN (:func:`_unpublished`) runs at its tuned gains only: its one run per seed
+    is both its row and its tuned row (``tuned_only``), and its dither-off variant is tuned
+    too.
     Then, as results come in: once every baseline run is in, its weight change's alignment
     with the dither's direction (:func:`dither_alignment`) — above :data:`ALIGNED` (median
     over seeds) the baseline may mostly drift along the dither, and Algorithm 1 and the
@@ -189,6 +197,9 @@ class Plan:
         self.scenario, self.sc, self.seeds, self.base = scenario, sc, seeds, sc.changes
         self.setup = setup
         self.order: list = []  # the tasks in the order submitted (first, then follow-ups)
+        self.tuning = tuning
+        # a model other than the DNN has no published gains: it runs at its tuned ones only
+        self.tuned_only = tuple(law for law in laws if tuning is not None and _unpublished(law))
         rigid = get_kind(sc.plant.kind).rigid_body
         self.runs = [
             Job(
@@ -196,28 +207,31 @@ class Plan:
                 law,
                 s,
                 keep_series=(s == seeds[0]),
-                changes=self.base,
+                changes=self._gains(law),
                 comparator=rigid and law == "alg1" and s == seeds[0],
             )
             for s in seeds
             for law in laws
         ]
         self.published = set(self.runs)
-        off = (*self.base, ("gains.gamma3", 0.0))
         others = [law for law in laws if not get_law(law).paper] if dither_off else []
-        self.dither_off = [Job(scenario, law, s, changes=off) for s in seeds for law in others]
+        self.dither_off = [
+            Job(scenario, law, s, changes=(*self._gains(law), ("gains.gamma3", 0.0)))
+            for s in seeds
+            for law in others
+        ]
         # run only when the baseline's alignment asks for them (then)
         pair = [law for law in ("alg1", BASELINE) if law in laws]
+        off = (*self.base, ("gains.gamma3", 0.0))
         self.judging = [Job(scenario, law, s, changes=off) for s in seeds for law in pair]
         self.finals: dict[int, Array] = {}  # seed → the baseline's θ̂(T)
         self.alignment: list[float] = []
         self.judged = ""  # what the alignment decided, in words (once every baseline run is in)
-        self.tuning = tuning
         self.tuned = [
             Job(scenario, law, s, changes=(*self.base, *tuning.changes(law)))
             for s in seeds
             for law in laws
-            if tuning is not None and tuning.scale[law] != 1.0
+            if tuning is not None and tuning.scale[law] != 1.0 and law not in self.tuned_only
         ]
         self.cached = {r: fit for r in REGIONS if (fit := cached_oracle(sc, r)) is not None}
         self.waiting = (
@@ -226,6 +240,13 @@ class Plan:
             else {}
         )
         self.fits: list[OracleTask] = []
+
+    def _gains(self, law: str) -> tuple[tuple[str, Any], ...]:
+        """The changes of ``law``'s main run: the scenario's, at the tuned Γ(0) for a law
+        that runs tuned only."""
+        if law in self.tuned_only:
+            return (*self.base, *self.tuning.changes(law))
+        return self.base
 
     def first(self) -> list:
         """The tasks that need nothing, the longest first so that the pool's last jobs are
@@ -325,6 +346,13 @@ class Plan:
             f"{len(todo)} oracle fit{'s' * (len(todo) != 1)}" if todo else "θ* from the cache"
         )
         return ", ".join(parts)
+
+
+def _unpublished(law: str) -> bool:
+    """Whether ``law`` adapts a model other than the DNN (RBF-CL, the composite on the true
+    regressor): the paper's gains were chosen for the DNN, so such a comparator has no
+    published gains, and a comparison with a tuning runs it at its tuned gains only."""
+    return get_law(law).model != "dnn"
 
 
 def _longest(job: Job) -> int:

@@ -50,7 +50,10 @@ def make_record(cmp, code: str) -> dict[str, Any]:
         "code": code,
         "seeds": list(cmp.seeds),
         "laws": {
-            law: {"published": keep(cmp.runs[law]), "tuned": keep(cmp.tuned[law])}
+            law: {
+                "published": None if law in cmp.tuned_only else keep(cmp.runs[law]),
+                "tuned": keep(cmp.tuned[law]),
+            }
             for law in cmp.laws
         },
     }
