@@ -23,6 +23,20 @@ def test_criterion_is_the_near_data_error_relative_to_zero_and_infinite_when_not
     assert tu.criterion({**m, "diverged": True}) == math.inf
     assert tu.criterion({**m, "truth_valid": False}) == math.inf
     assert tu.criterion({**m, "f_band0": float("nan")}) == math.inf
+    # f̂ blew up on the way: RMS ‖f − f̂‖ along the run above 10× f̂ ≡ 0's (the arm circle's
+    # composite at c = 316: 99.5 against 1.11), however well the run ends
+    along = {**m, "rms_f_reference": 1.11}
+    assert tu.criterion({**along, "rms_f": 99.5}) == math.inf
+    assert tu.criterion({**along, "rms_f": float("nan")}) == math.inf
+    assert tu.criterion({**along, "rms_f": 11.0}) == pytest.approx(0.25)  # below 10×: scored
+
+
+def test_a_gain_is_eligible_only_when_every_tuning_seed_scores():
+    assert tu.grid_score([0.2, 0.4, 0.3]) == pytest.approx(0.3)
+    assert tu.grid_score([0.2, math.inf, 0.3]) == math.inf  # a median would hide it
+    grid = (0.1, 1.0, 10.0)
+    scores = [tu.grid_score(v) for v in ([0.5, 0.5, 0.5], [0.4, 0.4, 0.4], [0.1, math.inf, 0.1])]
+    assert tu.choose(scores, grid) == 1
 
 
 def test_the_least_median_wins_and_a_tie_goes_to_the_published_gain():
@@ -51,8 +65,8 @@ def test_a_scan_chooses_each_laws_least_median_of_its_own_runs(tmp_path):
     tuning = tu.tune(path, ("alg1", "baseline"), workers=1, seeds=seeds, grid=grid)
     assert tuning.grid == grid and tuning.seeds == seeds and tuning.laws == ("alg1", "baseline")
     for law in tuning.laws:
-        medians = [float(np.median(v)) for v in tuning.per_seed[law]]
-        assert tuning.scale[law] == grid[int(np.argmin(medians))]
+        scores = [tu.grid_score(v) for v in tuning.per_seed[law]]
+        assert tuning.scale[law] == grid[int(np.argmin(scores))]
     c = tuning.scale["alg1"]
     again = run(load_scenario(path, {"gains.Gamma0": c}), "alg1", 1001)[0].metrics
     assert tuning.per_seed["alg1"][grid.index(c)][1] == tu.criterion(again)  # bit for bit

@@ -14,8 +14,12 @@ Protocol (version :data:`PROTOCOL`), the same for every law and comparator:
 - **Criterion** (:data:`CRITERION`): the end-of-run near-data error — the mean ‖f − Φ(·, θ̂(T))‖
   over the banded test points within the first band of the run's own visited states
   (``f_band0``, identify/bands.py), relative to f̂ ≡ 0's there (``f_band0_zero``) — median
-  over the tuning seeds; a run that diverged, or whose truth check failed, scores +∞. The
-  least median wins; a tie goes to the c nearest the published c = 1 (in log scale).
+  over the tuning seeds. A run scores +∞ when it diverged, when its truth check failed, or
+  when its f̂ blew up on the way (:data:`BLOWN`: RMS ‖f − f̂‖ along the run above 10× f̂ ≡ 0's,
+  the rule that flags the RLS comparator as diverged): a gain that ends well after a transient
+  of |f̂| ≫ |f| is not one a user would choose. A grid point is eligible only when every
+  tuning seed scores; the least median of the eligible wins; a tie goes to the c nearest the
+  published c = 1 (in log scale).
 - A choice on the grid's edge is reported as such (the optimum may lie beyond it).
 
 The result is cached per scenario like θ* (``$LBCL_MJ_CACHE/tuning/<key>.json``, the key the
@@ -46,23 +50,38 @@ from lbcl_mj.sim import applicable_laws
 from lbcl_mj.studies.jobs import Job, Workers, run_jobs
 from lbcl_mj.studies.oracle import cache_root
 
-PROTOCOL = 1
+PROTOCOL = 2  # 2: the blow-up rule (BLOWN) and every tuning seed must score
 GRID = tuple(float(f"{10 ** (k / 2):.3g}") for k in range(-2, 6))  # c: 0.1, 0.316, …, 316
 SEEDS = (1000, 1001, 1002)  # tuning seeds; reports use 0–999
-CRITERION = "f_band0 / f_band0_zero at T (median over the tuning seeds)"
+CRITERION = (
+    "f_band0 / f_band0_zero at T (median over the tuning seeds; a gain whose run diverged or "
+    "blew up along the run on any of them is not eligible)"
+)
 KEY = "gains.Gamma0"  # the one gain the protocol tunes (Γ(0) = c·Gamma0·I)
+BLOWN = 10.0  # RMS ‖f − f̂‖ along the run / f̂ ≡ 0's above which f̂ blew up on the way
 
 
 def criterion(metrics: Mapping[str, Any]) -> float:
     """A run's score: its end-of-run near-data error relative to f̂ ≡ 0's (+∞ when it
-    diverged or its truth check failed: not a score)."""
+    diverged, its truth check failed or its f̂ blew up along the run: not a score)."""
     if metrics.get("diverged") or not metrics.get("truth_valid", True):
+        return math.inf
+    along, reference = metrics.get("rms_f"), metrics.get("rms_f_reference")
+    if along is not None and reference and not along <= BLOWN * reference:  # NaN too
         return math.inf
     zero = metrics.get("f_band0_zero")
     value = metrics.get("f_band0")
     if value is None or not zero or not math.isfinite(value):
         return math.inf
     return float(value) / float(zero)
+
+
+def grid_score(per_seed: Sequence[float]) -> float:
+    """A grid point's score: the median criterion over the tuning seeds, +∞ unless every
+    seed scores (one seed's blow-up makes the gain ineligible)."""
+    if not all(math.isfinite(v) for v in per_seed):
+        return math.inf
+    return float(np.median(per_seed))
 
 
 def choose(scores: Sequence[float], grid: Sequence[float] = GRID) -> int:
@@ -86,8 +105,8 @@ class Tuning:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def scores(self, law: str) -> list[float]:
-        """The median criterion per grid point."""
-        return [float(np.median(v)) for v in self.per_seed[law]]
+        """The score per grid point (:func:`grid_score`)."""
+        return [grid_score(v) for v in self.per_seed[law]]
 
     def on_edge(self, law: str) -> bool:
         """Whether the choice is the grid's first or last point (its optimum may lie past)."""
@@ -210,8 +229,7 @@ def gather(
     }
     scale = {}
     for law in laws:
-        medians = [float(np.median(v)) for v in per_seed[law]]
-        scale[law] = grid[choose(medians, grid)]
+        scale[law] = grid[choose([grid_score(v) for v in per_seed[law]], grid)]
     return Tuning(
         laws=tuple(laws),
         grid=tuple(grid),
