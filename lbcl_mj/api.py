@@ -363,7 +363,7 @@ def load(out: str | Path) -> Run | Folder:
     )
 
 
-RECORD_KEYS = ("law", "seed", "theta0", "scenario", "scenario_dir", "environment")
+RECORD_KEYS = ("verdict", "law", "seed", "theta0", "scenario", "scenario_dir", "environment")
 
 
 def _load_run(out: Path, record: dict[str, Any]) -> Run:

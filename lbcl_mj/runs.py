@@ -27,6 +27,7 @@ from lbcl_mj.scoring.metrics import (
     validity_metrics,
 )
 from lbcl_mj.scoring.truth import prepare_scoring, score
+from lbcl_mj.scoring.verdict import verdict
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
 from lbcl_mj.sim.events import event_time
 from lbcl_mj.version import __version__
@@ -204,9 +205,11 @@ def environment() -> dict[str, str]:
 def run_record(
     sc: Scenario, law: str, seed: int | None, result: RunResult, theta0_source: str
 ) -> dict[str, Any]:
-    """The content of ``results.json``: metrics, how the run ended, and the resolved scenario."""
+    """The content of ``results.json``: metrics, how the run ended, what its score means
+    (``verdict``, scoring/verdict.py) and the resolved scenario."""
     return {
         **result.metrics,
+        "verdict": verdict(result.metrics),
         "law": law,
         "seed": seed,
         "theta0": theta0_source,

@@ -52,6 +52,24 @@ def test_a_one_seed_comparison_shows_the_record_with_its_intervals(recorded, tmp
     assert "The scenario's record" not in report_text(many)
 
 
+def test_the_report_opens_with_its_answer_and_verdicts(recorded):
+    """report.md's summary comes before the first table: each law's lowest error near the
+    data and over Ω, the interval the seeds give (the record's for one seed, its own for
+    many) and the verdicts."""
+    _path, many, _written, one = recorded
+    for cmp, trust in ((one, "Over the scenario's record, 5 seeds"), (many, "Over these 5 seeds")):
+        md = report_text(cmp)
+        summary_part = md.split("## Summary")[1].split("## The runs")[0]
+        assert md.index("## Summary") < md.index("| parameter |")
+        assert "**Near the data**" in summary_part and "**Over Ω**" in summary_part
+        assert trust in summary_part and "Algorithm 1 tuned is better than" in summary_part
+        assert " to " in summary_part.split(trust)[1]  # an interval
+        verdicts = summary_part.split("Verdicts: ")[1]
+        assert "not learned near the data" in verdicts and "the integration rule" in verdicts
+        # 2 s runs: the stack starts at t_Δ = 3 s, so the laws are within 10 % of f̂ ≡ 0
+        assert "Algorithm 1" in verdicts.split(";")[0]
+
+
 def test_a_record_of_another_scenario_or_code_is_marked_or_not_shown(recorded):
     path, many, written, _one = recorded
     (path.parent / "other").mkdir()

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from lbcl_mj.cli import main
-from lbcl_mj.report.warnings import verdict
+from lbcl_mj.scoring.verdict import verdict
 
 GOOD = {"diverged": False, "truth_valid": True, "tracking_failed": False, "rel_f": 0.32}
 
@@ -22,6 +22,13 @@ def test_a_run_too_short_to_learn_says_not_learned(tmp_path, capsys):
     assert main(["run", "arm/circular", "--duration", "0.5", "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
     assert "verdict: not learned: along the run f̂ is within 10 % of f̂ ≡ 0" in out
+    import json
+
+    saved = json.loads((tmp_path / "o" / "results.json").read_text())
+    assert saved["verdict"] == verdict(saved) and saved["verdict"].startswith("not learned")
+    from lbcl_mj import api
+
+    assert "verdict" not in api.load(tmp_path / "o").metrics  # a word, not a metric
 
 
 def test_compare_names_the_laws_that_learned_nothing_near_the_data():

@@ -24,8 +24,9 @@ from lbcl_mj import shipped
 from lbcl_mj.cli.studies import STUDIES
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
 from lbcl_mj.report.cells import number
-from lbcl_mj.report.warnings import invalid_truth, verdict, worse_than_zero
+from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
 from lbcl_mj.scenario.budget import check_oracle_budget
+from lbcl_mj.scoring.verdict import verdict
 
 
 class Progress:

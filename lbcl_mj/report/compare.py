@@ -24,8 +24,9 @@ from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
 from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel
 from lbcl_mj.report.recording import levels_of, write_recording
-from lbcl_mj.report.warnings import NOT_LEARNED, comparator_divergence, worse_than_zero
+from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
+from lbcl_mj.scoring.verdict import NOT_LEARNED
 from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
 from lbcl_mj.studies.record import MIN_SEEDS
@@ -480,6 +481,104 @@ def _both_ways(cmp: Comparison) -> str:
     return ", as published and tuned (—: a comparator, tuned only)"
 
 
+def _summary_lines(cmp: Comparison) -> list[str]:
+    """The report's opening: what ran, the answer in three sentences (near the data, over Ω,
+    and how far one seed can be trusted — the scenario's record, or this comparison's own
+    seeds) and the verdicts that void a number. The laws as the headline reads them: tuned
+    where the comparison tuned."""
+    runs, k = (cmp.tuned or cmp.runs), len(cmp.seeds)
+    which = "tuned" if cmp.tuned else "as published"
+
+    def med(law: str, key: str) -> float:
+        return median([m[key] for m in runs[law]])
+
+    def lowest(key: str) -> str:
+        return min(runs, key=lambda law: med(law, key))
+
+    zero = median([m["f_band0_zero"] for ms in cmp.runs.values() for m in ms])
+    near, wide = lowest("f_band0"), lowest("f_band_omega")
+
+    def others(key: str, best: str) -> str:
+        shown = [law for law in ("alg1", BASELINE) if law in runs and law != best]
+        return "; ".join(f"{_label(law)} {number(med(law, key), '.3g')}" for law in shown)
+
+    seeds = f"{k} seed{'s' * (k > 1)}"
+    lines = [
+        "## Summary",
+        "",
+        f"{len(cmp.laws)} laws × {seeds}, {cmp.scenario.sim.duration:g} s each; errors of f̂ "
+        f"[rad/s²] at the end of the run, {which}, median over seeds"
+        + (" (a comparator: tuned only)" if cmp.tuned_only else "")
+        + ".",
+        "",
+        f"- **Near the data** (within 0.1 half-widths of the visited states): "
+        f"{_label(near)} ends lowest, {number(med(near, 'f_band0'), '.3g')}"
+        + (f"; {others('f_band0', near)}" if others("f_band0", near) else "")
+        + f"; f̂ ≡ 0 would score {number(zero, '.3g')}.",
+        f"- **Over Ω**: {_label(wide)} ends lowest, {number(med(wide, 'f_band_omega'), '.3g')}"
+        + (f"; {others('f_band_omega', wide)}" if others("f_band_omega", wide) else "")
+        + ".",
+        "- **{}**{}".format(*_trust_sentence(cmp)),
+        "",
+        f"Verdicts: {_verdicts(cmp, zero)}.",
+        "",
+    ]
+    return lines
+
+
+def _trust_sentence(cmp: Comparison) -> tuple[str, str]:
+    """How far the seeds carry Algorithm 1's lead over the tuned baseline — the record's
+    interval, this comparison's own (several seeds), or the one-seed caveat — as (its lead
+    words, the rest)."""
+    rec = _recorded(cmp)
+    if rec is not None:
+        tuned, k = {law: v["tuned"] for law, v in rec["laws"].items()}, len(rec["seeds"])
+        where = f"the scenario's record, {k} seeds"
+    elif len(cmp.seeds) > 1 and cmp.tuned:
+        tuned, k, where = cmp.tuned, len(cmp.seeds), f"these {len(cmp.seeds)} seeds"
+    else:
+        return "One seed", ": θ̂(0) moves these numbers; `--seeds 10` gives intervals."
+    if "alg1" not in tuned or BASELINE not in tuned:
+        return f"Over {where}", ": no Algorithm 1 or baseline to compare."
+    parts = []
+    for key, words in (("f_band0", "near the data"), ("f_band_omega", "over Ω")):
+        g = paired_improvement(
+            [m[key] for m in tuned["alg1"]],
+            [m[key] for m in tuned[BASELINE]],
+            np.random.default_rng(0),
+        )
+        parts.append(
+            f"{percent(g['median'])} ({percent(g['lo'], 0)} to {percent(g['hi'], 0)}) {words}"
+        )
+    return (
+        f"Over {where}",
+        f", Algorithm 1 tuned is better than the tuned baseline by {' and '.join(parts)} "
+        "(median and bootstrap 95 % interval, paired by seed).",
+    )
+
+
+def _verdicts(cmp: Comparison, zero: float) -> str:
+    """The verdicts in one sentence: laws that learned nothing near the data, failed tracking,
+    divergence, the integration rule."""
+    unlearned = _not_learned(cmp, zero)
+    every = {law: [*cmp.runs[law], *(cmp.tuned or {}).get(law, [])] for law in cmp.runs}
+    failed = [law for law, ms in every.items() if any(m.get("tracking_failed") for m in ms)]
+    diverged = [law for law, ms in every.items() if any(m.get("diverged") for m in ms)]
+    broken = [
+        law for law, ms in every.items() if any(m.get("integration_valid") is False for m in ms)
+    ]
+    return "; ".join(
+        [
+            "not learned near the data (within 10 % of f̂ ≡ 0): "
+            + (", ".join(unlearned) if unlearned else "none"),
+            "tracking failed: " + (", ".join(map(_label, failed)) if failed else "none"),
+            "diverged: " + (", ".join(map(_label, diverged)) if diverged else "none"),
+            "the integration rule "
+            + (f"BROKEN in {', '.join(map(_label, broken))}" if broken else "held"),
+        ]
+    )
+
+
 def _tuned_only_lines(cmp: Comparison) -> list[str]:
     """The sentence saying which comparators run at their tuned gains throughout."""
     if not cmp.tuned_only or cmp.tuning is None:
@@ -895,6 +994,9 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         'has no stack). "f̂ ≡ 0 would score" is RMS ‖f‖ along each law\'s own trajectory, so '
         "it differs a little between laws whose runs differ; off the trajectory it is the mean "
         "‖f‖ over X_OT, the same for every law (after a payload: the loaded arm's f).",
+        "",
+        *_summary_lines(cmp),
+        "## The runs",
         "",
         *parameters(sc, next(m["rho"] for ms in runs.values() for m in ms)),
         sensing_words(sc) + " " + actuation_words(sc) + " " + events_words(sc),
