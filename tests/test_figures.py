@@ -154,3 +154,32 @@ def test_undefined_cells_read_na(x):
 def test_zero_has_no_sign():
     assert percent(-0.0001) == "0.0 %" and number(-1e-9, ".3f") == "0.000"
     assert percent(-0.012) == "-1.2 %" and number(0.5) == "0.5"
+
+
+def test_band_errors_draw_each_band_over_its_own_distances_with_both_oracles():
+    """Unequal bands at their positions, not joined; f̂ ≡ 0, θ* and θ*_traj drawn; the legend
+    beside the axes, over no segment."""
+    from lbcl_mj.report.figures import band_figure
+
+    edges = [0.1, 0.3, 0.6]
+    band = {f"f_band{i}": 0.1 * (i + 1) for i in range(4)}
+    runs = {
+        law: [{**band, **{f"f_band{i}_zero": 1.0 for i in range(4)}}]
+        for law in ("alg1", "baseline")
+    }
+    oracle_band = {f"oracle_band{i}": 0.05 * (i + 1) for i in range(4)}
+    oracle = {
+        "per_law": {"alg1": {"band_edges": edges, **oracle_band}},
+        "trajectory": {"per_law": {"alg1": {f"oracle_band{i}": 0.02 for i in range(4)}}},
+    }
+    fig = band_figure(runs, oracle, "test")
+    ax = fig.axes[0]
+    segs = ax.collections  # one LineCollection of 4 segments per law, f̂ ≡ 0, θ*, θ*_traj
+    assert len(segs) == 2 + 3
+    spans = [tuple(round(float(x), 6) for x in (s[0][0], s[1][0])) for s in segs[0].get_segments()]
+    assert spans == [(0.0, 0.1), (0.1, 0.3), (0.3, 0.6), (0.6, 0.9)]
+    assert all(len(line.get_xdata()) == 4 and line.get_linestyle() == "None" for line in ax.lines)
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("theta^*_{traj}" in t for t in legend) and any("theta^*$" in t for t in legend)
+    assert ax.get_legend().get_bbox_to_anchor().x0 > ax.bbox.x1 - 1  # outside the axes
+    plt.close(fig)

@@ -100,3 +100,44 @@ def test_record_needs_seeds_and_is_refused_before_any_run(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["compare", str(path), "--seeds", "2", "--record", "--out", str(out)]) != 0
     assert "--seeds 5 or more" in capsys.readouterr().err and not out.exists()
+
+
+def test_a_one_seed_sign_the_record_contradicts_is_marked(recorded):
+    """An improvement over the baseline whose sign the record's seeds reverse gets a † and the
+    record's median beneath the table; without a record, no mark."""
+    import copy
+
+    from lbcl_mj.report.compare import table
+    from lbcl_mj.scoring.metrics import improvement
+
+    _path, _many, _written, one = recorded
+    rec = copy.deepcopy(one.record["record"])
+    mine = improvement(one.runs["alg1"][0]["rms_f"], one.runs["baseline"][0]["rms_f"])
+    assert abs(mine) > 1e-3
+    laws = rec["laws"]
+    for m, b in zip(laws["alg1"]["published"], laws["baseline"]["published"], strict=True):
+        m["rms_f"] = b["rms_f"] * (1.5 if mine > 0 else 0.5)  # the record: the other sign
+    md = table(one.runs, rec)
+    row = md.split("| RMS ‖f − f̂‖ along the run [rad/s²] |")[1].splitlines()[1]
+    assert row.split("|")[2].strip().endswith("†")  # Algorithm 1's cell
+    note = md.split("† The scenario's record gives the opposite sign")[1]
+    assert "Algorithm 1, RMS ‖f − f̂‖ along the run: " in note and "over 5 seeds" in note
+    assert "†" not in table(one.runs)
+
+
+def test_figures_have_captions_and_a_late_drift_is_said(recorded):
+    from pathlib import Path
+
+    from lbcl_mj.report.compare import CAPTIONS, _drift_lines
+
+    _path, _many, _written, one = recorded
+    md = report_text(one, [Path("band_errors.png"), Path("input.png")])
+    assert f"![band_errors](band_errors.png)\n\n*{CAPTIONS['band_errors']}*" in md
+    assert f"*{CAPTIONS['input']}*" in md
+    runs = {
+        "alg1": [{"f_offtraj_min": 0.518, "f_offtraj_min_t": 31.7, "f_offtraj_final": 0.608}],
+        "baseline": [{"f_offtraj_min": 0.9, "f_offtraj_min_t": 99.0, "f_offtraj_final": 0.91}],
+    }
+    text = " ".join(_drift_lines(runs))
+    assert "Algorithm 1 0.518 at 31.7 s → 0.608 at T" in text and "Baseline" not in text
+    assert _drift_lines({"baseline": runs["baseline"]}) == []

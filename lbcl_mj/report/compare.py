@@ -26,6 +26,7 @@ from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parall
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
+from lbcl_mj.scoring.metrics import improvement
 from lbcl_mj.scoring.verdict import NOT_LEARNED
 from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
@@ -43,6 +44,8 @@ from lbcl_mj.studies.stats import (
 # off-trajectory error of the figures; its rows are its RMS over time (D6), min and final.
 ROWS = (
     ("rms_e", "RMS ‖e‖ [rad]", True),
+    ("rms_e_settled", "RMS ‖e‖ after the start's transient (t ≥ 5 s) [rad]", True),
+    ("rms_e_late", "RMS ‖e‖, second half of the run [rad]", True),
     ("rms_u", "RMS ‖u‖ [rad/s²]", True),
     ("rms_tau", "RMS ‖τ‖ [N m]", True),
     ("rms_f", "RMS ‖f − f̂‖ along the run [rad/s²]", True),
@@ -82,12 +85,14 @@ def _label(law: str) -> str:
 SAME = 5e-4  # |improvement| below this for every law: "no difference", no row
 
 
-def table(runs: dict[str, list[dict[str, Any]]]) -> str:
+def table(runs: dict[str, list[dict[str, Any]]], record: dict[str, Any] | None = None) -> str:
     """Markdown table in the paper's layout: metric rows, law columns; "n/a" where a law does
-    not have the quantity (the baseline's stack), "–" for the baseline's own improvement."""
+    not have the quantity (the baseline's stack), "–" for the baseline's own improvement.
+    ``record``: the scenario's multi-seed record (studies/record.py) — an improvement whose
+    sign its seeds contradict is marked †, with the record's median beneath the table."""
     laws = list(runs)
     out = ["| | " + " | ".join(_label(law) for law in laws) + " |", "|---" * (len(laws) + 1) + "|"]
-    level = []
+    level, contradicted = [], []
     for metric, label, with_imp in ROWS:
         stats = law_stats(runs, metric)
         out.append(f"| {label} | " + " | ".join(_fmt(stats[law][0]) for law in laws) + " |")
@@ -95,7 +100,21 @@ def table(runs: dict[str, list[dict[str, Any]]]) -> str:
         if with_imp and imps and all(abs(i.median) < SAME for i in imps):
             level.append(label.split(" [")[0])
         elif with_imp:
-            cells = ["–" if stats[law][1] is None else _fmt(stats[law][1], True) for law in laws]
+            cells = []
+            for law in laws:
+                imp = stats[law][1]
+                if imp is None:
+                    cells.append("–")
+                    continue
+                other = _record_improvement(record, law, metric)
+                flip = other is not None and min(abs(other), abs(imp.median)) >= SAME
+                flip = flip and (other > 0) != (imp.median > 0)
+                if flip:
+                    contradicted.append(
+                        f"{_label(law)}, {label.split(' [')[0]}: {percent(other)} over "
+                        f"{len(record['seeds'])} seeds"
+                    )
+                cells.append(_fmt(imp, True) + (" †" if flip else ""))
             out.append("| % improvement over baseline | " + " | ".join(cells) + " |")
     if level:
         out += [
@@ -104,7 +123,25 @@ def table(runs: dict[str, list[dict[str, Any]]]) -> str:
             + ", ".join(level)
             + " (no law differs from it at this precision).",
         ]
+    if contradicted:
+        out += [
+            "",
+            "† The scenario's record gives the opposite sign (median over its seeds, as "
+            "published): " + "; ".join(contradicted) + ". One seed's sign is not the answer.",
+        ]
     return "\n".join(out) + "\n"
+
+
+def _record_improvement(record: dict[str, Any] | None, law: str, metric: str) -> float | None:
+    """The record's median paired improvement of ``law`` over the baseline on ``metric``, as
+    published (None when the record does not have it)."""
+    laws = (record or {}).get("laws", {})
+    mine, base = laws.get(law, {}).get("published"), laws.get(BASELINE, {}).get("published")
+    if not mine or not base or metric not in mine[0]:
+        return None
+    return float(
+        np.median([improvement(m[metric], b[metric]) for m, b in zip(mine, base, strict=True)])
+    )
 
 
 def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
@@ -479,6 +516,55 @@ def _both_ways(cmp: Comparison) -> str:
     if not cmp.tuned_only:
         return ", each as published and tuned"
     return ", as published and tuned (—: a comparator, tuned only)"
+
+
+CAPTIONS = {  # what to look at in each of the comparison's figures (report.md, report.html)
+    "tracking_error": "Tracking error per joint. The first second is the start's transient "
+    "from x(0) off the reference; what tells the laws apart is the level after it (the table's "
+    "rows after 5 s and over the second half).",
+    "input": "The control u and the motor torque τ: the baseline's per joint, and each law's "
+    "distance from it, ‖u − u_baseline‖ — how differently the laws drive the same arm.",
+    "f_vs_fhat": "The true f (Pinocchio) against each law's f̂ along the run, per joint: f̂ "
+    "should follow f once the stack fills (t ≥ t_Δ).",
+    "function_error": "‖f − f̂‖ along the trajectory (top) and e_OT(t), the mean error at the "
+    "fixed test points of Ω (bottom), with f̂ ≡ 0's level: a law below it has learned "
+    "something there.",
+    "theta_norm": "‖θ̂‖ per layer: the projection keeps it within θ̄; a steady drift is the "
+    "dither or the leakage, not learning.",
+    "excitation": "λmin of the stack's ΣΦ′ᵀΦ′ against λ_e (the FE condition) and Γ's "
+    "eigenvalue range within its bounds: whether the data excite every weight.",
+    "band_errors": "The end-of-run error of f̂ by distance from the visited states: near the "
+    "data (left) is where a law can have learned f; far from it every law tends to f̂ ≡ 0's "
+    "level. θ* and θ*_traj are the best fits of the network on Ω and on the curve.",
+}
+
+
+def _drift_lines(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """The laws whose off-trajectory error e_OT(t) ends more than 5 % above its best, said
+    (the table's min and final rows, first seed)."""
+    out = []
+    for law, ms in runs.items():
+        m = ms[0]
+        best, last, when = (
+            m.get("f_offtraj_min"),
+            m.get("f_offtraj_final"),
+            m.get("f_offtraj_min_t"),
+        )
+        if best and last and when is not None and last > DRIFT * best:
+            out.append(
+                f"{_label(law)} {number(best, '.3g')} at {when:.1f} s → {number(last, '.3g')} at T"
+            )
+    if not out:
+        return []
+    return [
+        "Off the trajectory the error drifts up after its best (e_OT(t), first seed): "
+        + "; ".join(out)
+        + " — what the law learned early is partly unlearned by the end.",
+        "",
+    ]
+
+
+DRIFT = 1.05  # e_OT(T) / min e_OT above which the report says the error drifted up
 
 
 def _summary_lines(cmp: Comparison) -> list[str]:
@@ -1005,8 +1091,9 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         f"{number(residual, '.3g')} rad/s²; the truth rule, residual ≤ {tol:g} · max(1, |q̈|) "
         f"at every step: {verdict} the tolerance.",
         "",
-        table(runs),
+        table(runs, _recorded(cmp)),
         *_tuned_only_lines(cmp),
+        *_drift_lines(runs),
         *_one_seed(sc, seeds),
         "Diverged runs: "
         + ", ".join(f"{law} {_count(ms, 'diverged')}" for law, ms in runs.items()),
@@ -1023,7 +1110,11 @@ def _report(cmp: Comparison, figures: list[Path], record: bool) -> str:
         *_fair_lines(cmp),
     ]
     if figures:
-        lines += [f"## Figures (seed {seeds[0]})", "", *[f"![{p.stem}]({p.name})" for p in figures]]
+        lines += [f"## Figures (seed {seeds[0]})", ""]
+        for p in figures:
+            lines += [f"![{p.stem}]({p.name})", ""]
+            if p.stem in CAPTIONS:
+                lines += [f"*{CAPTIONS[p.stem]}*", ""]
     if record:
         lines += ["", "Recording: `recording.rrd` (open with `rerun recording.rrd`)."]
     return "\n".join(lines) + "\n"

@@ -344,39 +344,56 @@ def in_parallel(
 
 
 def band_figure(runs: dict[str, list[dict]], oracle: dict, title: str) -> plt.Figure:
-    """Error against distance from the data (identify/bands.py): one line per law (median over
-    seeds of the mean ‖f − f̂‖ per band at the end of the run), f̂ ≡ 0 dashed, θ* dotted."""
+    """Error against distance from the data (identify/bands.py), each band drawn over its own
+    range of distances (unequal bands, not joined: a band is a mean over its points): one
+    segment per law (median over seeds of the mean ‖f − f̂‖ at the end of the run), f̂ ≡ 0
+    dashed, the oracles θ* (Ω) and θ*_traj (the curve) in colours of their own; the legend
+    beside the axes."""
+    from matplotlib.lines import Line2D
+
     first = next(iter(oracle["per_law"].values()))
-    names = band_labels(tuple(first["band_edges"]))
-    x = np.arange(len(names))
+    edges = list(first["band_edges"])
+    lo = [0.0, *edges]
+    hi = [*edges, edges[-1] + (edges[-1] - (edges[-2] if len(edges) > 1 else 0.0))]
+    mid = [(a + b) / 2 for a, b in zip(lo, hi, strict=True)]
+    names = band_labels(tuple(edges))
+    traj = next(iter(oracle.get("trajectory", {}).get("per_law", {}).values()), None)
     fig, ax = plt.subplots(figsize=(8, 4.2), layout="constrained")
+    handles, top = [], 0.0
+
+    def segments(values, color, ls, lw, marker, label) -> None:
+        nonlocal top
+        ax.hlines(values, lo, hi, colors=color, linestyles=ls, lw=lw)
+        if marker:
+            ax.plot(mid, values, ls="none", marker=marker, color=color)
+        handles.append(Line2D([], [], color=color, ls=ls, lw=lw, marker=marker, label=label))
+        top = max(top, *values)
+
     for law, ms in runs.items():
-        ax.plot(
-            x, [median([m[f"f_band{i}"] for m in ms]) for i in x], marker="o", lw=1.2, **style(law)
-        )
+        st = style(law)
+        values = [median([m[f"f_band{i}"] for m in ms]) for i in range(len(lo))]
+        segments(values, st["color"], st["ls"], 1.6, "o", st["label"])
     lead = next(iter(runs.values()))[0]
-    ax.plot(
-        x,
-        [lead[f"f_band{i}_zero"] for i in x],
-        color="k",
-        ls="--",
-        lw=1.0,
-        label=rf"{F_HAT} $\equiv 0$",
-    )
-    ax.plot(
-        x,
-        [first[f"oracle_band{i}"] for i in x],
-        color="0.35",
-        ls=":",
-        marker="s",
-        lw=1.0,
-        label=r"oracle $\theta^*$",
-    )
-    ax.set_xticks(x, names)
+    zero = [lead[f"f_band{i}_zero"] for i in range(len(lo))]
+    segments(zero, "k", "--", 1.0, "", rf"{F_HAT} $\equiv 0$")
+    star = [first[f"oracle_band{i}"] for i in range(len(lo))]
+    segments(star, ORACLE_COLOR, ":", 1.4, "s", r"oracle $\theta^*$ (fit on Ω)")
+    if traj is not None:
+        curve = [traj[f"oracle_band{i}"] for i in range(len(lo))]
+        segments(curve, CURVE_COLOR, ":", 1.4, "^", r"$\theta^*_{traj}$ (fit on the curve)")
+    ax.set_xticks([*lo, hi[-1]], [f"{v:g}" for v in lo] + [""])
+    ax.set_xlim(0.0, hi[-1])
+    ax.set_ylim(0.0, 1.15 * top if top > 0 else 1.0)
+    for a, b, name in zip(lo, hi, names, strict=True):
+        ax.annotate(name, ((a + b) / 2, 0.97), xycoords=("data", "axes fraction"), ha="center",
+                    va="top", fontsize="small", color="0.3")  # fmt: skip
     ax.set_xlabel("distance of the test point from the visited states [half-widths of Ω]")
     ax.set_ylabel(F_ERR + f" at the end [{UNIT}]")
-    ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend(handles=handles, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(f"{title}: where f is learned")
     return fig
+
+
+ORACLE_COLOR = "#8c564b"  # θ* in the band figure (no law's colour)
+CURVE_COLOR = "#bcbd22"  # θ*_traj
