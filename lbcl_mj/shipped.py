@@ -67,3 +67,19 @@ def locate(path: str | Path) -> Path:
         return path
     shipped = root() / path
     return shipped if shipped.exists() else path
+
+
+def scenario_names() -> list[str]:
+    """The shipped scenarios by the names commands take (``arm/circular``)."""
+    folder = scenarios()
+    return sorted(p.relative_to(folder).with_suffix("").as_posix() for p in folder.rglob("*.toml"))
+
+
+def short_name(path: str | Path) -> str:
+    """A scenario path as a shipped name would be written: ``scenarios/arm/circular.toml`` →
+    ``arm/circular`` (for comparing a user's typo with the shipped names)."""
+    text = Path(path).as_posix()
+    text = text.removesuffix(".toml")
+    for lead in ("./", "scenarios/"):
+        text = text.removeprefix(lead)
+    return text

@@ -67,7 +67,10 @@ def test_paper_scenarios_carry_every_value_of_sec_vi():
         ("[sim]\nphysics_dt = 0.003\n", "sim.physics_dt", "must divide"),
         ("[gains]\nGamma0 = 1e5\n", "gains.Gamma0", "strictly between"),
         ("[gain]\ngamma0 = 1.0\n", "gain.gamma0", "renamed: write it as gains.Gamma0"),
-        ("[gain]\n", "gain", "merged into its successor: write gains.Gamma0"),
+        ("[gain]\n", "gain", "no section [gain] — did you mean [gains]?"),
+        ("[gain]\ngamma1 = 0.2\n", "gain.gamma1", "[gains] takes Gamma0, Gamma_lambda_max"),
+        ("[gains]\ngama1 = 0.2\n", "gains.gama1", "unknown key — did you mean 'gamma1'?"),
+        ('law = "alg3"\n', "law", "got 'alg3' — did you mean 'alg2'?"),
         ("gains = 3\n", "gains", "expected a table"),
     ],
 )
@@ -82,6 +85,8 @@ def test_bad_values_name_file_and_key(tmp_path, body, key, text):
 def test_missing_file_and_missing_model(tmp_path):
     with pytest.raises(ScenarioError, match="scenario file not found"):
         load_scenario(tmp_path / "absent.toml")
+    with pytest.raises(ScenarioError, match="did you mean 'arm/circular'"):  # a shipped name's typo
+        load_scenario("arm/circuler")
     path = tmp_path / "m.toml"
     path.write_text('[plant]\nmodel = "no/such.xml"\n')
     with pytest.raises(ScenarioError, match=r"'plant.model'.*model file not found"):

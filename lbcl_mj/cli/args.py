@@ -377,6 +377,16 @@ def _scenarios(sub) -> None:
     )
 
 
+def _show(sub) -> None:
+    p = sub.add_parser(
+        "show",
+        help="print a scenario resolved — every value, defaults included — as TOML that "
+        "loads back as the same scenario",
+    )
+    p.add_argument("scenario", help="a scenario .toml, or a shipped one by name (arm/circular)")
+    _scenario_options(p)
+
+
 class DefaultsFormatter(argparse.HelpFormatter):
     """Help with every option's default said (unless its text says it, or it has none)."""
 
@@ -399,6 +409,7 @@ EXAMPLES = {
     "adapt": "lbcl-mj adapt panda.xml -o panda_scoreable.xml --scenario panda.toml",
     "compile": "lbcl-mj compile",
     "scenarios": "lbcl-mj scenarios",
+    "show": "lbcl-mj show arm/circular --set stack.policy=maxmin",
     "tune": "lbcl-mj tune arm/circular",
     **{name: cmd.example for name, cmd in STUDIES.items() if cmd.example},
 }
@@ -437,5 +448,6 @@ def parser() -> Parser:
     _tune(sub)
     _compile(sub)
     _scenarios(sub)
+    _show(sub)
     _habits(sub)
     return p

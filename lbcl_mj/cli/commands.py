@@ -652,6 +652,15 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_show(args: argparse.Namespace) -> int:
+    """The scenario resolved, as TOML (scenario/show.py), on stdout."""
+    from lbcl_mj.scenario import load_scenario
+    from lbcl_mj.scenario.show import resolved_toml
+
+    sys.stdout.write(resolved_toml(load_scenario(args.scenario, _changes(args))))
+    return 0
+
+
 COMMANDS = {
     "run": cmd_run,
     "reproduce": cmd_reproduce,
@@ -664,4 +673,5 @@ COMMANDS = {
     "tune": cmd_tune,
     "compile": cmd_compile,
     "scenarios": cmd_scenarios,
+    "show": cmd_show,
 }

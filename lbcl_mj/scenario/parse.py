@@ -8,6 +8,7 @@ scenario is fitted to its model (``fit.py``: joint counts, ranges, the physics s
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import itertools
 import math
 import re
@@ -36,10 +37,13 @@ def load_scenario(path: str | Path, changes: Mapping[str, Any] | None = None) ->
     path = shipped.scenario_path(path)
     name = shipped.display(path)
     if not path.is_file():
+        names = shipped.scenario_names()
+        hint = did_you_mean(str(shipped.short_name(path)), names)
         raise ScenarioError(
             name,
             None,
-            f"scenario file not found (here, nor among the shipped ones in {shipped.scenarios()})",
+            f"scenario file not found (here, nor among the shipped ones in "
+            f"{shipped.scenarios()}){hint}",
         )
     try:
         text = path.read_bytes()
@@ -92,11 +96,19 @@ def _refuse_renamed(raw: dict[str, Any], path: str) -> None:
         section, name = old.split(".")
         if isinstance(raw.get(section), dict) and name in raw[section]:
             raise ScenarioError(path, old, f"was renamed: write it as {new}")
-    for section in {old.split(".")[0] for old in RENAMED}:
+    for section in sorted({old.split(".")[0] for old in RENAMED}):
         if section in raw:
+            table = raw[section] if isinstance(raw[section], dict) else {}
+            key = f"{section}.{next(iter(table))}" if table else section
+            successor = RENAMED[next(o for o in RENAMED if o.startswith(section + "."))]
+            new = successor.split(".")[0]
             news = ", ".join(n for o, n in RENAMED.items() if o.startswith(section + "."))
             raise ScenarioError(
-                path, section, f"section [{section}] was merged into its successor: write {news}"
+                path,
+                key,
+                f"there is no section [{section}] — did you mean [{new}]? (an old [{section}] "
+                f"section's keys are now {news}); [{new}] takes "
+                f"{', '.join(sorted(_section_keys(new)))}",
             )
 
 
@@ -148,14 +160,27 @@ def _resolve_t_delta(sc: Scenario, path: str) -> Scenario:
     return dataclasses.replace(sc, stack=dataclasses.replace(sc.stack, t_delta=t))
 
 
+def _section_keys(section: str) -> list[str]:
+    """The keys a scenario section takes (the schema's field names)."""
+    hint = typing.get_type_hints(Scenario).get(section)
+    return [f.name for f in dataclasses.fields(hint)] if dataclasses.is_dataclass(hint) else []
+
+
+def did_you_mean(word: str, options) -> str:
+    """ " — did you mean 'x'?" for the option nearest ``word`` (difflib), or ""."""
+    close = difflib.get_close_matches(str(word), [str(o) for o in options], n=1, cutoff=0.6)
+    return f" — did you mean {close[0]!r}?" if close else ""
+
+
 def _build(cls: type, raw: dict[str, Any], path: str, prefix: str) -> Any:
     """Instantiate dataclass ``cls`` from a TOML table, validating every key."""
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in NOT_FROM_TOML}
     unknown = sorted(set(raw) - set(fields))
     if unknown:
+        hint = did_you_mean(unknown[0], fields)
         raise ScenarioError(
-            path, prefix + unknown[0], f"unknown key; expected one of {sorted(fields)}"
+            path, prefix + unknown[0], f"unknown key{hint}; expected one of {sorted(fields)}"
         )
     values = {}
     for name, value in raw.items():
@@ -194,7 +219,8 @@ def _check_value(value: Any, hint: Any, rules: Any, path: str, key: str) -> Any:
     if "choices" in rules:
         choices = rules["choices"]() if callable(rules["choices"]) else rules["choices"]
         if value not in choices:
-            raise ScenarioError(path, key, f"expected one of {list(choices)}, got {value!r}")
+            hint = did_you_mean(value, choices) if isinstance(value, str) else ""
+            raise ScenarioError(path, key, f"expected one of {list(choices)}, got {value!r}{hint}")
     return value
 
 
