@@ -72,7 +72,7 @@ class InitialConfig:
     q: list[float] = _opt([1.0472, -0.5236], per_joint=True)  # x(0) [rad]
     qd: list[float] | None = _opt(None, per_joint=True)  # ẋ(0) [rad/s]; None: at rest
     theta_low: float = -1.0  # θ̂(0) ~ U(low, high) with theta_init = "uniform"
-    theta_high: float = 1.0
+    theta_high: float = 1.0  # its upper bound
     # θ̂(0): "uniform" (as printed), "xavier" (the group's code), "patil" (0.5·U(−1, 1))
     theta_init: str = _opt("uniform", choices=("uniform", "xavier", "patil"))
 
@@ -80,7 +80,7 @@ class InitialConfig:
 @dataclass(frozen=True)
 class NetworkConfig:
     widths: list[int] = _opt([2, 2, 2], item_ge=1)  # D1: three hidden layers of 2, ρ = 28
-    activation: str = _opt("tanh", choices=("tanh", "sigmoid", "swish"))
+    activation: str = _opt("tanh", choices=("tanh", "sigmoid", "swish"))  # every hidden layer's
     # input (X − c)/h with Ω = metrics.offtraj_low/high mapped to [−1, 1] ("box"), or as is
     input_scaling: str = _opt("none", choices=("none", "box"))
     # output Φ = s ⊙ Φ̃: s = f_scale ("value"), or per joint the RMS of f over Ω ("model")
@@ -191,7 +191,7 @@ class MetricsConfig:
     offtraj_points: int = _opt(100, ge=1)  # D6
     offtraj_seed: int = _opt(20240101, ge=0)  # fixed, independent of the run seed
     offtraj_low: Box = -1.0  # X_OT ~ U(low, high): Ω, per coordinate of X or one bound [rad, rad/s]
-    offtraj_high: Box = 1.0
+    offtraj_high: Box = 1.0  # its upper bound [rad, rad/s]
     monitor_every: int = _opt(10, ge=1)  # eigenvalue monitors every k control steps [steps]
     lambda_e: float = _opt(1e-3, ge=0)  # λ_e of Assumption FE: λmin(ΣΦ′ᵀΦ′) ≥ λ_e [-]
     rank_rtol: float = _opt(1e-10, gt=0)  # rank test of Lemma 1 (iii), relative to λmax [-]
@@ -241,10 +241,10 @@ class TunedConfig:
 
 @dataclass(frozen=True)
 class Scenario:
-    name: str = "scenario"
-    description: str = ""
-    law: str = _opt("alg1", choices=law_names)  # laws/family.py
-    seed: int = _opt(0, ge=0)
+    name: str = "scenario"  # in tables, figures and output folders
+    description: str = ""  # one line, in reports and `lbcl-mj scenarios`
+    law: str = _opt("alg1", choices=law_names)  # what `run` runs (laws/family.py)
+    seed: int = _opt(0, ge=0)  # θ̂(0)'s draw when no --seed is given
     sim: SimConfig = field(default_factory=SimConfig)
     plant: PlantConfig = field(default_factory=PlantConfig)
     reference: ReferenceConfig = field(default_factory=ReferenceConfig)
