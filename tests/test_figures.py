@@ -183,3 +183,32 @@ def test_band_errors_draw_each_band_over_its_own_distances_with_both_oracles():
     assert any("theta^*_{traj}" in t for t in legend) and any("theta^*$" in t for t in legend)
     assert ax.get_legend().get_bbox_to_anchor().x0 > ax.bbox.x1 - 1  # outside the axes
     plt.close(fig)
+
+
+def test_the_data_figure_shows_the_visited_states_inside_omega_and_the_bands_by_error():
+    """Four state pairs for n = 2, Ω's box in each, every test point coloured by its band's
+    mean error; for n = 3 the two joints of largest spread."""
+    from lbcl_mj.report.figures import data_figure, state_pairs
+
+    rng = np.random.default_rng(1)
+    t = np.linspace(0, 10, 500)
+    visited = np.column_stack([0.5 * np.cos(t), 0.5 * np.sin(t), -0.5 * np.sin(t), 0.5 * np.cos(t)])
+    X = rng.uniform(-1, 1, (400, 4))
+    band = rng.integers(0, 4, 400)
+    error = 0.1 * (band + 1) + 0.01 * rng.random(400)
+    data = {"law": "alg1", "visited": visited, "X": X, "band": band, "error": error,
+            "edges": (0.1, 0.3, 0.6), "lo": -np.ones(4), "hi": np.ones(4)}  # fmt: skip
+    assert state_pairs(visited) == [(0, 1), (2, 3), (0, 2), (1, 3)]
+    fig = data_figure(data, "test")
+    panels = [ax for ax in fig.axes if ax.collections and ax.get_label() != "<colorbar>"]
+    assert len(panels) == 4
+    for ax in panels:
+        assert len(ax.patches) == 1  # Ω's box
+        colours = ax.collections[0].get_array()
+        means = [error[band == k].mean() for k in range(4)]
+        assert sorted(set(np.round(colours, 9))) == sorted(np.round(means, 9))  # per band
+        assert ax.lines[0].get_color() == "k" and len(ax.lines[0].get_xdata()) == 500
+    assert "0.1–0.3" in fig._supxlabel.get_text()
+    plt.close(fig)
+    three = np.column_stack([visited[:, :2], 0.01 * visited[:, 0], visited[:, 2:], visited[:, :1]])
+    assert state_pairs(three) == [(0, 1), (3, 4), (0, 3), (1, 4)]  # joint 3 barely moves

@@ -83,6 +83,6 @@ def test_a_fourth_law_runs_through_compare_with_figures_recording_and_report(tmp
         .get_legend()
         .get_texts()
     ]
-    assert "Gradient, fixed Γ" in legend and len(figures) == 7
+    assert "Gradient, fixed Γ" in legend and len(figures) == 8
     rows, _ = rows_by_entity(out / "recording.rrd")
     assert rows["/gradient/function/f/joint1"] == 300

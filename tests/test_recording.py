@@ -138,7 +138,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
     assert list(phases.durations) == ["start", "runs", "scores", "figures"]  # recording inside
     assert [p.stem for p in figures] == [
         "tracking_error", "input", "f_vs_fhat", "function_error", "theta_norm", "excitation",
-        "band_errors",
+        "band_errors", "where_data",
     ]  # fmt: skip
     assert "Truth residual" in md and "within the tolerance" in md
     assert "Sensing: exact" in md and "Actuation: ideal" in md
@@ -173,7 +173,7 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
         assert data["tuned"][law][0]["rms_f"] == direct.metrics["rms_f"]
         assert data["tuned"][law][0]["f_band0"] == direct.metrics["f_band0"]
     assert (out / "results.csv").read_text().count("\n") == 1 + 5 * len(ROWS)
-    assert len(figures) == 7 and all(p.stat().st_size > 10_000 for p in figures)
+    assert len(figures) == 8 and all(p.stat().st_size > 10_000 for p in figures)
     rows, _ = rows_by_entity(out / "recording.rrd")
     for law in ("alg1", "alg2", "baseline"):
         assert rows[f"/{law}/function/f/joint1"] == 300

@@ -22,7 +22,7 @@ from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
-from lbcl_mj.report.figures import band_figure, compare_figure_makers, in_parallel
+from lbcl_mj.report.figures import band_figure, compare_figure_makers, data_figure, in_parallel
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
@@ -165,7 +165,7 @@ def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
 
 
 def figure_makers(cmp: Comparison) -> dict[str, Callable]:
-    """What draws each of the comparison's seven figures (first seed), by file stem."""
+    """What draws each of the comparison's eight figures (first seed), by file stem."""
     sc = cmp.scenario
     bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
     first = next(iter(cmp.oracle["per_law"].values()))
@@ -175,11 +175,14 @@ def figure_makers(cmp: Comparison) -> dict[str, Callable]:
         "off_zero": next(iter(cmp.runs.values()))[0]["offtraj_f_reference"],
     }
     makers = compare_figure_makers(cmp.series, sc.name, sc.metrics.lambda_e, bounds, floors)
-    return {**makers, "band_errors": lambda: band_figure(cmp.runs, cmp.oracle, sc.name)}
+    makers["band_errors"] = lambda: band_figure(cmp.runs, cmp.oracle, sc.name)
+    if cmp.data:
+        makers["where_data"] = lambda: data_figure(cmp.data, sc.name)
+    return makers
 
 
 def write_figures(cmp: Comparison, out: Path, workers: int = 1) -> list[Path]:
-    """The comparison's seven figures (first seed) into ``out``; their paths."""
+    """The comparison's eight figures (first seed) into ``out``; their paths."""
     with in_parallel(figure_makers(cmp), out, workers) as paths:
         return paths()
 
@@ -533,6 +536,10 @@ CAPTIONS = {  # what to look at in each of the comparison's figures (report.md, 
     "dither or the leakage, not learning.",
     "excitation": "λmin of the stack's ΣΦ′ᵀΦ′ against λ_e (the FE condition) and Γ's "
     "eigenvalue range within its bounds: whether the data excite every weight.",
+    "where_data": "Where the data are: the visited states (black) inside Ω (dashed) on pairs "
+    "of state coordinates, and the test points coloured by the lead law's error at the end — "
+    "low along the line, rising away from it. A 2-D shadow of the 2n-D state: a point that "
+    "looks near the line may be far from it in the other coordinates.",
     "band_errors": "The end-of-run error of f̂ by distance from the visited states: near the "
     "data (left) is where a law can have learned f; far from it every law tends to f̂ ≡ 0's "
     "level. θ* and θ*_traj are the best fits of the network on Ω and on the curve.",

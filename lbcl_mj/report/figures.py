@@ -22,6 +22,7 @@ import numpy as np
 from lbcl_mj.identify.bands import labels as band_labels
 from lbcl_mj.io import save_figure
 from lbcl_mj.laws import BASELINE, get_law
+from lbcl_mj.report.cells import number
 from lbcl_mj.report.plotting import (
     E_OT,
     E_OT_DEF,
@@ -392,6 +393,72 @@ def band_figure(runs: dict[str, list[dict]], oracle: dict, title: str) -> plt.Fi
     ax.grid(alpha=0.3)
     ax.legend(handles=handles, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(f"{title}: where f is learned")
+    return fig
+
+
+def state_pairs(visited: np.ndarray) -> list[tuple[int, int]]:
+    """The four coordinate pairs of X = [q; q̇] the data figure shows: for n = 2, (q1, q2),
+    (q̇1, q̇2), (q1, q̇1), (q2, q̇2); for n > 2 the same of the two joints whose visited
+    positions spread most."""
+    n = visited.shape[1] // 2
+    if n == 1:
+        return [(0, 1)]
+    finite = visited[np.all(np.isfinite(visited), axis=1)]
+    spread = np.ptp(finite[:, :n], axis=0) if len(finite) else np.zeros(n)
+    a, b = sorted(np.argsort(-spread, kind="stable")[:2].tolist())
+    return [(a, b), (n + a, n + b), (a, n + a), (b, n + b)]
+
+
+def data_figure(data: dict, title: str) -> plt.Figure:
+    """Where the data are: per pair of state coordinates, Ω's box, the test points by band
+    (distance from the visited states in all 2n coordinates), each coloured by its band's mean
+    ‖f − f̂(T)‖ (one scale for every panel), and the visited states as a black line — a 2-D
+    shadow of the 2n-D state: a point near the line here may be far from it in the other
+    coordinates, which its band says."""
+    visited, X, band = data["visited"], data["X"], data["band"]
+    means = np.array([data["error"][band == i].mean() if np.any(band == i) else np.nan
+                      for i in range(len(data["edges"]) + 1)])  # fmt: skip
+    err = means[band]
+    n = X.shape[1] // 2
+    names = [f"$q_{{{i + 1}}}$" for i in range(n)] + [rf"$\dot q_{{{i + 1}}}$" for i in range(n)]
+    units = ["rad"] * n + ["rad/s"] * n
+    pairs = state_pairs(visited)
+    cols = 2 if len(pairs) > 1 else 1
+    rows = (len(pairs) + cols - 1) // cols
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(9, 3.6 * rows + 0.6), layout="constrained", squeeze=False
+    )
+    order = np.argsort(-band, kind="stable")  # the near bands drawn last, on top
+    size = np.array([14.0, 8.0, 4.0, 2.0])[np.minimum(band[order], 3)]
+    top = float(np.nanmax(means)) if np.any(np.isfinite(means)) else 1.0
+    shown = None
+    for ax, (i, j) in zip(axes.flat, pairs, strict=False):
+        lo, hi = data["lo"], data["hi"]
+        ax.add_patch(plt.Rectangle((lo[i], lo[j]), hi[i] - lo[i], hi[j] - lo[j], fill=False,
+                                   ec="0.4", lw=1.0, ls="--"))  # fmt: skip
+        shown = ax.scatter(X[order, i], X[order, j], c=err[order], s=size, cmap="viridis",
+                           vmin=0.0, vmax=top, linewidths=0)  # fmt: skip
+        ax.plot(visited[:, i], visited[:, j], color="k", lw=0.6, alpha=0.8)
+        ax.set_xlabel(f"{names[i]} [{units[i]}]")
+        ax.set_ylabel(f"{names[j]} [{units[j]}]")
+        pad = 0.05 * max(hi[i] - lo[i], hi[j] - lo[j])
+        ax.set_xlim(lo[i] - pad, hi[i] + pad)
+        ax.set_ylim(lo[j] - pad, hi[j] + pad)
+    for ax in list(axes.flat)[len(pairs) :]:
+        ax.axis("off")
+    bar = fig.colorbar(shown, ax=axes, shrink=0.8)
+    label = style(data["law"])["label"]
+    bar.set_label(F_ERR + f" at the end, its band's mean [{UNIT}] ({label})")
+    words = [
+        f"{name}: {number(value, '.3g')} ({int(np.sum(band == k))} pts)"
+        for k, (name, value) in enumerate(
+            zip(band_labels(tuple(data["edges"])), means, strict=True)
+        )
+    ]
+    fig.supxlabel("each band's mean error (distance from the visited states, half-widths of Ω):\n"
+                  + ", ".join(words), fontsize="small")  # fmt: skip
+    fig.suptitle(f"{title}: where the data are — visited states (black), Ω (dashed), test "
+                 "points by error")  # fmt: skip
     return fig
 
 

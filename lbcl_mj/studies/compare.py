@@ -31,6 +31,7 @@ from lbcl_mj.phases import Phases
 from lbcl_mj.plant.kinds import get_kind
 from lbcl_mj.runs import warm_up
 from lbcl_mj.scenario import Scenario, load_scenario
+from lbcl_mj.scenario.fit import box
 from lbcl_mj.sim import Setup, applicable_laws, build, build_network, initial_theta
 from lbcl_mj.studies.jobs import Job, Workers, collect, run_job, run_jobs
 from lbcl_mj.studies.oracle import LAWS as WARM_LAWS
@@ -60,6 +61,9 @@ class Comparison:
     tuned: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # law → per seed
     # the comparators run at their tuned gains only (runs[law] is tuned[law]: Plan)
     tuned_only: tuple[str, ...] = ()
+    # where the data are (:func:`data_map`): the first seed's visited states, test points,
+    # bands and errors at T of the lead law (Algorithm 1 when it ran)
+    data: dict[str, Any] = field(default_factory=dict)
     tuning: dict[str, Any] | None = None  # the tuning used (studies/tune.Tuning.to_dict)
     record: dict[str, Any] = field(default_factory=dict)  # the scenario's (studies/record.py)
     code: str = ""  # the hash of the code that made the runs (studies/store.code_hash)
@@ -129,6 +133,8 @@ def compare(
             rls = next((r["rls"] for r in results if "rls" in r), None)
             with ph("scores", "the oracles' floors and distances per law"):
                 orc = oracle_summary(setup, series, bands, first, fits, plan.cached, rls)
+                lead = "alg1" if "alg1" in series else next(iter(series))
+                data = data_map(setup, lead, series[lead], bands[lead], first[lead])
     fair = plan.fair(later)
     code = code_hash(runner_file(perform))
     tuned_runs = plan.tuned_metrics(later, runs)
@@ -148,6 +154,7 @@ def compare(
         dither_alignment=plan.alignment,
         tuned=tuned_runs,
         tuned_only=plan.tuned_only,
+        data=data,
         tuning=None if tuning is None else tuning.to_dict(),
         record=read_record(sc, None if tuning is None else dict(tuning.scale), code),
         code=code,
@@ -433,6 +440,23 @@ def oracle_summary(
         "per_law": per_law,
         "cached": REGIONS[0] in cached,
         "trajectory": trajectory,
+    }
+
+
+def data_map(setup: Setup, law: str, series: dict, bands: BandSet, theta_final) -> dict[str, Any]:
+    """Where the data are, for the "where the data are" figure: ``law``'s visited states
+    (K, 2n), the banded test points (P, 2n) with their band and ‖f − f̂(T)‖ (P,), Ω's box."""
+    lo, hi = box(setup.scenario, 2 * setup.net.n_out)
+    phi = (_model(setup, law) or setup.net).forward(bands.X, theta_final)
+    return {
+        "law": law,
+        "visited": np.hstack([series["q"], series["qd"]]),
+        "X": bands.X,
+        "band": bands.band,
+        "error": np.linalg.norm(bands.f - phi, axis=1),
+        "edges": tuple(bands.edges),
+        "lo": np.asarray(lo, dtype=float),
+        "hi": np.asarray(hi, dtype=float),
     }
 
 
