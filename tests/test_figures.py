@@ -117,10 +117,47 @@ def test_nonpositive_lambda_min_is_said_not_dropped_silently():
     rng = np.random.default_rng(3)
     runs = {law: series(rng, law) for law in ("alg1", "baseline")}
     runs["alg1"]["stack_lambda_min"][:100] = 0.0
+    runs["alg2"] = series(rng, "alg2")
+    runs["alg2"]["stack_lambda_min"][:20] = -1e-16
     fig = compare_figures(runs, "t", 0.05, (0.1, 10.0))["excitation"]
-    assert "λmin ≤ 0 (rank-deficient stack) in 50 %" in fig.axes[0].get_title("left")
+    said = fig.axes[0].get_title("left")
+    assert "λmin ≤ 0 (a rank-deficient stack" in said  # per law, each its own share
+    assert "Algorithm 1 50 %" in said and "Algorithm 2 10 %" in said
     assert fig.axes[0].get_yscale() == "log" and fig.axes[1].get_yscale() == "log"
+    assert all(line.get_linestyle() == "-" for line in fig.axes[0].lines[:2])  # no dashes
     plt.close("all")
+
+
+def test_gamma_min_and_max_are_told_apart_and_function_error_is_a_running_rms():
+    from lbcl_mj.report.figures import rolling_rms
+
+    rng = np.random.default_rng(4)
+    runs = {law: series(rng, law) for law in ("alg1", "baseline")}
+    fig = compare_figures(runs, "t", 0.05, (0.1, 10.0))["excitation"]
+    styles = {line.get_linestyle() for line in fig.axes[1].lines if len(line.get_xdata()) == K}
+    assert styles == {"-", ":"}  # min solid, max dotted
+    plt.close(fig)
+    y = np.array([3.0, 4.0, np.nan, 0.0])
+    assert np.allclose(rolling_rms(y, 2), [3.0, np.sqrt(12.5), 4.0, 0.0])
+    fig = compare_figures(runs, "t", 0.05, (0.1, 10.0))["function_error"]
+    top = fig.axes[0]
+    assert "RMS over 2 s" in top.get_ylabel()
+    assert top.get_legend().get_bbox_to_anchor().x0 > top.bbox.x1 - 1  # beside, not over
+    plt.close("all")
+
+
+def test_events_are_marked_on_every_time_axis():
+    from lbcl_mj.report.figures import compare_figure_makers
+
+    rng = np.random.default_rng(5)
+    runs = {law: series(rng, law) for law in ("alg1", "baseline")}
+    makers = compare_figure_makers(runs, "t", 0.05, (0.1, 10.0), None, [(1.2, "+2 kg payload")])
+    for stem, make in makers.items():
+        fig = make()
+        for ax in [a for a in fig.axes if a.lines]:
+            assert any(list(line.get_xdata()) == [1.2, 1.2] for line in ax.lines), stem
+        assert "+2 kg payload" in [t.get_text() for t in fig.axes[0].texts], stem
+        plt.close(fig)
 
 
 def test_excitation_draws_lambda_e_and_gamma_bounds_and_says_why_no_baseline(figures):

@@ -164,6 +164,19 @@ def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
     return csv_text(header, rows)
 
 
+def event_marks(sc) -> list[tuple[float, str]]:
+    """The scenario's events as (time [s], words) for the figures' markers: a payload, a
+    disturbance's start and stop."""
+    ev, out = sc.events, []
+    if ev.payload_mass > 0:
+        out.append((ev.payload_time, f"+{ev.payload_mass:g} kg payload"))
+    if ev.disturbance != "none":
+        out.append((ev.disturbance_start, f"{ev.disturbance} disturbance"))
+        if ev.disturbance_stop is not None:
+            out.append((ev.disturbance_stop, "disturbance off"))
+    return out
+
+
 def figure_makers(cmp: Comparison) -> dict[str, Callable]:
     """What draws each of the comparison's eight figures (first seed), by file stem."""
     sc = cmp.scenario
@@ -174,7 +187,8 @@ def figure_makers(cmp: Comparison) -> dict[str, Callable]:
         "off": first["oracle_rms_f_offtraj"],
         "off_zero": next(iter(cmp.runs.values()))[0]["offtraj_f_reference"],
     }
-    makers = compare_figure_makers(cmp.series, sc.name, sc.metrics.lambda_e, bounds, floors)
+    marks = event_marks(sc)
+    makers = compare_figure_makers(cmp.series, sc.name, sc.metrics.lambda_e, bounds, floors, marks)
     makers["band_errors"] = lambda: band_figure(cmp.runs, cmp.oracle, sc.name)
     if cmp.data:
         makers["where_data"] = lambda: data_figure(cmp.data, sc.name)

@@ -9,7 +9,7 @@ in the reports alike (whose rows are its RMS over time, min and final value).
 from __future__ import annotations
 
 import io
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -124,14 +124,15 @@ def _error_fig(runs, title: str, floors: dict | None = None) -> plt.Figure:
     first law's run; mean ‖f‖ over X_OT) and, when given, the best fit θ*'s RMS floors."""
     fig, axes = figure(2, 1, title)
     first = next(iter(runs.values()))
-    zero = {"color": "0.45", "lw": 0.8, "ls": "--", "label": rf"{F_HAT} $\equiv 0$"}
-    on_zero = (first["t"], np.linalg.norm(first["f"], axis=1), zero)
+    zero = {"color": "k", "lw": 1.0, "ls": "--", "label": rf"{F_HAT} $\equiv 0$"}
+    window = _window(first["t"])
+    on_zero = (first["t"], rolling_rms(np.linalg.norm(first["f"], axis=1), window), zero)
     lines(
         axes[0, 0],
         runs,
-        lambda s: function_error(s, "on"),
+        lambda s: rolling_rms(function_error(s, "on"), window),
         UNIT,
-        F_ERR + " along the run",
+        F_ERR + f", RMS over {ROLLING:g} s",
         also=[on_zero],
     )
     lines(axes[1, 0], runs, lambda s: function_error(s, "off"), UNIT, E_OT_DEF)
@@ -143,8 +144,29 @@ def _error_fig(runs, title: str, floors: dict | None = None) -> plt.Figure:
         axes[0, 0].axhline(floors["on"], label=r"best fit $\theta^*$ (RMS)", **best)
         axes[1, 0].axhline(floors["off"], label=r"best fit $\theta^*$ (RMS)", **best)
     for ax in axes[:, 0]:
-        ax.legend(loc="upper right", ncols=3, fontsize="small")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize="small")
     return fig
+
+
+ROLLING = 2.0  # [s] the window of the function error's running RMS (a quarter of the circle)
+
+
+def _window(t: np.ndarray) -> int:
+    """The running RMS's window in samples of the time grid ``t``."""
+    dt = float(t[1] - t[0]) if len(t) > 1 else 1.0
+    return max(1, round(ROLLING / dt))
+
+
+def rolling_rms(y: np.ndarray, window: int) -> np.ndarray:
+    """The RMS of ``y`` over the last ``window`` samples (fewer at the start), at every sample;
+    NaN samples count as missing."""
+    ok = np.isfinite(y)
+    sq = np.cumsum(np.where(ok, y * y, 0.0))
+    cnt = np.cumsum(ok)
+    sq_w = sq - np.concatenate([np.zeros(window), sq[:-window]])[: len(y)]
+    cnt_w = cnt - np.concatenate([np.zeros(window, dtype=cnt.dtype), cnt[:-window]])[: len(y)]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sqrt(np.where(cnt_w > 0, sq_w / np.maximum(cnt_w, 1), np.nan))
 
 
 def _theta_fig(runs, title: str) -> plt.Figure:
@@ -217,34 +239,40 @@ def _excitation_fig(runs, title: str, lambda_e: float, bounds: tuple[float, floa
     10 000-point curves for a place, a fifth of the figure's time)."""
     fig, axes = figure(2, 1, title)
     stacked = {law: s for law, s in runs.items() if get_law(law).has_stack}
-    lines(
-        axes[0, 0],
-        stacked,
-        lambda s: s["stack_lambda_min"],
-        "-",
-        r"$\lambda_{min}(\Sigma_i\,\Phi_i'^T\Phi_i')$",
-    )
-    level(axes[0, 0], lambda_e, rf"$\lambda_e$ = {lambda_e:g} (FE)")
+    ax = axes[0, 0]
+    for law, s in stacked.items():  # solid: a dash pattern on a sample-and-hold is a forest
+        st = style(law)
+        ax.plot(s["t"], s["stack_lambda_min"], color=st["color"], lw=0.9, label=st["label"])
+    ax.set_ylabel(r"$\lambda_{min}(\Sigma_i\,\Phi_i'^T\Phi_i')$ [-]")
+    ax.grid(alpha=0.3)
+    level(ax, lambda_e, rf"$\lambda_e$ = {lambda_e:g} (FE)")
     notes = []
     without = [style(law)["label"] for law in runs if law not in stacked]
     if without:
         notes.append(f"{', '.join(without)}: no stack term (γ1 = 0), no curve")
-    values = np.concatenate([s["stack_lambda_min"] for s in stacked.values()] or [np.zeros(0)])
-    values = values[np.isfinite(values)]
-    if np.any(values <= 0):
-        share = np.mean(values <= 0)
+    shares = []
+    for law, s in stacked.items():
+        v = s["stack_lambda_min"][np.isfinite(s["stack_lambda_min"])]
+        if len(v) and np.any(v <= 0):
+            shares.append(f"{style(law)['label']} {100 * np.mean(v <= 0):.0f} %")
+    if shares:
         notes.append(
-            f"λmin ≤ 0 (rank-deficient stack) in {100 * share:.0f} % of the samples: not "
-            "drawn on the log axis"
+            "λmin ≤ 0 (a rank-deficient stack; not drawn on the log axis), share of the "
+            "samples: " + ", ".join(shares)
         )
     if notes:
-        axes[0, 0].set_title("\n".join(notes), loc="left", fontsize="x-small", color="0.3")
-    lines(axes[1, 0], runs, lambda s: s["gamma_eig_min"], "-", "eig(Γ): min (thick), max (thin)")
+        ax.set_title("\n".join(notes), loc="left", fontsize="x-small", color="0.3")
+    ax = axes[1, 0]
     for law, s in runs.items():
-        axes[1, 0].plot(s["t"], s["gamma_eig_max"], color=style(law)["color"], lw=0.5)
-    level(axes[1, 0], bounds[0], rf"$\lambda_{{\Gamma,\min}}$ = {bounds[0]:g}")
-    level(axes[1, 0], bounds[1], rf"$\lambda_{{\Gamma,\max}}$ = {bounds[1]:g}", color="0.4")
-    axes[1, 0].plot([], [], color="k", lw=0.5, label="max eig(Γ) (thin, colour of its law)")
+        st = style(law)
+        ax.plot(s["t"], s["gamma_eig_min"], color=st["color"], lw=1.4, ls="-", label=st["label"])
+        ax.plot(s["t"], s["gamma_eig_max"], color=st["color"], lw=0.9, ls=":")
+    ax.set_ylabel("eig(Γ) [-]")
+    ax.grid(alpha=0.3)
+    level(ax, bounds[0], rf"$\lambda_{{\Gamma,\min}}$ = {bounds[0]:g}")
+    level(ax, bounds[1], rf"$\lambda_{{\Gamma,\max}}$ = {bounds[1]:g}", color="0.4")
+    ax.plot([], [], color="k", lw=1.4, ls="-", label="min eig(Γ): solid")
+    ax.plot([], [], color="k", lw=0.9, ls=":", label="max eig(Γ): dotted")
     for ax in axes[:, 0]:
         ax.set_yscale("log")
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize="small")
@@ -257,11 +285,34 @@ def compare_figure_makers(
     lambda_e: float,
     gamma_bounds: tuple[float, float],
     floors: dict[str, float] | None = None,
+    events: Sequence[tuple[float, str]] = (),
 ) -> dict[str, Callable[[], plt.Figure]]:
     """What draws each comparison figure of one scenario (``runs`` = {law: series}), by file
     stem; ``lambda_e`` and ``gamma_bounds`` (λ_Γ,min, λ_Γ,max) are drawn on the
     excitation figure, ``floors`` ({"on", "off"}: the best fit θ*'s RMS errors; "off_zero":
-    mean ‖f‖ over X_OT) on the function errors."""
+    mean ‖f‖ over X_OT) on the function errors, ``events`` ((t [s], words): a payload, a
+    disturbance) as vertical markers on every time axis."""
+    makers = _time_makers(runs, title, lambda_e, gamma_bounds, floors)
+    if not events:
+        return makers
+    return {stem: (lambda make=make: marked(make(), events)) for stem, make in makers.items()}
+
+
+def marked(fig: plt.Figure, events: Sequence[tuple[float, str]]) -> plt.Figure:
+    """``fig`` with a vertical marker at each event's time on every axis that has curves, the
+    event named once, at the top of the first."""
+    axes = [ax for ax in fig.axes if ax.lines]
+    for k, ax in enumerate(axes):
+        for t, words in events:
+            ax.axvline(t, color="0.15", lw=0.9, ls=(0, (4, 2, 1, 2)), zorder=0.5)
+            if k == 0:
+                ax.annotate(words, (t, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -3),
+                            textcoords="offset points", va="top", fontsize="x-small",
+                            color="0.15")  # fmt: skip
+    return fig
+
+
+def _time_makers(runs, title, lambda_e, gamma_bounds, floors) -> dict[str, Callable]:
     return {
         "tracking_error": lambda: _joint_grid(
             runs, f"{title}: tracking error", [("e", "$e$", "rad")]
