@@ -36,4 +36,5 @@ c.save(out / "compare", record=False)
 # Any folder the CLI or save() wrote reads back.
 again = lbcl_mj.load(out / "run")
 assert again.metrics["rms_f"] == r.metrics["rms_f"]
-print(lbcl_mj.load(out / "compare").kind, "folder:", sorted(lbcl_mj.load(out / "compare").markdown))
+back = lbcl_mj.load(out / "compare")  # a Comparison again: its report and figures redrawn
+print(back, back.report().splitlines()[0])

@@ -333,14 +333,18 @@ class Folder:
     markdown: dict[str, str]
 
 
-def load(out: str | Path) -> Run | Folder:
+def load(out: str | Path) -> Run | Comparison | Folder:
     """Read a folder the CLI (or ``save``) wrote: a run's folder as a :class:`Run` (equal to
-    the one that wrote it; NaN metrics come back as None, as strict JSON writes them), any
-    other as a :class:`Folder`."""
+    the one that wrote it; NaN metrics come back as None, as strict JSON writes them), a
+    comparison's as a :class:`Comparison` (its report and figures drawn again from the saved
+    series), any other as a :class:`Folder`."""
     out = Path(out)
     if not out.is_dir():
         raise ConfigError(f"{out}: not a folder")
     results = out / "results.json"
+    compared = (out / "report.md").is_file() and not (out / "theta0.npy").exists()
+    if compared and results.is_file() and (out / "series.npz").is_file():
+        return _load_comparison(out, results)
     if results.is_file() and (out / "series.npz").is_file():
         try:
             record = json.loads(results.read_text(encoding="utf-8"))
@@ -361,6 +365,48 @@ def load(out: str | Path) -> Run | Folder:
         tables={p.stem: pd.read_csv(p) for p in sorted(out.glob("*.csv"))},
         markdown={p.stem: p.read_text(encoding="utf-8") for p in sorted(out.glob("*.md"))},
     )
+
+
+def _load_comparison(out: Path, results: Path) -> Comparison:
+    """A comparison folder (``lbcl-mj compare``, ``Comparison.save``) as a :class:`Comparison`
+    whose ``report()``, ``figures()`` and ``save()`` work as on the one that wrote it; NaN
+    metrics come back as None, as strict JSON writes them."""
+    try:
+        info = json.loads(results.read_text(encoding="utf-8"))
+        with np.load(out / "series.npz") as z:
+            arrays = {k: z[k] for k in z.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise ConfigError(
+            f"{out}: a comparison's files do not read ({type(exc).__name__}: {exc})"
+        ) from None
+    series: dict[str, dict[str, np.ndarray]] = {}
+    for key, value in arrays.items():
+        group, _, name = key.partition("/")
+        series.setdefault(group, {})[name] = value
+    data = {**series.pop("data", {}), **info.get("data_map", {})}
+    if "edges" in data:
+        data["edges"] = tuple(data["edges"])
+    try:
+        study = _compare_study.Comparison(
+            scenario=scenario_from_dict(info["scenario"], info.get("scenario_dir", str(out))),
+            seeds=list(info["seeds"]),
+            laws=tuple(info.get("laws") or info["runs"]),
+            runs=info["runs"],
+            series=series,
+            oracle=info["oracle"],
+            truth_residual_max=info["truth_residual_max"],
+            fair=info.get("fair", {}),
+            dither_alignment=info.get("dither_alignment", []),
+            tuned=info.get("tuned", {}),
+            tuning=info.get("tuning"),
+            record=info.get("record") or {},
+            code=info.get("code", ""),
+            tuned_only=tuple(info.get("tuned_only", ())),
+            data=data,
+        )
+    except (KeyError, TypeError) as exc:
+        raise ConfigError(f"{results}: not a comparison's results.json (missing {exc})") from None
+    return Comparison(study)
 
 
 RECORD_KEYS = ("verdict", "law", "seed", "theta0", "scenario", "scenario_dir", "environment")

@@ -86,6 +86,8 @@ def test_the_example_script_runs(tmp_path):
         env=env,
     )
     assert out.returncode == 0, out.stderr[-2000:]
-    assert "Run(arm_circular, alg1, seed 0" in out.stdout and "compare folder" in out.stdout
+    assert (
+        "Run(arm_circular, alg1, seed 0" in out.stdout and "Comparison(arm_circular" in out.stdout
+    )
     assert (tmp_path / "qs" / "compare" / "report.md").is_file()
     assert (tmp_path / "qs" / "run" / "series.npz").is_file()

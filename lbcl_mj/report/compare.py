@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.identify.bands import labels as band_labels
-from lbcl_mj.io import write_json, write_text
+from lbcl_mj.io import atomic_path, write_json, write_text
 from lbcl_mj.laws import BASELINE, get_law
 from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
@@ -27,7 +27,9 @@ from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
 from lbcl_mj.scoring.metrics import improvement
+from lbcl_mj.scoring.truth import UNITS as SCORED_UNITS
 from lbcl_mj.scoring.verdict import NOT_LEARNED
+from lbcl_mj.stack.layout import UNITS as RECORD_UNITS
 from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
 from lbcl_mj.studies.record import MIN_SEEDS
@@ -195,6 +197,19 @@ def figure_makers(cmp: Comparison) -> dict[str, Callable]:
     return makers
 
 
+SERIES_UNITS = {**RECORD_UNITS, **SCORED_UNITS}  # every series' unit (results.json)
+
+
+def write_series(path: Path, cmp: Comparison) -> None:
+    """The first seed's series of every law (``LAW/NAME``) and the data map's arrays
+    (``data/NAME``) into one uncompressed .npz, atomically (zlib would shrink these float
+    series by a quarter at fifty times the time); their units go into results.json."""
+    arrays = {f"{law}/{k}": v for law, s in cmp.series.items() for k, v in s.items()}
+    arrays.update({f"data/{k}": v for k, v in cmp.data.items() if isinstance(v, np.ndarray)})
+    with atomic_path(path) as tmp:
+        np.savez(tmp, **arrays)
+
+
 def write_figures(cmp: Comparison, out: Path, workers: int = 1) -> list[Path]:
     """The comparison's eight figures (first seed) into ``out``; their paths."""
     with in_parallel(figure_makers(cmp), out, workers) as paths:
@@ -224,10 +239,17 @@ def write_comparison(
                 {law: (model, s) for law, s in cmp.series.items()},
                 levels_of(sc),
             )
+        write_series(out / "series.npz", cmp)
         figures = paths()
     info = {
         "scenario": sc.to_dict(),
         "seeds": cmp.seeds,
+        "scenario_dir": sc.base_dir,  # what the scenario's relative paths are relative to
+        "laws": list(cmp.laws),
+        "tuned_only": list(cmp.tuned_only),
+        "code": cmp.code,
+        "series_units": SERIES_UNITS,
+        "data_map": {k: v for k, v in cmp.data.items() if not isinstance(v, np.ndarray)},
         "truth_residual_max": cmp.truth_residual_max,
         "truth_tolerance": sc.metrics.truth_tolerance,
         "environment": environment(),
