@@ -23,6 +23,7 @@ from lbcl_mj.phases import Phases
 from lbcl_mj.plant import load_model
 from lbcl_mj.report.cells import count, csv_text, number, percent, recovered, spread
 from lbcl_mj.report.figures import band_figure, compare_figure_makers, data_figure, in_parallel
+from lbcl_mj.report.html import to_html
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
 from lbcl_mj.runs import environment
@@ -264,7 +265,9 @@ def write_comparison(
     aggregate = {m: _aggregate(cmp.runs, m) for m, _, _ in ROWS}
     write_json(out / "results.json", {**info, "aggregate": aggregate, "runs": cmp.runs})
     write_text(out / "results.csv", to_csv(cmp.runs))
-    write_text(out / "report.md", _report(cmp, figures, record))
+    md = _report(cmp, figures, record)
+    write_text(out / "report.md", md)
+    write_text(out / "report.html", to_html(md, out, f"{sc.name}: lbcl-mj compare"))
     return figures
 
 
