@@ -237,14 +237,17 @@ def test_the_data_figure_shows_the_visited_states_inside_omega_and_the_bands_by_
             "edges": (0.1, 0.3, 0.6), "lo": -np.ones(4), "hi": np.ones(4)}  # fmt: skip
     assert state_pairs(visited) == [(0, 1), (2, 3), (0, 2), (1, 3)]
     fig = data_figure(data, "test")
-    panels = [ax for ax in fig.axes if ax.collections and ax.get_label() != "<colorbar>"]
+    panels = [ax for ax in fig.axes if ax.patches]
     assert len(panels) == 4
+    cmap = plt.get_cmap("viridis")
+    means = [error[band == k].mean() for k in range(4)]
     for ax in panels:
         assert len(ax.patches) == 1  # Ω's box
-        colours = ax.collections[0].get_array()
-        means = [error[band == k].mean() for k in range(4)]
-        assert sorted(set(np.round(colours, 9))) == sorted(np.round(means, 9))  # per band
-        assert ax.lines[0].get_color() == "k" and len(ax.lines[0].get_xdata()) == 500
+        bands, line = ax.lines[:4], ax.lines[4]
+        assert [len(b.get_xdata()) for b in bands] == [int(np.sum(band == k)) for k in (3, 2, 1, 0)]
+        for b, k in zip(bands, (3, 2, 1, 0), strict=True):  # far first; each its band's colour
+            assert np.allclose(b.get_color(), cmap(means[k] / max(means)))
+        assert line.get_color() == "k" and len(line.get_xdata()) == 500
     assert "0.1–0.3" in fig._supxlabel.get_text()
     plt.close(fig)
     three = np.column_stack([visited[:, :2], 0.01 * visited[:, 0], visited[:, 2:], visited[:, :1]])

@@ -364,7 +364,12 @@ def warm_fonts() -> None:
 
 
 _DRAWING: dict[str, tuple[Callable[[], plt.Figure], Path]] = {}  # what in_parallel's workers draw
-SLOWEST = ("input", "excitation", "theta_norm")  # drawn first: about twice the others' time each
+SLOWEST = (
+    "where_data",
+    "input",
+    "excitation",
+    "theta_norm",
+)  # drawn first: about twice the others' time each
 
 
 def _draw(stem: str) -> Path:
@@ -469,7 +474,6 @@ def data_figure(data: dict, title: str) -> plt.Figure:
     visited, X, band = data["visited"], data["X"], data["band"]
     means = np.array([data["error"][band == i].mean() if np.any(band == i) else np.nan
                       for i in range(len(data["edges"]) + 1)])  # fmt: skip
-    err = means[band]
     n = X.shape[1] // 2
     names = [f"$q_{{{i + 1}}}$" for i in range(n)] + [rf"$\dot q_{{{i + 1}}}$" for i in range(n)]
     units = ["rad"] * n + ["rad/s"] * n
@@ -479,16 +483,17 @@ def data_figure(data: dict, title: str) -> plt.Figure:
     fig, axes = plt.subplots(
         rows, cols, figsize=(9, 3.6 * rows + 0.6), layout="constrained", squeeze=False
     )
-    order = np.argsort(-band, kind="stable")  # the near bands drawn last, on top
-    size = np.array([14.0, 8.0, 4.0, 2.0])[np.minimum(band[order], 3)]
     top = float(np.nanmax(means)) if np.any(np.isfinite(means)) else 1.0
-    shown = None
+    cmap, norm = matplotlib.colormaps["viridis"], matplotlib.colors.Normalize(0.0, top)
     for ax, (i, j) in zip(axes.flat, pairs, strict=False):
         lo, hi = data["lo"], data["hi"]
         ax.add_patch(plt.Rectangle((lo[i], lo[j]), hi[i] - lo[i], hi[j] - lo[j], fill=False,
                                    ec="0.4", lw=1.0, ls="--"))  # fmt: skip
-        shown = ax.scatter(X[order, i], X[order, j], c=err[order], s=size, cmap="viridis",
-                           vmin=0.0, vmax=top, linewidths=0)  # fmt: skip
+        for k in range(len(means) - 1, -1, -1):  # far bands first: the near ones on top
+            pts = band == k
+            if np.any(pts):  # one colour per band: a line of markers, cheaper than a scatter
+                ax.plot(X[pts, i], X[pts, j], ls="none", marker="o", mec="none",
+                        ms=MARKER[min(k, 3)], color=cmap(norm(means[k])))  # fmt: skip
         ax.plot(visited[:, i], visited[:, j], color="k", lw=0.6, alpha=0.8)
         ax.set_xlabel(f"{names[i]} [{units[i]}]")
         ax.set_ylabel(f"{names[j]} [{units[j]}]")
@@ -497,7 +502,7 @@ def data_figure(data: dict, title: str) -> plt.Figure:
         ax.set_ylim(lo[j] - pad, hi[j] + pad)
     for ax in list(axes.flat)[len(pairs) :]:
         ax.axis("off")
-    bar = fig.colorbar(shown, ax=axes, shrink=0.8)
+    bar = fig.colorbar(matplotlib.cm.ScalarMappable(norm, cmap), ax=axes, shrink=0.8)
     label = style(data["law"])["label"]
     bar.set_label(F_ERR + f" at the end, its band's mean [{UNIT}] ({label})")
     words = [
@@ -512,6 +517,8 @@ def data_figure(data: dict, title: str) -> plt.Figure:
                  "points by error")  # fmt: skip
     return fig
 
+
+MARKER = (3.8, 2.8, 2.0, 1.4)  # [pt] the data figure's marker size by band, near to far
 
 ORACLE_COLOR = "#8c564b"  # θ* in the band figure (no law's colour)
 CURVE_COLOR = "#bcbd22"  # θ*_traj
