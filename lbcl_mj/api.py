@@ -87,6 +87,30 @@ def scenario_file(sc: Scenario) -> Path:
     return Path(sc.base_dir) / Path(sc.source).name
 
 
+def _same_arrays(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
+    """The same keys, and every array equal to the bit (NaN equal to NaN)."""
+    if a.keys() != b.keys():
+        return False
+    for k in a:
+        x, y = np.asarray(a[k]), np.asarray(b[k])
+        if x.shape != y.shape or x.dtype.kind != y.dtype.kind:
+            return False
+        if not np.array_equal(x, y, equal_nan=x.dtype.kind in "fc"):
+            return False
+    return True
+
+
+def _same_metrics(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
+    """The same keys and values, a NaN equal to None (strict JSON's NaN) or to NaN."""
+
+    def missing(v: Any) -> bool:
+        return v is None or (isinstance(v, float) and v != v)
+
+    if a.keys() != b.keys():
+        return False
+    return all((missing(a[k]) and missing(b[k])) or a[k] == b[k] for k in a)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Run:
     """One run: its scenario, law and seed, metrics (D6), the series (``units`` names each
@@ -111,6 +135,28 @@ class Run:
             f"Run({self.scenario.name}, {self.law}, seed {self.seed}: rms_e = {m['rms_e']:.4g} "
             f"rad, rms_f = {m['rms_f']:.4g} rad/s², {end})"
         )
+
+    def __eq__(self, other: object) -> bool:
+        """The same run: scenario, law, seed and ending; every series, θ̂(0) and θ̂(T) to the
+        bit (NaN equal to NaN); every metric equal, a NaN equal to the None that strict JSON
+        writes for it — so a Run saved and loaded equals the one that wrote it."""
+        if not isinstance(other, Run):
+            return NotImplemented
+        same = (self.scenario, self.law, self.seed, self.diverged, self.reason) == (
+            other.scenario, other.law, other.seed, other.diverged, other.reason
+        )  # fmt: skip
+        return (
+            same
+            and self.interrupted == other.interrupted
+            and _same_arrays(self.series, other.series)
+            and _same_arrays(
+                {"0": self.theta0, "T": self.theta_final},
+                {"0": other.theta0, "T": other.theta_final},
+            )
+            and _same_metrics(self.metrics, other.metrics)
+        )
+
+    __hash__ = None  # mutable arrays inside: not hashable
 
     @property
     def units(self) -> dict[str, str]:
