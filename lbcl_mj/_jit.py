@@ -126,6 +126,7 @@ os.environ["NUMBA_CACHE_DIR"] = cache_dir(
 )
 
 import numba  # noqa: E402  (after the cache folder is chosen)
+import numba.core.caching  # noqa: E402
 import numba.experimental.structref  # noqa: E402
 import numba.extending  # noqa: E402
 
@@ -233,21 +234,36 @@ def specialized(fn, *args):
     ``fn`` itself when not compiled."""
     if not ENABLED:
         return fn
-    signature = tuple(numba.typeof(a) for a in args)
-    try:
-        entry = fn.compile(signature)
-    except DAMAGED as exc:  # a truncated or corrupt cache entry: never a lost command
-        print(
-            f"lbcl-mj: warning: numba's cache entry for {fn.__name__} does not load "
-            f"({type(exc).__name__}): compiling it again",
-            file=sys.stderr,
-        )
-        fn._cache.flush()  # forget the damaged index; the compile below writes a new one
-        entry = fn.compile(signature)
+    entry = fn.compile(tuple(numba.typeof(a) for a in args))
     return entry if callable(entry) else fn
 
 
 DAMAGED = (pickle.UnpicklingError, EOFError, ValueError, OSError)  # what a bad entry raises
+_load_overload = numba.core.caching.Cache.load_overload
+_RECOMPILED: set[str] = set()  # the functions whose damaged entries were said
+
+
+def _load_or_recompile(self, sig, target_context):
+    """numba's cache load, for every compiled function of the process (dispatchers and the
+    passive-force cfunc alike): an entry that does not load — a truncated or corrupt file —
+    is said in one line and forgotten, and numba compiles the function again and writes a
+    fresh entry; never a lost command."""
+    try:
+        return _load_overload(self, sig, target_context)
+    except DAMAGED as exc:
+        name = getattr(self._py_func, "__qualname__", self._name)
+        if name not in _RECOMPILED:  # one line per function, however many signatures
+            _RECOMPILED.add(name)
+            print(
+                f"lbcl-mj: warning: numba's cache entry for {name} does not load "
+                f"({type(exc).__name__}): compiling it again",
+                file=sys.stderr,
+            )
+        self.flush()  # forget the damaged index; the compile that follows writes a new one
+        return None
+
+
+numba.core.caching.Cache.load_overload = _load_or_recompile
 
 
 ANNOUNCE_AFTER = 1.5  # [s] longer than a load from numba's cache: it is compiling

@@ -110,6 +110,16 @@ def run(
         return result, theta0
 
 
+def whole(result: RunResult) -> RunResult:
+    """``result`` — or KeyboardInterrupt when Ctrl-C cut the run short (the loop stops
+    cleanly and returns what it has, sim/loop.py): a partial run is no study's result, so
+    every run made for a study (its jobs, the oracle's warm starts, a probe) stops the study
+    instead of going on with it."""
+    if result.interrupted:
+        raise KeyboardInterrupt
+    return result
+
+
 def finish(setup: Setup, sim: Simulated) -> RunResult:
     """The truth's score of the loop's record (scoring/truth.py) and the run's metrics (D6)."""
     sc = setup.scenario

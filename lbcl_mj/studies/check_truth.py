@@ -24,7 +24,7 @@ import numpy as np
 from lbcl_mj.plant import compile_model, open_plant
 from lbcl_mj.plant.check import TruthCheck, check_random_states, diagnose
 from lbcl_mj.plant.intake import ArmInfo
-from lbcl_mj.runs import run
+from lbcl_mj.runs import run, whole
 from lbcl_mj.scenario import (
     InitialConfig,
     MetricsConfig,
@@ -100,7 +100,7 @@ def check_along_scenario(sc: Scenario, duration: float = 10.0) -> tuple[TruthChe
 
 def _along(sc: Scenario, path: str | Path) -> tuple[TruthCheck, Integration]:
     """Run ``sc`` and find the worst state of the truth rule along it, and why."""
-    result, _ = run(sc)
+    result = whole(run(sc)[0])
     s, m = result.series, result.metrics
     k = int(np.nanargmax(s["truth_residual"] / s["truth_scale"]))
     physics = {"physics_dt": sc.sim.physics_dt, "integrator": sc.sim.integrator}

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from lbcl_mj.identify.rls import rls_variants
-from lbcl_mj.runs import run, warm_up
+from lbcl_mj.runs import run, warm_up, whole
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.studies.pool import imap_unordered
 from lbcl_mj.studies.store import Store
@@ -40,8 +40,7 @@ def run_job(job: Job) -> dict[str, Any]:
     comparator's scores, if asked)."""
     sc = load_scenario(job.scenario, dict(job.changes))
     result, _ = run(sc, job.law, job.seed, after=comparator_metrics if job.comparator else None)
-    if result.interrupted:  # Ctrl-C inside the loop: a partial run is no study's result
-        raise KeyboardInterrupt
+    whole(result)  # Ctrl-C inside the loop: a partial run is no study's result
     out: dict[str, Any] = {"job": job, "metrics": result.metrics, "theta_final": result.theta_final}
     if job.keep_series:
         out["series"], out["bands"] = result.series, result.bands

@@ -30,7 +30,7 @@ from threadpoolctl import threadpool_limits
 from lbcl_mj.identify.oracle import REGIONS, OracleFit, oracle_for
 from lbcl_mj.io import atomic_path
 from lbcl_mj.laws import paper_laws
-from lbcl_mj.runs import run
+from lbcl_mj.runs import run, whole
 from lbcl_mj.scenario import load_scenario
 from lbcl_mj.scenario.fingerprint import fingerprint
 from lbcl_mj.sim import build
@@ -104,7 +104,7 @@ def _write(path: Path, fit: OracleFit) -> None:
 
 def warm_starts(sc) -> list[Array]:
     """The paper's three laws' θ̂(T) at the scenario's seed."""
-    return [run(sc, law, sc.seed)[0].theta_final for law in LAWS]
+    return [whole(run(sc, law, sc.seed)[0]).theta_final for law in LAWS]
 
 
 def scenario_oracle(

@@ -35,7 +35,7 @@ import numpy as np
 from lbcl_mj.errors import ConfigError, LbclError, ModelError
 from lbcl_mj.io import write_text
 from lbcl_mj.plant import compile_model
-from lbcl_mj.runs import run
+from lbcl_mj.runs import run, whole
 from lbcl_mj.scenario import load_scenario
 
 AMPLITUDE = 0.3  # [rad or m] the largest sine per joint
@@ -198,7 +198,7 @@ def _probe(path: Path, cand: Tried) -> Tried:
     }
     try:
         sc = load_scenario(path, changes)
-        result, _ = run(sc)
+        result = whole(run(sc)[0])
     except (LbclError, ValueError) as exc:
         return dataclasses.replace(cand, problems=(f"refused: {exc}",))
     m, problems = result.metrics, []
