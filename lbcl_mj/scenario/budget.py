@@ -3,7 +3,8 @@
 A run records every control step (the step's signals, θ̂ and MuJoCo's q̈), keeps the history
 stack and evaluates the network on it every step, holds Γ and Γ⁻¹ (ρ × ρ), and scores the
 off-trajectory points at every step. :func:`run_bytes` adds these up per scenario key;
-:func:`check_budget` refuses a scenario whose total exceeds :data:`LIMIT_GB` GiB (set
+:func:`check_budget` refuses a scenario whose total — with the process's own
+:data:`PROCESS` — exceeds :data:`LIMIT_GB` GiB (set
 ``LBCL_MJ_MAX_RUN_GB`` to change it), naming the key that needs the most and the figure.
 A duration shorter than one control step is refused too (it would score nothing).
 """
@@ -19,6 +20,9 @@ from lbcl_mj.stack.layout import SCA, VEC, sample_width
 GiB = 2**30
 LIMIT_GB = float(os.environ.get("LBCL_MJ_MAX_RUN_GB", "4"))  # per run [GiB]
 F64 = 8  # bytes per number
+# the process itself before any run's arrays: Python, numpy, MuJoCo, Pinocchio and the
+# compiled step loaded (a short arm run's peak RSS, 270 MiB, rounded up) [bytes]
+PROCESS = 300 * 2**20
 
 
 def network_size(n: int, widths: list[int]) -> tuple[int, int, int]:
@@ -72,13 +76,13 @@ def check_budget(sc: Scenario, n: int, path: str) -> None:
             path, "sim.duration", f"{sc.sim.duration:g} s is shorter than one {what}"
         )
     parts = run_bytes(sc, n)
-    total = sum(parts.values())
+    total = PROCESS + sum(parts.values())  # the limit is the process's, not the arrays'
     if total > LIMIT_GB * GiB:
         key = max(parts, key=parts.get)
         limit = f"the limit is {LIMIT_GB:g} GiB per run (environment LBCL_MJ_MAX_RUN_GB)"
         raise ScenarioError(
             path,
             key,
-            f"this run would need ≈ {total / GiB:.3g} GiB of memory "
-            f"({key} alone {parts[key] / GiB:.3g} GiB); {limit}",
+            f"this run would need ≈ {total / GiB:.3g} GiB of memory ({key} alone "
+            f"{parts[key] / GiB:.3g} GiB, the process itself {PROCESS / GiB:.2g}); {limit}",
         )
