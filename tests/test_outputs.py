@@ -23,6 +23,33 @@ def test_a_folder_where_a_run_writes_a_file_is_refused_before_the_run(tmp_path, 
     assert not (out / "results.json").exists()  # nothing ran
 
 
+@pytest.mark.parametrize(
+    ("args", "taken"),
+    [
+        (["compare", "arm/circular", "--duration", "0.5", "--laws", "alg1"], "where_data.png"),
+        (["compare", "arm/circular", "--duration", "0.5", "--laws", "alg1"], "report.html"),
+        (["margin-study", "--seeds", "1"], "margin.csv"),
+        (["robustness-study", "--seeds", "1"], "robustness.md"),
+    ],
+)
+def test_a_study_whose_output_name_is_a_folder_is_refused_before_any_run(
+    tmp_path, capsys, args, taken
+):
+    out = tmp_path / "o"
+    (out / taken).mkdir(parents=True)
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{taken} there is a folder" in err and "Traceback" not in err
+    assert not (out / "jobs").exists()  # nothing ran, nothing kept
+
+
+def test_the_compare_file_list_is_what_a_comparison_writes():
+    from lbcl_mj.report.compare import FIGURES, FILES
+
+    assert set(FIGURES) <= {f.removesuffix(".png") for f in FILES}
+    assert "series.npz" in FILES and "report.html" in FILES
+
+
 def test_a_failed_write_names_the_path_and_keeps_the_earlier_file(tmp_path, monkeypatch):
     path = tmp_path / "summary.md"
     write_text(path, "earlier")

@@ -140,6 +140,10 @@ def test_compare_writes_report_results_figures_and_recording(tmp_path):
         "tracking_error", "input", "f_vs_fhat", "function_error", "theta_norm", "excitation",
         "band_errors", "where_data",
     ]  # fmt: skip
+    from lbcl_mj.report.compare import FIGURES, FILES
+
+    assert tuple(p.stem for p in figures) == FIGURES  # what compare checks before it starts
+    assert {p.name for p in out.iterdir() if p.is_file()} <= set(FILES)
     assert "Truth residual" in md and "within the tolerance" in md
     assert "Sensing: exact" in md and "Actuation: ideal" in md
     assert "Oracle θ*" in md and "Finite excitation" in md

@@ -85,13 +85,15 @@ TRUTH_INVALID = 4
 
 
 @contextlib.contextmanager
-def _executing(args: argparse.Namespace, out: Path) -> Iterator:
+def _executing(args: argparse.Namespace, out: Path, files: tuple[str, ...] = ()) -> Iterator:
     """--workers and --dask as a studies/jobs.Execution keeping finished jobs in OUT/jobs
-    (a rerun resumes from them); a bad or unreachable --dask stops here, before OUT is made."""
+    (a rerun resumes from them); a bad or unreachable --dask, or an output folder where one of
+    the ``files`` the command writes is taken by a folder, stops here, before OUT is made."""
     from lbcl_mj.studies.cluster import reach_dask
     from lbcl_mj.studies.jobs import Execution
     from lbcl_mj.studies.store import FOLDER
 
+    check_output_dir(out, "--out", files)
     client = reach_dask(args.dask)
     make_output_dir(out, "--out")
     args.store = Path(out) / FOLDER  # named by the interrupt's message (cli/__init__.py)
@@ -270,7 +272,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
         if args.laws:
             raise ConfigError("--record keeps every law's record: not with --laws")
     out = Path(args.out or Path("out/compare") / sc.name)
-    with _executing(args, out) as ex:
+    from lbcl_mj.report.compare import FILES
+
+    with _executing(args, out, FILES) as ex:
         _notes(sc, args)
         phases = Phases(None if args.quiet else sys.stderr, verbose=args.verbose)
         cmp = compare(
@@ -469,7 +473,7 @@ def cmd_check_truth(args: argparse.Namespace) -> int:
 def _study(args: argparse.Namespace, compute, write, stem: str) -> int:
     """A study's command: the output folder made, the study run (``compute(execution)``),
     its markdown printed."""
-    with _executing(args, args.out) as ex:
+    with _executing(args, args.out, (f"{stem}.md", f"{stem}.json", f"{stem}.csv")) as ex:
         text = write(compute(ex), args.out)
     if not args.quiet:
         print(text)

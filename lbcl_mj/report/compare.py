@@ -199,6 +199,13 @@ def figure_makers(cmp: Comparison) -> dict[str, Callable]:
 
 
 SERIES_UNITS = {**RECORD_UNITS, **SCORED_UNITS}  # every series' unit (results.json)
+FIGURES = (  # the stems of figure_makers' figures, in its order
+    "tracking_error", "input", "f_vs_fhat", "function_error", "theta_norm", "excitation",
+    "band_errors", "where_data",
+)  # fmt: skip
+# every file write_comparison writes (checked before a comparison starts)
+FILES = ("report.md", "report.html", "results.json", "results.csv", "series.npz",
+         "recording.rrd", *(f"{stem}.png" for stem in FIGURES))  # fmt: skip
 
 
 def write_series(path: Path, cmp: Comparison) -> None:
