@@ -249,11 +249,55 @@ def test_the_blueprint_reads_per_joint_with_an_arm_per_law_and_no_nan_series(tmp
     assert not any(e.startswith("/baseline/learning/log10_stack") for e in rows)  # no NaN series
     assert not any(e.startswith("/baseline/learning/stack_rank") for e in rows)
     root = blueprint(["alg1", "baseline"], 2).root_container
-    arms, views = root.contents
+    left, views = root.contents
+    arms, events = left.contents
     assert [v.name for v in arms.contents] == ["arm (alg1)", "arm (baseline)"]
+    assert events.name == "events"
     tabs = {g.name: [v.name for v in g.contents] for g in views.contents}
     assert "joint 2: tracking error e [rad]" in tabs["tracking"]  # e on its own axis
     learning = " ".join(tabs["learning"])
     assert (
         "log10 λmin" in learning and "rank of the stack" in learning and "log10 eig(Γ)" in learning
     )
+
+
+def _static_colors(path) -> dict[str, int]:
+    """Each static SeriesLines' colour (packed RGBA) by entity, read back from the file."""
+    out = {}
+    for chunk in RrdReader(path).store().stream().to_chunks():
+        if not chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            if name.endswith(":colors"):
+                out[str(chunk.entity_path)] = batch.column(name).to_pylist()[0][0]
+    return out
+
+
+def test_a_recording_reads_at_a_glance(tmp_path):
+    """Within a view the lines differ: the joints of one law by shade, the laws by hue; q_d
+    light on the dark theme; the true f once in the f view; the tracking error's y range
+    after the transient; the recording named, its events logged, the arm z-up."""
+    from lbcl_mj.report.recording import REFERENCE, blueprint, shade, write_recording
+
+    sc = load_scenario(ARM_CIRCULAR, {"sim.duration": 6.0})
+    runs = {law: run(sc, law, 0)[0].series for law in ("alg1", "baseline")}
+    model = MujocoPlant(sc.model_path()).model
+    rrd = tmp_path / "g.rrd"
+    events = [(3.0, "+2 kg payload")]
+    write_recording(rrd, {law: (model, s) for law, s in runs.items()}, None, "arm, seed 0", events)
+    colors = _static_colors(rrd)
+    u = [colors[f"/{law}/input/u/joint{j}"] for law in runs for j in (1, 2)]
+    assert len(set(u)) == 4  # every line of the u view its own colour
+    r, g, b = shade((31, 119, 180), 1, 2)
+    assert (r, g, b) != (31, 119, 180) and min(r, g, b) > 31
+    packed = colors["/reference/q_d/joint1"]
+    assert [(packed >> s) & 255 for s in (24, 16, 8)] == list(REFERENCE)  # light, not black
+    rows, static = rows_by_entity(rrd)
+    assert rows["/events"] == 1 and "/alg1/world" in static  # the event; the view coordinates
+    root = blueprint(list(runs), 2, list(runs.values())).root_container
+    views = {v.name: v for tab in root.contents[1].contents for v in tab.contents}
+    f_view = next(v for name, v in views.items() if name.startswith("joint 1: f (true"))
+    assert sum("function/f/" in str(c) for c in f_view.contents) == 1  # the true f once
+    e_view = views["joint 1: tracking error e [rad] (after the transient)"]
+    assert e_view is not None

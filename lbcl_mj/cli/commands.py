@@ -177,7 +177,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         from lbcl_mj.report.recording import levels_of, write_recording
 
         model = load_model(sc.model_path())
-        write_recording(args.rrd, {law: (model, result.series)}, levels_of(sc))
+        from lbcl_mj.report.compare import event_marks
+
+        write_recording(
+            args.rrd,
+            {law: (model, result.series)},
+            levels_of(sc),
+            name=f"{sc.name}, {law}, seed {seed}",
+            events=event_marks(sc),
+        )
     m = result.metrics
     print(
         f"{sc.name} [{law}] rms_e={num(m['rms_e'])} rad  rms_u={num(m['rms_u'])}  "

@@ -246,6 +246,8 @@ def write_comparison(
                 out / "recording.rrd",
                 {law: (model, s) for law, s in cmp.series.items()},
                 levels_of(sc),
+                name=f"{sc.name}, seed {cmp.seeds[0]}",
+                events=event_marks(sc),
             )
         write_series(out / "series.npz", cmp)
         figures = paths()

@@ -18,16 +18,20 @@ the law's:
 and, when they differ from the true or commanded ones (a ``[sensing]``, ``[actuation]`` or
 ``[events]`` model), as point series ("dotted"): ``tracking/q_meas/joint{j}`` [rad],
 ``velocity/qd_meas/joint{j}`` [rad/s] — what the controller read — and
-``input/tau_applied/joint{j}``, ``input/tau_external/joint{j}`` [N m]. Shared by every law:
-``/reference/q_d/joint{j}`` [rad] (a thin black line: Rerun draws no dashes) and the levels
-``/levels/log10_lambda_e``, ``/levels/log10_gamma_min``, ``/levels/log10_gamma_max`` (grey).
+``input/tau_applied/joint{j}``, ``input/tau_external/joint{j}`` [N m]. A law's joints are
+shades of its colour (:func:`shade`), so every line of a view has its own. Shared by every
+law: ``/reference/q_d/joint{j}`` [rad] (light, for the viewer's dark theme: Rerun draws no
+dashes), the levels ``/levels/log10_lambda_e``, ``/levels/log10_gamma_min``,
+``/levels/log10_gamma_max`` (grey) and ``/events`` (text at each event's time).
 Rerun's plots have no log axis, so λmin of the stack and Γ's eigenvalues (spanning 1e-12 …
 1e4) are recorded as log10 of the value, beside log10 of λ_e and of Γ's bounds. A series a law
 does not have (the baseline's stack) or that is undefined throughout is not recorded.
 
-The blueprint opens on one 3D arm per law (tabs) beside tabs of views: per joint, q with q_d
-and e on its own axis; q̇; f with f̂; the function errors; ‖θ̂‖; log10 λmin with log10 λ_e; the
-stack's rank; log10 eig(Γ) with its bounds; u, τ; the observer. The file is written to a
+The blueprint opens on one 3D arm per law (tabs, z up, the model's own geoms) above the
+events' log, beside tabs of views: per joint, q with q_d and e on its own axis (y range: the
+error after the transient); q̇; the true f once with every f̂; the function errors; ‖θ̂‖;
+log10 λmin with log10 λ_e; the stack's rank; log10 eig(Γ) with its bounds; u, τ; the
+observer — its blueprint and selection panels expanded. The file is written to a
 temporary name and renamed when complete, and the recording is headless: no viewer is ever
 spawned. Open it with ``rerun FILE.rrd``.
 """
@@ -47,7 +51,8 @@ from lbcl_mj.laws import LAWS
 
 Array = np.ndarray
 _ROUND_GEOMS = (int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER))
-GREY, BLACK = (120, 120, 120), (0, 0, 0)
+GREY, WHITE = (150, 150, 150), (235, 235, 235)
+REFERENCE = (235, 235, 235)  # q_d and the true f: light, seen on the viewer's dark theme
 
 # measured or applied signals beside the true or commanded ones: recorded dotted, if they differ
 DOTTED = {
@@ -108,6 +113,19 @@ def _scalar_signals(series: dict[str, Array], n_layers: int) -> Iterator[tuple[s
     yield "learning/gamma/log10_eig_max", _log10(series["gamma_eig_max"])
 
 
+def shade(rgb, j: int, n: int) -> tuple[int, int, int]:
+    """The law's colour for joint ``j`` of ``n``: joint 1 as it is, the last one lightened
+    half way to white — the joints of a law told apart within a view, the law still by hue."""
+    mix = 0.5 * j / max(n - 1, 1)
+    return tuple(round(c + (255 - c) * mix) for c in rgb)
+
+
+def _joint(path: str) -> int | None:
+    """The 0-based joint of a per-joint entity path (``…/joint2`` → 1), else None."""
+    tail = path.rsplit("/", 1)[-1]
+    return int(tail[5:]) - 1 if tail.startswith("joint") and tail[5:].isdigit() else None
+
+
 def _send(rec, entity: str, style, time, values: Array) -> None:
     rec.log(entity, style, static=True)
     rec.send_columns(entity, indexes=time, columns=rr.Scalars.columns(scalars=values))
@@ -115,18 +133,22 @@ def _send(rec, entity: str, style, time, values: Array) -> None:
 
 def _log_signals(rec: rr.RecordingStream, root: str, series: dict[str, Array], law: str) -> int:
     time = [rr.TimeColumn("sim_time", duration=series["t"])]
-    color = [LAWS[law].rgb if law in LAWS else BLACK]
+    rgb, n = (LAWS[law].rgb if law in LAWS else WHITE), series["q"].shape[1]
+
+    def color(path: str) -> list:
+        j = _joint(path)
+        return [rgb if j is None else shade(rgb, j, n)]
+
     count = 0
     for path, values in _scalar_signals(series, series["theta_layer_norm"].shape[1]):
         if not np.any(np.isfinite(values)):
             continue  # a quantity the law does not have (the baseline's stack): no NaN series
-        _send(
-            rec, f"{root}/{path}", rr.SeriesLines(colors=color, names=f"{law} {path}"), time, values
-        )
+        style = rr.SeriesLines(colors=color(path), names=f"{law} {path}")
+        _send(rec, f"{root}/{path}", style, time, values)
         count += 1
     for path, values in dotted_signals(series):
         style = rr.SeriesPoints(
-            colors=color, names=f"{law} {path}", markers="circle", marker_sizes=[1.0]
+            colors=color(path), names=f"{law} {path}", markers="circle", marker_sizes=[1.0]
         )
         _send(rec, f"{root}/{path}", style, time, values)
         count += 1
@@ -138,7 +160,7 @@ def _log_shared(rec, series: dict[str, Array], levels: dict[str, float]) -> int:
     time = [rr.TimeColumn("sim_time", duration=series["t"])]
     count = 0
     for j in range(series["x_d"].shape[1]):
-        style = rr.SeriesLines(colors=[BLACK], names=f"q_d joint {j + 1}", widths=[0.75])
+        style = rr.SeriesLines(colors=[REFERENCE], names=f"q_d joint {j + 1}", widths=[1.5])
         _send(rec, f"/reference/q_d/joint{j + 1}", style, time, series["x_d"][:, j])
         count += 1
     for name, value in levels.items():
@@ -163,6 +185,7 @@ def _log_arm(rec: rr.RecordingStream, root: str, model: mujoco.MjModel, series) 
     """Static link capsules in body frames, and body poses over time."""
     time = [rr.TimeColumn("sim_time", duration=series["t"])]
     pos, quat = body_poses(model, series["q"])
+    rec.log(f"{root}/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # MuJoCo's z up
     for b in range(1, model.nbody):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
         entity = f"{root}/world/{name}"
@@ -174,8 +197,48 @@ def _log_arm(rec: rr.RecordingStream, root: str, model: mujoco.MjModel, series) 
             ),
         )
         for g in np.flatnonzero(model.geom_bodyid == b):
-            if int(model.geom_type[g]) in _ROUND_GEOMS:
-                rec.log(f"{entity}/geom{g}", _capsule(model, g), static=True)
+            shape = _geom(model, g)
+            if shape is not None:
+                rec.log(f"{entity}/geom{g}", shape, static=True)
+
+
+def _geom(model: mujoco.MjModel, g: int):
+    """A MuJoCo geom in its body's frame as a Rerun archetype — capsules and cylinders,
+    boxes, spheres and ellipsoids, meshes — with its colour; None for a plane or a height
+    field (the scene's, not the arm's)."""
+    kind = int(model.geom_type[g])
+    if kind in _ROUND_GEOMS:
+        return _capsule(model, g)
+    w, x, y, z = model.geom_quat[g]
+    at = {
+        "centers": [model.geom_pos[g]],
+        "quaternions": [[x, y, z, w]],
+        "colors": [_rgba(model, g)],
+    }
+    size = model.geom_size[g]
+    if kind == int(mujoco.mjtGeom.mjGEOM_BOX):
+        return rr.Boxes3D(half_sizes=[size], **at)
+    if kind == int(mujoco.mjtGeom.mjGEOM_SPHERE):
+        return rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], fill_mode="solid", **at)
+    if kind == int(mujoco.mjtGeom.mjGEOM_ELLIPSOID):
+        return rr.Ellipsoids3D(half_sizes=[size], fill_mode="solid", **at)
+    if kind == int(mujoco.mjtGeom.mjGEOM_MESH):
+        m = model.geom_dataid[g]
+        v0, nv = model.mesh_vertadr[m], model.mesh_vertnum[m]
+        f0, nf = model.mesh_faceadr[m], model.mesh_facenum[m]
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, model.geom_quat[g])
+        verts = model.mesh_vert[v0 : v0 + nv] @ R.reshape(3, 3).T + model.geom_pos[g]
+        return rr.Mesh3D(
+            vertex_positions=verts,
+            triangle_indices=model.mesh_face[f0 : f0 + nf],
+            albedo_factor=_rgba(model, g),
+        )
+    return None
+
+
+def _rgba(model: mujoco.MjModel, g: int) -> Array:
+    return (np.clip(model.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
 
 
 def _capsule(model: mujoco.MjModel, g: int) -> rr.Capsules3D:
@@ -195,25 +258,47 @@ def _capsule(model: mujoco.MjModel, g: int) -> rr.Capsules3D:
     )
 
 
-def _view(name: str, contents: list[str]) -> rrb.TimeSeriesView:
-    return rrb.TimeSeriesView(name=name, origin="/", contents=contents)
+def _view(name: str, contents: list[str], y: tuple[float, float] | None = None):
+    axis = {} if y is None else {"axis_y": rrb.ScalarAxis(range=y)}
+    return rrb.TimeSeriesView(name=name, origin="/", contents=contents, **axis)
 
 
-def blueprint(laws: list[str], n: int) -> rrb.Blueprint:
-    """Opens on one 3D arm per law (tabs) beside tabs of views (module docstring)."""
+SETTLED = 5.0  # [s] the tracking error's y range is its size after the start's transient
+
+
+def settled_range(series: list[dict[str, Array]], j: int) -> tuple[float, float] | None:
+    """± 1.2 max |e_j| after :data:`SETTLED` over the laws' runs (the 0.2 rad start would
+    otherwise swamp the ±1 mrad the laws differ by); None for a run that ends before it."""
+    tails = [s["e"][s["t"] >= SETTLED, j] for s in series]
+    tails = [t[np.isfinite(t)] for t in tails if len(t)]
+    if not tails or not any(len(t) for t in tails):
+        return None
+    top = 1.2 * max(float(np.max(np.abs(t))) for t in tails if len(t))
+    return (-top, top) if top > 0 else None
+
+
+def blueprint(laws: list[str], n: int, series: list[dict] | None = None) -> rrb.Blueprint:
+    """Opens on one 3D arm per law (tabs) beside tabs of views (module docstring); the
+    blueprint and selection panels open (to switch lines off); ``series``: the laws' runs,
+    for the tracking error's y range."""
     each = lambda path: [f"/{law}/{path}" for law in laws]  # noqa: E731
     tracking = []
     for j in range(1, n + 1):
+        y = settled_range(series, j - 1) if series else None
         tracking += [
             _view(
-                f"joint {j}: q (law colour, measured dotted), q_d (black) [rad]",
+                f"joint {j}: q (law colour, measured dotted), q_d (light) [rad]",
                 [
                     *each(f"tracking/q/joint{j}"),
                     *each(f"tracking/q_meas/joint{j}"),
                     f"/reference/q_d/joint{j}",
                 ],
             ),
-            _view(f"joint {j}: tracking error e [rad]", each(f"tracking/e/joint{j}")),
+            _view(
+                f"joint {j}: tracking error e [rad]" + (" (after the transient)" if y else ""),
+                each(f"tracking/e/joint{j}"),
+                y,
+            ),
         ]
     velocity = [
         _view(
@@ -224,8 +309,8 @@ def blueprint(laws: list[str], n: int) -> rrb.Blueprint:
     ]
     function = [
         _view(
-            f"joint {j}: f, f̂ [rad/s²]",
-            [*each(f"function/f/joint{j}"), *each(f"function/f_hat/joint{j}")],
+            f"joint {j}: f (true, along {laws[0]}'s run), f̂ per law [rad/s²]",
+            [f"/{laws[0]}/function/f/joint{j}", *each(f"function/f_hat/joint{j}")],
         )
         for j in range(1, n + 1)
     ] + [_view("‖f − f̂‖ along the run, e_OT(t) off it [rad/s²]", each("function/error/**"))]
@@ -252,7 +337,11 @@ def blueprint(laws: list[str], n: int) -> rrb.Blueprint:
     arms = [rrb.Spatial3DView(name=f"arm ({law})", origin=f"/{law}/world") for law in laws]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Tabs(*arms),
+            rrb.Vertical(
+                rrb.Tabs(*arms),
+                rrb.TextLogView(name="events", origin="/events"),
+                row_shares=[4, 1],
+            ),
             rrb.Tabs(
                 rrb.Grid(*tracking, name="tracking"),
                 rrb.Grid(*velocity, name="velocity"),
@@ -262,7 +351,9 @@ def blueprint(laws: list[str], n: int) -> rrb.Blueprint:
             ),
             column_shares=[1, 2],
         ),
-        collapse_panels=True,
+        rrb.BlueprintPanel(state="expanded"),
+        rrb.SelectionPanel(state="expanded"),
+        rrb.TimePanel(state="expanded"),
     )
 
 
@@ -280,20 +371,28 @@ def write_recording(
     path: str | Path,
     runs: dict[str, tuple[mujoco.MjModel, dict]],
     levels: dict[str, float] | None = None,
+    name: str = "lbcl-mj",
+    events: list[tuple[float, str]] = (),
 ) -> int:
     """Record ``{law: (mujoco model, series)}`` into ``path``; ``levels``: λ_e and Γ's
-    bounds (``lambda_e``, ``gamma_min``, ``gamma_max``) drawn as log10 lines; return the
-    number of signals."""
+    bounds (``lambda_e``, ``gamma_min``, ``gamma_max``) drawn as log10 lines; ``name``: the
+    recording's (scenario and seed); ``events``: (t [s], words), logged as text at their time
+    (``/events``); return the number of signals."""
     laws = list(runs)
     first = next(iter(runs.values()))[1]
     logs = {f"log10_{k}": v for k, v in (levels or {}).items() if v and v > 0}
     with atomic_path(path, suffix=".rrd") as tmp:
         rec = rr.RecordingStream("lbcl_mj")
         rec.save(str(tmp))
+        rec.send_recording_name(name)
         count = _log_shared(rec, first, logs)
         for law, (model, series) in runs.items():
             count += _log_signals(rec, f"/{law}", series, law)
             _log_arm(rec, f"/{law}", model, series)
-        rec.send_blueprint(blueprint(laws, first["q"].shape[1]))
+        for t, words in events:
+            rec.set_time("sim_time", duration=t)
+            rec.log("/events", rr.TextLog(words, level="INFO"))
+        every = [series for _, series in runs.values()]
+        rec.send_blueprint(blueprint(laws, first["q"].shape[1], every))
         rec.disconnect()
     return count
