@@ -14,7 +14,7 @@ import sys
 import traceback
 
 from lbcl_mj.cli.args import parser
-from lbcl_mj.cli.commands import COMMANDS
+from lbcl_mj.cli.commands import command_of
 from lbcl_mj.errors import LbclError
 from lbcl_mj.studies.pool import JobError
 
@@ -65,7 +65,7 @@ def _main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # a bad argument (one line, status 2) or --help (0)
         return int(exc.code or 0)
     try:
-        return COMMANDS[args.command](args)
+        return command_of(args.command)(args)
     except JobError as exc:
         if exc.cause is None or not isinstance(exc.cause, LbclError):
             if exc.cause is not None:

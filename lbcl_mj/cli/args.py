@@ -289,10 +289,33 @@ def _study(sub, name: str, help: str, seeds: str, out: str, description: str | N
     return a
 
 
+def study_time(seed_s: float | None, seeds: str) -> str:
+    """What a study costs on a 2-core machine, in words, from one seed's measured time."""
+    if seed_s is None:
+        return ""
+    k = len(seed_list(seeds))
+
+    def words(t: float) -> str:
+        return f"{t:.0f} s" if t < 120 else f"{t / 60:.0f} min"
+
+    return (
+        f" Time on a quiet 2-core machine: ≈ {words(seed_s * k)} at the default {k} seeds "
+        f"(≈ {words(seed_s)} a seed; docs/speed.md); --quick runs one seed."
+    )
+
+
 def _registered_studies(sub) -> None:
-    """Every registered study command (cli/studies.py), its parser from its record."""
+    """Every registered study command (cli/studies.py), its parser from its record; its
+    --help states its time, and --quick runs it at one seed."""
     for cmd in STUDIES.values():
-        p = _study(sub, cmd.name, cmd.help, cmd.seeds, cmd.stem, cmd.description)
+        about = (cmd.description or cmd.help).rstrip(".") + "." + study_time(cmd.seed_s, cmd.seeds)
+        p = _study(sub, cmd.name, cmd.help, cmd.seeds, cmd.stem, about)
+        p.add_argument(
+            "--quick",
+            action="store_true",
+            help="one seed (seed 0) instead of --seeds: the study's shape in a fraction of its "
+            "time, not its intervals",
+        )
         cmd.arguments(p)
 
 

@@ -498,9 +498,10 @@ def study_command(cmd):
             getattr(import_module(m), f) for m, f in (x.split(":") for x in (cmd.study, cmd.writer))
         )
         options = cmd.options(args)
+        seeds = [0] if args.quick else args.seeds
         return _study(
             args,
-            lambda ex: run_it(args.seeds, ex, progress=_quiet(args), **options),
+            lambda ex: run_it(seeds, ex, progress=_quiet(args), **options),
             write,
             cmd.stem,
         )
@@ -680,10 +681,15 @@ COMMANDS = {
     "check-truth": cmd_check_truth,
     "regress": cmd_regress,
     "sweep": cmd_sweep,
-    **{name: study_command(cmd) for name, cmd in STUDIES.items()},
     "adapt": cmd_adapt,
     "tune": cmd_tune,
     "compile": cmd_compile,
     "scenarios": cmd_scenarios,
     "show": cmd_show,
 }
+
+
+def command_of(name: str):
+    """The function of command ``name``: a built-in one, or a registered study's — read from
+    the registry when it runs, so a study registered after this module loads has its command."""
+    return COMMANDS[name] if name in COMMANDS else study_command(STUDIES[name])

@@ -27,6 +27,9 @@ class StudyCommand:
     seeds: str = "10"  # --seeds' default
     description: str | None = None  # the command's --help text
     example: str | None = None  # an example command line (--help's epilog)
+    # [s] one seed's time on a quiet 2-core machine (`make bench-studies`: docs/speed.md's
+    # "Studies" table, measured; --help shows it and its scaling to the default seeds)
+    seed_s: float | None = None
     arguments: Callable[[argparse.ArgumentParser], None] = field(default=lambda p: None)
     options: Callable[[argparse.Namespace], dict[str, Any]] = field(default=lambda a: {})
 
@@ -49,6 +52,7 @@ def _no_scan(p: argparse.ArgumentParser) -> None:
 register_study(
     StudyCommand(
         name="ablation",
+        seed_s=58.2,
         help="paper as printed → as run, one change at a time; γ3 scan",
         study="lbcl_mj.studies.ablation:ablation",
         writer="lbcl_mj.report.ablation:write_ablation",
@@ -61,6 +65,7 @@ register_study(
 register_study(
     StudyCommand(
         name="stack-study",
+        seed_s=63.1,
         help="stack policies × laws on every paper and arm scenario",
         study="lbcl_mj.studies.stack_study:stack_study",
         writer="lbcl_mj.report.stack_study:write_stack_study",
@@ -71,6 +76,7 @@ register_study(
 register_study(
     StudyCommand(
         name="excitation-study",
+        seed_s=87.8,
         help="graded references × the laws: where f is learned, by coverage of Ω",
         study="lbcl_mj.studies.excitation:excitation_study",
         writer="lbcl_mj.report.excitation:write_excitation",
@@ -85,6 +91,7 @@ register_study(
 register_study(
     StudyCommand(
         name="robustness-study",
+        seed_s=34.9,
         help="sensing, drive and payload imperfections × the laws: how each degrades",
         study="lbcl_mj.studies.robustness:robustness_study",
         writer="lbcl_mj.report.robustness:write_robustness",
@@ -101,6 +108,7 @@ register_study(
 register_study(
     StudyCommand(
         name="margin-study",
+        seed_s=28.3,
         help="k1 × sensing delay: the loop's phase margin and spectral radius beside each "
         "law's run",
         study="lbcl_mj.studies.margin:margin_study",
