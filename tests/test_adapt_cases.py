@@ -216,3 +216,33 @@ def test_an_included_file_is_never_overwritten(tmp_path, monkeypatch):
         assert main(["adapt", "scene_arm2dof.xml", "-o", out]) == 2
     assert (tmp_path / "arm2dof.xml").read_bytes() == before
     assert main(["adapt", "scene_arm2dof.xml", "-o", "sub/arm_adapted.xml"]) == 0
+
+
+def test_a_floating_base_and_a_ball_joint_in_the_way_are_welded_and_the_result_checks(tmp_path):
+    """A free joint on the base and a ball joint between two chain hinges (reliability class
+    4): the old advice — name them with --joints — led to a model the intake refuses (a chain
+    is of hinges and slides). adapt welds both, says so, warns of the locked ball, and its
+    output passes the truth check."""
+    from lbcl_mj.studies.check_truth import check_truth
+
+    model = tmp_path / "floating.xml"
+    model.write_text(
+        '<mujoco><worldbody><body name="base" pos="0 0 0.1"><freejoint/>'
+        '<geom type="box" size="0.05 0.05 0.05" mass="2"/>'
+        + _link("upper", "j1", '<body name="wrist" pos="0 0 0.3"><joint name="ball" type="ball"/>'
+                '<geom type="sphere" size="0.02" mass="0.1"/>' + _link("fore", "j2") + "</body>")
+        + "</body></worldbody><actuator>"
+        '<motor joint="j1" ctrlrange="-5 5" ctrllimited="true"/>'
+        '<motor joint="j2" ctrlrange="-5 5" ctrllimited="true"/></actuator></mujoco>'
+    )  # fmt: skip
+    out = adapt(model, out_dir=tmp_path)
+    words = " ".join(out.changes)
+    assert "welded free joint (a floating base) '(unnamed, of body base)'" in words
+    assert "welded ball joint 'ball'" in words
+    assert any("ball joint 'ball' in the chain's way is welded" in w for w in out.warnings)
+    adapted = tmp_path / "adapted.xml"
+    adapted.write_text(out.xml)
+    m = mujoco.MjModel.from_xml_path(str(adapted))
+    assert out.refused == "" and m.njnt == 2 and inspect_arm(m, adapted).n == 2  # taken
+    rand, along, _gap = check_truth(adapted, states=50, duration=1.0)
+    assert rand.residual < 1e-9 and along.residual < 1e-9  # the truth describes it

@@ -9,6 +9,11 @@ props and targets, contacts, dry friction. :func:`adapt` edits the model with Mj
 - every **body that carries a joint off the chain** (a gripper's finger, a free prop), with its
   subtree, is removed with what refers to it, or, with ``keep_mass``, welded (its joints
   deleted, its mass kept); a jointless body between (a hand) stays, welded, with its mass;
+- a **free or ball joint in the chain's way** — a floating base, a ball joint between chain
+  joints — is welded (deleted: its body fixed to its parent at the reference pose; a chain
+  lbcl-mj scores is of hinges and slides), with a warning for a ball joint (the arm scored is
+  the file's with it locked); a hinge or slide off the chain in its way is refused with the
+  advice that works (name it with ``joints``, and ``torque_limit`` for its motor);
 - **tendons, equality constraints, sensors, keyframes** and actuators not on a chain joint are
   removed (they refer to what was removed, or are not part of the plant), and so are lights
   and cameras that target a removed body; a chain joint named with ``joints`` that no actuator
@@ -91,12 +96,31 @@ def _subtree(m: mujoco.MjModel, b: int) -> set[int]:
     return out
 
 
-def _extra_roots(m: mujoco.MjModel, chain: set[int]) -> list[int]:
+_WELDED = (int(_JNT.mjJNT_FREE), int(_JNT.mjJNT_BALL))  # joints no chain of lbcl-mj can hold
+
+
+def welds(m: mujoco.MjModel, chain: set[int]) -> list[int]:
+    """The free and ball joints on the chain's way — a free-floating base, a ball joint
+    between joints of the chain: the chains lbcl-mj scores are hinges and slides (the truth,
+    the controller), so these are welded (deleted: the body fixed to its parent at the
+    model's reference pose), which is what a fixed-base arm study needs."""
+    chain_bodies = {int(m.jnt_bodyid[j]) for j in chain}
+    return [
+        j
+        for j in range(m.njnt)
+        if j not in chain
+        and int(m.jnt_type[j]) in _WELDED
+        and _subtree(m, int(m.jnt_bodyid[j])) & chain_bodies
+    ]
+
+
+def _extra_roots(m: mujoco.MjModel, chain: set[int], welded: set[int] = frozenset()) -> list[int]:
     """The bodies to remove: each body that carries a joint off the chain (a finger, a free
     prop), climbing only through parents that carry such joints too — so a jointless hand
-    that holds the fingers stays, welded to the chain with its mass."""
+    that holds the fingers stays, welded to the chain with its mass; ``welded``: joints that
+    stay off the chain by being welded (:func:`welds`), whose bodies stay."""
     chain_bodies = {int(m.jnt_bodyid[j]) for j in chain}
-    off = {int(m.jnt_bodyid[j]) for j in range(m.njnt) if j not in chain}
+    off = {int(m.jnt_bodyid[j]) for j in range(m.njnt) if j not in chain and j not in welded}
     roots = set()
     for b in off:
         while int(m.body_parentid[b]) in off:
@@ -105,7 +129,8 @@ def _extra_roots(m: mujoco.MjModel, chain: set[int]) -> list[int]:
             j = next(j for j in range(m.njnt) if j not in chain and m.jnt_bodyid[j] == b)
             raise ModelError(
                 f"joint '{mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) or j}' sits between joints "
-                "of the chain: name the chain's joints with --joints, including it"
+                "of the chain: name the chain's joints with --joints, including it (and give "
+                "--torque-limit T for a motor on it if it has none)"
             )
         roots.add(b)
     # a root inside another's subtree (a finger under a removed arm) goes with that one: it
@@ -174,7 +199,25 @@ def adapt(
             changes.append(f"removed {kind} '{item.name or '(unnamed)'}'")
             spec.delete(item)
     kept = set(names.values())
-    roots = _extra_roots(m, chain)
+    welded = welds(m, chain)
+    spec_joints = list(spec.joints)  # in the compiled model's order (asserted below)
+    for j in welded:
+        name = mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) or ""
+        assert spec_joints[j].name == name, (j, name)
+        body = mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, int(m.jnt_bodyid[j]))
+        kind = "free joint (a floating base)" if m.jnt_type[j] == _JNT.mjJNT_FREE else "ball joint"
+        spec.delete(spec_joints[j])
+        name = name or f"(unnamed, of body {body})"
+        changes.append(
+            f"welded {kind} '{name}': its body fixed to its parent at the reference pose (a "
+            "chain lbcl-mj scores is of hinges and slides)"
+        )
+        if m.jnt_type[j] == _JNT.mjJNT_BALL:
+            warnings.append(
+                f"ball joint '{name}' in the chain's way is welded: the arm scored is the file's "
+                "with it locked; to score its motion, model it as hinges"
+            )
+    roots = _extra_roots(m, chain, set(welded))
     for a, act in list(enumerate(spec.actuators)):
         target = act.target if act.trntype == mujoco.mjtTrn.mjTRN_JOINT else None
         label = act.name or f"{a} on {act.target}"

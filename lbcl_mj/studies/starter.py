@@ -103,7 +103,8 @@ def reference_for(info, home: dict[str, float]) -> dict[str, np.ndarray]:
     hi = np.where(info.limited, info.ranges[:, 1] - info.margins, np.inf)
     width = np.where(info.limited, hi - lo, np.inf)
     amp = np.minimum(AMPLITUDE, RANGE_SHARE * width)
-    middle = np.where(info.limited, 0.5 * (lo + hi), 0.0)
+    with np.errstate(invalid="ignore"):  # an unlimited joint's −∞ + ∞, not taken
+        middle = np.where(info.limited, 0.5 * (lo + hi), 0.0)
     centre = np.array([home.get(name, middle[j]) for j, name in enumerate(info.joints)])
     centre = np.where(info.limited, np.clip(centre, lo + amp, hi - amp), centre)
     omega = OMEGA0 + OMEGA_STEP * np.arange(n)
