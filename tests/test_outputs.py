@@ -30,6 +30,9 @@ def test_a_folder_where_a_run_writes_a_file_is_refused_before_the_run(tmp_path, 
         (["compare", "arm/circular", "--duration", "0.5", "--laws", "alg1"], "report.html"),
         (["margin-study", "--seeds", "1"], "margin.csv"),
         (["robustness-study", "--seeds", "1"], "robustness.md"),
+        (["reproduce", "--seeds", "1"], "tables.json"),
+        (["tune", "arm/circular", "--rescan"], "tuning.csv"),
+        (["sweep", "arm/circular", "--seeds", "1"], "summary.md"),
     ],
 )
 def test_a_study_whose_output_name_is_a_folder_is_refused_before_any_run(
@@ -40,7 +43,7 @@ def test_a_study_whose_output_name_is_a_folder_is_refused_before_any_run(
     assert main([*args, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert f"{taken} there is a folder" in err and "Traceback" not in err
-    assert not (out / "jobs").exists()  # nothing ran, nothing kept
+    assert not (out / "jobs").exists() and not (out / "runs").exists()  # nothing ran
 
 
 def test_the_compare_file_list_is_what_a_comparison_writes():

@@ -237,7 +237,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from lbcl_mj.report.tables import write_reproduction
     from lbcl_mj.studies.reproduce import reproduce
 
-    with _executing(args, args.out) as ex:
+    files = ("tables.md", "tables.csv", "tables.json", "runs.json")
+    with _executing(args, args.out, files) as ex:
         rep = reproduce(args.seeds, ex, args.scenarios, progress=_quiet(args))
     figures = write_reproduction(rep, args.out)
     if not args.quiet:
@@ -366,6 +367,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     check_dask_address(args.dask)
     jobs = plan(args.scenarios, args.laws, args.seeds, _changes(args))
+    check_output_dir(args.out, "--out", ("summary.md", "summary.csv", "summary.json"))
     client = reach_dask(args.dask)  # before the folder: an unreachable one leaves nothing
     make_output_dir(args.out, "--out")
     try:
@@ -581,7 +583,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
             "the file and change it there"
         )
     out = Path(args.out or Path("out/tune") / sc.name)
-    with _executing(args, out) as ex:
+    with _executing(args, out, ("tuning.md", "tuning.json", "tuning.csv")) as ex:
         _notes(sc, args)
         tuning = tune(args.scenario, args.laws, ex, _quiet(args), changes, not args.rescan)
     text = write_tuning(tuning, out, sc.name)
