@@ -47,3 +47,30 @@ def test_quick_runs_one_seed_and_the_help_scales_the_time(fake, tmp_path, capsys
     assert main(["fake-study", "--quick", "--out", str(tmp_path / "q")]) == 0
     assert main(["fake-study", "--out", str(tmp_path / "all")]) == 0
     assert SEEN[-2:] == [[0], list(range(7))]
+
+
+def test_set_and_duration_reach_every_run_of_a_study_before_its_own_variants(monkeypatch):
+    """--set and --duration on a study: every job carries them first, so the study's own
+    variant of a key (margin's k1 and delay) still wins; the study's own scenario loads see
+    them too (margin's analytic map reads k1, α1 and the control period)."""
+    import lbcl_mj.studies.margin as margin
+
+    seen = {}
+
+    def capture(jobs, workers, progress=None):
+        seen["jobs"] = list(jobs)
+        return [{"metrics": {}} for _ in jobs]
+
+    monkeypatch.setattr(margin, "run_jobs", capture)
+    monkeypatch.setattr(margin, "MarginMap", lambda **kw: kw)
+    out = margin.margin_study([0], changes={"sim.duration": 5.0, "gains.k1": 99.0})
+    jobs = seen["jobs"]
+    assert jobs and all(j.changes[:2] == (("sim.duration", 5.0), ("gains.k1", 99.0)) for j in jobs)
+    assert {dict(j.changes)["gains.k1"] for j in jobs} == set(margin.K1)  # the study's k1 wins
+    assert set(out["runs"]) == {(k1, d, law) for k1 in margin.K1 for d in margin.DELAYS
+                                for law in margin.LAWS}  # fmt: skip
+
+
+def test_a_study_that_takes_no_changes_refuses_set(fake, tmp_path, capsys):
+    assert main(["fake-study", "--set", "sim.duration=2", "--out", str(tmp_path / "f")]) == 2
+    assert "fake-study takes no --set or --duration" in capsys.readouterr().err

@@ -316,6 +316,7 @@ def _registered_studies(sub) -> None:
             help="one seed (seed 0) instead of --seeds: the study's shape in a fraction of its "
             "time, not its intervals",
         )
+        _scenario_options(p)  # every run of the study, before its own variants
         cmd.arguments(p)
 
 

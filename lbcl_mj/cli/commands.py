@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import inspect
 import sys
 import time
 from collections.abc import Iterator
@@ -22,6 +23,7 @@ import numpy as np
 
 from lbcl_mj import shipped
 from lbcl_mj.cli.studies import STUDIES
+from lbcl_mj.errors import ConfigError
 from lbcl_mj.io import check_output_dir, check_output_file, make_output_dir
 from lbcl_mj.report.cells import number
 from lbcl_mj.report.warnings import invalid_truth, worse_than_zero
@@ -268,7 +270,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
     sc = load_scenario(args.scenario, changes)
     check_oracle_budget(sc, len(sc.initial.q), sc.source)
     if args.record:  # checked before any run: a record the command cannot write is no record
-        from lbcl_mj.errors import ConfigError
         from lbcl_mj.studies.record import MIN_SEEDS
 
         if len(args.seeds) < MIN_SEEDS:
@@ -420,7 +421,6 @@ def cmd_regress(args: argparse.Namespace) -> int:
 
 def cmd_check_truth(args: argparse.Namespace) -> int:
     from lbcl_mj.cli.args import DEFAULT_ARM
-    from lbcl_mj.errors import ConfigError
     from lbcl_mj.scenario import load_scenario
     from lbcl_mj.studies.check_truth import check_truth
 
@@ -501,6 +501,11 @@ def study_command(cmd):
         )
         options = cmd.options(args)
         seeds = [0] if args.quick else args.seeds
+        changes = _changes(args)
+        if changes:
+            if "changes" not in inspect.signature(run_it).parameters:
+                raise ConfigError(f"{cmd.name} takes no --set or --duration")
+            options["changes"] = changes
         return _study(
             args,
             lambda ex: run_it(seeds, ex, progress=_quiet(args), **options),
@@ -520,16 +525,12 @@ def cmd_adapt(args: argparse.Namespace) -> int:
 
     inputs = included_files(Path(args.model))
     if Path(args.out).resolve() in inputs:
-        from lbcl_mj.errors import ConfigError
-
         what = "the model itself" if Path(args.out).resolve() == inputs[0] else "a file it includes"
         raise ConfigError(f"--out {args.out} is {what}: adapt never overwrites its input")
     check_output_file(args.out, "--out")
     if args.scenario is not None:
         check_output_file(args.scenario, "--scenario")
         if args.scenario.suffix != ".toml":  # before anything is written
-            from lbcl_mj.errors import ConfigError
-
             raise ConfigError(f"--scenario {args.scenario}: a scenario file ends in .toml")
     result = adapt(
         args.model,
@@ -576,8 +577,6 @@ def cmd_tune(args: argparse.Namespace) -> int:
     changes = _changes(args)
     sc = load_scenario(args.scenario, changes)
     if args.write and changes:
-        from lbcl_mj.errors import ConfigError
-
         raise ConfigError(
             "--write stores the tuning of the file as it is: drop --set/--duration, or copy "
             "the file and change it there"

@@ -20,6 +20,7 @@ metrics) and ``ablation.csv`` (one line per row × experiment × law).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -62,8 +63,11 @@ def variants(scan: bool) -> list[tuple[str, str, tuple[tuple[str, Any], ...]]]:
     return rows
 
 
-def plan(seeds: list[int], scan: bool) -> tuple[list[Job], list[tuple[str, str, str, str]]]:
-    """Jobs and, per job, (table, row, experiment, law)."""
+def plan(
+    seeds: list[int], scan: bool, base=()
+) -> tuple[list[Job], list[tuple[str, str, str, str]]]:
+    """Jobs and, per job, (table, row, experiment, law); ``base``: changes of every run
+    (``--set``), before each variant's own."""
     folder = shipped.scenarios() / "paper"
     jobs, keys = [], []
     for table, row, changes in variants(scan):
@@ -71,7 +75,12 @@ def plan(seeds: list[int], scan: bool) -> tuple[list[Job], list[tuple[str, str, 
             for seed in seeds:
                 for law in LAWS:
                     jobs.append(
-                        Job(str(scenario_file(folder, traj, drift)), law, seed, changes=changes)
+                        Job(
+                            str(scenario_file(folder, traj, drift)),
+                            law,
+                            seed,
+                            changes=(*base, *changes),
+                        )
                     )
                     keys.append((table, row, f"{drift}_{traj}", law))
     return jobs, keys
@@ -88,10 +97,15 @@ class Ablation:
 
 
 def ablation(
-    seeds: list[int], workers: Workers = None, scan: bool = True, progress=None
+    seeds: list[int],
+    workers: Workers = None,
+    scan: bool = True,
+    progress=None,
+    changes: Mapping[str, Any] | None = None,
 ) -> Ablation:
-    """Run both tables."""
-    jobs, keys = plan(seeds, scan)
+    """Run both tables; ``changes``: scenario keys set for every run (``--set``,
+    ``--duration``), before each variant's own."""
+    jobs, keys = plan(seeds, scan, tuple((changes or {}).items()))
     results = run_jobs(jobs, workers, progress)
     key_of = dict(zip(jobs, keys, strict=True))
     return Ablation(seeds=seeds, scan=scan, runs=collect(jobs, results, key_of.__getitem__))

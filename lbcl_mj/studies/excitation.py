@@ -21,6 +21,7 @@ bootstrap intervals on the improvements.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -73,13 +74,13 @@ def study_scenarios() -> list[Path]:
 
 
 def plan(
-    scenarios: list[Path], seeds: list[int], tunings: dict[str, Tuning]
+    scenarios: list[Path], seeds: list[int], tunings: dict[str, Tuning], base=()
 ) -> tuple[list[Job], list[tuple[str, str]]]:
     """Jobs and, per job, (scenario, variant); ``tunings``: scenario → its tuning."""
     jobs, keys = [], []
 
     def add(path, variant, law, seed, changes=()) -> None:
-        jobs.append(Job(str(path), law, seed, changes=tuple(changes)))
+        jobs.append(Job(str(path), law, seed, changes=(*base, *changes)))
         keys.append((str(path), variant))
 
     for path in scenarios:
@@ -114,9 +115,9 @@ class Excitation:
     best: dict[str, dict[str, float]]  # scenario → the best fit's band errors and coverage
 
 
-def best_fit(path: Path) -> dict[str, float]:
+def best_fit(path: Path, base=()) -> dict[str, float]:
     """θ*_traj of the scenario scored on the bands around the reference's own states."""
-    sc = load_scenario(path)
+    sc = load_scenario(path, dict(base))
     with build(sc) as setup:
         fit, _ = scenario_oracle(sc, setup, None, "trajectory")
         X, _ = training_set(setup, 0, CURVE_POINTS, np.random.default_rng(0))
@@ -128,10 +129,18 @@ def best_fit(path: Path) -> dict[str, float]:
 
 
 def excitation_study(
-    seeds: list[int], workers: Workers = None, scenarios: list[Path] | None = None, progress=None
+    seeds: list[int],
+    workers: Workers = None,
+    scenarios: list[Path] | None = None,
+    progress=None,
+    changes: Mapping[str, Any] | None = None,
 ) -> Excitation:
+    """Every variant × seed on every graded reference, and the best fits; ``changes``:
+    scenario keys set for every run and fit (``--set``, ``--duration``), the tuned gains the
+    files' own."""
     scenarios = scenarios or study_scenarios()
-    jobs, keys = plan(scenarios, seeds, tunings_of(scenarios, workers, progress))
+    base = tuple((changes or {}).items())
+    jobs, keys = plan(scenarios, seeds, tunings_of(scenarios, workers, progress), base)
     results = run_jobs(jobs, workers, progress)
     key_of = dict(zip(jobs, keys, strict=True))
     rows = collect(jobs, results, key_of.__getitem__)
@@ -139,5 +148,5 @@ def excitation_study(
     for i, p in enumerate(scenarios, 1):
         if progress is not None:
             progress(i, len(scenarios), f"best fit θ*_traj of {Path(p).stem}")
-        best[str(p)] = best_fit(p)
+        best[str(p)] = best_fit(p, base)
     return Excitation(seeds=seeds, scenarios=scenarios, rows=rows, best=best)

@@ -22,6 +22,7 @@ the share of torque-saturated steps, and the error ratio — beside the two figu
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -107,9 +108,10 @@ def analytic_margins(k1: float, alpha1: float, dt: float, delay: int) -> dict[st
     }
 
 
-def plan(scenario: str, seeds, k1s=K1, delays=DELAYS, laws=LAWS) -> list[Job]:
+def plan(scenario: str, seeds, k1s=K1, delays=DELAYS, laws=LAWS, base=()) -> list[Job]:
+    """Every k1 × delay × law × seed; ``base``: changes of every run (``--set``) before them."""
     return [
-        Job(scenario, law, s, changes=(("gains.k1", k1), ("sensing.delay", d)))
+        Job(scenario, law, s, changes=(*base, ("gains.k1", k1), ("sensing.delay", d)))
         for k1 in k1s
         for d in delays
         for law in laws
@@ -125,12 +127,21 @@ def margin_study(
     k1s=K1,
     delays=DELAYS,
     laws=LAWS,
+    changes: Mapping[str, Any] | None = None,
 ) -> MarginMap:
-    """Every law × k1 × sensing delay on ``scenario``, and the analytic map."""
-    sc = load_scenario(scenario)
-    jobs = plan(scenario, seeds, k1s, delays, laws)
+    """Every law × k1 × sensing delay on ``scenario``, and the analytic map; ``changes``:
+    scenario keys set for every run (``--set``, ``--duration``; a key the study varies is the
+    study's)."""
+    base = tuple((changes or {}).items())
+    sc = load_scenario(scenario, dict(base))
+    jobs = plan(scenario, seeds, k1s, delays, laws, base)
     results = run_jobs(jobs, workers, progress)
-    runs = collect(jobs, results, lambda j: (j.changes[0][1], j.changes[1][1], j.law))
+
+    def key(j: Job) -> tuple:
+        c = dict(j.changes)
+        return (c["gains.k1"], c["sensing.delay"], j.law)
+
+    runs = collect(jobs, results, key)
     analytic = {
         (k1, d): analytic_margins(k1, sc.gains.alpha1, sc.sim.control_dt, d)
         for k1 in k1s

@@ -15,6 +15,7 @@ nominal run (paired by seed) and paired bootstrap intervals on Algorithm 1's imp
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -88,15 +89,19 @@ def _variant_changes(variant: str) -> tuple[tuple[str, Any], ...]:
 
 
 def plan(
-    scenario: Path, seeds: list[int], rows: tuple[Perturbation, ...] = PERTURBATIONS
+    scenario: Path,
+    seeds: list[int],
+    rows: tuple[Perturbation, ...] = PERTURBATIONS,
+    base: tuple[tuple[str, Any], ...] = (),
 ) -> tuple[list[Job], list[tuple[str, str]]]:
-    """Jobs and, per job, (row, variant); Algorithm 1's window run also runs the comparator."""
+    """Jobs and, per job, (row, variant); Algorithm 1's window run also runs the comparator;
+    ``base``: changes of every run (``--set``), before the row's own."""
     jobs, keys = [], []
     for p in rows:
         for seed in seeds:
             for variant in VARIANTS:
                 law = "alg1" if variant == MAXMIN else variant
-                changes = (*p.changes, *_variant_changes(variant))
+                changes = (*base, *p.changes, *_variant_changes(variant))
                 jobs.append(
                     Job(str(scenario), law, seed, changes=changes, comparator=variant == "alg1")
                 )
@@ -119,9 +124,12 @@ def robustness_study(
     scenario: Path | None = None,
     rows: tuple[Perturbation, ...] = PERTURBATIONS,
     progress=None,
+    changes: Mapping[str, Any] | None = None,
 ) -> Robustness:
+    """Every row × variant × seed; ``changes``: scenario keys set for every run (``--set``,
+    ``--duration``), before the row's own perturbation."""
     scenario = scenario or study_scenario()
-    jobs, keys = plan(scenario, seeds, rows)
+    jobs, keys = plan(scenario, seeds, rows, tuple((changes or {}).items()))
     results = run_jobs(jobs, workers, progress)
     key_of = dict(zip(jobs, keys, strict=True))
     table = collect(jobs, results, key_of.__getitem__)

@@ -16,6 +16,7 @@ policies. ``report/stack_study.py`` writes ``stack_study.md``, ``stack_study.jso
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,9 +55,10 @@ def study_scenarios() -> list[Path]:
     return sorted((root / "paper").glob("*.toml")) + sorted((root / "arm").glob("*.toml"))
 
 
-def plan(scenarios: list[Path], seeds: list[int]) -> list[Job]:
+def plan(scenarios: list[Path], seeds: list[int], base=()) -> list[Job]:
+    """Every scenario × policy × seed × law; ``base``: changes of every run (``--set``)."""
     return [
-        Job(str(path), law, seed, changes=(("stack.policy", policy),))
+        Job(str(path), law, seed, changes=(*base, ("stack.policy", policy)))
         for path in scenarios
         for policy in POLICIES
         for seed in seeds
@@ -82,11 +84,11 @@ class Oracles:
 PROBE_STREAM = 3  # the probe points' seed: metrics.offtraj_seed + this (setup.offtraj_points)
 
 
-def scenario_oracles(path: Path) -> Oracles:
+def scenario_oracles(path: Path, base=()) -> Oracles:
     """The scenario's (as it ships) θ* on Ω + the curve and θ*_traj on the curve alone, and
     each one's scores: (RMS ‖f − Φ(·, θ*)‖ along the reference, e_OT off it), scored as a law
     is (oracle.floors)."""
-    sc = load_scenario(path)
+    sc = load_scenario(path, dict(base))
     with build(sc) as setup:
         thetas = {
             name: scenario_oracle(sc, setup, None, region)[0].theta
@@ -142,14 +144,18 @@ def stack_study(
     workers: Workers = None,
     scenarios: list[Path] | None = None,
     progress=None,
+    changes: Mapping[str, Any] | None = None,
 ) -> StackStudy:
+    """Every policy × law × seed on every scenario, and their oracles; ``changes``: scenario
+    keys set for every run and oracle (``--set``, ``--duration``)."""
     scenarios = scenarios or study_scenarios()
+    base = tuple((changes or {}).items())
     fits = {}
     for i, p in enumerate(scenarios, 1):
         if progress is not None:
             progress(i, len(scenarios), f"oracles θ*, θ*_traj of {Path(p).stem}")
-        fits[str(p)] = scenario_oracles(p)
-    jobs = plan(scenarios, seeds)
+        fits[str(p)] = scenario_oracles(p, base)
+    jobs = plan(scenarios, seeds, base)
     results = run_jobs(jobs, workers, progress)
     rows = collect(
         jobs,
