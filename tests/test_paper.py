@@ -57,3 +57,22 @@ def test_alg1_beats_the_baseline_in_8_of_10_seeds(tmp_path):
     rep = reproduce(list(range(10)))
     for exp, (n, m) in rep.summary["alg1_beats_baseline_rms_f"].items():
         assert m == 10 and n >= 8, (exp, n)
+
+
+def test_reproduce_with_set_runs_every_experiment_changed_and_shows_no_printed_values(tmp_path):
+    """--set/--duration on reproduce: every run changed, and the tables say the settings are
+    not the paper's instead of printing its values beside other numbers."""
+    from lbcl_mj.cli import main
+
+    out = tmp_path / "p"
+    assert main(["reproduce", "--duration", "4", "--out", str(out), "-q"]) == 0
+    runs = json.loads((out / "runs.json").read_text())
+    assert len(runs) == 12 and all(r["steps"] == 400 for r in runs)
+    md = (out / "tables.md").read_text()
+    assert "`sim.duration = 4.0` (`--set`)" in md and "(paper " not in md
+    assert "not the paper's settings" in md
+    rows = list(csv.DictReader((out / "tables.csv").open()))
+    assert rows and all(r["paper"] == "" and r["paper_improvement"] == "" for r in rows)
+    assert json.loads((out / "tables.json").read_text())["summary"]["changes"] == {
+        "sim.duration": 4.0
+    }

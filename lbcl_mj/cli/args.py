@@ -224,6 +224,7 @@ def _studies(sub) -> None:
                 help="'paper' (as printed, default), 'paper_as_run' (as the "
                 "authors' code runs it) or a folder",
             )
+            _scenario_options(p)  # then not the paper's settings: no printed values shown
         p.add_argument("--seeds", type=seed_list, default="1", help=SEEDS_HELP)
         where = " (default: out/compare/NAME)" if out is None else ""
         p.add_argument("--out", type=Path, default=out, help="output folder" + where)

@@ -241,7 +241,9 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
     files = ("tables.md", "tables.csv", "tables.json", "runs.json")
     with _executing(args, args.out, files) as ex:
-        rep = reproduce(args.seeds, ex, args.scenarios, progress=_quiet(args))
+        rep = reproduce(
+            args.seeds, ex, args.scenarios, progress=_quiet(args), changes=_changes(args)
+        )
     figures = write_reproduction(rep, args.out)
     if not args.quiet:
         print((Path(args.out) / "tables.md").read_text(encoding="utf-8"))

@@ -31,19 +31,22 @@ _TITLES = {
 def write_reproduction(rep: Reproduction, out: str | Path) -> list[Path]:
     """tables.md, .csv, .json, runs.json, Figs 1–4 and the per-experiment figures in ``out``;
     the figures' paths."""
-    out = Path(out)
-    first = load_scenario(scenario_file(rep.folder, TRAJECTORIES[0], DRIFTS[0]))
+    out, changes = Path(out), dict(rep.changes)
+    first = load_scenario(scenario_file(rep.folder, TRAJECTORIES[0], DRIFTS[0]), changes)
     figures = write_paper_figures(rep.series, out, rep.seeds[0], first.stack.t_delta)
     for traj in TRAJECTORIES:  # the per-scenario figures of `lbcl-mj compare`, per experiment
         for drift in DRIFTS:
             runs = {law: rep.series[traj, drift, law] for law in LAWS}
-            sc = load_scenario(scenario_file(rep.folder, traj, drift))
+            sc = load_scenario(scenario_file(rep.folder, traj, drift), changes)
             bounds = (sc.gains.Gamma_lambda_min, sc.gains.Gamma_lambda_max)
             figures += write_compare_figures(
                 runs, out / f"{drift}_{traj}", f"{drift} {traj}", sc.metrics.lambda_e, bounds
             )
-    write_text(out / "tables.csv", to_csv(rep.rows))
-    write_json(out / "tables.json", {"summary": rep.summary, "rows": to_json(rep.rows)})
+    rows = rep.rows
+    if rep.changes:  # other settings than the paper's: its printed values are no comparison
+        rows = [{**r, "paper": None, "paper_improvement": None} for r in rows]
+    write_text(out / "tables.csv", to_csv(rows))
+    write_json(out / "tables.json", {"summary": rep.summary, "rows": to_json(rows)})
     write_json(
         out / "runs.json",
         [
@@ -51,18 +54,28 @@ def write_reproduction(rep: Reproduction, out: str | Path) -> list[Path]:
             for k, v in rep.metrics.items()
         ],
     )
-    write_text(out / "tables.md", document(rep.rows, rep.summary))
+    write_text(out / "tables.md", document(rows, rep.summary))
     return figures
 
 
 def document(rows: list[dict[str, Any]], info: dict[str, Any]) -> str:
-    seeds = info["seeds"]
+    seeds, changes = info["seeds"], info.get("changes") or {}
     which = (
         f"seed {seeds[0]}" if len(seeds) == 1 else f"median [IQR] over seeds {seeds[0]}–{seeds[-1]}"
     )
+    printed = "the paper's printed value in parentheses"
+    settings = ""
+    if changes:
+        printed = "not the paper's settings, so not its printed values"
+        settings = (
+            "Every run with "
+            + ", ".join(f"`{k} = {v}`" for k, v in changes.items())
+            + " (`--set`): the paper's printed values are not shown beside these numbers.\n\n"
+        )
     return (
         "# Paper reproduction: Tables I and II\n\n"
-        f"## Summary ({which}; the paper's printed value in parentheses)\n\n"
+        + settings
+        + f"## Summary ({which}; {printed})\n\n"
         + summary_table(rows)
         + "\n"
         + markdown(rows)
@@ -85,6 +98,8 @@ def _num(x: float) -> str:
 
 def _cell(stat: Stat, paper: float, spec: str = ".4g", pct: bool = False, digits: int = 2) -> str:
     ours = spread(stat.median, stat.q25, stat.q75, stat.n, spec, pct, digits=digits)
+    if paper is None:  # no printed value to compare with (other settings, or none printed)
+        return ours
     return f"{ours} (paper {spread(paper, spec=spec, pct=pct, digits=digits)})"
 
 
@@ -169,6 +184,8 @@ def _num3(x: float) -> str:
 
 
 def _med(r: dict[str, Any]) -> str:
+    if r["paper"] is None:
+        return _num(r["ours"].median)
     return f"{_num(r['ours'].median)} ({_num(r['paper'])})"
 
 
@@ -214,7 +231,7 @@ def to_csv(rows: list[dict[str, Any]]) -> str:
                 o.q25,
                 o.q75,
                 o.n,
-                r["paper"],
+                "" if r["paper"] is None else r["paper"],
                 *((i.median, i.q25, i.q75) if i else ("", "", "")),
                 "" if r["paper_improvement"] is None else r["paper_improvement"],
                 r["diverged_runs"],

@@ -4,6 +4,7 @@ laws × seeds, aggregated into Tables I and II (``studies/paper.py``); written b
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,12 +30,20 @@ class Reproduction:
     series: dict[tuple[str, str, str], dict]  # (traj, drift, law) → the first seed's series
     rows: list[dict[str, Any]]  # the tables' rows (studies/paper.aggregate)
     summary: dict[str, Any]  # wins over the baseline, loop time, environment
+    changes: tuple[tuple[str, Any], ...] = ()  # --set on every run: not the paper's settings
 
 
-def paper_jobs(folder: Path, seeds: list[int]) -> list[Job]:
-    """4 experiments × 3 laws × seeds; the first seed keeps its series for the figures."""
+def paper_jobs(folder: Path, seeds: list[int], base=()) -> list[Job]:
+    """4 experiments × 3 laws × seeds; the first seed keeps its series for the figures;
+    ``base``: changes of every run (``--set``)."""
     return [
-        Job(str(scenario_file(folder, traj, drift)), law, seed, keep_series=(seed == seeds[0]))
+        Job(
+            str(scenario_file(folder, traj, drift)),
+            law,
+            seed,
+            keep_series=(seed == seeds[0]),
+            changes=tuple(base),
+        )
         for seed in seeds
         for traj in TRAJECTORIES
         for drift in DRIFTS
@@ -49,10 +58,16 @@ def experiment(job: Job) -> tuple[str, str]:
 
 
 def reproduce(
-    seeds: list[int], workers: Workers = None, folder: Path = PAPER_SCENARIOS, progress=None
+    seeds: list[int],
+    workers: Workers = None,
+    folder: Path = PAPER_SCENARIOS,
+    progress=None,
+    changes: Mapping[str, Any] | None = None,
 ) -> Reproduction:
-    """Run the study and aggregate it."""
-    jobs = paper_jobs(Path(folder), seeds)
+    """Run the study and aggregate it; ``changes``: scenario keys set for every run
+    (``--set``, ``--duration``) — then not the paper's settings, and the tables say so."""
+    base = tuple((changes or {}).items())
+    jobs = paper_jobs(Path(folder), seeds, base)
     results = run_jobs(jobs, workers, progress)
     metrics, series = {}, {}
     for job, res in zip(jobs, results, strict=True):
@@ -72,5 +87,6 @@ def reproduce(
         metrics=metrics,
         series=series,
         rows=aggregate(metrics),
-        summary=summary,
+        summary={**summary, "changes": dict(base)},
+        changes=base,
     )
