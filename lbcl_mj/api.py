@@ -27,16 +27,13 @@ from typing import Any
 import numpy as np
 
 from lbcl_mj.errors import ConfigError
-from lbcl_mj.runs import RunResult, load_theta0, run_record, write_run
+from lbcl_mj.runs import UNITS, RunResult, load_theta0, run_record, write_run
 from lbcl_mj.runs import run as _run
 from lbcl_mj.scenario import Scenario, scenario_from_dict
 from lbcl_mj.scenario import load_scenario as _load
-from lbcl_mj.scoring.truth import UNITS as SCORED_UNITS
-from lbcl_mj.stack.layout import UNITS as RECORD_UNITS
 from lbcl_mj.studies import compare as _compare_study
 
 Array = np.ndarray
-UNITS: dict[str, str] = {**RECORD_UNITS, **SCORED_UNITS}  # every series' unit
 
 
 def load_scenario(

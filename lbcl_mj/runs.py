@@ -26,10 +26,12 @@ from lbcl_mj.scoring.metrics import (
     tracking_metrics,
     validity_metrics,
 )
+from lbcl_mj.scoring.truth import UNITS as SCORED_UNITS
 from lbcl_mj.scoring.truth import prepare_scoring, score
 from lbcl_mj.scoring.verdict import verdict
 from lbcl_mj.sim import Setup, Simulated, build, divergence_reason, initial_theta, simulate
 from lbcl_mj.sim.events import event_time
+from lbcl_mj.stack.layout import UNITS as RECORD_UNITS
 from lbcl_mj.version import __version__
 
 Array = np.ndarray
@@ -229,6 +231,7 @@ def run_record(
     }
 
 
+UNITS: dict[str, str] = {**RECORD_UNITS, **SCORED_UNITS}  # every series' unit (a run's files)
 RUN_FILES = ("series.npz", "theta0.npy", "theta_final.npy", "results.json")  # write_run's
 
 

@@ -200,13 +200,12 @@ def adapt(
             spec.delete(item)
     kept = set(names.values())
     welded = welds(m, chain)
-    spec_joints = list(spec.joints)  # in the compiled model's order (asserted below)
     for j in welded:
         name = mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) or ""
-        assert spec_joints[j].name == name, (j, name)
         body = mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, int(m.jnt_bodyid[j]))
         kind = "free joint (a floating base)" if m.jnt_type[j] == _JNT.mjJNT_FREE else "ball joint"
-        spec.delete(spec_joints[j])
+        # the body's own joint of that type (a free or ball joint may be unnamed)
+        spec.delete(next(x for x in spec.body(body).joints if int(x.type) == m.jnt_type[j]))
         name = name or f"(unnamed, of body {body})"
         changes.append(
             f"welded {kind} '{name}': its body fixed to its parent at the reference pose (a "

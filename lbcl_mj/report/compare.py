@@ -26,11 +26,8 @@ from lbcl_mj.report.figures import band_figure, compare_figure_makers, data_figu
 from lbcl_mj.report.html import to_html
 from lbcl_mj.report.recording import levels_of, write_recording
 from lbcl_mj.report.warnings import comparator_divergence, worse_than_zero
-from lbcl_mj.runs import environment
-from lbcl_mj.scoring.metrics import improvement
-from lbcl_mj.scoring.truth import UNITS as SCORED_UNITS
+from lbcl_mj.runs import UNITS, environment
 from lbcl_mj.scoring.verdict import NOT_LEARNED
-from lbcl_mj.stack.layout import UNITS as RECORD_UNITS
 from lbcl_mj.studies.compare import ALIGNED, DITHER_OFF, TUNED, Comparison
 from lbcl_mj.studies.jobs import default_workers
 from lbcl_mj.studies.record import MIN_SEEDS
@@ -138,13 +135,11 @@ def table(runs: dict[str, list[dict[str, Any]]], record: dict[str, Any] | None =
 def _record_improvement(record: dict[str, Any] | None, law: str, metric: str) -> float | None:
     """The record's median paired improvement of ``law`` over the baseline on ``metric``, as
     published (None when the record does not have it)."""
-    laws = (record or {}).get("laws", {})
-    mine, base = laws.get(law, {}).get("published"), laws.get(BASELINE, {}).get("published")
+    published = {k: v["published"] for k, v in (record or {}).get("laws", {}).items()}
+    mine, base = published.get(law), published.get(BASELINE)
     if not mine or not base or metric not in mine[0]:
         return None
-    return float(
-        np.median([improvement(m[metric], b[metric]) for m, b in zip(mine, base, strict=True)])
-    )
+    return law_stats({law: mine, BASELINE: base}, metric)[law][1].median
 
 
 def to_csv(runs: dict[str, list[dict[str, Any]]]) -> str:
@@ -198,7 +193,6 @@ def figure_makers(cmp: Comparison) -> dict[str, Callable]:
     return makers
 
 
-SERIES_UNITS = {**RECORD_UNITS, **SCORED_UNITS}  # every series' unit (results.json)
 FIGURES = (  # the stems of figure_makers' figures, in its order
     "tracking_error", "input", "f_vs_fhat", "function_error", "theta_norm", "excitation",
     "band_errors", "where_data",
@@ -258,7 +252,7 @@ def write_comparison(
         "laws": list(cmp.laws),
         "tuned_only": list(cmp.tuned_only),
         "code": cmp.code,
-        "series_units": SERIES_UNITS,
+        "series_units": UNITS,
         "data_map": {k: v for k, v in cmp.data.items() if not isinstance(v, np.ndarray)},
         "truth_residual_max": cmp.truth_residual_max,
         "truth_tolerance": sc.metrics.truth_tolerance,
@@ -405,12 +399,7 @@ def _fair_lines(cmp: Comparison) -> list[str]:
         for ms in (alg1, base):
             pair = (number(median([m[k] for m in ms]), ".3g") for k in ("rms_f", "rms_f_offtraj"))
             cells.append(" / ".join(pair))
-        for key in ("rms_f", "rms_f_offtraj"):
-            g = paired_improvement(
-                [m[key] for m in alg1], [m[key] for m in base], np.random.default_rng(0)
-            )
-            ci = f" ({percent(g['lo'], 0)}–{percent(g['hi'], 0)})" if g["n"] > 1 else ""
-            cells.append(percent(g["median"]) + ci)
+        cells += [_gain(alg1, base, key, "–") for key in ("rms_f", "rms_f_offtraj")]
         out.append("| " + " | ".join(cells) + " |")
     comparators = [law for law in runs if not get_law(law).paper]
     if comparators and not any(law in off for law in comparators):
@@ -681,16 +670,10 @@ def _trust_sentence(cmp: Comparison) -> tuple[str, str]:
         return "One seed", ": θ̂(0) moves these numbers; `--seeds 10` gives intervals."
     if "alg1" not in tuned or BASELINE not in tuned:
         return f"Over {where}", ": no Algorithm 1 or baseline to compare."
-    parts = []
-    for key, words in (("f_band0", "near the data"), ("f_band_omega", "over Ω")):
-        g = paired_improvement(
-            [m[key] for m in tuned["alg1"]],
-            [m[key] for m in tuned[BASELINE]],
-            np.random.default_rng(0),
-        )
-        parts.append(
-            f"{percent(g['median'])} ({percent(g['lo'], 0)} to {percent(g['hi'], 0)}) {words}"
-        )
+    parts = [
+        f"{_gain(tuned['alg1'], tuned[BASELINE], key)} {words}"
+        for key, words in (("f_band0", "near the data"), ("f_band_omega", "over Ω"))
+    ]
     return (
         f"Over {where}",
         f", Algorithm 1 tuned is better than the tuned baseline by {' and '.join(parts)} "
@@ -780,17 +763,17 @@ def _improvements(tuned: dict[str, list[dict[str, Any]]], keys=TUNED_ROWS) -> li
         "|---|" + "---|" * len(keys),
     ]
     for law in [law for law in tuned if law != BASELINE]:
-        cells = []
-        for key, _ in keys:
-            g = paired_improvement(
-                [m[key] for m in tuned[law]],
-                [m[key] for m in tuned[BASELINE]],
-                np.random.default_rng(0),
-            )
-            ci = f" ({percent(g['lo'], 0)} to {percent(g['hi'], 0)})" if g["n"] > 1 else ""
-            cells.append(percent(g["median"]) + ci)
+        cells = [_gain(tuned[law], tuned[BASELINE], key) for key, _ in keys]
         out.append(f"| {_label(law)} | " + " | ".join(cells) + " |")
     return out
+
+
+def _gain(mine: list[dict], base: list[dict], key: str, to: str = " to ") -> str:
+    """The paired improvement of ``mine`` over ``base`` on ``key``, median and bootstrap 95 %
+    interval over seeds (a fixed generator), as a cell: "68.8 % (61 % to 72 %)"."""
+    g = paired_improvement([m[key] for m in mine], [m[key] for m in base], np.random.default_rng(0))
+    ci = f" ({percent(g['lo'], 0)}{to}{percent(g['hi'], 0)})" if g["n"] > 1 else ""
+    return percent(g["median"]) + ci
 
 
 def _recorded(cmp: Comparison) -> dict[str, Any] | None:
