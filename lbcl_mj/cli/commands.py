@@ -651,8 +651,8 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 
     root = shipped.scenarios()
     rows = []
-    for path in sorted(root.rglob("*.toml")):
-        name = path.relative_to(root).with_suffix("").as_posix()
+    for name in shipped.scenario_names():
+        path = root / f"{name}.toml"
         try:
             data = tomllib.loads(path.read_text(encoding="utf-8"))
             kind = data.get("plant", {}).get("kind", "paper")
