@@ -62,6 +62,21 @@ def test_a_gripper_under_a_removed_arm_is_removed_once_with_it(tmp_path):
     assert m.njnt == 2 and m.nu == 2 and not result.refused
 
 
+def test_fingers_with_motors_of_their_own_are_left_off_the_chain_and_the_hand_kept(tmp_path):
+    arm = _link("b1", "j1", _link("b2", "j2", HAND.format(p="")))
+    motors = "".join(
+        f'<motor joint="{j}" ctrlrange="-10 10" ctrllimited="true"/>'
+        for j in ("j1", "j2", "fl", "fr")
+    )
+    xml = f"<mujoco><worldbody>{arm}</worldbody><actuator>{motors}</actuator></mujoco>"
+    result = adapt(_write(tmp_path, "hand.xml", xml))
+    assert "joints 'fl', 'fr' branch off below the chain's last joint" in result.changes[0]
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    joints = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt)]
+    assert joints == ["j1", "j2"] and m.nu == 2 and not result.refused
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "hand") >= 0  # its mass kept
+
+
 def test_two_chains_are_refused_with_exit_2_and_the_file_is_still_written(tmp_path, capsys):
     xml = _two_arms().replace('<motor joint="r_fl"', '<motor joint="r_fl" name="x"')
     path = _write(tmp_path, "two_arms.xml", xml)

@@ -5,6 +5,8 @@ the closest candidate and writes nothing."""
 
 from __future__ import annotations
 
+import re
+
 import mujoco
 import numpy as np
 import pytest
@@ -90,3 +92,44 @@ def test_no_physics_passing_is_refused_naming_the_closest_and_writes_nothing(tmp
     with pytest.raises(ConfigError, match="no physics on the ladder passed its probe; the closest"):
         starter(original, adapted, out)
     assert not out.exists() and not list(tmp_path.glob(".weak.probe.*"))
+
+
+def test_an_arm_too_stiff_for_every_step_on_the_ladder_is_refused_saying_the_step_it_needs(
+    tmp_path,
+):
+    original = _stiff(tmp_path, ratio=300.0)  # RK4 needs 2 ms · 2.78 / 300 ≈ 19 µs
+    adapted = tmp_path / "stiff_adapted.xml"
+    adapted.write_text(adapt(original, out_dir=tmp_path).xml)
+    with pytest.raises(ConfigError) as err:
+        starter(original, adapted, tmp_path / "stiff.toml")
+    text = str(err.value)
+    ratio = float(
+        re.search(r"the arm is stiff: damping·dt / λmin\(M\) = (\S+) at the start", text)[1]
+    )
+    assert 250 < ratio < 350  # at the reference's start, not q = 0
+    need = float(text.split("sim.physics_dt ≤ ")[1].split(" s")[0])
+    assert need == pytest.approx(0.8 * RK4_LIMIT * 0.002 / ratio, rel=0.05)  # 2 digits
+
+
+LIGHT = (  # a wrist so light that its dry friction is far beyond a 100 Hz controller
+    '<mujoco><compiler angle="radian"/><option timestep="0.002" integrator="RK4" '
+    'gravity="0 0 0"/><worldbody><body name="b1"><joint name="j1" axis="0 1 0" range="-2 2"/>'
+    '<geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.03" mass="1"/><body name="b2" '
+    'pos="0.3 0 0"><joint name="j2" axis="1 0 0" range="-6 6" frictionloss="1"/><geom '
+    'type="capsule" fromto="0 0 0 0.05 0 0" size="0.005" mass="0.01"/></body></body>'
+    '</worldbody><actuator><motor joint="j1" ctrlrange="-50 50" ctrllimited="true"/>'
+    '<motor joint="j2" ctrlrange="-50 50" ctrllimited="true"/></actuator></mujoco>'
+)
+
+
+def test_a_physics_whose_tracking_fails_is_not_written_and_the_refusal_names_the_joint(
+    tmp_path,
+):
+    original = tmp_path / "light.xml"
+    original.write_text(LIGHT)
+    adapted = tmp_path / "light_adapted.xml"
+    adapted.write_text(adapt(original, out_dir=tmp_path).xml)
+    out = tmp_path / "light.toml"
+    with pytest.raises(ConfigError, match=r"no tracking .*worst joint 'j2'.*\|f\| reaches"):
+        starter(original, adapted, out)
+    assert not out.exists()

@@ -5,7 +5,9 @@ unknown f of ẍ = f + u: position servos, a gripper with tendons and equality c
 props and targets, contacts, dry friction. :func:`adapt` edits the model with MjSpec:
 
 - the **chain**: the joints given (``joints``), else every hinge or slide joint driven by an
-  actuator of its own and not coupled by a tendon or an equality constraint;
+  actuator of its own and not coupled by a tendon or an equality constraint — less a hand's
+  fingers: branches below the chain's first joint each shorter than the path above them
+  (two arms, or branches as long as the path, stay for the intake to refuse);
 - every **body that carries a joint off the chain** (a gripper's finger, a free prop), with its
   subtree, is removed with what refers to it, or, with ``keep_mass``, welded (its joints
   deleted, its mass kept); a jointless body between (a hand) stays, welded, with its mass;
@@ -70,6 +72,12 @@ def _chain(m: mujoco.MjModel, names: list[str] | None) -> set[int]:
         if missing:
             raise ModelError(f"--joints: no joint named {missing[0]!r} in the model")
         return set(ids)
+    return _trunk(m, _driven(m))
+
+
+def _driven(m: mujoco.MjModel) -> set[int]:
+    """Every hinge or slide joint driven by an actuator of its own, not coupled by a tendon or
+    an equality constraint."""
     coupled = set()
     for t in range(m.ntendon):
         for w in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
@@ -85,6 +93,46 @@ def _chain(m: mujoco.MjModel, names: list[str] | None) -> set[int]:
     }
     kinds = (int(_JNT.mjJNT_HINGE), int(_JNT.mjJNT_SLIDE))
     return {j for j in driven - coupled if int(m.jnt_type[j]) in kinds}
+
+
+def _trunk(m: mujoco.MjModel, chain: set[int]) -> set[int]:
+    """``chain`` without a hand's fingers: where the joints branch below the chain's first
+    joint into branches each shorter than the path above them (the fingers of a gripper
+    driven by actuators of their own), the path alone; two chains from one body above every
+    joint (two arms), or branches as long as the path, are left for the intake to refuse."""
+    bodies = {int(m.jnt_bodyid[j]) for j in chain}
+
+    def parent_in(b: int) -> int | None:  # the nearest chain body above b
+        while b:
+            b = int(m.body_parentid[b])
+            if b in bodies:
+                return b
+        return None
+
+    up = {b: parent_in(b) for b in bodies}
+    roots = [b for b, p in up.items() if p is None]
+    if len(roots) != 1:
+        return chain
+    path, b = [roots[0]], roots[0]
+    while True:
+        below = [c for c, p in up.items() if p == b]
+        if len(below) != 1:
+            break
+        b = below[0]
+        path.append(b)
+    keep = {j for j in chain if int(m.jnt_bodyid[j]) in path}
+    branches = [c for c, p in up.items() if p == path[-1]]
+    if len(branches) < 2:
+        return chain
+    size = {c: sum(1 for j in chain if _ancestor(m, c, int(m.jnt_bodyid[j]))) for c in branches}
+    return keep if max(size.values()) < len(keep) else chain
+
+
+def _ancestor(m: mujoco.MjModel, a: int, b: int) -> bool:
+    """Whether body ``a`` is ``b`` or above it."""
+    while b != a and b:
+        b = int(m.body_parentid[b])
+    return b == a
 
 
 def _subtree(m: mujoco.MjModel, b: int) -> set[int]:
@@ -182,6 +230,13 @@ def adapt(
         raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
     changes, warnings = [], []
     chain = _chain(m, joints)
+    fingers = sorted(_driven(m) - chain) if not joints else []
+    if fingers:
+        changes.append(
+            "joints "
+            + ", ".join(f"'{mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j)}'" for j in fingers)
+            + " branch off below the chain's last joint (a hand's fingers): left off the chain"
+        )
     if not chain:
         raise ModelError(
             f"{path}: no actuated hinge or slide joint found; name them with --joints (and give "

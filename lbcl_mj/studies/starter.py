@@ -17,7 +17,9 @@ The rule, for any serial arm of n joints (:func:`starter`):
   step, then Euler at 1 ms, then RK4 at the file's step and at finer steps. Each candidate
   runs a :data:`PROBE` s probe of the scenario itself (baseline law, the scenario's own
   validation), and it passes when the run neither diverges nor saturates the motors for more
-  than :data:`SATURATED_MAX` of its steps, and the truth and integration rules hold. The first
+  than :data:`SATURATED_MAX` of its steps, the truth and integration rules hold and the
+  arm follows its reference at all (RMS ‖e‖ at most :data:`TRACKING_MAX` × the reference's
+  size: a score whose tracking failed means nothing, f̂ being fitted off the reference). The first
   that passes is written, with a comment saying why each earlier one failed. When none
   passes, nothing is written and the error names the one that came closest.
 """
@@ -35,6 +37,7 @@ import numpy as np
 from lbcl_mj.errors import ConfigError, LbclError, ModelError
 from lbcl_mj.io import write_text
 from lbcl_mj.plant import compile_model
+from lbcl_mj.plant.integration import RK4_LIMIT, damping_ratio
 from lbcl_mj.runs import run, whole
 from lbcl_mj.scenario import load_scenario
 
@@ -46,6 +49,9 @@ BOX_QD = 0.8  # [rad/s or m/s] Ω's bound on |q̇|
 CONTROL_DT = 0.01  # [s] the controller's period (100 Hz)
 PROBE = 5.0  # [s] of each physics candidate's probe run
 SATURATED_MAX = 0.05  # share of the probe's steps at the motors' limits that still passes
+TRACKING_MAX = 2.0  # RMS ‖e‖ / the reference's RMS size above which the probe fails: not
+#                     following at all (a milder failure over 5 s with f̂ still learning may be
+#                     the transient the full run outgrows; the run's own verdict says so then)
 LADDER = (  # (words, integrator or None = the file's, physics_dt or None = the file's)
     ("the file's own integrator and step", None, None),
     ("Euler at 1 ms", "Euler", 1e-3),
@@ -189,7 +195,7 @@ def _candidates(info) -> list[Tried]:
     return out
 
 
-def _probe(path: Path, cand: Tried) -> Tried:
+def _probe(path: Path, cand: Tried, joints: tuple[str, ...]) -> Tried:
     """The candidate's probe run (module docstring) and what failed."""
     changes = {
         "law": "baseline",
@@ -211,6 +217,15 @@ def _probe(path: Path, cand: Tried) -> Tried:
         problems.append(f"the truth rule fails ({m['truth_residual_rel_max']:.3g} relative)")
     if m.get("integration_valid") is False:
         problems.append(f"the integration rule fails ({m['integration_gap_rel_max']:.3g})")
+    if m.get("tracking_ratio", 0.0) > TRACKING_MAX and not result.diverged:
+        rms = np.sqrt(np.mean(np.square(result.series["e"]), axis=0))
+        j = int(np.argmax(rms))
+        fmax = float(np.max(np.abs(result.series["f"][:, j])))
+        problems.append(
+            f"no tracking (RMS ‖e‖ {m['tracking_ratio']:.3g}× the reference's size; worst "
+            f"joint '{joints[j]}', {rms[j]:.3g} rad, where |f| reaches {fmax:.3g} rad/s²: "
+            "too fast for the 100 Hz controller)"
+        )
     return dataclasses.replace(cand, problems=tuple(problems))
 
 
@@ -222,7 +237,8 @@ def starter(original: str | Path, adapted: str | Path, out: str | Path, progress
     out, adapted = Path(out), Path(adapted)
     if out.suffix != ".toml":
         raise ConfigError(f"--scenario {out}: a scenario file ends in .toml")
-    info = compile_model(adapted).info
+    compiled = compile_model(adapted)
+    info = compiled.info
     ref = reference_for(info, home_of(original, info.joints))
     model = Path(_relative(adapted, out.parent)).as_posix()
     name = out.stem.replace("-", "_")
@@ -230,23 +246,50 @@ def starter(original: str | Path, adapted: str | Path, out: str | Path, progress
     for cand in _candidates(info):
         if progress:
             progress(f"trying {cand.words} ({cand.integrator}, {cand.physics_dt:g} s)")
-        tried.append(_probe_text(out, scenario_text(name, model, info, ref, cand, []), cand))
+        text = scenario_text(name, model, info, ref, cand, [])
+        tried.append(_probe_text(out, text, cand, info.joints))
         result = tried[-1]
         if not result.problems:
             notes = [f"physics: {result.words} passed a {PROBE:g} s probe (baseline law)"]
             notes += [f"  tried first: {t.words}: {'; '.join(t.problems)}" for t in tried[:-1]]
             write_text(out, scenario_text(name, model, info, ref, result, notes))
             return Starter(path=out, chosen=result, tried=tuple(tried))
-    best = min(tried, key=lambda t: len(t.problems)) if tried else None
+    best = min(tried, key=_distance) if tried else None
     if best is None:
         raise ModelError(f"{adapted}: no physics step divides the control period {CONTROL_DT} s")
     raise ConfigError(
         f"--scenario {out}: no physics on the ladder passed its probe; the closest, "
         f"{best.words} ({best.integrator}, {best.physics_dt:g} s): {'; '.join(best.problems)}"
+        + _stiff(compiled.model, ref["q0"], tried)
     )
 
 
-def _probe_text(out: Path, text: str, cand: Tried) -> Tried:
+def _distance(t: Tried) -> tuple[int, bool]:
+    """How far a candidate is from passing: its problems, a divergence farther than the rest."""
+    return len(t.problems), any("diverged" in p for p in t.problems)
+
+
+def _stiff(model: mujoco.MjModel, q0: np.ndarray, tried: list[Tried]) -> str:
+    """Why no candidate held, when the arm is too stiff for the ladder's steps: RK4 diverged
+    on every step tried and damping·dt/λmin(M) at the start asks a step below the ladder's
+    finest; "" otherwise."""
+    rk4 = [t for t in tried if t.integrator == "RK4"]
+    if not rk4 or not all(any("diverged" in p for p in t.problems) for t in rk4):
+        return ""
+    h = model.opt.timestep
+    ratio = damping_ratio(model, q0)
+    need = 0.8 * RK4_LIMIT * h / ratio if ratio > 0 else float("inf")
+    if need >= min(t.physics_dt for t in rk4):
+        return ""
+    return (
+        f" — the arm is stiff: damping·dt / λmin(M) = {ratio:.3g} at the start (dt = {h:g} s), "
+        f"so RK4 is stable only for sim.physics_dt ≤ {need:.2g} s ({CONTROL_DT / need:.0f} "
+        "steps per control step), and Euler's implicit damping departs from q̈ until dt is as "
+        "small; set them by hand (slow), or add the motors' armature the file leaves out"
+    )
+
+
+def _probe_text(out: Path, text: str, cand: Tried, joints: tuple[str, ...]) -> Tried:
     """Probe ``cand`` on the scenario ``text``, written beside ``out`` for the run to read as
     the user's will (the model's relative path the same), then removed."""
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -254,7 +297,7 @@ def _probe_text(out: Path, text: str, cand: Tried) -> Tried:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
-        return _probe(Path(name), cand)
+        return _probe(Path(name), cand, joints)
     finally:
         os.unlink(name)
 
