@@ -278,7 +278,13 @@ def test_a_recording_reads_at_a_glance(tmp_path):
     """Within a view the lines differ: the joints of one law by shade, the laws by hue; q_d
     light on the dark theme; the true f once in the f view; the tracking error's y range
     after the transient; the recording named, its events logged, the arm z-up."""
-    from lbcl_mj.report.recording import REFERENCE, blueprint, shade, write_recording
+    from lbcl_mj.report.recording import (
+        REFERENCE,
+        blueprint,
+        event_marks,
+        shade,
+        write_recording,
+    )
 
     sc = load_scenario(ARM_CIRCULAR, {"sim.duration": 6.0})
     runs = {law: run(sc, law, 0)[0].series for law in ("alg1", "baseline")}
@@ -301,3 +307,13 @@ def test_a_recording_reads_at_a_glance(tmp_path):
     assert sum("function/f/" in str(c) for c in f_view.contents) == 1  # the true f once
     e_view = views["joint 1: tracking error e [rad] (after the transient)"]
     assert e_view is not None
+    # the event is a marker in every time view too, on the view's own scale
+    levels = {"log10_lambda_e": -6.0, "log10_gamma_min": -3.0}  # as compare passes them
+    marks = event_marks(runs["alg1"], events, levels)
+    assert rows["/events/marks/zero"] == 1 and rows["/events/marks/q/joint2"] == 1
+    i = int(np.searchsorted(runs["alg1"]["t"], 3.0))
+    assert marks["q/joint2"][0] == pytest.approx(runs["alg1"]["x_d"][i, 1], abs=1e-3)
+    marked = blueprint(list(runs), 2, list(runs.values()), marks).root_container
+    for tab in marked.contents[1].contents:
+        for view in tab.contents:
+            assert any("/events/marks/" in str(c) for c in view.contents), view.name

@@ -22,7 +22,9 @@ and, when they differ from the true or commanded ones (a ``[sensing]``, ``[actua
 shades of its colour (:func:`shade`), so every line of a view has its own. Shared by every
 law: ``/reference/q_d/joint{j}`` [rad] (light, for the viewer's dark theme: Rerun draws no
 dashes), the levels ``/levels/log10_lambda_e``, ``/levels/log10_gamma_min``,
-``/levels/log10_gamma_max`` (grey) and ``/events`` (text at each event's time).
+``/levels/log10_gamma_max`` (grey), ``/events`` (text at each event's time) and
+``/events/marks/<key>`` (an amber marker at each event's time in every time view, on the
+view's own scale: :func:`event_marks`).
 Rerun's plots have no log axis, so λmin of the stack and Γ's eigenvalues (spanning 1e-12 …
 1e4) are recorded as log10 of the value, beside log10 of λ_e and of Γ's bounds. A series a law
 does not have (the baseline's stack) or that is undefined throughout is not recorded.
@@ -258,6 +260,42 @@ def _capsule(model: mujoco.MjModel, g: int) -> rr.Capsules3D:
     )
 
 
+EVENT = (255, 176, 0)  # the events' markers: amber, seen on the dark theme beside every line
+
+
+def event_marks(
+    first: dict[str, Array], events: list[tuple[float, str]], levels: dict[str, float]
+) -> dict[str, Array]:
+    """Where each event's marker sits in each kind of view (``/events/marks/<key>``, the
+    values at the events' times): on q_d, on the first law's q̇, f and ‖θ̂‖, on the log10
+    levels, and at 0 in the views of errors and differences; {} without events."""
+    if not events:
+        return {}
+    t = np.array([time for time, _ in events])
+    at = lambda v: np.interp(t, first["t"], v)  # noqa: E731
+    marks = {"zero": np.zeros(len(t)), "theta": at(first["theta_norm"])}
+    for j in range(first["q"].shape[1]):
+        marks[f"q/joint{j + 1}"] = at(first["x_d"][:, j])
+        marks[f"qd/joint{j + 1}"] = at(first["qd"][:, j])
+        marks[f"f/joint{j + 1}"] = at(first["f"][:, j])
+    for name, value in levels.items():
+        marks[name] = np.full(len(t), value)
+    return marks
+
+
+def _log_events(rec, events: list[tuple[float, str]], marks: dict[str, Array]) -> None:
+    """Each event as text at its time (``/events``) and as a marker in every time view."""
+    for t, words in events:
+        rec.set_time("sim_time", duration=t)
+        rec.log("/events", rr.TextLog(words, level="INFO"))
+    if not events:
+        return
+    time = [rr.TimeColumn("sim_time", duration=[t for t, _ in events])]
+    style = rr.SeriesPoints(colors=[EVENT], names="event", markers="down", marker_sizes=[6.0])
+    for key, values in marks.items():
+        _send(rec, f"/events/marks/{key}", style, time, values)
+
+
 def _view(name: str, contents: list[str], y: tuple[float, float] | None = None):
     axis = {} if y is None else {"axis_y": rrb.ScalarAxis(range=y)}
     return rrb.TimeSeriesView(name=name, origin="/", contents=contents, **axis)
@@ -277,11 +315,19 @@ def settled_range(series: list[dict[str, Array]], j: int) -> tuple[float, float]
     return (-top, top) if top > 0 else None
 
 
-def blueprint(laws: list[str], n: int, series: list[dict] | None = None) -> rrb.Blueprint:
+def blueprint(
+    laws: list[str], n: int, series: list[dict] | None = None, marks: dict | None = None
+) -> rrb.Blueprint:
     """Opens on one 3D arm per law (tabs) beside tabs of views (module docstring); the
     blueprint and selection panels open (to switch lines off); ``series``: the laws' runs,
-    for the tracking error's y range."""
-    each = lambda path: [f"/{law}/{path}" for law in laws]  # noqa: E731
+    for the tracking error's y range; ``marks``: the events' markers (:func:`event_marks`),
+    each in the views of its kind."""
+    marks = marks or {}
+    laws_each = lambda path: [f"/{law}/{path}" for law in laws]  # noqa: E731
+
+    def each(path: str, mark: str = "zero") -> list[str]:
+        return laws_each(path) + ([f"/events/marks/{mark}"] if mark in marks else [])
+
     tracking = []
     for j in range(1, n + 1):
         y = settled_range(series, j - 1) if series else None
@@ -289,8 +335,8 @@ def blueprint(laws: list[str], n: int, series: list[dict] | None = None) -> rrb.
             _view(
                 f"joint {j}: q (law colour, measured dotted), q_d (light) [rad]",
                 [
-                    *each(f"tracking/q/joint{j}"),
-                    *each(f"tracking/q_meas/joint{j}"),
+                    *each(f"tracking/q/joint{j}", f"q/joint{j}"),
+                    *laws_each(f"tracking/q_meas/joint{j}"),
                     f"/reference/q_d/joint{j}",
                 ],
             ),
@@ -303,34 +349,48 @@ def blueprint(laws: list[str], n: int, series: list[dict] | None = None) -> rrb.
     velocity = [
         _view(
             f"joint {j}: q̇ (measured dotted) [rad/s]",
-            [*each(f"velocity/qd/joint{j}"), *each(f"velocity/qd_meas/joint{j}")],
+            [
+                *each(f"velocity/qd/joint{j}", f"qd/joint{j}"),
+                *laws_each(f"velocity/qd_meas/joint{j}"),
+            ],
         )
         for j in range(1, n + 1)
     ]
     function = [
         _view(
             f"joint {j}: f (true, along {laws[0]}'s run), f̂ per law [rad/s²]",
-            [f"/{laws[0]}/function/f/joint{j}", *each(f"function/f_hat/joint{j}")],
+            [f"/{laws[0]}/function/f/joint{j}", *each(f"function/f_hat/joint{j}", f"f/joint{j}")],
         )
         for j in range(1, n + 1)
     ] + [_view("‖f − f̂‖ along the run, e_OT(t) off it [rad/s²]", each("function/error/**"))]
     learning = [
-        _view("‖θ̂‖ and per layer [-]", each("learning/theta/**")),
+        _view("‖θ̂‖ and per layer [-]", each("learning/theta/**", "theta")),
         _view(
             "log10 λmin(Σ Φ′ᵢᵀΦ′ᵢ), log10 λ_e (grey)",
-            [*each("learning/log10_stack_lambda_min"), "/levels/log10_lambda_e"],
+            [
+                *each("learning/log10_stack_lambda_min", "log10_lambda_e"),
+                "/levels/log10_lambda_e",
+            ],
         ),
         _view("rank of the stack (0 … ρ)", each("learning/stack_rank")),
         _view(
             "log10 eig(Γ) min, max; log10 of Γ's bounds (grey)",
-            [*each("learning/gamma/**"), "/levels/log10_gamma_min", "/levels/log10_gamma_max"],
+            [
+                *each("learning/gamma/**", "log10_gamma_min"),
+                "/levels/log10_gamma_min",
+                "/levels/log10_gamma_max",
+            ],
         ),
     ]
     other = [
         _view("u [rad/s²]", each("input/u/**")),
         _view(
             "τ, applied and external (dotted) [N m]",
-            [*each("input/tau/**"), *each("input/tau_applied/**"), *each("input/tau_external/**")],
+            [
+                *each("input/tau/**"),
+                *laws_each("input/tau_applied/**"),
+                *laws_each("input/tau_external/**"),
+            ],
         ),
         _view("observer: Δ̃ [rad/s²], r̃ [rad/s]", each("observer/**")),
     ]
@@ -389,10 +449,9 @@ def write_recording(
         for law, (model, series) in runs.items():
             count += _log_signals(rec, f"/{law}", series, law)
             _log_arm(rec, f"/{law}", model, series)
-        for t, words in events:
-            rec.set_time("sim_time", duration=t)
-            rec.log("/events", rr.TextLog(words, level="INFO"))
+        marks = event_marks(first, list(events), logs)
+        _log_events(rec, list(events), marks)
         every = [series for _, series in runs.values()]
-        rec.send_blueprint(blueprint(laws, first["q"].shape[1], every))
+        rec.send_blueprint(blueprint(laws, first["q"].shape[1], every, marks))
         rec.disconnect()
     return count
