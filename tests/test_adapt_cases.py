@@ -84,6 +84,11 @@ def test_two_chains_are_refused_with_exit_2_and_the_file_is_still_written(tmp_pa
     assert main(["adapt", str(path), "-o", str(out)]) == 2  # both arms kept: two chains
     err = capsys.readouterr().err
     assert "a run would refuse it" in err and out.is_file()
+    # each chain's --joints, its hand's fingers left off
+    assert (
+        "choose one chain with --joints — 'base_l': --joints lj1,lj2; 'base_r': --joints rj1,rj2"
+        in err
+    )
     with pytest.raises(ModelError):
         inspect_arm(mujoco.MjModel.from_xml_path(str(out)), out)
 
@@ -261,3 +266,23 @@ def test_a_floating_base_and_a_ball_joint_in_the_way_are_welded_and_the_result_c
     assert out.refused == "" and m.njnt == 2 and inspect_arm(m, adapted).n == 2  # taken
     rand, along, _gap = check_truth(adapted, states=50, duration=1.0)
     assert rand.residual < 1e-9 and along.residual < 1e-9  # the truth describes it
+
+
+def test_a_static_body_before_the_arm_is_refused_by_the_intake_and_removed_by_adapt(tmp_path):
+    """Pinocchio's MJCF parser reads only the world's first body tree: a table first would
+    leave the truth with no joints."""
+    table = '<body name="table" pos="0 1 0"><geom type="box" size="0.1 0.1 0.1" mass="5"/></body>'
+    xml = (
+        f"<mujoco><worldbody>{table}{_link('b1', 'j1', _link('b2', 'j2'))}</worldbody><actuator>"
+        '<motor joint="j1" ctrlrange="-9 9" ctrllimited="true"/>'
+        '<motor joint="j2" ctrlrange="-9 9" ctrllimited="true"/></actuator></mujoco>'
+    )
+    path = _write(tmp_path, "table_first.xml", xml)
+    with pytest.raises(ModelError, match="body 'table', the world's first body, holds no joint"):
+        inspect_arm(mujoco.MjModel.from_xml_path(str(path)), path)
+    result = adapt(path)
+    assert "removed static body 'table'" in " ".join(result.changes) and not result.refused
+    out = _write(tmp_path, "adapted.xml", result.xml)
+    from lbcl_mj.plant.truth import pinocchio_model
+
+    assert pinocchio_model(out).nv == 2  # the truth sees the arm

@@ -128,6 +128,26 @@ def _trunk(m: mujoco.MjModel, chain: set[int]) -> set[int]:
     return keep if max(size.values()) < len(keep) else chain
 
 
+def _choose(m: mujoco.MjModel, chain: set[int]) -> str:
+    """For joints in two or more chains from the world, the ``--joints`` of each (its hand's
+    fingers left off as :func:`_trunk` leaves them); "" for one chain."""
+    by_root: dict[int, set[int]] = {}
+    for j in chain:
+        b = int(m.jnt_bodyid[j])
+        while int(m.body_parentid[b]) != 0:
+            b = int(m.body_parentid[b])
+        by_root.setdefault(b, set()).add(j)
+    if len(by_root) < 2:
+        return ""
+    name = lambda obj, i: mujoco.mj_id2name(m, obj, i)  # noqa: E731
+    each = [
+        f"'{name(_OBJ.mjOBJ_BODY, root)}': --joints "
+        + ",".join(name(_OBJ.mjOBJ_JOINT, j) for j in sorted(_trunk(m, joints)))
+        for root, joints in sorted(by_root.items())
+    ]
+    return "; choose one chain with --joints — " + "; ".join(each)
+
+
 def _ancestor(m: mujoco.MjModel, a: int, b: int) -> bool:
     """Whether body ``a`` is ``b`` or above it."""
     while b != a and b:
@@ -336,17 +356,12 @@ def adapt(
                 spec.delete(j)
             changes.append(f"welded body '{what}' and its subtree (joints removed, mass kept)")
         else:
-            gone = {mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, x) for x in _subtree(m, b)}
-            for kind, items in (("light", spec.lights), ("camera", spec.cameras)):
-                for item in list(items):  # one that targets a removed body would not compile
-                    if item.targetbody and item.targetbody in gone:
-                        changes.append(
-                            f"removed {kind} '{item.name or '(unnamed)'}' (it targets the "
-                            f"removed body '{item.targetbody}')"
-                        )
-                        spec.delete(item)
-            spec.delete(body)
-            changes.append(f"removed body '{what}' and its subtree (joints off the chain)")
+            _remove(spec, m, b, changes, "and its subtree (joints off the chain)")
+    chain_bodies = {int(m.jnt_bodyid[j]) for j in chain}
+    for b in range(1, m.nbody):  # scenery: Pinocchio reads the world's first body tree only
+        if m.body_parentid[b] == 0 and b not in roots and not _subtree(m, b) & chain_bodies:
+            why = "(fixed to the world, no joint of the chain: no part of the arm's dynamics)"
+            _remove(spec, m, b, changes, why, static=True)
     friction = []
     for j in spec.joints:
         friction.append(float(j.frictionloss))
@@ -392,11 +407,28 @@ def adapt(
         inspect_arm(compiled, path)
         refused = ""
     except ModelError as exc:  # the intake's numbered problems: what every run would say
-        refused = str(exc).removeprefix(f"{path}: ")
+        refused = str(exc).removeprefix(f"{path}: ") + _choose(m, chain)
     return Adapted(xml=xml, changes=tuple(changes), warnings=tuple(warnings), refused=refused)
 
 
 ASSETS = "assets"  # the folder beside the output that --copy-assets fills
+
+
+def _remove(spec, m: mujoco.MjModel, b: int, changes: list[str], why: str, static=False) -> None:
+    """Delete body ``b`` (a name of ``m``) from ``spec`` with the lights and cameras that
+    target it or its subtree (they would not compile), each said in ``changes``."""
+    what = mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, b)
+    gone = {mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, x) for x in _subtree(m, b)}
+    for kind, items in (("light", spec.lights), ("camera", spec.cameras)):
+        for item in list(items):
+            if item.targetbody and item.targetbody in gone:
+                changes.append(
+                    f"removed {kind} '{item.name or '(unnamed)'}' (it targets the "
+                    f"removed body '{item.targetbody}')"
+                )
+                spec.delete(item)
+    spec.delete(spec.body(what))
+    changes.append(f"removed {'static ' if static else ''}body '{what}' {why}")
 
 
 def _copy_assets(spec: mujoco.MjSpec, out_dir: Path) -> tuple[int, set[str]]:

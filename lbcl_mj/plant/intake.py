@@ -164,6 +164,14 @@ def _check_joints(m: mujoco.MjModel, out: Problems) -> None:
             "Pinocchio's parser reads only one body tree; put every joint in one "
             f"chain, or remove '{b}' if it is a prop or a target"
         )
+    first = next((b for b in range(1, m.nbody) if m.body_parentid[b] == 0), None)
+    if roots and first is not None and first not in roots:
+        out.append(
+            f"body '{name_of(m, _OBJ.mjOBJ_BODY, first)}', the world's first body, holds no "
+            "joint: Pinocchio's parser reads only the world's first body tree, so the truth "
+            f"would have no joints; move '{name_of(m, _OBJ.mjOBJ_BODY, roots[0])}' first, or "
+            "remove the static body (lbcl-mj adapt does)"
+        )
     if m.njnt == 0:
         out.append("the model has no joints")
 
