@@ -169,28 +169,49 @@ def _run(scenario: Path, out: Path, *extra: str) -> dict:
 
 
 def _why(text: str) -> str:
+    """The error line, without the program's name and the file's path."""
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
-    errs = [
-        ln for ln in lines if re.match(r"^(lbcl-mj: )?(error|refused|\d+\.)", ln) or "error" in ln
-    ]
-    return (errs or lines or [""])[0][:160]
+    errs = [ln for ln in lines if "error" in ln] or lines or [""]
+    why = re.sub(r"^lbcl-mj: error: ", "", errs[0])
+    why = re.sub(r"^(--scenario )?/\S+?: ", "", why).replace("|", "/")
+    return why if len(why) <= 240 else why[:240] + " …"
+
+
+TORQUE = "50"  # [N m] the --torque-limit given where a refusal asks for one
+
+
+def _advice(text: str) -> list[str]:
+    """The flag a refusal names, as a user would follow it: the first chain's --joints, or a
+    --torque-limit."""
+    chain = re.search(r"choose one chain with --joints — '[^']*': --joints (\S+?);", text)
+    if chain:
+        return ["--joints", chain.group(1)]
+    if "--torque-limit T" in text and "no actuated" in text:
+        return ["--torque-limit", TORQUE]
+    return []
 
 
 def try_arm(arm: Arm, root: Path, work: Path) -> dict:
-    """One arm: adapt with a starter scenario, then Algorithm 1 and the baseline."""
+    """One arm: adapt with a starter scenario, then Algorithm 1 and the baseline; refused,
+    adapt again with the flag the refusal names, and Algorithm 1 on that."""
     model = root / arm.path
     stem = re.sub(r"\W+", "_", arm.name.lower()).strip("_")
     xml, toml = work / f"{stem}.xml", work / f"{stem}.toml"
     rc, text = _cmd("adapt", str(model), "-o", str(xml), "--scenario", str(toml))
-    row = {
-        "arm": arm.name,
-        "source": f"{arm.package}=={WHEELS[arm.package]}: {arm.path}",
-        "adapt_rc": rc,
-    }
+    row = {"arm": arm.name, "source": f"{arm.package}=={WHEELS[arm.package]}", "adapt_rc": rc}
     if rc != 0:
         row["why"] = _why(text)
+        flag = _advice(text)
+        if flag:  # the flag the refusal names, followed
+            rc2, text2 = _cmd("adapt", str(model), "-o", str(xml), "--scenario", str(toml), *flag)
+            row["advice"] = " ".join(flag)
+            if rc2 != 0:
+                row["advice_outcome"] = f"refused: {_why(text2)}"
+            else:
+                res = _run(toml, work / f"{stem}_advice")
+                row["advice_outcome"] = res["verdict"] or f"run exit {res['rc']}"
         return row
-    phys = re.search(r"\(physics: (.*?)\); run it", text)
+    phys = re.search(r"\(physics: .*?, (\S+ at [\d.]+ s)\); run it", text)
     row["physics"] = phys.group(1) if phys else ""
     n = re.search(r"^description = \"(\d+)-joint", toml.read_text(), re.M)
     row["n"] = int(n.group(1)) if n else None
@@ -215,7 +236,8 @@ def table(rows: list[dict]) -> str:
     for r in rows:
         src = f"`{r['source']}`"
         if r["adapt_rc"] != 0:
-            out.append(f"| {r['arm']} | {src} | | refused: {r['why']} | | | |")
+            then = f" — with `{r['advice']}`: {r['advice_outcome']}" if "advice" in r else ""
+            out.append(f"| {r['arm']} | {src} | | refused: {r['why']}{then} | | | |")
             continue
         a, b = r["alg1"], r["baseline"]
         outcome = a["verdict"] if a["rc"] == 0 else f"run exit {a['rc']}: {r.get('why', '')}"

@@ -160,6 +160,14 @@ def test_a_model_without_actuators_gets_motors_from_the_torque_limit_or_is_refus
     m = mujoco.MjModel.from_xml_string(result.xml)
     assert m.nu == 2 and not result.refused
     np.testing.assert_allclose(torque_limits(m)[1], [12, 12])
+    # --torque-limit alone: every hinge and slide, less a hand's fingers, gets a motor
+    hand = _link("b1", "j1", _link("b2", "j2", HAND.format(p="")))
+    path = _write(tmp_path, "bare_hand.xml", f"<mujoco><worldbody>{hand}</worldbody></mujoco>")
+    result = adapt(path, torque_limit=12.0)
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    assert m.njnt == 2 and m.nu == 2 and not result.refused
+    np.testing.assert_allclose(torque_limits(m)[1], [12, 12])
+    assert "every hinge and slide joint (--torque-limit)" in result.changes[0]
 
 
 def test_a_fragment_read_in_degrees_is_warned_of(tmp_path):

@@ -75,9 +75,9 @@ def _chain(m: mujoco.MjModel, names: list[str] | None) -> set[int]:
     return _trunk(m, _driven(m))
 
 
-def _driven(m: mujoco.MjModel) -> set[int]:
-    """Every hinge or slide joint driven by an actuator of its own, not coupled by a tendon or
-    an equality constraint."""
+def _driven(m: mujoco.MjModel, every: bool = False) -> set[int]:
+    """Every hinge or slide joint driven by an actuator of its own (``every``: driven or not),
+    not coupled by a tendon or an equality constraint."""
     coupled = set()
     for t in range(m.ntendon):
         for w in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
@@ -91,6 +91,8 @@ def _driven(m: mujoco.MjModel) -> set[int]:
         for a in range(m.nu)
         if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
     }
+    if every:
+        driven = set(range(m.njnt))
     kinds = (int(_JNT.mjJNT_HINGE), int(_JNT.mjJNT_SLIDE))
     return {j for j in driven - coupled if int(m.jnt_type[j]) in kinds}
 
@@ -250,7 +252,13 @@ def adapt(
         raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
     changes, warnings = [], []
     chain = _chain(m, joints)
-    fingers = sorted(_driven(m) - chain) if not joints else []
+    unactuated = not chain and not joints and torque_limit is not None
+    if unactuated:  # no actuators at all: every free hinge and slide, with a motor each
+        chain = _trunk(m, _driven(m, every=True))
+        changes.append(
+            "no actuator drives a joint: the chain is every hinge and slide joint (--torque-limit)"
+        )
+    fingers = sorted(_driven(m, every=unactuated) - chain) if not joints else []
     if fingers:
         changes.append(
             "joints "
@@ -259,8 +267,8 @@ def adapt(
         )
     if not chain:
         raise ModelError(
-            f"{path}: no actuated hinge or slide joint found; name them with --joints (and give "
-            "--torque-limit T to add a motor on each)"
+            f"{path}: no actuated hinge or slide joint found; give --torque-limit T [N m] to "
+            "put a motor on every hinge and slide joint (or name the chain with --joints)"
         )
     warnings += _degrees(m, path)
     names = {j: mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) for j in chain}
