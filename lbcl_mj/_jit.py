@@ -267,7 +267,7 @@ numba.core.caching.Cache.load_overload = _load_or_recompile
 
 
 ANNOUNCE_AFTER = 1.5  # [s] longer than a load from numba's cache: it is compiling
-FIRST_COMPILE = 100  # [s] what the announcement says of the first compile (docs/speed.md)
+FIRST_COMPILE = 75  # [s] what the announcement says of the first compile (docs/speed.md)
 _depth = 0  # nesting of :func:`compiling` blocks: only the outermost announces
 
 

@@ -605,8 +605,9 @@ def cmd_compile(args: argparse.Namespace) -> int:
     install, so that the first ``make run`` starts at once. One compile serves every scenario,
     law and arm (the network's sizes are values, not types); the maxmin stack's refresh is
     compiled on its first use instead. The control step compiles here while a second process
-    compiles the oracle's solver and the comparator's recursion (independent units: on two
-    cores the compile takes the step's time, not the sum)."""
+    compiles the run's scoring, the oracle's solver and the comparator's recursion
+    (independent units: on two cores the compile takes the step's time, not the sum; the
+    scoring goes first there, so that this process finds it in the cache after the step)."""
     import subprocess
 
     from lbcl_mj import shipped
@@ -628,19 +629,28 @@ def cmd_compile(args: argparse.Namespace) -> int:
         print("lbcl-mj: error: compiling the oracle's solver failed", file=sys.stderr)
         return 1
     print(
-        "lbcl-mj: the control step, the oracle's solver and the comparator's recursion are "
-        f"compiled and cached ({time.perf_counter() - t0:.1f} s; the solver and the "
-        f"recursion {float(out):.1f} s of it, beside the step)"
+        "lbcl-mj: the control step, the scoring, the oracle's solver and the comparator's "
+        f"recursion are compiled and cached ({time.perf_counter() - t0:.1f} s; the scoring, "
+        f"the solver and the recursion {float(out.split()[-1]):.1f} s of it, beside the step)"
     )
     return 0
 
 
 _OTHER_UNITS = """
+import time
+from lbcl_mj import shipped
 from lbcl_mj._jit import compiling
 from lbcl_mj.identify import rls, trust_region
+from lbcl_mj.scenario import load_scenario
+from lbcl_mj.scoring.truth import prepare_scoring
+from lbcl_mj.sim.setup import build
+t0 = time.perf_counter()
 with compiling():
-    seconds = trust_region.warm_up() + rls.warm_up()
-print(seconds)
+    with build(load_scenario(shipped.scenarios() / "arm" / "circular.toml")) as setup:
+        prepare_scoring(setup)  # first: the step's process loads it from the cache at its end
+    trust_region.warm_up()
+    rls.warm_up()
+print(time.perf_counter() - t0)
 """
 
 

@@ -78,8 +78,11 @@ def linear_offtraj_errors(net, X_ot: Array, f_ot: Array, thetas: Array) -> Array
 
 
 def prepare_scoring(setup) -> None:
-    """Compile (or load) the batch scoring before the loop, so that no clock includes it."""
-    specialized(offtraj_errors, *_offtraj_args(setup, np.zeros((1, setup.net.rho))))
+    """Compile (or load) the batch scoring, and the network's kernel the scores at T call,
+    before the loop, so that no clock includes it."""
+    theta = np.zeros((1, setup.net.rho))
+    specialized(offtraj_errors, *_offtraj_args(setup, theta))
+    setup.net.forward(setup.X_ot[:1], theta[0])  # the DNN's compiled kernel, one point
 
 
 def truth_scale(qacc: Array) -> Array:
