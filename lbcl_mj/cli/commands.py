@@ -312,7 +312,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     elif not args.quiet:
         from lbcl_mj.report.compare import summary
 
-        print(summary(cmp, out), end="\n\n")
+        print(summary(cmp, out))
     else:
         from lbcl_mj.report.compare import headline
 

@@ -509,7 +509,7 @@ def summary(cmp: Comparison, out: str | Path) -> str:
         if unlearned
         else ""
     )
-    lines += ["", f"f̂ ≡ 0 would score {number(zero, '.3g')} near the data{verdict}."]
+    lines.append(f"f̂ ≡ 0 would score {number(zero, '.3g')} near the data{verdict}.")
     rec = _recorded(cmp)
     if rec is not None:
         keys = TUNED_ROWS[:2]
