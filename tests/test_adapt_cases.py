@@ -294,3 +294,26 @@ def test_a_static_body_before_the_arm_is_refused_by_the_intake_and_removed_by_ad
     from lbcl_mj.plant.truth import pinocchio_model
 
     assert pinocchio_model(out).nv == 2  # the truth sees the arm
+
+
+def test_a_fragment_that_refers_to_its_scene_compiles_without_what_adapt_removes(tmp_path):
+    """An equality constraint on the scene's mocap body: MuJoCo cannot compile the file alone;
+    adapt removes it (as it removes every equality) and says so."""
+    links = _link("b1", "j1", _link("b2", "j2"))
+    xml = (
+        f"<mujoco><worldbody>{links}</worldbody><equality><weld body1='scene_mocap' "
+        "body2='b2'/></equality><actuator><motor joint='j1' ctrlrange='-9 9' "
+        "ctrllimited='true'/><motor joint='j2' ctrlrange='-9 9' ctrllimited='true'/>"
+        "</actuator></mujoco>"
+    )
+    path = _write(tmp_path, "fragment.xml", xml)
+    with pytest.raises(ValueError):
+        mujoco.MjModel.from_xml_path(str(path))
+    result = adapt(path)
+    assert "removed equality constraint '(unnamed)'" in result.changes
+    assert any("cannot compile the file as it is" in w for w in result.warnings)
+    m = mujoco.MjModel.from_xml_string(result.xml)
+    assert m.njnt == 2 and m.neq == 0 and not result.refused
+    broken = _write(tmp_path, "broken.xml", xml.replace("<worldbody>", "<worldbody><bogus/>"))
+    with pytest.raises(ModelError, match="MuJoCo cannot compile it"):
+        adapt(broken)

@@ -150,6 +150,38 @@ def _choose(m: mujoco.MjModel, chain: set[int]) -> str:
     return "; choose one chain with --joints — " + "; ".join(each)
 
 
+_REFERRING = (  # what adapt removes anyway, and what may refer to a scene's elements
+    ("tendon", "tendons"),
+    ("equality constraint", "equalities"),
+    ("sensor", "sensors"),
+    ("keyframe", "keys"),
+)
+
+
+def _compile_without_references(spec, changes: list[str], warnings: list[str], why: str):
+    """The model of a fragment that refers to its scene (an equality on the scene's mocap
+    body, say), compiled without the elements adapt removes anyway; None if it still does not
+    compile (``spec`` may be left without them). Each removal is said in ``changes``."""
+    if spec is None:
+        return None
+    removed = []
+    for kind, attr in _REFERRING:
+        for item in list(getattr(spec, attr)):
+            removed.append(f"removed {kind} '{item.name or '(unnamed)'}'")
+            spec.delete(item)
+    try:
+        m = spec.compile()
+    except ValueError:
+        return None
+    changes += removed
+    warnings.append(
+        f"MuJoCo cannot compile the file as it is ({why}): it compiles without its tendons, "
+        "equality constraints, sensors and keyframes, which adapt removes anyway — what they "
+        "coupled is not known to the chain's choice"
+    )
+    return m
+
+
 def _ancestor(m: mujoco.MjModel, a: int, b: int) -> bool:
     """Whether body ``a`` is ``b`` or above it."""
     while b != a and b:
@@ -245,12 +277,14 @@ def adapt(
     ``copy_assets``: the files copied into ``out_dir/assets`` instead, so the output needs
     nothing of the original's folder."""
     path = Path(path)
+    changes, warnings, spec = [], [], None
     try:
         spec = mujoco.MjSpec.from_file(str(path))
         m = spec.compile()
     except ValueError as exc:
-        raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
-    changes, warnings = [], []
+        m = _compile_without_references(spec, changes, warnings, one_line(exc))
+        if m is None:
+            raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
     chain = _chain(m, joints)
     unactuated = not chain and not joints and torque_limit is not None
     if unactuated:  # no actuators at all: every free hinge and slide, with a motor each
