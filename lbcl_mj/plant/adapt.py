@@ -158,17 +158,23 @@ _REFERRING = (  # what adapt removes anyway, and what may refer to a scene's ele
 )
 
 
+def _remove_referring(spec) -> list[str]:
+    """Delete the tendons, equality constraints, sensors and keyframes; a line for each."""
+    removed = []
+    for kind, attr in _REFERRING:
+        for item in list(getattr(spec, attr)):
+            removed.append(f"removed {kind} '{item.name or '(unnamed)'}'")
+            spec.delete(item)
+    return removed
+
+
 def _compile_without_references(spec, changes: list[str], warnings: list[str], why: str):
     """The model of a fragment that refers to its scene (an equality on the scene's mocap
     body, say), compiled without the elements adapt removes anyway; None if it still does not
     compile (``spec`` may be left without them). Each removal is said in ``changes``."""
     if spec is None:
         return None
-    removed = []
-    for kind, attr in _REFERRING:
-        for item in list(getattr(spec, attr)):
-            removed.append(f"removed {kind} '{item.name or '(unnamed)'}'")
-            spec.delete(item)
+    removed = _remove_referring(spec)
     try:
         m = spec.compile()
     except ValueError:
@@ -306,15 +312,7 @@ def adapt(
         )
     warnings += _degrees(m, path)
     names = {j: mujoco.mj_id2name(m, _OBJ.mjOBJ_JOINT, j) for j in chain}
-    for kind, items in (
-        ("tendon", spec.tendons),
-        ("equality constraint", spec.equalities),
-        ("sensor", spec.sensors),
-        ("keyframe", spec.keys),
-    ):
-        for item in list(items):
-            changes.append(f"removed {kind} '{item.name or '(unnamed)'}'")
-            spec.delete(item)
+    changes += _remove_referring(spec)
     kept = set(names.values())
     welded = welds(m, chain)
     for j in welded:

@@ -44,7 +44,7 @@ def _damping_mode(model: mujoco.MjModel) -> str:
     return "explicit" if off else "eulerdamp"
 
 
-def _stable_step(limit: float, h: float, ratio: float) -> float:
+def stable_step(limit: float, h: float, ratio: float) -> float:
     """[s] the step 20 % inside a stability limit on damping·dt/λmin(M), from its value at h."""
     return 0.8 * limit * h / ratio
 
@@ -60,7 +60,7 @@ def gap_cause(model: mujoco.MjModel, q: Array) -> str:
     keep = " (the truth is kept for the continuous dynamics ẍ = f + u)"
     if (implicit or eulerdamp) and np.any(model.dof_damping > 0):
         ratio = damping_ratio(model, q)
-        rk4_dt = _stable_step(RK4_LIMIT, h, ratio)
+        rk4_dt = stable_step(RK4_LIMIT, h, ratio)
         fixes = ["a smaller sim.physics_dt"]
         if rk4_dt >= h:
             fixes.append('sim.integrator = "RK4" at this step')
@@ -97,7 +97,7 @@ def early_divergence(model: mujoco.MjModel, q: Array) -> str:
     ratio, h = damping_ratio(model, q), model.opt.timestep
     if ratio < limit:
         return ""
-    stable = _stable_step(limit, h, ratio)
+    stable = stable_step(limit, h, ratio)
     return (
         f"; the physics step is unstable for this arm: damping·dt / λmin(M) = {ratio:.3g} at "
         f"the start (dt = {h:g} s), above {limit} — fix: sim.physics_dt ≤ {stable:.2g} s, or "

@@ -37,7 +37,7 @@ import numpy as np
 from lbcl_mj.errors import ConfigError, LbclError, ModelError
 from lbcl_mj.io import write_text
 from lbcl_mj.plant import compile_model
-from lbcl_mj.plant.integration import RK4_LIMIT, damping_ratio
+from lbcl_mj.plant.integration import RK4_LIMIT, damping_ratio, stable_step
 from lbcl_mj.runs import run, whole
 from lbcl_mj.scenario import load_scenario
 
@@ -278,7 +278,7 @@ def _stiff(model: mujoco.MjModel, q0: np.ndarray, tried: list[Tried]) -> str:
         return ""
     h = model.opt.timestep
     ratio = damping_ratio(model, q0)
-    need = 0.8 * RK4_LIMIT * h / ratio if ratio > 0 else float("inf")
+    need = stable_step(RK4_LIMIT, h, ratio) if ratio > 0 else float("inf")
     if need >= min(t.physics_dt for t in rk4):
         return ""
     return (
