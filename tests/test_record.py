@@ -141,3 +141,20 @@ def test_figures_have_captions_and_a_late_drift_is_said(recorded):
     text = " ".join(_drift_lines(runs))
     assert "Algorithm 1 0.518 at 31.7 s → 0.608 at T" in text and "Baseline" not in text
     assert _drift_lines({"baseline": runs["baseline"]}) == []
+
+
+def test_the_shipped_record_is_found_beside_its_scenario_from_any_working_folder(
+    tmp_path, monkeypatch
+):
+    """A shipped scenario's source is its name in the checkout (scenarios/arm/circular.toml):
+    the record is beside the file, not under the working folder."""
+    from lbcl_mj import shipped
+    from lbcl_mj.scenario import load_scenario
+
+    monkeypatch.chdir(tmp_path)
+    shipped_file = shipped.scenarios() / "arm" / "circular.toml"
+    for name in ("arm/circular", str(shipped_file)):
+        sc = load_scenario(name)
+        assert sc.source == "scenarios/arm/circular.toml"
+        assert record_path(sc).resolve() == shipped_file.with_suffix(".record.json").resolve()
+        assert record_path(sc).is_file()

@@ -27,9 +27,13 @@ KEYS = ("f_band0", "f_band_omega", "rms_f", "f_band0_zero")  # what the reports 
 
 
 def record_path(sc: Scenario) -> Path | None:
-    """Where ``sc``'s record lives: beside its file (None for a scenario without a file)."""
+    """Where ``sc``'s record lives: beside its file, wherever the command runs from (a shipped
+    scenario's ``source`` is its name in the checkout, not a path from the working folder);
+    None for a scenario without a file."""
     source = str(sc.source or "")
-    return Path(source).with_suffix(".record.json") if source.endswith(".toml") else None
+    if not source.endswith(".toml"):
+        return None
+    return Path(sc.base_dir or ".") / Path(source).with_suffix(".record.json").name
 
 
 def make_record(cmp, code: str) -> dict[str, Any]:
