@@ -375,8 +375,9 @@ def _tune(sub) -> None:
         description="Every law's adaptation gain Γ(0) = c·gains.Gamma0 chosen by the same scan "
         "(c = 0.1 … 316, half-decade steps) on the tuning seeds 1000–1002, minimising the "
         "end-of-run near-data error relative to f̂ ≡ 0 (studies/tune.py). Cached per "
-        "scenario; --write stores it in the scenario file's [tuned] section. On this 2-core "
-        "machine ≈ 1 min for an arm scenario's three laws (72 runs of 100 s).",
+        "scenario; --write stores it in the scenario file's [tuned] section. Time on a quiet "
+        "2-core machine: ≈ 75 s for the arm's circle, its five laws (120 runs of 100 s; "
+        'docs/speed.md, "Studies").',
     )
     t.add_argument("scenario", type=shipped.scenario_path, help=SCENARIO_HELP)
     t.add_argument(
