@@ -64,15 +64,13 @@ class Adapted:
     refused: str = ""  # what the arm intake would refuse in it ("" when every run takes it)
 
 
-def _chain(m: mujoco.MjModel, names: list[str] | None) -> set[int]:
-    """The chain's joint ids (module docstring)."""
-    if names:
-        ids = {mujoco.mj_name2id(m, _OBJ.mjOBJ_JOINT, n): n for n in names}
-        missing = [n for i, n in ids.items() if i < 0]
-        if missing:
-            raise ModelError(f"--joints: no joint named {missing[0]!r} in the model")
-        return set(ids)
-    return _trunk(m, _driven(m))
+def _named(m: mujoco.MjModel, names: list[str]) -> set[int]:
+    """The ids of the joints named with ``--joints``."""
+    ids = {mujoco.mj_name2id(m, _OBJ.mjOBJ_JOINT, n): n for n in names}
+    missing = [n for i, n in ids.items() if i < 0]
+    if missing:
+        raise ModelError(f"--joints: no joint named {missing[0]!r} in the model")
+    return set(ids)
 
 
 def _driven(m: mujoco.MjModel, every: bool = False) -> set[int]:
@@ -86,13 +84,15 @@ def _driven(m: mujoco.MjModel, every: bool = False) -> set[int]:
     for e in range(m.neq):
         if m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT:
             coupled |= {int(m.eq_obj1id[e]), int(m.eq_obj2id[e])}
-    driven = {
-        int(m.actuator_trnid[a, 0])
-        for a in range(m.nu)
-        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
-    }
-    if every:
-        driven = set(range(m.njnt))
+    driven = (
+        set(range(m.njnt))
+        if every
+        else {
+            int(m.actuator_trnid[a, 0])
+            for a in range(m.nu)
+            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+        }
+    )
     kinds = (int(_JNT.mjJNT_HINGE), int(_JNT.mjJNT_SLIDE))
     return {j for j in driven - coupled if int(m.jnt_type[j]) in kinds}
 
@@ -123,22 +123,18 @@ def _trunk(m: mujoco.MjModel, chain: set[int]) -> set[int]:
         b = below[0]
         path.append(b)
     keep = {j for j in chain if int(m.jnt_bodyid[j]) in path}
-    branches = [c for c, p in up.items() if p == path[-1]]
-    if len(branches) < 2:
+    if len(below) < 2:  # the path ends at a leaf: one chain
         return chain
-    size = {c: sum(1 for j in chain if _ancestor(m, c, int(m.jnt_bodyid[j]))) for c in branches}
-    return keep if max(size.values()) < len(keep) else chain
+    longest = max(sum(1 for j in chain if int(m.jnt_bodyid[j]) in _subtree(m, c)) for c in below)
+    return keep if longest < len(keep) else chain
 
 
 def _choose(m: mujoco.MjModel, chain: set[int]) -> str:
     """For joints in two or more chains from the world, the ``--joints`` of each (its hand's
     fingers left off as :func:`_trunk` leaves them); "" for one chain."""
     by_root: dict[int, set[int]] = {}
-    for j in chain:
-        b = int(m.jnt_bodyid[j])
-        while int(m.body_parentid[b]) != 0:
-            b = int(m.body_parentid[b])
-        by_root.setdefault(b, set()).add(j)
+    for j in chain:  # MuJoCo's body_rootid: the world's child a body hangs from
+        by_root.setdefault(int(m.body_rootid[m.jnt_bodyid[j]]), set()).add(j)
     if len(by_root) < 2:
         return ""
     name = lambda obj, i: mujoco.mj_id2name(m, obj, i)  # noqa: E731
@@ -186,13 +182,6 @@ def _compile_without_references(spec, changes: list[str], warnings: list[str], w
         "coupled is not known to the chain's choice"
     )
     return m
-
-
-def _ancestor(m: mujoco.MjModel, a: int, b: int) -> bool:
-    """Whether body ``a`` is ``b`` or above it."""
-    while b != a and b:
-        b = int(m.body_parentid[b])
-    return b == a
 
 
 def _subtree(m: mujoco.MjModel, b: int) -> set[int]:
@@ -291,14 +280,14 @@ def adapt(
         m = _compile_without_references(spec, changes, warnings, one_line(exc))
         if m is None:
             raise ModelError(f"{path}: MuJoCo cannot compile it: {one_line(exc)}") from None
-    chain = _chain(m, joints)
-    unactuated = not chain and not joints and torque_limit is not None
-    if unactuated:  # no actuators at all: every free hinge and slide, with a motor each
-        chain = _trunk(m, _driven(m, every=True))
+    candidates = set() if joints else _driven(m)
+    if not joints and not candidates and torque_limit is not None:  # no actuators at all
+        candidates = _driven(m, every=True)  # every free hinge and slide, a motor each
         changes.append(
             "no actuator drives a joint: the chain is every hinge and slide joint (--torque-limit)"
         )
-    fingers = sorted(_driven(m, every=unactuated) - chain) if not joints else []
+    chain = _named(m, joints) if joints else _trunk(m, candidates)
+    fingers = sorted(candidates - chain)
     if fingers:
         changes.append(
             "joints "
@@ -397,11 +386,11 @@ def adapt(
             changes.append(f"welded body '{what}' and its subtree (joints removed, mass kept)")
         else:
             _remove(spec, m, b, changes, "and its subtree (joints off the chain)")
-    chain_bodies = {int(m.jnt_bodyid[j]) for j in chain}
+    trees = {int(m.body_rootid[m.jnt_bodyid[j]]) for j in chain}
     for b in range(1, m.nbody):  # scenery: Pinocchio reads the world's first body tree only
-        if m.body_parentid[b] == 0 and b not in roots and not _subtree(m, b) & chain_bodies:
+        if m.body_parentid[b] == 0 and b not in roots and b not in trees:
             why = "(fixed to the world, no joint of the chain: no part of the arm's dynamics)"
-            _remove(spec, m, b, changes, why, static=True)
+            _remove(spec, m, b, changes, why, label="static body")
     friction = []
     for j in spec.joints:
         friction.append(float(j.frictionloss))
@@ -454,7 +443,7 @@ def adapt(
 ASSETS = "assets"  # the folder beside the output that --copy-assets fills
 
 
-def _remove(spec, m: mujoco.MjModel, b: int, changes: list[str], why: str, static=False) -> None:
+def _remove(spec, m: mujoco.MjModel, b: int, changes: list[str], why: str, label="body") -> None:
     """Delete body ``b`` (a name of ``m``) from ``spec`` with the lights and cameras that
     target it or its subtree (they would not compile), each said in ``changes``."""
     what = mujoco.mj_id2name(m, _OBJ.mjOBJ_BODY, b)
@@ -468,7 +457,7 @@ def _remove(spec, m: mujoco.MjModel, b: int, changes: list[str], why: str, stati
                 )
                 spec.delete(item)
     spec.delete(spec.body(what))
-    changes.append(f"removed {'static ' if static else ''}body '{what}' {why}")
+    changes.append(f"removed {label} '{what}' {why}")
 
 
 def _copy_assets(spec: mujoco.MjSpec, out_dir: Path) -> tuple[int, set[str]]:
